@@ -1,0 +1,22 @@
+# SPDX-License-Identifier: Apache-2.0
+# All dependencies come from Debian 12 packages (tools/install-deps.sh).
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio video
+             objdetect features2d calib3d tracking highgui)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+find_package(JPEG REQUIRED)
+if(FOLLOWD_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(FOLLOWD_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()

@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "app/config.hpp"
+
+#include <numeric>
+
+namespace followd::app {
+
+void describe(core::FieldVisitor& f, Config& c) {
+  f.table("camera", "camera calibration and mounting (shared by servo, simulator, HAL)",
+          [&](core::FieldVisitor& s) {
+            core::describe(s, c.camera);
+            s.table("source", "where frames come from",
+                    [&](core::FieldVisitor& t) { hal::describe(t, c.camera_source); });
+          });
+  f.table("robot", "differential-drive geometry (method.md 3.1)",
+          [&](core::FieldVisitor& s) { core::describe(s, c.robot); });
+  f.table("tracker", "KCF + TCB tracker (method.md 1)",
+          [&](core::FieldVisitor& s) { track::describe(s, c.tracker); });
+  f.table("redetect", "re-detection when the target is lost (method.md 2)",
+          [&](core::FieldVisitor& s) { redetect::describe(s, c.redetect); });
+  f.table("servo", "IBVS PI control, limits and safety (method.md 3)",
+          [&](core::FieldVisitor& s) { servo::describe(s, c.servo); });
+  f.table("guider", "follow state machine",
+          [&](core::FieldVisitor& s) { guider::describe(s, c.guider); });
+  f.table("drive", "motor controllers",
+          [&](core::FieldVisitor& s) { hal::describe(s, c.drive); });
+  f.table("range", "ultrasonic range sensors",
+          [&](core::FieldVisitor& s) { hal::describe(s, c.range); });
+  f.table("daemon", "the followd process: logging, control socket, real time",
+          [&](core::FieldVisitor& s) { describe(s, c.daemon); });
+}
+
+static std::string join_lines(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) {
+    if (!out.empty()) out += '\n';
+    out += l;
+  }
+  return out;
+}
+
+ConfigError::ConfigError(std::vector<std::string> problems)
+    : std::runtime_error(join_lines(problems)), problems_(std::move(problems)) {}
+
+}  // namespace followd::app

@@ -1,0 +1,5 @@
+# SPDX-License-Identifier: Apache-2.0
+# Pure maths: Eigen only, no OpenCV, no threads.
+followd_library(servo
+  SOURCES params.cpp
+  PUBLIC_LIBS followd::core Eigen3::Eigen)

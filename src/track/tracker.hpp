@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// The tracker contract used by the guider, the re-detector and followd-eval.
+// "Lost" is a result, not an error: update() always returns a box with its
+// confidence and never throws on a bad frame.
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "core/geometry.hpp"
+
+namespace followd::track {
+
+struct TrackResult {
+  core::Box box{};     ///< best estimate (last good box when lost)
+  double peak = 0.0;   ///< correlation peak value (method.md 1.1)
+  double psr = 0.0;    ///< peak-to-sidelobe ratio
+  bool lost = false;   ///< the tracker itself considers the target lost
+};
+
+class Tracker {
+ public:
+  virtual ~Tracker() = default;
+  /// Starts (or restarts, at any time) tracking `box` in `frame` (BGR or gray).
+  /// Returns false, and keeps no target, when the box is unusable.
+  virtual bool init(const cv::Mat& frame, const core::Box& box) = 0;
+  /// Tracks into the next frame. Never throws; a bad frame returns lost.
+  virtual TrackResult update(const cv::Mat& frame) = 0;
+  [[nodiscard]] virtual std::string name() const = 0;
+};
+
+}  // namespace followd::track

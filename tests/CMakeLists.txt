@@ -1,0 +1,26 @@
+# SPDX-License-Identifier: Apache-2.0
+# Labels: unit, integration, system, kernel, data (needs ../shared/data).
+include(GoogleTest)
+set(FOLLOWD_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "OTB-layout sequences; tests that need them skip when absent")
+
+# followd_test(NAME LABEL SOURCES... LIBS ...) : a gtest binary in <build>/bin,
+# registered with ctest under LABEL.
+function(followd_test name label)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE followd::warnings GTest::gtest GTest::gtest_main GTest::gmock ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    FOLLOWD_DATA_DIR="${FOLLOWD_DATA_DIR}" FOLLOWD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${ARG_TIMEOUT}
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+foreach(dir unit integration system kernel)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,3 @@
+# SPDX-License-Identifier: Apache-2.0
+followd_test(test_core unit SOURCES test_geometry.cpp LIBS followd::core)
+followd_test(test_config unit SOURCES test_config.cpp LIBS followd::app)
