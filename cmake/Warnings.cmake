@@ -28,3 +28,14 @@ function(followd_executable name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE followd::warnings ${ARG_LIBS})
 endfunction()
+
+# Adds every immediate subdirectory of the current source dir that has a
+# CMakeLists.txt, so each module's tests and tools live in their own folder.
+function(followd_add_subdirs)
+  file(GLOB children LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  foreach(child ${children})
+    if(IS_DIRECTORY ${child} AND EXISTS ${child}/CMakeLists.txt)
+      add_subdirectory(${child})
+    endif()
+  endforeach()
+endfunction()

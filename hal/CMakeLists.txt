@@ -4,7 +4,7 @@
 # followd::hal_sim   simulated devices: product code, used by tests, bench,
 #                    replay and the simulator alike
 followd_library(hal
-  SOURCES common/params.cpp common/clock.cpp
+  SOURCES common/params.cpp common/canopen_params.cpp common/modbus_params.cpp common/clock.cpp
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/include
   PUBLIC_LIBS followd::core opencv_core)
 add_subdirectory(linux)

@@ -14,6 +14,10 @@ void describe(core::FieldVisitor& f, CameraSourceParams& p) {
 
 void describe(core::FieldVisitor& f, DriveParams& p) {
   f.choice("backend", p.backend, {"canopen", "modbus", "sim"}, "motor controller");
+  f.table("canopen", "CANopen CiA 402 drives over SocketCAN",
+          [&](core::FieldVisitor& s) { describe(s, p.canopen); });
+  f.table("modbus", "Modbus-RTU dual-channel hub-motor driver",
+          [&](core::FieldVisitor& s) { describe(s, p.modbus); });
 }
 
 void describe(core::FieldVisitor& f, RangeParams& p) {

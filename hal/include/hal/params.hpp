@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
-// Backend selection and settings for camera, drive and range sensors.
+// Backend selection and settings for camera, drive and range sensors. Each
+// backend's own settings live in its own struct and file (canopen_params.cpp,
+// modbus_params.cpp, ...), assembled here.
 #include <string>
 
 #include "core/fields.hpp"
@@ -14,8 +16,24 @@ struct CameraSourceParams {
   std::string replay_path;               ///< video file or OTB folder (backend = replay)
 };
 
+/// CANopen CiA 402 drives over SocketCAN (hal/linux/canopen_*).
+struct CanopenParams {
+  std::string interface = "can0";
+  int left_node_id = 1;
+  int right_node_id = 2;
+};
+
+/// Modbus-RTU dual-channel hub-motor driver (hal/linux/modbus_*).
+struct ModbusParams {
+  std::string serial_port = "/dev/ttyUSB0";
+  int baud = 115200;
+  int slave_id = 1;
+};
+
 struct DriveParams {
   std::string backend = "canopen";       ///< canopen | modbus | sim
+  CanopenParams canopen;
+  ModbusParams modbus;
 };
 
 struct RangeParams {
@@ -23,6 +41,8 @@ struct RangeParams {
 };
 
 void describe(core::FieldVisitor& f, CameraSourceParams& p);
+void describe(core::FieldVisitor& f, CanopenParams& p);
+void describe(core::FieldVisitor& f, ModbusParams& p);
 void describe(core::FieldVisitor& f, DriveParams& p);
 void describe(core::FieldVisitor& f, RangeParams& p);
 
