@@ -4,10 +4,24 @@
 namespace followd::guider {
 
 void describe(core::FieldVisitor& f, GuiderParams& p) {
-  f.real("search_timeout_s", p.search_timeout_s, {0.5, 120.0}, "s",
-         "time in LOST/SEARCH before the robot stops and reports the target lost");
   f.integer("acquire_confirm_frames", p.acquire_confirm_frames, {1, 100}, "frames",
             "frames a detected person must persist before following starts");
+  f.real("acquire_cone_deg", p.acquire_cone_deg, {1.0, 90.0}, "deg",
+         "acquisition: half-angle around the optical axis a candidate's centre must lie in");
+  f.real("acquire_match_iou", p.acquire_match_iou, {0.05, 1.0}, "1",
+         "acquisition: IoU between consecutive candidates that counts as the same person");
+  f.real("acquire_timeout_s", p.acquire_timeout_s, {0.5, 300.0}, "s",
+         "acquisition longer than this stops and reports no person found");
+  f.real("lost_hold_s", p.lost_hold_s, {0.0, 10.0}, "s",
+         "time in LOST (braked, re-detecting near the last position) before the search turn");
+  f.real("search_timeout_s", p.search_timeout_s, {0.5, 120.0}, "s",
+         "time in LOST/SEARCH before the robot stops and reports the target lost (method.md 2.2)");
+  f.real("side_velocity_px", p.side_velocity_px, {0.0, 100.0}, "px/frame",
+         "horizontal box speed above which its sign, not its position, gives the search side (2.1)");
+  f.integer("bus_error_limit", p.bus_error_limit, {1, 1000}, "cycles",
+            "consecutive failed drive commands or feedback reads before a latched E-STOP");
+  f.check(p.lost_hold_s < p.search_timeout_s, "lost_hold_s",
+          "must be shorter than search_timeout_s");
 }
 
 }  // namespace followd::guider

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "guider/servo_stage.hpp"
+
+namespace followd::guider {
+
+ServoStage::ServoStage(const GuiderParams& params, MotionLaw& law) : params_(params), law_(law) {}
+
+void ServoStage::latch(const char* reason) noexcept {
+  if (latched_) return;
+  latched_ = true;
+  latch_reason_ = reason;
+}
+
+ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
+  ServoOutput out;
+  MotionInput m;
+  m.now = in.now;
+  m.range = in.range;
+
+  // Clear-estop travels with the vision output: act on it once.
+  if (in.vision != nullptr && in.vision->clear_seq != report_.clear_seq_applied) {
+    report_.clear_seq_applied = in.vision->clear_seq;
+    latched_ = false;
+    latch_reason_ = nullptr;
+    consecutive_errors_ = 0;
+    m.clear_latch = true;
+  }
+
+  // Drive health: a reported fault latches at once; bus errors after a run.
+  const bool feedback_ok = in.feedback_status == hal::Status::kOk;
+  const bool io_failed = (in.feedback_status != hal::Status::kOk &&
+                          in.feedback_status != hal::Status::kNoData) ||
+                         (in.last_command_status != hal::Status::kOk &&
+                          in.last_command_status != hal::Status::kNotActive);
+  if (io_failed) {
+    ++bus_errors_;
+    if (++consecutive_errors_ >= params_.bus_error_limit) latch("drive bus errors");
+  } else {
+    consecutive_errors_ = 0;
+  }
+  if (feedback_ok && (in.feedback.left.fault || in.feedback.right.fault)) latch("drive fault");
+  if (in.feedback_status == hal::Status::kDeviceFault) latch("drive fault");
+  m.feedback = in.feedback;
+  m.feedback_valid = feedback_ok;
+
+  if (in.vision != nullptr) {
+    m.target = in.vision->measurement;
+    m.mode = mode_for(in.vision->state);
+    if (m.target.state == core::TargetState::kTracking &&
+        (!have_measurement_ || m.target.frame_seq != last_frame_seq_)) {
+      out.new_measurement = true;
+      out.capture_to_command = in.now - m.target.capture_stamp;
+    }
+    have_measurement_ = true;
+    last_frame_seq_ = m.target.frame_seq;
+    out.frame_seq = m.target.frame_seq;
+  }
+  if (latched_) m.mode = MotionMode::kEstop;
+
+  const MotionOutput law = law_.step(m);
+  out.twist = law.twist;
+  out.wheels = law.wheels;
+  out.mode = m.mode;
+  out.estop_latched = latched_ || law.latched;
+  out.stop_reason = latched_ ? latch_reason_ : law.stop_reason;
+  if (m.mode == MotionMode::kEstop && out.stop_reason == nullptr) out.stop_reason = "E-STOP";
+  report_.estop_latched = out.estop_latched;
+  report_.stop_reason = out.stop_reason;
+  return out;
+}
+
+}  // namespace followd::guider

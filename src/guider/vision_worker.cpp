@@ -1,0 +1,225 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "guider/vision_worker.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace followd::guider {
+namespace {
+
+bool inside_image(const core::Box& b, const cv::Size& image) {
+  const core::Point2 c = b.center();
+  return c.x_px >= 0.0 && c.y_px >= 0.0 && c.x_px < image.width && c.y_px < image.height;
+}
+
+}  // namespace
+
+VisionWorker::VisionWorker(const GuiderParams& params, const core::CameraParams& camera,
+                           VisionParts parts)
+    : params_(params), camera_(camera), parts_(parts) {
+  people_.reserve(32);
+}
+
+Refusal VisionWorker::command(const Command& c) {
+  switch (c.kind) {
+    case CommandKind::kStart:
+      if (state_ == State::kEstop) return "E-STOP is latched: clear-estop first";
+      if (c.has_box && !c.box.valid()) return "start: box must have finite numbers and a positive size";
+      if (!c.has_box && parts_.detector == nullptr)
+        return "start without a box needs a person detector, and none is configured";
+      pending_ = c;
+      return nullptr;
+    case CommandKind::kStop:
+      if (state_ == State::kEstop) return "E-STOP is latched: clear-estop first";
+      pending_ = c;
+      return nullptr;
+    case CommandKind::kClearEstop:
+      if (state_ != State::kEstop) return "clear-estop: no E-STOP is latched";
+      ++out_.clear_seq;
+      pending_.reset();
+      enter(State::kStopped, "clear-estop command");
+      return nullptr;
+  }
+  return "unknown command";
+}
+
+void VisionWorker::enter(State to, const char* reason) {
+  if (to == state_) return;
+  (void)log_.push(Transition{frame_stamp_, frame_seq_, state_, to, reason});
+  state_ = to;
+  state_since_ = frame_stamp_;
+  candidate_.reset();
+  confirmed_ = 0;
+}
+
+bool VisionWorker::start_tracking(const hal::Frame& frame, const core::Box& box, const char* reason) {
+  if (!parts_.tracker.init(frame.image, box)) {
+    enter(State::kStopped, "start: the tracker refused the box");
+    return false;
+  }
+  if (parts_.loss != nullptr) parts_.loss->reset(box);
+  last_box_ = box;
+  last_dx_px_ = 0.0;
+  last_result_ = track::TrackResult{box, 1.0, 0.0, false};
+  enter(State::kFollow, reason);
+  return true;
+}
+
+VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& servo,
+                                   core::Timestamp now) {
+  frame_stamp_ = frame.stamp;
+  frame_seq_ = frame.seq;
+  if (!have_frame_) {
+    have_frame_ = true;
+    state_since_ = frame.stamp;
+  }
+  // A safety stop from the servo stage wins over everything, unless it is a
+  // report from before our latest clear-estop reached the servo stage.
+  if (servo.estop_latched && servo.clear_seq_applied == out_.clear_seq && state_ != State::kEstop) {
+    pending_.reset();
+    enter(State::kEstop, servo.stop_reason != nullptr ? servo.stop_reason : "servo safety stop");
+  }
+
+  if (pending_) {
+    const Command c = *pending_;
+    pending_.reset();
+    if (c.kind == CommandKind::kStop) {
+      enter(State::kStopped, "stop command");
+    } else if (c.has_box) {
+      (void)start_tracking(frame, c.box, "start command with a box");
+    } else {
+      enter(State::kAcquire, "start command: acquiring the person nearest the centre");
+    }
+  } else {
+    switch (state_) {
+      case State::kAcquire: acquire_step(frame); break;
+      case State::kFollow: follow_step(frame); break;
+      case State::kLost:
+      case State::kSearch: lost_step(frame); break;
+      case State::kIdle:
+      case State::kStopped:
+      case State::kEstop: break;
+    }
+  }
+
+  core::Measurement& m = out_.measurement;
+  m.capture_stamp = frame.stamp;
+  m.frame_seq = frame.seq;
+  m.search_side = side_;
+  switch (state_) {
+    case State::kFollow:
+      m.state = core::TargetState::kTracking;
+      m.box = last_result_.box;
+      m.peak = last_result_.peak;
+      m.psr = last_result_.psr;
+      break;
+    case State::kLost:
+    case State::kSearch:
+      m.state = core::TargetState::kLost;
+      m.box = last_box_;
+      m.peak = last_result_.peak;
+      m.psr = last_result_.psr;
+      break;
+    default:
+      m = core::Measurement{core::TargetState::kNone, {}, 0.0, 0.0, core::Side::kUnknown,
+                            frame.stamp, frame.seq};
+  }
+  out_.state = state_;
+  out_.processed = now;
+  return out_;
+}
+
+void VisionWorker::acquire_step(const hal::Frame& frame) {
+  if (core::to_seconds(frame.stamp - state_since_) > params_.acquire_timeout_s) {
+    enter(State::kStopped, "acquire timeout: no person confirmed in the frontal cone");
+    return;
+  }
+  parts_.detector->detect(frame.image, people_);
+  // Intrinsics scaled to the frame actually delivered (replays differ in size).
+  const double scale = static_cast<double>(frame.image.cols) / camera_.width_px;
+  const double fx = camera_.fx_px * scale;
+  const double cx = camera_.cx_px * scale;
+  const double cy = 0.5 * frame.image.rows;
+  const double cone = std::tan(params_.acquire_cone_deg * std::numbers::pi / 180.0);
+  const core::Box* best = nullptr;
+  double best_d = 0.0;
+  for (const core::Box& b : people_) {
+    if (!b.valid()) continue;
+    const core::Point2 c = b.center();
+    if (std::abs(c.x_px - cx) > cone * fx) continue;  // outside the frontal cone
+    const double d = std::hypot(c.x_px - cx, c.y_px - cy);
+    if (best == nullptr || d < best_d) {
+      best = &b;
+      best_d = d;
+    }
+  }
+  if (best == nullptr) {
+    candidate_.reset();
+    confirmed_ = 0;
+    return;
+  }
+  if (candidate_ && core::iou(*candidate_, *best) >= params_.acquire_match_iou) {
+    ++confirmed_;
+  } else {
+    confirmed_ = 1;
+  }
+  candidate_ = *best;
+  if (confirmed_ >= params_.acquire_confirm_frames) {
+    const core::Box target = *candidate_;
+    (void)start_tracking(frame, target, "acquired: person confirmed over acquire_confirm_frames");
+  }
+}
+
+void VisionWorker::follow_step(const hal::Frame& frame) {
+  const track::TrackResult r = parts_.tracker.update(frame.image);
+  const cv::Size size = frame.image.size();
+  const char* lost_reason = nullptr;
+  if (r.lost) lost_reason = "tracker reports the target lost";
+  else if (!r.box.valid()) lost_reason = "tracker returned an invalid box";
+  else if (!inside_image(r.box, size)) lost_reason = "target box left the image";
+  else if (parts_.loss != nullptr) lost_reason = parts_.loss->judge(r, size);
+  last_result_ = r;
+  if (lost_reason == nullptr) {
+    last_dx_px_ = r.box.center().x_px - last_box_.center().x_px;
+    last_box_ = r.box;
+    if (parts_.reacquirer != nullptr) parts_.reacquirer->on_confident(frame.image, r);
+    return;
+  }
+  side_ = decide_side(size);
+  if (parts_.reacquirer != nullptr) {
+    parts_.reacquirer->on_lost(frame.image, last_box_, frame.stamp);
+    if (parts_.reacquirer->search_side() != core::Side::kUnknown)
+      side_ = parts_.reacquirer->search_side();
+  }
+  lost_since_ = frame.stamp;
+  enter(State::kLost, lost_reason);
+}
+
+void VisionWorker::lost_step(const hal::Frame& frame) {
+  if (parts_.reacquirer != nullptr) {
+    if (auto box = parts_.reacquirer->search(frame.image, frame.stamp)) {
+      if (parts_.loss != nullptr) parts_.loss->reset(*box);
+      last_box_ = *box;
+      last_dx_px_ = 0.0;
+      last_result_ = track::TrackResult{*box, last_result_.peak, last_result_.psr, false};
+      enter(State::kFollow, "re-detected: candidate passed rules 1-3");
+      return;
+    }
+  }
+  const double lost_s = core::to_seconds(frame.stamp - lost_since_);
+  if (lost_s > params_.search_timeout_s) {
+    enter(State::kStopped, "search timeout: target not re-detected");
+  } else if (state_ == State::kLost && lost_s > params_.lost_hold_s) {
+    enter(State::kSearch, side_ == core::Side::kLeft ? "active search: turning left"
+                                                     : "active search: turning right");
+  }
+}
+
+core::Side VisionWorker::decide_side(const cv::Size& image) const {
+  // Moving clearly sideways: that way. Otherwise the half it was last in.
+  if (std::abs(last_dx_px_) > params_.side_velocity_px)
+    return last_dx_px_ < 0.0 ? core::Side::kLeft : core::Side::kRight;
+  return last_box_.center().x_px < 0.5 * image.width ? core::Side::kLeft : core::Side::kRight;
+}
+
+}  // namespace followd::guider

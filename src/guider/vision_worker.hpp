@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// The vision half of the guider: per frame, tracker + loss judge +
+// re-acquirer + acquisition + the follow state machine (guider/state.hpp).
+// Pure logic, single-threaded, no clock of its own (time comes from frame
+// stamps, so replay is deterministic). The same object runs on fl-vision in
+// `followd run` and inline in `replay --deterministic` / `followd sim`:
+//
+//   guider::VisionParts parts{tracker, &detector, &loss_judge, &reacquirer};
+//   guider::VisionWorker vision(cfg.guider, cfg.camera, parts);
+//   vision.command({guider::CommandKind::kStart, true, box});  // from the operator
+//   guider::VisionOutput out = vision.process(frame, servo_report);
+//   guider::Transition t;
+//   while (vision.pop_transition(t)) log(t);                  // any one other thread
+//
+// The output goes to the servo stage (guider/servo_stage.hpp) through a
+// core::Mailbox; the servo stage's report comes back the same way and
+// latches E-STOP here.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/camera_model.hpp"
+#include "core/spsc_ring.hpp"
+#include "guider/params.hpp"
+#include "guider/ports.hpp"
+#include "guider/state.hpp"
+#include "hal/camera.hpp"
+
+namespace followd::guider {
+
+/// Borrowed algorithm objects; they must outlive the worker. Only the
+/// tracker is required: without a detector `start` needs a box, without a
+/// re-acquirer a lost target is searched for (turn) but never found.
+struct VisionParts {
+  track::Tracker& tracker;
+  PersonDetector* detector = nullptr;
+  LossJudge* loss = nullptr;
+  Reacquirer* reacquirer = nullptr;
+};
+
+/// What the servo stage (and status, and replay output) gets per frame.
+struct VisionOutput {
+  core::Measurement measurement{};  ///< kTracking only in FOLLOW
+  State state = State::kIdle;
+  std::uint32_t clear_seq = 0;      ///< bumps on every accepted clear-estop
+  core::Timestamp processed{};      ///< clock time when processing finished (latency)
+};
+
+/// What the servo stage reports back (fl-servo -> fl-vision mailbox).
+struct ServoReport {
+  bool estop_latched = false;
+  const char* stop_reason = nullptr;
+  std::uint32_t clear_seq_applied = 0;  ///< last clear_seq the servo stage acted on
+};
+
+class VisionWorker {
+ public:
+  VisionWorker(const GuiderParams& params, const core::CameraParams& camera, VisionParts parts);
+
+  /// Applies an operator command before the next frame. Returns why it was
+  /// refused (and then changes nothing), or nullptr.
+  Refusal command(const Command& c);
+
+  /// One frame. `servo` is the servo stage's latest report; `now` the clock
+  /// time after processing (only used for the processed stamp).
+  VisionOutput process(const hal::Frame& frame, const ServoReport& servo, core::Timestamp now);
+
+  [[nodiscard]] State state() const noexcept { return state_; }
+  [[nodiscard]] const VisionOutput& last_output() const noexcept { return out_; }
+  /// Consumer side of the transition log (one thread other than the worker's
+  /// may drain it; the worker never blocks on it: the oldest entries drop).
+  [[nodiscard]] bool pop_transition(Transition& t) noexcept { return log_.try_pop(t); }
+  [[nodiscard]] std::uint64_t transitions_dropped() const noexcept { return log_.dropped(); }
+
+ private:
+  void enter(State to, const char* reason);
+  void acquire_step(const hal::Frame& frame);
+  void follow_step(const hal::Frame& frame);
+  void lost_step(const hal::Frame& frame);
+  bool start_tracking(const hal::Frame& frame, const core::Box& box, const char* reason);
+  [[nodiscard]] core::Side decide_side(const cv::Size& image) const;
+
+  GuiderParams params_;
+  core::CameraParams camera_;
+  VisionParts parts_;
+  State state_ = State::kIdle;
+  VisionOutput out_{};
+  core::SpscRing<Transition, 64> log_;
+
+  // Per-state memory.
+  std::optional<Command> pending_;         ///< start/stop waiting for the next frame
+  core::Timestamp state_since_{};          ///< stamp of the frame that entered the state
+  core::Timestamp lost_since_{};           ///< stamp of the frame the target was lost on
+  core::Timestamp frame_stamp_{};          ///< stamp of the frame being processed
+  std::uint64_t frame_seq_ = 0;
+  bool have_frame_ = false;
+  std::vector<core::Box> people_;          ///< detector scratch
+  std::optional<core::Box> candidate_;     ///< acquisition candidate
+  int confirmed_ = 0;
+  core::Box last_box_{};                   ///< last confident box
+  double last_dx_px_ = 0.0;                ///< its horizontal velocity, px/frame
+  core::Side side_ = core::Side::kUnknown;
+  track::TrackResult last_result_{};
+};
+
+}  // namespace followd::guider

@@ -1,0 +1,102 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// Scripted stand-ins for the tracker, detector, re-acquirer and control law,
+// so the state machine is tested on its own logic.
+#include <deque>
+#include <optional>
+#include <vector>
+
+#include "guider/ports.hpp"
+#include "guider/vision_worker.hpp"
+
+namespace followd::guider::testing {
+
+class FakeTracker final : public track::Tracker {
+ public:
+  bool init(const cv::Mat&, const core::Box& box) override {
+    inits.push_back(box);
+    current = track::TrackResult{box, 0.9, 12.0, false};
+    return accept_init;
+  }
+  track::TrackResult update(const cv::Mat&) override {
+    ++updates;
+    if (!script.empty()) {
+      current = script.front();
+      script.pop_front();
+    }
+    return current;
+  }
+  [[nodiscard]] std::string name() const override { return "fake"; }
+
+  bool accept_init = true;
+  std::vector<core::Box> inits;
+  std::deque<track::TrackResult> script;  ///< next results; then the last one repeats
+  track::TrackResult current{};
+  int updates = 0;
+};
+
+class FakeDetector final : public PersonDetector {
+ public:
+  void detect(const cv::Mat&, std::vector<core::Box>& out) override {
+    ++calls;
+    out = people;
+  }
+  std::vector<core::Box> people;
+  int calls = 0;
+};
+
+class FakeReacquirer final : public Reacquirer {
+ public:
+  void on_confident(const cv::Mat&, const track::TrackResult&) override { ++confident; }
+  void on_lost(const cv::Mat&, const core::Box& b, core::Timestamp) override { lost_at = b; }
+  std::optional<core::Box> search(const cv::Mat&, core::Timestamp) override {
+    ++searches;
+    return found;
+  }
+  [[nodiscard]] core::Side search_side() const override { return side; }
+
+  int confident = 0;
+  int searches = 0;
+  std::optional<core::Box> lost_at;
+  std::optional<core::Box> found;
+  core::Side side = core::Side::kUnknown;
+};
+
+/// Drives forward in kFollow, turns in kSearch, stops otherwise; latches an
+/// obstacle stop when the range reads under 0.5 m until clear_latch.
+class FakeLaw final : public MotionLaw {
+ public:
+  MotionOutput step(const MotionInput& in) noexcept override {
+    last = in;
+    ++steps;
+    if (in.clear_latch) latched = false;
+    if (in.range.valid && in.range.range_m < 0.5) latched = true;
+    MotionOutput out;
+    if (latched) {
+      out.latched = true;
+      out.stop_reason = "obstacle";
+    } else if (in.mode == MotionMode::kFollow) {
+      out.twist = {0.5, 0.0};
+      out.wheels = {5.0, 5.0};
+    } else if (in.mode == MotionMode::kSearch) {
+      out.twist = {0.0, in.target.search_side == core::Side::kLeft ? 0.5 : -0.5};
+    } else {
+      out.stop_reason = "no target";
+    }
+    return out;
+  }
+  MotionInput last{};
+  int steps = 0;
+  bool latched = false;
+};
+
+/// A blank frame stamped `t_s` seconds with sequence number `seq`.
+inline hal::Frame frame_at(double t_s, std::uint64_t seq, int w = 640, int h = 480) {
+  hal::Frame f;
+  f.image = cv::Mat(h, w, CV_8UC3, cv::Scalar(0, 0, 0));
+  f.stamp = core::from_ns(static_cast<std::int64_t>(t_s * 1e9));
+  f.seq = seq;
+  return f;
+}
+
+}  // namespace followd::guider::testing

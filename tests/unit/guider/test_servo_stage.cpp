@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: Apache-2.0
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <string>
+
+#include "fakes.hpp"
+#include "guider/servo_stage.hpp"
+
+namespace followd::guider {
+namespace {
+
+using std::chrono::milliseconds;
+using testing::FakeLaw;
+
+VisionOutput following(std::uint64_t seq, core::Timestamp capture) {
+  VisionOutput v;
+  v.state = State::kFollow;
+  v.measurement.state = core::TargetState::kTracking;
+  v.measurement.box = {300, 180, 40, 120};
+  v.measurement.frame_seq = seq;
+  v.measurement.capture_stamp = capture;
+  return v;
+}
+
+ServoInput at(core::Timestamp now, const VisionOutput* v) {
+  ServoInput in;
+  in.now = now;
+  in.vision = v;
+  in.feedback_status = hal::Status::kOk;
+  return in;
+}
+
+TEST(ServoStage, maps_guider_states_to_motion_modes) {
+  EXPECT_EQ(mode_for(State::kFollow), MotionMode::kFollow);
+  EXPECT_EQ(mode_for(State::kLost), MotionMode::kHold);
+  EXPECT_EQ(mode_for(State::kSearch), MotionMode::kSearch);
+  EXPECT_EQ(mode_for(State::kEstop), MotionMode::kEstop);
+  EXPECT_EQ(mode_for(State::kAcquire), MotionMode::kStop);
+  EXPECT_EQ(mode_for(State::kIdle), MotionMode::kStop);
+}
+
+TEST(ServoStage, no_vision_output_yet_commands_stop) {
+  GuiderParams p;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  const ServoOutput out = stage.tick(at(core::from_ns(0), nullptr));
+  EXPECT_EQ(law.last.mode, MotionMode::kStop);
+  EXPECT_EQ(out.wheels, (core::WheelCommand{0, 0}));
+}
+
+TEST(ServoStage, latency_is_measured_once_per_new_frame) {
+  GuiderParams p;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  const core::Timestamp cap = core::from_ns(1'000'000'000);
+  const VisionOutput v = following(5, cap);
+  // Ticks at cap + 25 ms and + 35 ms act on the same frame: only the first
+  // is "new", with latency 25 ms.
+  const ServoOutput a = stage.tick(at(cap + milliseconds(25), &v));
+  const ServoOutput b = stage.tick(at(cap + milliseconds(35), &v));
+  EXPECT_TRUE(a.new_measurement);
+  EXPECT_EQ(a.capture_to_command, milliseconds(25));
+  EXPECT_FALSE(b.new_measurement);
+  EXPECT_EQ(a.wheels, (core::WheelCommand{5, 5}));
+  EXPECT_EQ(law.last.mode, MotionMode::kFollow);
+}
+
+TEST(ServoStage, drive_fault_latches_estop_until_clear_arrives_with_the_vision_output) {
+  GuiderParams p;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  VisionOutput v = following(1, core::from_ns(0));
+  ServoInput in = at(core::from_ns(10'000'000), &v);
+  in.feedback.left.fault = true;
+  ServoOutput out = stage.tick(in);
+  EXPECT_TRUE(out.estop_latched);
+  EXPECT_EQ(std::string(out.stop_reason), "drive fault");
+  EXPECT_EQ(law.last.mode, MotionMode::kEstop);
+  EXPECT_TRUE(stage.report().estop_latched);
+  // Fault gone, but the latch holds...
+  in.feedback.left.fault = false;
+  EXPECT_TRUE(stage.tick(in).estop_latched);
+  // ...until the vision side bumps clear_seq (operator's clear-estop).
+  v.clear_seq = 1;
+  v.state = State::kStopped;
+  out = stage.tick(in);
+  EXPECT_FALSE(out.estop_latched);
+  EXPECT_TRUE(law.last.clear_latch);
+  EXPECT_EQ(stage.report().clear_seq_applied, 1u);
+}
+
+TEST(ServoStage, repeated_bus_errors_latch_after_the_limit) {
+  GuiderParams p;
+  p.bus_error_limit = 3;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  const VisionOutput v = following(1, core::from_ns(0));
+  ServoInput in = at(core::from_ns(0), &v);
+  in.last_command_status = hal::Status::kBusError;
+  EXPECT_FALSE(stage.tick(in).estop_latched);  // 1
+  EXPECT_FALSE(stage.tick(in).estop_latched);  // 2
+  in.last_command_status = hal::Status::kOk;
+  EXPECT_FALSE(stage.tick(in).estop_latched);  // run broken: back to 0
+  in.feedback_status = hal::Status::kTimeout;
+  EXPECT_FALSE(stage.tick(in).estop_latched);  // 1
+  EXPECT_FALSE(stage.tick(in).estop_latched);  // 2
+  const ServoOutput out = stage.tick(in);      // 3 = limit
+  EXPECT_TRUE(out.estop_latched);
+  EXPECT_EQ(std::string(out.stop_reason), "drive bus errors");
+  EXPECT_EQ(stage.bus_errors(), 5u);
+}
+
+TEST(ServoStage, law_latched_obstacle_stop_is_reported_back) {
+  GuiderParams p;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  const VisionOutput v = following(1, core::from_ns(0));
+  ServoInput in = at(core::from_ns(0), &v);
+  in.range = {0.3, true, core::from_ns(0), 0};
+  const ServoOutput out = stage.tick(in);
+  EXPECT_TRUE(out.estop_latched);
+  EXPECT_EQ(std::string(out.stop_reason), "obstacle");
+  EXPECT_TRUE(stage.report().estop_latched);
+}
+
+}  // namespace
+}  // namespace followd::guider

@@ -1,0 +1,236 @@
+// SPDX-License-Identifier: Apache-2.0
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "fakes.hpp"
+
+namespace followd::guider {
+namespace {
+
+using testing::FakeDetector;
+using testing::FakeReacquirer;
+using testing::FakeTracker;
+using testing::frame_at;
+
+constexpr double kDt = 1.0 / 30.0;  // frame period of the scripted runs
+
+struct Rig {
+  GuiderParams params;
+  core::CameraParams camera;  // 640x480, fx 554, cx 319.5
+  FakeTracker tracker;
+  FakeDetector detector;
+  FakeReacquirer reacquirer;
+  std::uint64_t seq = 0;
+  double t = 0.0;
+
+  VisionWorker make(bool with_detector = true, bool with_reacquirer = true) {
+    return VisionWorker(params, camera,
+                        VisionParts{tracker, with_detector ? &detector : nullptr, nullptr,
+                                    with_reacquirer ? &reacquirer : nullptr});
+  }
+  VisionOutput next(VisionWorker& w, ServoReport r = {}) {
+    t += kDt;
+    return w.process(frame_at(t, ++seq), r, core::from_ns(0));
+  }
+};
+
+std::vector<Transition> drain(VisionWorker& w) {
+  std::vector<Transition> out;
+  Transition t;
+  while (w.pop_transition(t)) out.push_back(t);
+  return out;
+}
+
+TEST(VisionWorker, start_with_a_box_follows_from_the_next_frame) {
+  Rig rig;
+  VisionWorker w = rig.make();
+  EXPECT_EQ(rig.next(w).state, State::kIdle);
+  const core::Box box{300, 200, 40, 120};
+  EXPECT_EQ(w.command({CommandKind::kStart, true, box}), nullptr);
+  const VisionOutput out = rig.next(w);
+  EXPECT_EQ(out.state, State::kFollow);
+  EXPECT_EQ(out.measurement.state, core::TargetState::kTracking);
+  EXPECT_EQ(out.measurement.box, box);
+  EXPECT_EQ(out.measurement.frame_seq, rig.seq);
+  ASSERT_EQ(rig.tracker.inits.size(), 1u);
+  EXPECT_EQ(rig.tracker.inits[0], box);
+  const auto log = drain(w);
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_EQ(log[0].from, State::kIdle);
+  EXPECT_EQ(log[0].to, State::kFollow);
+  EXPECT_EQ(std::string(log[0].reason), "start command with a box");
+}
+
+TEST(VisionWorker, never_picks_a_target_without_a_start_command) {
+  Rig rig;
+  rig.detector.people = {{300, 180, 40, 120}};  // a person dead ahead
+  VisionWorker w = rig.make();
+  for (int i = 0; i < 50; ++i) EXPECT_EQ(rig.next(w).state, State::kIdle);
+  EXPECT_EQ(rig.detector.calls, 0);
+  EXPECT_TRUE(rig.tracker.inits.empty());
+}
+
+TEST(VisionWorker, bad_requests_are_refused_and_change_nothing) {
+  Rig rig;
+  VisionWorker w = rig.make(/*with_detector=*/false);
+  EXPECT_NE(w.command({CommandKind::kStart, true, {10, 10, -5, 20}}), nullptr);  // negative width
+  EXPECT_NE(w.command({CommandKind::kStart, false, {}}), nullptr);  // no detector to acquire with
+  EXPECT_NE(w.command({CommandKind::kClearEstop, false, {}}), nullptr);  // nothing latched
+  EXPECT_EQ(rig.next(w).state, State::kIdle);
+  EXPECT_TRUE(drain(w).empty());
+}
+
+TEST(VisionWorker, acquisition_takes_the_person_nearest_the_centre_after_n_frames) {
+  Rig rig;
+  rig.params.acquire_confirm_frames = 3;
+  // Centre (319.5, 240). Person A centre (340, 240): 20.5 px off; person B
+  // centre (200, 240): 119.5 px off, still inside the 20 deg cone
+  // (tan 20 deg * 554 = 201.6 px). A must win.
+  const core::Box a{320, 180, 40, 120};
+  const core::Box b{180, 180, 40, 120};
+  rig.detector.people = {b, a};
+  VisionWorker w = rig.make();
+  EXPECT_EQ(w.command({CommandKind::kStart, false, {}}), nullptr);
+  EXPECT_EQ(rig.next(w).state, State::kAcquire);  // command applied
+  EXPECT_EQ(rig.next(w).state, State::kAcquire);  // seen 1
+  EXPECT_EQ(rig.next(w).state, State::kAcquire);  // seen 2
+  EXPECT_EQ(rig.next(w).state, State::kFollow);   // seen 3 = confirm_frames
+  ASSERT_EQ(rig.tracker.inits.size(), 1u);
+  EXPECT_EQ(rig.tracker.inits[0], a);
+}
+
+TEST(VisionWorker, acquisition_ignores_people_outside_the_frontal_cone_then_times_out) {
+  Rig rig;
+  rig.params.acquire_timeout_s = 1.0;
+  // Centre x 620: 300.5 px off axis = atan(300.5 / 554) = 28.5 deg > 20 deg.
+  rig.detector.people = {{600, 180, 40, 120}};
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, false, {}}), nullptr);
+  State s = State::kIdle;
+  int frames = 0;
+  while ((s = rig.next(w).state) != State::kStopped && frames < 100) ++frames;
+  EXPECT_EQ(s, State::kStopped);
+  // Entered ACQUIRE on frame 1, timeout after > 1.0 s = 31 frames at 30 FPS.
+  EXPECT_NEAR(frames, 31, 1);
+  EXPECT_TRUE(rig.tracker.inits.empty());
+  const auto log = drain(w);
+  ASSERT_FALSE(log.empty());
+  EXPECT_EQ(std::string(log.back().reason), "acquire timeout: no person confirmed in the frontal cone");
+}
+
+TEST(VisionWorker, acquisition_restarts_counting_when_the_candidate_jumps) {
+  Rig rig;
+  rig.params.acquire_confirm_frames = 3;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, false, {}}), nullptr);
+  rig.next(w);
+  rig.detector.people = {{300, 180, 40, 120}};
+  rig.next(w);  // 1
+  rig.next(w);  // 2
+  rig.detector.people = {{250, 100, 40, 120}};  // IoU 0 with the previous: a different person
+  EXPECT_EQ(rig.next(w).state, State::kAcquire);  // 1 again
+  EXPECT_EQ(rig.next(w).state, State::kAcquire);  // 2
+  EXPECT_EQ(rig.next(w).state, State::kFollow);   // 3
+  EXPECT_EQ(rig.tracker.inits.at(0), (core::Box{250, 100, 40, 120}));
+}
+
+TEST(VisionWorker, lost_target_holds_then_searches_toward_its_side_then_stops) {
+  Rig rig;
+  rig.params.lost_hold_s = 0.5;
+  rig.params.search_timeout_s = 2.0;
+  rig.reacquirer.found.reset();
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  rig.next(w);
+  // Moving right 5 px/frame (> side_velocity_px = 2), then lost.
+  rig.tracker.script = {{{305, 180, 40, 120}, 0.8, 10, false},
+                        {{310, 180, 40, 120}, 0.8, 10, false},
+                        {{310, 180, 40, 120}, 0.1, 2, true}};
+  rig.next(w);
+  rig.next(w);
+  const VisionOutput lost = rig.next(w);
+  EXPECT_EQ(lost.state, State::kLost);
+  EXPECT_EQ(lost.measurement.state, core::TargetState::kLost);
+  EXPECT_EQ(lost.measurement.search_side, core::Side::kRight);
+  EXPECT_EQ(lost.measurement.box, (core::Box{310, 180, 40, 120}));  // last confident box
+  ASSERT_TRUE(rig.reacquirer.lost_at);
+  const double t_lost = rig.t;
+  State s = State::kLost;
+  double t_search = -1.0;
+  while (s != State::kStopped && rig.t < 10.0) {
+    s = rig.next(w).state;
+    if (s == State::kSearch && t_search < 0) t_search = rig.t;
+  }
+  EXPECT_EQ(s, State::kStopped);
+  EXPECT_NEAR(t_search - t_lost, 0.5, kDt + 1e-9);  // first frame after the hold
+  EXPECT_NEAR(rig.t - t_lost, 2.0, kDt + 1e-9);     // first frame after the time-out
+  EXPECT_GT(rig.reacquirer.searches, 50);           // searched on every lost frame
+  const auto log = drain(w);
+  ASSERT_GE(log.size(), 4u);
+  EXPECT_EQ(std::string(log[1].reason), "tracker reports the target lost");
+  EXPECT_EQ(std::string(log[2].reason), "active search: turning right");
+  EXPECT_EQ(std::string(log[3].reason), "search timeout: target not re-detected");
+}
+
+TEST(VisionWorker, reacquired_target_resumes_following) {
+  Rig rig;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {100, 180, 40, 120}}), nullptr);
+  rig.next(w);
+  rig.tracker.script = {{{100, 180, 40, 120}, 0.1, 2, true}};
+  EXPECT_EQ(rig.next(w).state, State::kLost);
+  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kLeft);  // left half, not moving
+  rig.next(w);
+  rig.reacquirer.found = core::Box{120, 180, 40, 120};
+  const VisionOutput out = rig.next(w);
+  EXPECT_EQ(out.state, State::kFollow);
+  EXPECT_EQ(out.measurement.box, (core::Box{120, 180, 40, 120}));
+}
+
+TEST(VisionWorker, servo_safety_stop_latches_estop_until_cleared) {
+  Rig rig;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  rig.next(w);
+  const ServoReport obstacle{true, "obstacle", 0};
+  EXPECT_EQ(rig.next(w, obstacle).state, State::kEstop);
+  EXPECT_NE(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  EXPECT_NE(w.command({CommandKind::kStop, false, {}}), nullptr);
+  EXPECT_EQ(rig.next(w, obstacle).state, State::kEstop);
+  EXPECT_EQ(w.command({CommandKind::kClearEstop, false, {}}), nullptr);
+  EXPECT_EQ(w.state(), State::kStopped);
+  // The servo has not seen the clear yet (clear_seq_applied 0 < 1): its old
+  // latched report must not re-latch.
+  EXPECT_EQ(rig.next(w, obstacle).state, State::kStopped);
+  EXPECT_EQ(rig.next(w, ServoReport{false, nullptr, 1}).state, State::kStopped);
+  // A new latch after the clear was applied does latch again.
+  EXPECT_EQ(rig.next(w, ServoReport{true, "obstacle", 1}).state, State::kEstop);
+  const auto log = drain(w);
+  ASSERT_GE(log.size(), 2u);
+  EXPECT_EQ(std::string(log[1].reason), "obstacle");
+}
+
+TEST(VisionWorker, stop_command_stops_from_follow) {
+  Rig rig;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  rig.next(w);
+  ASSERT_EQ(w.command({CommandKind::kStop, false, {}}), nullptr);
+  const VisionOutput out = rig.next(w);
+  EXPECT_EQ(out.state, State::kStopped);
+  EXPECT_EQ(out.measurement.state, core::TargetState::kNone);
+}
+
+TEST(VisionWorker, box_leaving_the_image_is_a_loss) {
+  Rig rig;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {580, 180, 40, 120}}), nullptr);
+  rig.next(w);
+  rig.tracker.script = {{{630, 180, 40, 120}, 0.9, 12, false}};  // centre x 650 > 640
+  EXPECT_EQ(rig.next(w).state, State::kLost);
+  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kRight);
+}
+
+}  // namespace
+}  // namespace followd::guider
