@@ -2,6 +2,7 @@
 #pragma once
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include <opencv2/core.hpp>
 
@@ -23,6 +24,11 @@ class Camera : public Lifecycle {
   virtual std::optional<Frame> grab(core::Duration timeout) = 0;
   /// Frames dropped because a newer one was available.
   [[nodiscard]] virtual std::uint64_t dropped_frames() const = 0;
+  /// True when a finite source (a replayed clip) has delivered its last frame.
+  [[nodiscard]] virtual bool end_of_stream() const { return false; }
+  /// Human-readable reason of the last failure (file, device, errno), or "".
+  /// Not real-time safe (copies a string).
+  [[nodiscard]] virtual std::string last_error() const { return {}; }
 };
 
 }  // namespace followd::hal

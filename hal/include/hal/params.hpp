@@ -4,6 +4,7 @@
 // backend's own settings live in its own struct and file (canopen_params.cpp,
 // modbus_params.cpp, ...), assembled here.
 #include <string>
+#include <vector>
 
 #include "core/fields.hpp"
 
@@ -11,9 +12,19 @@ namespace followd::hal {
 
 struct CameraSourceParams {
   std::string backend = "v4l2";          ///< v4l2 | replay | sim
+  // V4L2 (hal/linux/v4l2_*)
   std::string device = "/dev/video0";    ///< V4L2 device node
   std::string pixel_format = "MJPG";     ///< YUYV | MJPG
+  int width_px = 640;                    ///< requested; the driver may adjust (logged)
+  int height_px = 480;
+  double fps = 30.0;                     ///< requested frame rate
+  int buffers = 4;                       ///< mmap buffers (>= 3 so one is always queued)
+  int retry_initial_ms = 100;            ///< first re-open delay after the device vanished
+  int retry_max_ms = 2000;               ///< back-off doubles up to this
+  // Replay (hal/sim/replay_camera)
   std::string replay_path;               ///< video file or OTB folder (backend = replay)
+  double replay_fps = 0.0;               ///< 0: the video's recorded rate (image folders: 30)
+  bool replay_paced = true;              ///< false: as fast as the consumer grabs
 };
 
 /// CANopen CiA 402 drives over SocketCAN (hal/linux/canopen_*).
@@ -24,10 +35,31 @@ struct CanopenParams {
 };
 
 /// Modbus-RTU dual-channel hub-motor driver (hal/linux/modbus_*).
+struct ModbusRegisterMap {
+  int control_mode = 0x200D;         ///< holding register: operating mode
+  int control_word = 0x200E;         ///< holding register: enable / stop / clear fault
+  int target_rpm_left = 0x2088;      ///< left target rpm; right target is the next register
+  int feedback_block = 0x20A5;       ///< 8 registers: fault L, fault R, position L hi/lo,
+                                     ///< position R hi/lo, actual speed L, actual speed R
+  int mode_velocity = 3;             ///< control_mode value for velocity mode
+  int cmd_enable = 0x08;
+  int cmd_stop = 0x07;
+  int cmd_clear_fault = 0x06;
+};
+
 struct ModbusParams {
   std::string serial_port = "/dev/ttyUSB0";
   int baud = 115200;
+  std::string parity = "N";          ///< N | E | O (8 data bits, 1 stop bit)
   int slave_id = 1;
+  int response_timeout_ms = 30;      ///< per request; libmodbus's own default is 500 ms
+  int max_consecutive_failures = 3;  ///< failed transactions in a row before the drive faults
+  double actual_rpm_per_count = 0.1; ///< scale of the actual-speed registers
+  int counts_per_rev = 4096;         ///< encoder counts per wheel revolution
+  double max_rpm = 300.0;            ///< commands are clamped to +-max_rpm
+  bool left_inverted = false;        ///< motor turns backwards for a positive command
+  bool right_inverted = true;        ///< mirrored mounting: right motor counts reversed
+  ModbusRegisterMap registers;
 };
 
 struct DriveParams {
@@ -36,14 +68,35 @@ struct DriveParams {
   ModbusParams modbus;
 };
 
+/// One HC-SR04 on two GPIO lines of a gpiochip.
+struct UltrasonicSensorParams {
+  std::string name = "front";
+  std::string chip = "gpiochip0";
+  int trigger_line = 23;
+  int echo_line = 24;
+};
+
 struct RangeParams {
   std::string backend = "gpio";          ///< gpio | sim | none
+  std::vector<UltrasonicSensorParams> sensors{UltrasonicSensorParams{}};
+  int median_samples = 3;                ///< pings per measurement, median reported
+  double temperature_c = 20.0;           ///< air temperature for the speed of sound
+  int no_echo_timeout_ms = 38;           ///< HC-SR04 holds echo high 38 ms when nothing returns
+  int inter_ping_gap_ms = 10;            ///< pause between pings so echoes die out
+  double min_range_m = 0.02;
+  double max_range_m = 4.0;              ///< longer echoes are reported as invalid
+  // Simulated sensors (hal/sim/range_sensor)
+  double sim_noise_std_m = 0.01;
+  double sim_no_echo_probability = 0.0;  ///< chance that a ping returns no echo
+  int sim_seed = 1;
 };
 
 void describe(core::FieldVisitor& f, CameraSourceParams& p);
 void describe(core::FieldVisitor& f, CanopenParams& p);
+void describe(core::FieldVisitor& f, ModbusRegisterMap& p);
 void describe(core::FieldVisitor& f, ModbusParams& p);
 void describe(core::FieldVisitor& f, DriveParams& p);
+void describe(core::FieldVisitor& f, UltrasonicSensorParams& p);
 void describe(core::FieldVisitor& f, RangeParams& p);
 
 }  // namespace followd::hal

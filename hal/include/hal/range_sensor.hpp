@@ -12,7 +12,9 @@ namespace followd::hal {
 class RangeSensor : public Lifecycle {
  public:
   [[nodiscard]] virtual std::size_t sensor_count() const = 0;
-  /// Measures sensor `index`; out.valid is false when there was no echo.
+  /// Measures sensor `index`. kOk with out.valid false: no echo (nothing in
+  /// range). kUnavailable (out.valid false): the sensor is silent, no echo
+  /// pulse at all (broken, unplugged): callers must treat that as unsafe.
   virtual Status measure(std::size_t index, core::RangeReading& out) = 0;
 };
 

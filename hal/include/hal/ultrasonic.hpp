@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// HC-SR04 maths, free of GPIO so it is tested on its own and shared by the
+// libgpiod backend and the simulated sensors. The sensor answers a 10 us
+// trigger with an ECHO pulse as long as the sound's round trip; with nothing
+// in range it holds ECHO high for about 38 ms. No ECHO pulse at all means the
+// sensor is silent (unpowered, unplugged, broken).
+#include <algorithm>
+#include <cstddef>
+#include <optional>
+#include <span>
+
+#include "core/message.hpp"
+#include "core/time.hpp"
+#include "hal/params.hpp"
+#include "hal/status.hpp"
+
+namespace followd::hal {
+
+/// Speed of sound in dry air at `temperature_c` (331.3 + 0.606 T m/s).
+[[nodiscard]] constexpr double speed_of_sound_m_s(double temperature_c) noexcept {
+  return 331.3 + 0.606 * temperature_c;
+}
+
+/// One-way distance of an echo pulse: the pulse spans the round trip.
+[[nodiscard]] constexpr double echo_pulse_to_range_m(core::Duration pulse, double temperature_c) noexcept {
+  return 0.5 * core::to_seconds(pulse) * speed_of_sound_m_s(temperature_c);
+}
+
+enum class PingKind : std::uint8_t {
+  kRange,       ///< an echo inside [min_range_m, max_range_m]
+  kNoEcho,      ///< pulse reached the no-echo time-out or lies outside the range limits
+  kSilent,      ///< no ECHO pulse started, or it never ended
+};
+
+struct Ping {
+  PingKind kind = PingKind::kSilent;
+  double range_m = 0.0;  ///< meaningful for kRange
+};
+
+/// Classifies one ping from its edge stamps (nullopt: the edge never came
+/// within the wait). A pulse as long as the no-echo time-out is "nothing in
+/// range", not a distance.
+[[nodiscard]] inline Ping classify_ping(std::optional<core::Timestamp> rise,
+                                        std::optional<core::Timestamp> fall,
+                                        const RangeParams& p) noexcept {
+  if (!rise || !fall || *fall < *rise) return {PingKind::kSilent, 0.0};
+  const core::Duration pulse = *fall - *rise;
+  if (pulse >= std::chrono::milliseconds(p.no_echo_timeout_ms)) return {PingKind::kNoEcho, 0.0};
+  const double r = echo_pulse_to_range_m(pulse, p.temperature_c);
+  if (r < p.min_range_m || r > p.max_range_m) return {PingKind::kNoEcho, 0.0};
+  return {PingKind::kRange, r};
+}
+
+/// Joins the pings of one measurement. `scratch` holds at least pings.size()
+/// doubles (no allocation here: this runs on fl-range). The result is valid
+/// when more than half of the pings saw a range; its range is their median
+/// (the lower middle one for an even count). All pings silent: kUnavailable.
+[[nodiscard]] inline Status combine_pings(std::span<const Ping> pings, std::span<double> scratch,
+                                          core::RangeReading& out) noexcept {
+  std::size_t ranges = 0;
+  std::size_t silent = 0;
+  for (const Ping& ping : pings) {
+    if (ping.kind == PingKind::kRange && ranges < scratch.size()) scratch[ranges++] = ping.range_m;
+    if (ping.kind == PingKind::kSilent) ++silent;
+  }
+  out.valid = false;
+  out.range_m = 0.0;
+  if (pings.empty() || silent == pings.size()) return Status::kUnavailable;
+  if (2 * ranges <= pings.size()) return Status::kOk;
+  const auto mid = scratch.begin() + static_cast<std::ptrdiff_t>((ranges - 1) / 2);
+  std::nth_element(scratch.begin(), mid, scratch.begin() + static_cast<std::ptrdiff_t>(ranges));
+  out.range_m = *mid;
+  out.valid = true;
+  return Status::kOk;
+}
+
+}  // namespace followd::hal

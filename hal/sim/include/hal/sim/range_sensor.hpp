@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// Simulated ultrasonic sensors: the true range comes from a callback (the
+// simulator's plant, a test's script), the sensor adds what a real HC-SR04
+// does to it: Gaussian noise, missing echoes, a maximum range, a median of
+// several pings, and can be made silent (fault injection).
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "hal/clock.hpp"
+#include "hal/params.hpp"
+#include "hal/range_sensor.hpp"
+
+namespace followd::hal::sim {
+
+/// True distance (m) from sensor `index` to the nearest obstacle in its cone
+/// at time `t`, or nullopt when nothing is there. Called on the thread that
+/// calls measure(); the callee makes its plant safe to read from there.
+using RangeTruthFn = std::function<std::optional<double>(std::size_t index, core::Timestamp t)>;
+
+class SimRangeSensor final : public RangeSensor {
+ public:
+  /// One simulated sensor per p.sensors entry. Uses median_samples,
+  /// min/max_range_m and the sim_* settings. The clock must outlive this.
+  SimRangeSensor(const RangeParams& p, Clock& clock, RangeTruthFn truth);
+
+  Status configure() override;
+  Status activate() override;
+  Status deactivate() override;
+
+  [[nodiscard]] std::size_t sensor_count() const override { return silent_.size(); }
+  /// Real-time safe (no allocation). Does not advance the clock: a real
+  /// sensor blocks up to one echo time-out per ping, a simulated one returns
+  /// at once. kInvalid for an index out of range.
+  Status measure(std::size_t index, core::RangeReading& out) override;
+
+  /// Fault injection: a silent sensor never returns an echo.
+  void set_silent(std::size_t index, bool silent);
+
+ private:
+  RangeParams params_;
+  Clock& clock_;
+  RangeTruthFn truth_;
+  std::vector<bool> silent_;
+  std::vector<double> pings_;  ///< scratch for the median, sized once
+  std::mt19937 rng_;
+  std::normal_distribution<double> noise_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  bool configured_ = false;
+  bool active_ = false;
+};
+
+}  // namespace followd::hal::sim

@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: Apache-2.0
+#include <gtest/gtest.h>
+
+#include "hal/sim/range_sensor.hpp"
+#include "hal/sim/stepped_clock.hpp"
+
+using namespace std::chrono_literals;
+using followd::core::RangeReading;
+using followd::hal::RangeParams;
+using followd::hal::Status;
+using followd::hal::UltrasonicSensorParams;
+using followd::hal::sim::SimRangeSensor;
+using followd::hal::sim::SteppedClock;
+
+namespace {
+RangeParams two_sensors() {
+  RangeParams p;
+  p.backend = "sim";
+  p.sensors = {UltrasonicSensorParams{"left", "gpiochip0", 1, 2}, UltrasonicSensorParams{"right", "gpiochip0", 3, 4}};
+  p.sim_noise_std_m = 0.0;
+  return p;
+}
+}  // namespace
+
+TEST(SimRangeSensor, reports_the_plant_range_with_the_clock_stamp) {
+  SteppedClock clock;
+  // Obstacle 1.5 m ahead of sensor 0, 2.5 m of sensor 1.
+  SimRangeSensor s(two_sensors(), clock, [](std::size_t i, followd::core::Timestamp) {
+    return std::optional<double>(i == 0 ? 1.5 : 2.5);
+  });
+  ASSERT_EQ(s.configure(), Status::kOk);
+  RangeReading r;
+  EXPECT_EQ(s.measure(0, r), Status::kNotActive);
+  ASSERT_EQ(s.activate(), Status::kOk);
+  EXPECT_EQ(s.sensor_count(), 2U);
+  clock.advance(20ms);
+  ASSERT_EQ(s.measure(1, r), Status::kOk);
+  EXPECT_TRUE(r.valid);
+  EXPECT_DOUBLE_EQ(r.range_m, 2.5);
+  EXPECT_EQ(r.sensor, 1);
+  EXPECT_EQ(r.stamp, clock.now());
+  EXPECT_EQ(s.measure(2, r), Status::kInvalid);
+}
+
+TEST(SimRangeSensor, nothing_in_range_is_a_valid_no_echo) {
+  SteppedClock clock;
+  auto p = two_sensors();
+  SimRangeSensor s(p, clock, [](std::size_t i, followd::core::Timestamp) {
+    return i == 0 ? std::optional<double>() : std::optional<double>(9.0);  // 9 m > max_range_m 4 m
+  });
+  ASSERT_EQ(s.configure(), Status::kOk);
+  ASSERT_EQ(s.activate(), Status::kOk);
+  RangeReading r;
+  EXPECT_EQ(s.measure(0, r), Status::kOk);
+  EXPECT_FALSE(r.valid);
+  EXPECT_EQ(s.measure(1, r), Status::kOk);
+  EXPECT_FALSE(r.valid);
+}
+
+TEST(SimRangeSensor, silent_sensor_is_reported_unavailable) {
+  SteppedClock clock;
+  SimRangeSensor s(two_sensors(), clock, [](std::size_t, followd::core::Timestamp) { return std::optional<double>(1.0); });
+  ASSERT_EQ(s.configure(), Status::kOk);
+  ASSERT_EQ(s.activate(), Status::kOk);
+  s.set_silent(1, true);
+  RangeReading r;
+  EXPECT_EQ(s.measure(1, r), Status::kUnavailable);
+  EXPECT_FALSE(r.valid);
+  EXPECT_EQ(s.measure(0, r), Status::kOk);  // the other sensor still works
+  EXPECT_TRUE(r.valid);
+}
+
+TEST(SimRangeSensor, noise_is_seeded_and_median_stays_near_truth) {
+  SteppedClock clock;
+  auto p = two_sensors();
+  p.sim_noise_std_m = 0.02;
+  p.median_samples = 5;
+  auto truth = [](std::size_t, followd::core::Timestamp) { return std::optional<double>(2.0); };
+  SimRangeSensor a(p, clock, truth);
+  SimRangeSensor b(p, clock, truth);
+  ASSERT_EQ(a.configure(), Status::kOk);
+  ASSERT_EQ(b.configure(), Status::kOk);
+  ASSERT_EQ(a.activate(), Status::kOk);
+  ASSERT_EQ(b.activate(), Status::kOk);
+  bool any_noise = false;
+  for (int k = 0; k < 50; ++k) {
+    RangeReading ra;
+    RangeReading rb;
+    ASSERT_EQ(a.measure(0, ra), Status::kOk);
+    ASSERT_EQ(b.measure(0, rb), Status::kOk);
+    EXPECT_DOUBLE_EQ(ra.range_m, rb.range_m);  // same seed, same sequence
+    // A median of 5 draws at sigma 2 cm lies within 5 sigma = 10 cm.
+    EXPECT_NEAR(ra.range_m, 2.0, 0.10);
+    any_noise = any_noise || ra.range_m != 2.0;
+  }
+  EXPECT_TRUE(any_noise);
+}
+
+TEST(SimRangeSensor, certain_echo_loss_gives_no_valid_reading) {
+  SteppedClock clock;
+  auto p = two_sensors();
+  p.sim_no_echo_probability = 1.0;
+  SimRangeSensor s(p, clock, [](std::size_t, followd::core::Timestamp) { return std::optional<double>(1.0); });
+  ASSERT_EQ(s.configure(), Status::kOk);
+  ASSERT_EQ(s.activate(), Status::kOk);
+  RangeReading r;
+  EXPECT_EQ(s.measure(0, r), Status::kOk);
+  EXPECT_FALSE(r.valid);
+}
