@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
 # Pure maths: Eigen only, no OpenCV, no threads.
 followd_library(servo
-  SOURCES params.cpp
+  SOURCES params.cpp camera.cpp interaction.cpp diff_drive.cpp limiter.cpp controller.cpp
   PUBLIC_LIBS followd::core Eigen3::Eigen)

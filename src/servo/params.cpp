@@ -4,10 +4,67 @@
 namespace followd::servo {
 
 void describe(core::FieldVisitor& f, ServoParams& p) {
-  f.real("follow_distance_m", p.follow_distance_m, {0.5, 10.0}, "m", "desired distance to the person");
-  f.real("follow_band_m", p.follow_band_m, {0.0, 5.0}, "m", "tolerated distance error");
+  f.real("follow_distance_m", p.follow_distance_m, {0.5, 10.0}, "m",
+         "desired camera-to-person depth; sets the desired box s* (method.md 3.3)");
+  f.real("follow_band_m", p.follow_band_m, {0.0, 5.0}, "m", "tolerated distance error (paper: 0.5)");
+  f.real("person_height_m", p.person_height_m, {0.5, 2.5}, "m",
+         "assumed person height: desired box and depth Z = fy*H/h (method.md 3.2)");
+  f.real("person_width_m", p.person_width_m, {0.1, 1.5}, "m",
+         "assumed person width: desired box and depth at close range");
+  f.real("deadband_distance_m", p.deadband_distance_m, {0.0, 1.0}, "m",
+         "depth error treated as zero (dead band)");
+  f.real("deadband_bearing_rad", p.deadband_bearing_rad, {0.0, 0.2}, "rad",
+         "bearing error treated as zero (dead band)");
+  f.real("gain_p", p.gain_p, {0.0, 20.0}, "1/s", "proportional gain k1 (eq. 35)");
+  f.real("gain_i", p.gain_i, {0.0, 20.0}, "1/s^2", "integral gain k2 (eq. 35)");
+  f.real("integral_zone_m", p.integral_zone_m, {0.0, 10.0}, "m",
+         "the integral runs only while |depth error| is below this (integral separation)");
+  f.real("integral_max_fraction", p.integral_max_fraction, {0.0, 1.0}, "1",
+         "anti-windup: |k2*integral| at most this fraction of the speed limits");
+  f.real("singular_value_min", p.singular_value_min, {1e-12, 1.0}, "1",
+         "pseudo-inverse singular-value threshold (eq. 33)");
+  f.real("condition_max", p.condition_max, {1.0, 1e12}, "1",
+         "interaction-matrix condition number above which the servo stops");
+  f.real("depth_min_m", p.depth_min_m, {0.05, 5.0}, "m", "depth estimate lower bound");
+  f.real("depth_max_m", p.depth_max_m, {1.0, 100.0}, "m", "depth estimate upper bound");
+  f.real("depth_filter_s", p.depth_filter_s, {0.0, 5.0}, "s", "depth low-pass time constant");
+  f.real("range_fresh_s", p.range_fresh_s, {0.0, 2.0}, "s", "ultrasonic readings older than this are unused");
+  f.real("range_consistency", p.range_consistency, {0.0, 1.0}, "1",
+         "ultrasonic gives the depth when within this fraction of the box-height depth");
+  f.real("range_sensor_forward_m", p.range_sensor_forward_m, {-1.0, 2.0}, "m",
+         "ultrasonic sensors ahead of the wheel axis");
+  f.real("range_max_m", p.range_max_m, {0.5, 50.0}, "m", "readings beyond this are absurd and ignored");
   f.real("max_linear_m_s", p.max_linear_m_s, {0.0, 5.0}, "m/s", "forward speed limit");
   f.real("max_angular_rad_s", p.max_angular_rad_s, {0.0, 10.0}, "rad/s", "yaw rate limit");
+  f.real("max_linear_accel_m_s2", p.max_linear_accel_m_s2, {0.01, 20.0}, "m/s^2", "speed-up limit");
+  f.real("max_linear_decel_m_s2", p.max_linear_decel_m_s2, {0.01, 20.0}, "m/s^2", "slow-down limit");
+  f.real("max_linear_jerk_m_s3", p.max_linear_jerk_m_s3, {0.01, 500.0}, "m/s^3", "jerk limit");
+  f.real("max_angular_accel_rad_s2", p.max_angular_accel_rad_s2, {0.01, 50.0}, "rad/s^2",
+         "yaw acceleration limit");
+  f.real("max_angular_jerk_rad_s3", p.max_angular_jerk_rad_s3, {0.01, 1000.0}, "rad/s^3",
+         "yaw jerk limit");
+  f.real("emergency_decel_m_s2", p.emergency_decel_m_s2, {0.01, 50.0}, "m/s^2",
+         "deceleration of fault stops (stale, obstacle); also the obstacle stop distance");
+  f.real("emergency_angular_decel_rad_s2", p.emergency_angular_decel_rad_s2, {0.01, 100.0},
+         "rad/s^2", "yaw deceleration of fault stops");
+  f.real("max_wheel_rad_s", p.max_wheel_rad_s, {0.1, 500.0}, "rad/s",
+         "wheel speed limit; both wheels scale together (eq. 28, curvature kept)");
+  f.boolean("allow_reverse", p.allow_reverse, "allow negative forward speed");
+  f.real("rotate_in_place_bearing_rad", p.rotate_in_place_bearing_rad, {0.0, 1.6}, "rad",
+         "bearing error above which the robot only turns");
+  f.real("border_margin_px", p.border_margin_px, {0.0, 50.0}, "px",
+         "box this close to the top/bottom border is cut off: close-range mode");
+  f.real("rate_hz", p.rate_hz, {1.0, 2000.0}, "Hz", "servo loop rate");
+  f.real("stale_timeout_s", p.stale_timeout_s, {0.01, 10.0}, "s", "older measurement: brake to zero");
+  f.real("obstacle_latency_s", p.obstacle_latency_s, {0.0, 2.0}, "s",
+         "latency in the stop distance v*latency + v^2/(2*a_dec) + margin");
+  f.real("obstacle_margin_m", p.obstacle_margin_m, {0.0, 5.0}, "m", "margin in the stop distance");
+  f.real("search_rate_rad_s", p.search_rate_rad_s, {0.0, 3.0}, "rad/s",
+         "active search turn rate (method.md 2.1)");
+  f.real("search_timeout_s", p.search_timeout_s, {0.0, 120.0}, "s", "search time before stopping");
+  f.check(p.depth_min_m < p.depth_max_m, "depth_min_m", "must be below depth_max_m");
+  f.check(p.search_rate_rad_s <= p.max_angular_rad_s, "search_rate_rad_s",
+          "must not exceed max_angular_rad_s");
 }
 
 }  // namespace followd::servo

@@ -1,0 +1,412 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "servo/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "servo/diff_drive.hpp"
+
+namespace followd::servo {
+
+std::string_view to_string(StopReason r) noexcept {
+  switch (r) {
+    case StopReason::kNone: return "none";
+    case StopReason::kEStop: return "e_stop";
+    case StopReason::kGuiderStop: return "guider_stop";
+    case StopReason::kProtectiveStop: return "protective_stop";
+    case StopReason::kNoMeasurement: return "no_measurement";
+    case StopReason::kStaleMeasurement: return "stale_measurement";
+    case StopReason::kTargetLost: return "target_lost";
+    case StopReason::kSearchTimeout: return "search_timeout";
+    case StopReason::kIllConditioned: return "ill_conditioned";
+    case StopReason::kInternalFault: return "internal_fault";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(Mode m) noexcept {
+  switch (m) {
+    case Mode::kStopped: return "stopped";
+    case Mode::kFollowing: return "following";
+    case Mode::kCloseRange: return "close_range";
+    case Mode::kRotateInPlace: return "rotate_in_place";
+    case Mode::kSearching: return "searching";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(DepthSource s) noexcept {
+  switch (s) {
+    case DepthSource::kNone: return "none";
+    case DepthSource::kBoxHeight: return "box_height";
+    case DepthSource::kBoxWidth: return "box_width";
+    case DepthSource::kUltrasonic: return "ultrasonic";
+  }
+  return "unknown";
+}
+
+namespace {
+
+bool finite(const core::Twist& t) noexcept {
+  return std::isfinite(t.linear_m_s) && std::isfinite(t.angular_rad_s);
+}
+
+Corners corners_of(const CameraModel& cam, const core::Box& b) noexcept {
+  return {cam.normalize({b.x_px, b.y_px}), cam.normalize({b.right_px(), b.y_px}),
+          cam.normalize({b.right_px(), b.bottom_px()}), cam.normalize({b.x_px, b.bottom_px()})};
+}
+
+}  // namespace
+
+Controller::Controller(const ServoParams& servo, const core::CameraParams& camera,
+                       const core::RobotParams& robot) noexcept
+    : p_(servo), camera_(camera), robot_(robot) {
+  // s*: a person of the assumed size standing on the ground, centred, at the
+  // following depth, seen by a camera at mount_height_m (y down).
+  const double d = p_.follow_distance_m;
+  const double half_w = 0.5 * p_.person_width_m / d;
+  const double top = (camera.mount_height_m - p_.person_height_m) / d;
+  const double bottom = camera.mount_height_m / d;
+  desired_ = {Normalized{-half_w, top}, Normalized{half_w, top}, Normalized{half_w, bottom},
+              Normalized{-half_w, bottom}};
+  linear_limits_ = {p_.max_linear_m_s, p_.max_linear_accel_m_s2, p_.max_linear_decel_m_s2,
+                    p_.max_linear_jerk_m_s3, p_.emergency_decel_m_s2};
+  angular_limits_ = {p_.max_angular_rad_s, p_.max_angular_accel_rad_s2,
+                     p_.max_angular_accel_rad_s2, p_.max_angular_jerk_rad_s3,
+                     p_.emergency_angular_decel_rad_s2};
+}
+
+void Controller::reset() noexcept {
+  last_now_.reset();
+  measurement_.reset();
+  ranges_ = {};
+  feedback_.reset();
+  v_.reset();
+  w_.reset();
+  reset_follow_state();
+  following_ = false;
+  protective_latched_ = false;
+  search_start_.reset();
+  last_bearing_rad_ = 0.0;
+}
+
+void Controller::reset_follow_state() noexcept {
+  integral_.setZero();
+  depth_m_ = 0.0;
+  rotating_in_place_ = false;
+  saturated_v_ = false;
+  saturated_w_ = false;
+}
+
+double Controller::step_dt(core::Timestamp now) noexcept {
+  const double nominal = 1.0 / p_.rate_hz;
+  if (!last_now_) {
+    last_now_ = now;
+    return nominal;
+  }
+  const double dt = core::to_seconds(now - *last_now_);
+  if (!(dt > 0.0)) {
+    ++counters_.clock_faults;  // time did not advance: keep the old stamp
+    return nominal;
+  }
+  last_now_ = now;
+  if (dt > 10.0 * nominal) {
+    ++counters_.clock_faults;  // a stall: do not let one step move the command far
+    return 10.0 * nominal;
+  }
+  return dt;
+}
+
+void Controller::accept_inputs(const StepInput& in) noexcept {
+  const double future_tolerance_s = 0.05;
+  if (in.measurement) {
+    const core::Measurement& m = *in.measurement;
+    const core::CameraParams& c = camera_.params();
+    const double w = c.width_px;
+    const double h = c.height_px;
+    bool ok = core::to_seconds(m.capture_stamp - in.now) <= future_tolerance_s;
+    if (m.state == core::TargetState::kTracking) {
+      const core::Box& b = m.box;
+      const core::Point2 ctr = b.center();
+      // Absurd: larger than 4 images or centred more than an image off-frame.
+      ok = ok && b.valid() && b.w_px <= 4.0 * w && b.h_px <= 4.0 * h && ctr.x_px > -w &&
+           ctr.x_px < 2.0 * w && ctr.y_px > -h && ctr.y_px < 2.0 * h;
+    }
+    if (ok) {
+      measurement_ = m;
+    } else {
+      ++counters_.ignored_measurements;
+    }
+  }
+  for (const core::RangeReading& r : in.ranges) {
+    const bool ok = r.sensor < kMaxSensors &&
+                    core::to_seconds(r.stamp - in.now) <= future_tolerance_s &&
+                    (!r.valid || (std::isfinite(r.range_m) && r.range_m >= 0.0 &&
+                                  r.range_m <= p_.range_max_m));
+    if (ok) {
+      ranges_[r.sensor] = r;
+    } else {
+      ++counters_.ignored_ranges;
+    }
+  }
+  if (in.drive_feedback) {
+    const core::Twist& t = *in.drive_feedback;
+    // Absurd: more than twice the configured limits (the drive cannot do that).
+    if (finite(t) && std::abs(t.linear_m_s) <= 2.0 * p_.max_linear_m_s + 0.1 &&
+        std::abs(t.angular_rad_s) <= 2.0 * p_.max_angular_rad_s + 0.1) {
+      feedback_ = t;
+    } else {
+      ++counters_.ignored_feedback;
+    }
+  }
+}
+
+bool Controller::obstacle_inside_stop_distance(core::Timestamp now) const noexcept {
+  // Speed toward the obstacle: the larger of what we command and what the
+  // wheels report, so a lagging drive does not shorten the distance.
+  double v = std::max(0.0, v_.value());
+  if (feedback_) v = std::max(v, feedback_->linear_m_s);
+  const double stop_m = v * p_.obstacle_latency_s + v * v / (2.0 * p_.emergency_decel_m_s2) +
+                        p_.obstacle_margin_m;
+  for (const auto& r : ranges_) {
+    if (r && r->valid && core::to_seconds(now - r->stamp) <= p_.range_fresh_s &&
+        r->range_m < stop_m) {
+      return true;
+    }
+  }
+  return false;
+}
+
+double Controller::estimate_depth(const core::Box& box, bool close_range, core::Timestamp now,
+                                  double dt, DepthSource& source) noexcept {
+  const Corners c = corners_of(camera_, box);
+  // From the box size: Z = H / (y_bottom - y_top) in normalised units (the
+  // paper's Z = fy*H/h_px), or from the width when head or feet are cut off.
+  double z = 0.0;
+  if (close_range) {
+    z = p_.person_width_m / (0.5 * ((c[1].x - c[0].x) + (c[2].x - c[3].x)));
+    source = DepthSource::kBoxWidth;
+  } else {
+    z = p_.person_height_m / (0.5 * ((c[3].y - c[0].y) + (c[2].y - c[1].y)));
+    source = DepthSource::kBoxHeight;
+  }
+  // The ultrasonic range is the better depth when fresh and it sees the
+  // target (consistent with the box), not something nearer or farther.
+  const double sensor_to_camera_m = p_.range_sensor_forward_m - camera_.params().mount_forward_m;
+  double best = INFINITY;
+  for (const auto& r : ranges_) {
+    if (!r || !r->valid || core::to_seconds(now - r->stamp) > p_.range_fresh_s) continue;
+    const double zr = r->range_m + sensor_to_camera_m;
+    if (std::abs(zr - z) <= p_.range_consistency * z && std::abs(zr - z) < std::abs(best - z)) {
+      best = zr;
+    }
+  }
+  if (std::isfinite(best)) {
+    z = best;
+    source = DepthSource::kUltrasonic;
+  }
+  z = std::clamp(z, p_.depth_min_m, p_.depth_max_m);
+  if (depth_m_ <= 0.0) {
+    depth_m_ = z;
+  } else {
+    depth_m_ += dt / (p_.depth_filter_s + dt) * (z - depth_m_);
+  }
+  return depth_m_;
+}
+
+Controller::Command Controller::servo_law(const StepInput& in, double dt, StepOutput& out) noexcept {
+  const core::Measurement& m = *measurement_;
+  const core::CameraParams& cam = camera_.params();
+  const bool close_range = m.box.y_px <= p_.border_margin_px ||
+                           m.box.bottom_px() >= cam.height_px - p_.border_margin_px;
+  TrackingErrors& err = out.errors;
+  const double z = estimate_depth(m.box, close_range, in.now, dt, err.depth_source);
+  const CornerDepths depths{z, z, z, z};
+  Corners s = corners_of(camera_, m.box);
+  const double a = cam.mount_forward_m;
+
+  // Latency compensation: move the corners by the robot's own motion since capture.
+  const double age_s = std::max(0.0, core::to_seconds(in.now - m.capture_stamp));
+  if (in.ego_motion && finite(*in.ego_motion)) {
+    const Eigen::Vector2d u(in.ego_motion->linear_m_s, in.ego_motion->angular_rad_s);
+    for (std::size_t i = 0; i < 4; ++i) {
+      const Eigen::Vector2d ds = robot_point_interaction(s[i], z, a) * u * age_s;
+      s[i].x += ds(0);
+      s[i].y += ds(1);
+    }
+  }
+
+  // u_p = -J+ e (eq. 33), with e = s - s* (eq. 34); in close range only the
+  // x rows (width and horizontal centre), the y rows are clipped corners.
+  Eigen::Vector2d u_p;
+  double condition = 0.0;
+  int rank = 0;
+  if (close_range) {
+    Eigen::Vector4d e;
+    for (std::size_t i = 0; i < 4; ++i) e(static_cast<int>(i)) = s[i].x - desired_[i].x;
+    const auto pi = pseudo_inverse<4>(corner_x_interaction(s, depths, a), p_.singular_value_min);
+    u_p = -pi.pinv * e;
+    condition = pi.condition;
+    rank = pi.rank;
+  } else {
+    Eigen::Matrix<double, 8, 1> e;
+    for (std::size_t i = 0; i < 4; ++i) {
+      e(2 * static_cast<int>(i)) = s[i].x - desired_[i].x;
+      e(2 * static_cast<int>(i) + 1) = s[i].y - desired_[i].y;
+    }
+    const auto pi = pseudo_inverse<8>(corner_interaction(s, depths, a), p_.singular_value_min);
+    u_p = -pi.pinv * e;
+    condition = pi.condition;
+    rank = pi.rank;
+  }
+  for (std::size_t i = 0; i < 4; ++i) {
+    err.feature_error[2 * i] = s[i].x - desired_[i].x;
+    err.feature_error[2 * i + 1] = close_range ? 0.0 : s[i].y - desired_[i].y;
+  }
+  const double xc = 0.25 * (s[0].x + s[1].x + s[2].x + s[3].x);
+  err.depth_m = z;
+  err.distance_error_m = z - p_.follow_distance_m;
+  err.bearing_rad = std::atan(xc);
+  err.center_error_px = m.box.center().x_px - cam.cx_px;
+  err.condition = condition;
+  last_bearing_rad_ = err.bearing_rad;
+
+  if (rank < 2 || !(condition <= p_.condition_max) || !u_p.allFinite()) {
+    ++counters_.ill_conditioned;
+    out.stop_reason = StopReason::kIllConditioned;
+    return {};
+  }
+
+  // Dead band: on target in depth / bearing means no proportional action.
+  if (std::abs(err.distance_error_m) < p_.deadband_distance_m) u_p(0) = 0.0;
+  if (std::abs(err.bearing_rad) < p_.deadband_bearing_rad) u_p(1) = 0.0;
+
+  // Rotate in place while the bearing is large (hysteresis: leave at 70 %).
+  const double bound = p_.rotate_in_place_bearing_rad;
+  rotating_in_place_ = std::abs(err.bearing_rad) > (rotating_in_place_ ? 0.7 * bound : bound);
+
+  // Integral (eq. 35) with anti-windup: it runs only near the goal (integral
+  // separation), not while the previous command saturated, and is clamped.
+  const bool integrate_v = std::abs(err.distance_error_m) < p_.integral_zone_m &&
+                           !saturated_v_ && !rotating_in_place_;
+  if (integrate_v) integral_(0) += u_p(0) * dt;
+  if (rotating_in_place_) integral_(0) = 0.0;
+  if (!saturated_w_) integral_(1) += u_p(1) * dt;
+  if (p_.gain_i > 0.0) {
+    const double iv = p_.integral_max_fraction * p_.max_linear_m_s / p_.gain_i;
+    const double iw = p_.integral_max_fraction * p_.max_angular_rad_s / p_.gain_i;
+    integral_(0) = std::clamp(integral_(0), -iv, iv);
+    integral_(1) = std::clamp(integral_(1), -iw, iw);
+  }
+  Command c;
+  c.v = p_.gain_p * u_p(0) + p_.gain_i * integral_(0);
+  c.w = p_.gain_p * u_p(1) + p_.gain_i * integral_(1);
+  if (rotating_in_place_) c.v = 0.0;
+  if (!p_.allow_reverse) c.v = std::max(0.0, c.v);
+  out.mode = rotating_in_place_ ? Mode::kRotateInPlace
+             : close_range      ? Mode::kCloseRange
+                                : Mode::kFollowing;
+  return c;
+}
+
+void Controller::shape(const Command& c, double dt, StepOutput& out) noexcept {
+  if (c.immediate) {
+    v_.reset();
+    w_.reset();
+  } else {
+    v_.step(c.v, linear_limits_, dt, c.emergency);
+    w_.step(c.w, angular_limits_, dt, c.emergency);
+  }
+  core::Twist t{v_.value(), w_.value()};
+  core::WheelCommand wheels = wheels_from_twist(t, robot_);
+  const core::WheelCommand sat = saturate_wheels(wheels, p_.max_wheel_rad_s);
+  if (!(sat == wheels)) {
+    wheels = sat;
+    t = twist_from_wheels(wheels, robot_);
+    v_.override_value(t.linear_m_s, dt);
+    w_.override_value(t.angular_rad_s, dt);
+  }
+  // Anti-windup input for the next step: the command did not follow the law.
+  saturated_v_ = std::abs(t.linear_m_s - c.v) > 0.05 * p_.max_linear_m_s;
+  saturated_w_ = std::abs(t.angular_rad_s - c.w) > 0.05 * p_.max_angular_rad_s;
+  if (!finite(t) || !std::isfinite(wheels.left_rad_s) || !std::isfinite(wheels.right_rad_s)) {
+    // Never reached in a correct build; the wheels must not see it anyway.
+    ++counters_.internal_faults;
+    v_.reset();
+    w_.reset();
+    reset_follow_state();
+    t = {};
+    wheels = {};
+    out.stop_reason = StopReason::kInternalFault;
+  }
+  out.twist = t;
+  out.wheels = wheels;
+  out.emergency = c.emergency;
+}
+
+StepOutput Controller::step(const StepInput& in) noexcept {
+  ++counters_.steps;
+  StepOutput out;
+  const double dt = step_dt(in.now);
+  accept_inputs(in);
+
+  if (obstacle_inside_stop_distance(in.now) && !protective_latched_) {
+    protective_latched_ = true;
+    ++counters_.protective_stops;
+  }
+  if (in.intent != Intent::kSearch) search_start_.reset();
+
+  Command cmd;  // zero unless a law below sets it
+  const bool was_following = following_;
+  following_ = false;
+  if (in.intent == Intent::kEStop) {
+    out.stop_reason = StopReason::kEStop;
+    cmd.immediate = true;
+  } else if (protective_latched_) {
+    out.stop_reason = StopReason::kProtectiveStop;
+    cmd.emergency = true;
+  } else if (in.intent == Intent::kStop) {
+    out.stop_reason = StopReason::kGuiderStop;
+  } else if (in.intent == Intent::kSearch) {
+    if (!search_start_) search_start_ = in.now;
+    if (core::to_seconds(in.now - *search_start_) > p_.search_timeout_s) {
+      out.stop_reason = StopReason::kSearchTimeout;
+    } else {
+      // Left is counter-clockwise (w > 0). Unknown side: where the target was last seen.
+      core::Side side = in.search_side;
+      if (side == core::Side::kUnknown) {
+        side = last_bearing_rad_ > 0.0 ? core::Side::kRight : core::Side::kLeft;
+      }
+      cmd.w = side == core::Side::kLeft ? p_.search_rate_rad_s : -p_.search_rate_rad_s;
+      out.mode = Mode::kSearching;
+    }
+  } else if (!measurement_) {
+    out.stop_reason = StopReason::kNoMeasurement;
+  } else if (measurement_->state != core::TargetState::kTracking) {
+    out.stop_reason = StopReason::kTargetLost;
+  } else if (core::to_seconds(in.now - measurement_->capture_stamp) > p_.stale_timeout_s) {
+    out.stop_reason = StopReason::kStaleMeasurement;
+    cmd.emergency = true;
+  } else {
+    if (!was_following) {
+      // (Re-)acquisition: fresh integrator and depth; the limiter continues
+      // from the measured speed, so following resumes without a jump.
+      reset_follow_state();
+      if (feedback_) {
+        v_.reset(feedback_->linear_m_s);
+        w_.reset(feedback_->angular_rad_s);
+      }
+    }
+    following_ = true;
+    cmd = servo_law(in, dt, out);
+    if (out.stop_reason != StopReason::kNone) following_ = false;
+  }
+  if (!following_) reset_follow_state();  // loss: the integrator starts empty next time
+
+  shape(cmd, dt, out);
+  out.protective_stop_latched = protective_latched_;
+  out.counters = counters_;
+  return out;
+}
+
+}  // namespace followd::servo

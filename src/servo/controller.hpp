@@ -1,0 +1,176 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// The visual-servo controller (method.md 3, paper section V): from the latest
+// target measurement to wheel commands, with limits and safety in the loop.
+//
+// Usage (the servo thread, at a fixed rate, default 100 Hz):
+//
+//   servo::Controller ctl(cfg.servo, cfg.camera, cfg.robot);   // start-up
+//   ...
+//   servo::StepInput in;
+//   in.now = core::MonotonicClock::now();
+//   in.measurement = latest_measurement;        // std::optional, may be stale
+//   in.ranges = {readings.data(), readings.size()};  // latest ultrasonic readings
+//   in.drive_feedback = measured_twist;         // optional
+//   in.intent = servo::Intent::kFollow;         // from the guider
+//   const servo::StepOutput out = ctl.step(in);
+//   drive.write(out.wheels);                    // always finite
+//   if (out.stop_reason != servo::StopReason::kNone) log(servo::to_string(out.stop_reason));
+//
+// step() is real-time safe: no allocation, no exceptions, no locks, no I/O.
+// The controller is not thread-safe: one thread owns it (and calls
+// clear_protective_stop()/reset() from that thread, e.g. via a command mailbox).
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string_view>
+
+#include "core/camera_model.hpp"
+#include "core/geometry.hpp"
+#include "core/message.hpp"
+#include "core/time.hpp"
+#include "servo/camera.hpp"
+#include "servo/interaction.hpp"
+#include "servo/limiter.hpp"
+#include "servo/params.hpp"
+
+namespace followd::servo {
+
+/// What the guider wants this step.
+enum class Intent : std::uint8_t {
+  kFollow,  ///< servo on the measurement
+  kSearch,  ///< target lost: turn in place toward `search_side` (bounded rate and time)
+  kStop,    ///< come to rest at the normal deceleration
+  kEStop,   ///< zero wheels now, no ramp
+};
+
+/// Why the command is (going to) zero. kNone: moving or holding under control.
+enum class StopReason : std::uint8_t {
+  kNone,
+  kEStop,               ///< intent kEStop
+  kGuiderStop,          ///< intent kStop
+  kProtectiveStop,      ///< obstacle inside the stop distance; latched until clear_protective_stop()
+  kNoMeasurement,       ///< following but no valid measurement was ever received
+  kStaleMeasurement,    ///< measurement older than stale_timeout_s
+  kTargetLost,          ///< following but the measurement says lost / none
+  kSearchTimeout,       ///< search ran out of time
+  kIllConditioned,      ///< interaction matrix rank-deficient or condition too large
+  kInternalFault,       ///< a non-finite command was produced (never sent)
+};
+[[nodiscard]] std::string_view to_string(StopReason r) noexcept;
+
+/// Which law produced the command.
+enum class Mode : std::uint8_t { kStopped, kFollowing, kCloseRange, kRotateInPlace, kSearching };
+[[nodiscard]] std::string_view to_string(Mode m) noexcept;
+
+/// Where the depth used this step came from.
+enum class DepthSource : std::uint8_t { kNone, kBoxHeight, kBoxWidth, kUltrasonic };
+[[nodiscard]] std::string_view to_string(DepthSource s) noexcept;
+
+struct StepInput {
+  core::Timestamp now{};                           ///< this step's time (dt from consecutive calls)
+  std::optional<core::Measurement> measurement;    ///< the latest one; may repeat, be stale or absent
+  std::span<const core::RangeReading> ranges;      ///< latest reading of each ultrasonic sensor
+  std::optional<core::Twist> drive_feedback;       ///< measured body twist (encoders)
+  /// Robot twist since the measurement's capture (odometry/IMU): the corners
+  /// are predicted forward by the measurement's age (latency compensation).
+  std::optional<core::Twist> ego_motion;
+  Intent intent = Intent::kStop;
+  core::Side search_side = core::Side::kUnknown;   ///< for kSearch (re-detector's side)
+};
+
+struct TrackingErrors {
+  std::array<double, 8> feature_error{};  ///< e = s - s* (eq. 34), normalised, x1 y1 .. x4 y4
+  double depth_m = 0.0;                   ///< filtered target depth Z
+  double distance_error_m = 0.0;          ///< Z - follow_distance_m
+  double bearing_rad = 0.0;               ///< atan of the box centre's x, positive right
+  double center_error_px = 0.0;           ///< box centre x minus principal point
+  DepthSource depth_source = DepthSource::kNone;
+  double condition = 0.0;                 ///< of the interaction matrix used
+};
+
+struct Counters {
+  std::uint64_t steps = 0;
+  std::uint64_t ignored_measurements = 0;  ///< non-finite / absurd box or stamp
+  std::uint64_t ignored_ranges = 0;        ///< non-finite / negative / beyond range_max_m
+  std::uint64_t ignored_feedback = 0;      ///< non-finite / absurd twist
+  std::uint64_t clock_faults = 0;          ///< now not increasing, or a gap > 10 periods
+  std::uint64_t ill_conditioned = 0;
+  std::uint64_t protective_stops = 0;      ///< latches
+  std::uint64_t internal_faults = 0;
+};
+
+struct StepOutput {
+  core::Twist twist{};          ///< the command (after limits and wheel saturation)
+  core::WheelCommand wheels{};  ///< eq. 28 of `twist`; always finite
+  StopReason stop_reason = StopReason::kNone;
+  Mode mode = Mode::kStopped;
+  bool emergency = false;             ///< this step braked at the emergency rate
+  bool protective_stop_latched = false;
+  TrackingErrors errors{};
+  Counters counters{};
+};
+
+class Controller {
+ public:
+  Controller(const ServoParams& servo, const core::CameraParams& camera,
+             const core::RobotParams& robot) noexcept;
+
+  /// One control period. Real-time safe.
+  [[nodiscard]] StepOutput step(const StepInput& in) noexcept;
+  /// Clears a latched obstacle stop (an explicit operator command). The next
+  /// step re-latches if the obstacle is still inside the stop distance.
+  void clear_protective_stop() noexcept { protective_latched_ = false; }
+  /// Back to the start-up state (zero command, filters and integrator empty,
+  /// latch cleared, counters kept).
+  void reset() noexcept;
+
+  [[nodiscard]] const ServoParams& params() const noexcept { return p_; }
+  /// The desired box s* (normalised corners) and the box in pixels.
+  [[nodiscard]] const Corners& desired_corners() const noexcept { return desired_; }
+
+ private:
+  struct Command {
+    double v = 0.0;
+    double w = 0.0;
+    bool emergency = false;
+    bool immediate = false;  ///< e-stop: no ramp at all
+  };
+  [[nodiscard]] double step_dt(core::Timestamp now) noexcept;
+  void accept_inputs(const StepInput& in) noexcept;
+  [[nodiscard]] bool obstacle_inside_stop_distance(core::Timestamp now) const noexcept;
+  [[nodiscard]] Command servo_law(const StepInput& in, double dt, StepOutput& out) noexcept;
+  [[nodiscard]] double estimate_depth(const core::Box& box, bool close_range, core::Timestamp now,
+                                      double dt, DepthSource& source) noexcept;
+  void reset_follow_state() noexcept;
+  void shape(const Command& c, double dt, StepOutput& out) noexcept;
+
+  ServoParams p_;
+  CameraModel camera_;
+  core::RobotParams robot_;
+  Corners desired_{};
+  AxisLimits linear_limits_{};
+  AxisLimits angular_limits_{};
+
+  // State.
+  std::optional<core::Timestamp> last_now_;
+  std::optional<core::Measurement> measurement_;  ///< latest accepted one
+  static constexpr std::size_t kMaxSensors = 8;
+  std::array<std::optional<core::RangeReading>, kMaxSensors> ranges_{};
+  std::optional<core::Twist> feedback_;
+  AxisLimiter v_;
+  AxisLimiter w_;
+  Eigen::Vector2d integral_ = Eigen::Vector2d::Zero();  ///< of -J+ e, in (v, w) units * s
+  double depth_m_ = 0.0;          ///< filtered; 0 when unset
+  bool following_ = false;        ///< last step ran the servo law (re-acquisition detection)
+  bool rotating_in_place_ = false;
+  bool saturated_v_ = false;
+  bool saturated_w_ = false;
+  bool protective_latched_ = false;
+  std::optional<core::Timestamp> search_start_;
+  double last_bearing_rad_ = 0.0;
+  Counters counters_{};
+};
+
+}  // namespace followd::servo

@@ -1,0 +1,99 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// Kinematic plant for closed-loop tests of the servo (and reusable by the
+// simulator): a unicycle robot (eq. 28), its camera (pinhole + distortion,
+// mounted `a` ahead of the wheel axis at a height), and a person modelled as
+// an upright 3-D rectangle (width x height) standing on the ground and facing
+// the camera. Header-only, no allocation.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "core/camera_model.hpp"
+#include "core/geometry.hpp"
+#include "servo/camera.hpp"
+#include "servo/diff_drive.hpp"
+
+namespace followd::servo::plant {
+
+struct Person {
+  double x_m = 0.0;  ///< ground position in the world frame
+  double y_m = 0.0;
+  double width_m = 0.5;
+  double height_m = 1.7;
+};
+
+/// Optical centre of the camera in the world frame.
+inline Eigen::Vector3d camera_position(const Pose2& robot, const core::CameraParams& cam) {
+  return {robot.x_m + cam.mount_forward_m * std::cos(robot.yaw_rad),
+          robot.y_m + cam.mount_forward_m * std::sin(robot.yaw_rad), cam.mount_height_m};
+}
+
+/// World point -> camera frame (x right, y down, z along the optical axis,
+/// which points along the robot's heading).
+inline Eigen::Vector3d to_camera(const Pose2& robot, const core::CameraParams& cam,
+                                 const Eigen::Vector3d& world) {
+  const Eigen::Vector3d rel = world - camera_position(robot, cam);
+  const double c = std::cos(robot.yaw_rad);
+  const double s = std::sin(robot.yaw_rad);
+  const double forward = c * rel.x() + s * rel.y();
+  const double left = -s * rel.x() + c * rel.y();
+  return {-left, -rel.z(), forward};
+}
+
+/// The person's four corners (top-left, top-right, bottom-right, bottom-left as
+/// the camera sees them) in the world frame: a rectangle facing the camera.
+inline std::array<Eigen::Vector3d, 4> person_corners(const Pose2& robot,
+                                                     const core::CameraParams& cam,
+                                                     const Person& p) {
+  const Eigen::Vector3d c = camera_position(robot, cam);
+  Eigen::Vector2d d(p.x_m - c.x(), p.y_m - c.y());
+  d.normalize();
+  const Eigen::Vector3d left(-d.y() * 0.5 * p.width_m, d.x() * 0.5 * p.width_m, 0.0);
+  const Eigen::Vector3d foot(p.x_m, p.y_m, 0.0);
+  const Eigen::Vector3d up(0.0, 0.0, p.height_m);
+  return {foot + left + up, foot - left + up, foot - left, foot + left};
+}
+
+/// Horizontal distance from the optical centre to the person.
+inline double camera_distance_m(const Pose2& robot, const core::CameraParams& cam, const Person& p) {
+  const Eigen::Vector3d c = camera_position(robot, cam);
+  return std::hypot(p.x_m - c.x(), p.y_m - c.y());
+}
+
+/// Bearing of the person from the optical axis, positive to the right (image x).
+inline double bearing_rad(const Pose2& robot, const core::CameraParams& cam, const Person& p) {
+  const Eigen::Vector3d q = to_camera(robot, cam, {p.x_m, p.y_m, cam.mount_height_m});
+  return std::atan2(q.x(), q.z());
+}
+
+/// The box a perfect tracker would report: the bounding box of the projected
+/// corners, clipped to the image. Empty when the person is behind the camera
+/// or entirely outside the image.
+inline std::optional<core::Box> observe_box(const Pose2& robot, const core::CameraParams& cam,
+                                            const Person& p) {
+  const CameraModel model(cam);
+  double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+  for (const Eigen::Vector3d& w : person_corners(robot, cam, p)) {
+    const Eigen::Vector3d q = to_camera(robot, cam, w);
+    if (q.z() < 0.05) return std::nullopt;
+    const core::Point2 px = model.to_pixel({q.x() / q.z(), q.y() / q.z()});
+    x0 = std::min(x0, px.x_px);
+    y0 = std::min(y0, px.y_px);
+    x1 = std::max(x1, px.x_px);
+    y1 = std::max(y1, px.y_px);
+  }
+  const double w = cam.width_px;
+  const double h = cam.height_px;
+  x0 = std::clamp(x0, 0.0, w);
+  x1 = std::clamp(x1, 0.0, w);
+  y0 = std::clamp(y0, 0.0, h);
+  y1 = std::clamp(y1, 0.0, h);
+  if (x1 - x0 < 1.0 || y1 - y0 < 1.0) return std::nullopt;
+  return core::Box{x0, y0, x1 - x0, y1 - y0};
+}
+
+}  // namespace followd::servo::plant
