@@ -5,7 +5,7 @@ namespace followd::servo {
 
 void describe(core::FieldVisitor& f, ServoParams& p) {
   f.real("follow_distance_m", p.follow_distance_m, {0.5, 10.0}, "m",
-         "desired camera-to-person depth; sets the desired box s* (method.md 3.3)");
+         "desired distance to the person");
   f.real("follow_band_m", p.follow_band_m, {0.0, 5.0}, "m", "tolerated distance error (paper: 0.5)");
   f.real("person_height_m", p.person_height_m, {0.5, 2.5}, "m",
          "assumed person height: desired box and depth Z = fy*H/h (method.md 3.2)");

@@ -8,7 +8,8 @@ namespace followd::servo {
 
 struct ServoParams {
   // --- Target and desired box (method.md 3.3) ---
-  double follow_distance_m = 2.0;  ///< desired camera-to-person depth (paper: 2 m)
+  /// Desired camera-to-person depth; sets the desired box s* (method.md 3.3, paper: 2 m).
+  double follow_distance_m = 2.0;
   double follow_band_m = 0.5;      ///< tolerated distance error (paper: +-0.5 m)
   double person_height_m = 1.7;    ///< assumed person height H: desired box and depth Z = fy*H/h
   double person_width_m = 0.5;     ///< assumed person width: desired box and close-range depth
