@@ -23,9 +23,10 @@ SUPPORT=(libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json
 # Tests, benchmarks, formatting.
 TEST=(googletest libgtest-dev libgmock-dev libbenchmark-dev clang-format clang-tidy
       systemd file dpkg-dev)
-# Data for the detector measurement (vtest.avi) and the real-kernel tests.
+# Data for the detector measurement (vtest.avi) and the real-kernel tests
+# (python3: the guest checks decode candump recordings and JSON reports).
 DATA=(opencv-doc can-utils v4l-utils qemu-system-x86 busybox-static linux-image-amd64
-      cpio kmod iproute2)
+      cpio kmod iproute2 python3)
 
 export DEBIAN_FRONTEND=noninteractive
 want=("${BUILD[@]}" "${SUPPORT[@]}" "${TEST[@]}" "${DATA[@]}")

@@ -12,20 +12,22 @@
 # Options:
 #   --name NAME        output dir SHARED_DIR/kernel/NAME (default: script name)
 #   --timeout S        bound on the whole qemu run (default 180)
-#   --require FILE     skip (77) when FILE is not an executable; with
-#                      FOLLOWD_KERNEL_STRICT=1 a missing FILE is a failure
+#   --require FILE     skip (77) when FILE is not an executable (its target
+#                      has not landed yet); FOLLOWD_KERNEL_STRICT=1 fails instead
+#   --need FILE        fail when FILE is not an executable (its target exists)
 #   --require-sub BIN SUB   same, when `BIN SUB --help` fails (a subcommand
 #                      that has not landed yet)
 # Environment: FOLLOWD_QEMU_DEBUG=1 shows kernel messages (no `quiet`);
 # FOLLOWD_QEMU_EXTRA="..." appends qemu options (used by the exit-status test).
 set -uo pipefail
 SKIP=77
-name="" timeout_s=180 requires=() subs=()
+name="" timeout_s=180 requires=() needs=() subs=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --name) name=$2; shift 2 ;;
     --timeout) timeout_s=$2; shift 2 ;;
     --require) requires+=("$2"); shift 2 ;;
+    --need) needs+=("$2"); shift 2 ;;
     --require-sub) subs+=("$2|$3"); shift 3 ;;
     --) shift; break ;;
     -*) echo "run-in-qemu: unknown option $1" >&2; exit 1 ;;
@@ -44,6 +46,9 @@ missing() {  # missing WHAT: skip, or fail under FOLLOWD_KERNEL_STRICT=1
   fi
   echo "run-in-qemu: SKIP: $1"; exit $SKIP
 }
+for f in "${needs[@]}"; do
+  [[ -x "$f" ]] || { echo "run-in-qemu: FAIL: $name needs $f: its target exists but it is not built"; exit 1; }
+done
 for f in "${requires[@]}"; do
   [[ -x "$f" ]] || missing "$name needs $f, which is not built"
 done

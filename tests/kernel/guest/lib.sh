@@ -50,3 +50,20 @@ vivid_load() {
   done
   return 1
 }
+
+# canopen_setting KEY: the effective [drive.canopen] value of KEY, from the
+# daemon's own --print-config (so the checks follow the shipped defaults).
+canopen_setting() {
+  "$KT_BIN/followd" --print-config "$@" | awk -v k="$1" '
+    /^\[/ { in_sec = ($0 == "[drive.canopen]") }
+    in_sec && $1 == k && $2 == "=" { v = $3; gsub(/"/, "", v); print v; exit }'
+}
+
+# wait_for SECONDS COMMAND...: polls COMMAND every 0.2 s; 1 on time-out.
+wait_for() {
+  local deadline=$(( $(date +%s) + $1 )); shift
+  until "$@"; do
+    [[ $(date +%s) -ge $deadline ]] && return 1
+    sleep 0.2
+  done
+}

@@ -1,0 +1,73 @@
+# SPDX-License-Identifier: Apache-2.0
+# guest/daemon.sh BIN_DIR: the daemon on real kernel devices. `followd run`
+# with the V4L2 camera on vivid and the CANopen drives on vcan0 (the CiA 402
+# simulator as a separate process) runs a few seconds, then gets SIGTERM: it
+# must exit 0, and its last frames on the bus must command zero velocity and
+# disable the drives (candump recording).
+source "$(dirname "$0")/lib.sh"
+export KT_BIN=$1
+canlog="python3 $(dirname "$0")/canlog.py"
+
+check "ip link add vcan0 type vcan" vcan_up vcan0
+dev=$(vivid_load) && pass "vivid capture node $dev" || fail "vivid did not load"
+
+# vivid offers no MJPEG (see kernel_smoke), so the daemon captures YUYV.
+cfg=$KT_OUT/followd.toml
+cat >"$cfg" <<TOML
+[camera.source]
+backend = "v4l2"
+device = "${dev:-/dev/video0}"
+pixel_format = "YUYV"
+width_px = 640
+height_px = 480
+fps = 25.0
+
+[drive]
+backend = "canopen"
+
+[drive.canopen]
+interface = "vcan0"
+
+[range]
+backend = "sim"
+
+[daemon]
+control_socket = "/run/followd-control.sock"
+TOML
+check "daemon config accepted (followd --check-config)" "$KT_BIN/followd" --check-config "$cfg"
+left=$(canopen_setting left_node_id --config "$cfg") right=$(canopen_setting right_node_id --config "$cfg")
+master=$(canopen_setting master_node_id --config "$cfg")
+ids=(--nodes "$left,$right" --master "$master")
+echo "config: drives $left,$right, master $master"
+
+candump_start vcan0 "$KT_OUT/daemon.candump"
+"$KT_BIN/followd-drive-sim" --can vcan0 --nodes "$left,$right" >"$KT_OUT/drive-sim.log" 2>&1 &
+sim_pid=$!
+sleep 0.5
+check "followd-drive-sim running on vcan0" kill -0 "$sim_pid"
+
+"$KT_BIN/followd" run --config "$cfg" >"$KT_OUT/followd-run.log" 2>&1 &
+daemon_pid=$!
+# Running = the drives were brought to Operation Enabled by the daemon.
+if wait_for 30 $canlog enabled "$KT_OUT/daemon.candump" "${ids[@]}"; then
+  pass "daemon brought the drives to Operation Enabled"
+else
+  fail "drives never reached Operation Enabled under the daemon within 30 s"
+fi
+sleep 3
+check "daemon still running after ~3 s" kill -0 "$daemon_pid"
+kill -TERM "$daemon_pid"
+# SIGTERM: zero command, wait for the drives or their time-out, deactivate.
+if wait_for 15 bash -c "! kill -0 $daemon_pid 2>/dev/null"; then
+  wait "$daemon_pid"; rc=$?
+  check "daemon exits 0 on SIGTERM (got $rc)" test "$rc" -eq 0
+else
+  fail "daemon still running 15 s after SIGTERM"; kill -KILL "$daemon_pid"
+fi
+candump_stop
+kill -TERM "$sim_pid" 2>/dev/null; wait "$sim_pid" 2>/dev/null
+echo "--- followd run log (last 40 lines)"; tail -n 40 "$KT_OUT/followd-run.log"
+echo "--- bus ($(wc -l <"$KT_OUT/daemon.candump") frames)"
+check "after SIGTERM: last commands are zero velocity and disable the drives" \
+  $canlog final-stop "$KT_OUT/daemon.candump" "${ids[@]}"
+finish
