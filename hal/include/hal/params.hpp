@@ -54,11 +54,13 @@ struct ModbusParams {
   int slave_id = 1;
   int response_timeout_ms = 30;      ///< per request; libmodbus's own default is 500 ms
   int max_consecutive_failures = 3;  ///< failed transactions in a row before the drive faults
+  int cycle_ms = 10;                 ///< bus cycle: write targets + read feedback
+  int command_timeout_ms = 200;      ///< no command() for this long: the bus thread sends 0 rpm
   double actual_rpm_per_count = 0.1; ///< scale of the actual-speed registers
   int counts_per_rev = 4096;         ///< encoder counts per wheel revolution
   double max_rpm = 300.0;            ///< commands are clamped to +-max_rpm
-  bool left_inverted = false;        ///< motor turns backwards for a positive command
-  bool right_inverted = true;        ///< mirrored mounting: right motor counts reversed
+  bool invert_left = false;        ///< motor turns backwards for a positive command
+  bool invert_right = true;        ///< mirrored mounting: right motor counts reversed
   ModbusRegisterMap registers;
 };
 
