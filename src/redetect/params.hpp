@@ -1,13 +1,60 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
-// Re-detection parameters (method.md section 2). Defaults live here only.
+// Re-detection parameters (method.md section 2, paper section IV). Defaults
+// live here only; `describe` documents every key for the config file.
+#include <cstdint>
+
 #include "core/fields.hpp"
 
 namespace followd::redetect {
 
+/// When the tracker's output stops being the target (method.md 2.1).
+struct LossParams {
+  double min_peak = 0.20;          ///< response peak below this is a weak frame
+  double min_psr = 4.0;            ///< PSR below this is a weak frame
+  std::int64_t weak_frames = 3;    ///< consecutive weak frames that declare the loss
+  double confident_peak = 0.35;    ///< peak at or above this (and PSR) is a confident frame
+  double confident_psr = 7.0;      ///< PSR at or above this (and peak) is a confident frame
+  double min_inside = 0.5;         ///< box area fraction inside the image below this: lost
+  double max_scale_jump = 0.3;     ///< |h/h_prev - 1| above this in one frame: lost
+  double max_jump_heights = 1.0;   ///< centre moving more than this many box heights in one frame: lost
+};
+
+/// Ring of snapshots from confident frames (method.md 2.1 "memory").
+struct MemoryParams {
+  std::int64_t snapshot_every = 5;  ///< confident frames between two snapshots
+  std::int64_t freeze_lag = 2;      ///< snapshots skipped back from the newest when freezing
+};
+
+/// HOG people detector (Dalal-Triggs, OpenCV's default 64x128 SVM).
+struct DetectorParams {
+  double hit_threshold = 0.0;    ///< SVM margin a window must exceed
+  double scale_step = 1.1;       ///< pyramid scale factor between levels (1.05-1.2)
+  std::int64_t max_levels = 12;  ///< pyramid levels at most (bounds the time)
+  std::int64_t stride_px = 8;    ///< window stride in (scaled) pixels
+  double upscale = 1.5;          ///< magnification of a region of unknown person size
+  double window_person_px = 96.0;  ///< person height the 128 px window holds (INRIA margin)
+  double budget_ms = 30.0;       ///< longest one detection pass may hold the vision worker
+};
+
+/// Verification rules 1-3 and re-location (method.md 2.2-2.3, paper eq. 23-27).
+struct RuleParams {
+  double accept_threshold = 0.25;   ///< rule 3 epsilon_j: minimum memory response (eq. 25)
+  double gate_heights = 1.0;        ///< rule 1: gate radius at loss, in target heights (eq. 23)
+  double gate_growth_heights_s = 1.0;  ///< rule 1: gate growth per second lost, in target heights
+  double gate_ego_gain = 0.5;       ///< rule 1: extra radius per pixel of ego-motion since loss
+  double max_size_ratio = 1.6;      ///< a candidate's height within [1/r, r] of the memory's
+  std::int64_t confirm_passes = 2;  ///< consecutive passes that must agree before acceptance
+  double confirm_px = 0.5;          ///< agreement radius of two passes, in target heights
+  std::int64_t relocate_iterations = 2;  ///< eq. 26-27 refinements of the accepted centre
+  double search_timeout_s = 30.0;   ///< after this the guider reports the target as gone
+};
+
 struct RedetectParams {
-  double accept_threshold = 0.25;  ///< rule 3 epsilon_j: minimum memory response to accept
-  double budget_ms = 30.0;         ///< longest a detection pass may hold the vision worker
+  LossParams loss;
+  MemoryParams memory;
+  DetectorParams detector;
+  RuleParams rules;
 };
 
 void describe(core::FieldVisitor& f, RedetectParams& p);

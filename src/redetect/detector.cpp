@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "redetect/detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace followd::redetect {
+
+namespace {
+constexpr double kWindowHeightPx = 128.0;  // the default people detector's window
+}
+
+core::Box person_box_from_window(const cv::Rect2d& window) {
+  return {window.x + 0.1 * window.width, window.y + 0.07 * window.height, 0.8 * window.width,
+          0.8 * window.height};
+}
+
+HogPeopleDetector::HogPeopleDetector(const DetectorParams& params, double max_size_ratio)
+    : params_(params), max_size_ratio_(max_size_ratio) {
+  hog_.setSVMDetector(cv::HOGDescriptor::getDefaultPeopleDetector());
+  hog_.nlevels = static_cast<int>(params_.max_levels);
+}
+
+HogPeopleDetector::Plan HogPeopleDetector::plan(const SearchRegion& region) const {
+  if (region.person_h_px <= 0.0) return {params_.upscale, static_cast<int>(params_.max_levels)};
+  // Smallest expected person (h / ratio) fills the window exactly: levels
+  // then only need to reach the largest (h * ratio).
+  const double smallest = region.person_h_px / max_size_ratio_;
+  const double resize = std::clamp(params_.window_person_px / smallest, 0.2, 3.0);
+  const double span = max_size_ratio_ * max_size_ratio_;
+  const int levels = static_cast<int>(std::ceil(std::log(span) / std::log(params_.scale_step))) + 1;
+  return {resize, std::min(levels, static_cast<int>(params_.max_levels))};
+}
+
+void HogPeopleDetector::detect(const cv::Mat& frame, const SearchRegion& region,
+                               std::vector<Detection>& out) {
+  out.clear();
+  if (frame.empty()) return;
+  const cv::Rect roi = region.roi & cv::Rect(0, 0, frame.cols, frame.rows);
+  const Plan p = plan(region);
+  // The region must hold at least one window after resizing.
+  const double min_side_px = kWindowHeightPx / p.resize;
+  if (roi.height < min_side_px || roi.width < 0.5 * min_side_px) return;
+
+  const cv::Mat view = frame(roi);
+  if (view.channels() == 3) {
+    cv::cvtColor(view, gray_, cv::COLOR_BGR2GRAY);
+  } else {
+    view.copyTo(gray_);
+  }
+  if (std::abs(p.resize - 1.0) > 1e-3) {
+    cv::resize(gray_, scaled_, cv::Size(), p.resize, p.resize,
+               p.resize > 1.0 ? cv::INTER_LINEAR : cv::INTER_AREA);
+  } else {
+    std::swap(scaled_, gray_);
+  }
+  hog_.nlevels = p.levels;
+  const int stride = static_cast<int>(params_.stride_px);
+  found_.clear();
+  weights_.clear();
+  try {
+    hog_.detectMultiScale(scaled_, found_, weights_, params_.hit_threshold, cv::Size(stride, stride),
+                          cv::Size(0, 0), params_.scale_step, 2.0, false);
+  } catch (const cv::Exception&) {
+    return;  // a bad frame yields no candidates; the caller keeps searching
+  }
+  out.reserve(found_.size());
+  for (std::size_t i = 0; i < found_.size(); ++i) {
+    const cv::Rect2d w{roi.x + found_[i].x / p.resize, roi.y + found_[i].y / p.resize,
+                       found_[i].width / p.resize, found_[i].height / p.resize};
+    out.push_back({person_box_from_window(w), i < weights_.size() ? weights_[i] : 0.0});
+  }
+}
+
+}  // namespace followd::redetect

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// People detectors that propose re-detection candidates (method.md 2.2, the
+// set Omega of paper section IV.A). The re-detector only sees this interface,
+// so the HOG detector can be swapped for a faster or better one, and tests use
+// fakes.
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/objdetect.hpp>
+
+#include "core/geometry.hpp"
+#include "redetect/params.hpp"
+
+namespace followd::redetect {
+
+struct Detection {
+  core::Box box{};     ///< tight person box in frame pixels
+  double score = 0.0;  ///< detector confidence (SVM margin for HOG); larger is surer
+};
+
+/// Where and at which size to look. A region lets one full pass be split into
+/// several shorter ones across frames (the per-pass budget).
+struct SearchRegion {
+  cv::Rect roi;                ///< frame pixels; clipped to the frame
+  double person_h_px = 0.0;    ///< expected person height, 0 when unknown
+};
+
+class Detector {
+ public:
+  virtual ~Detector() = default;
+  /// Replaces `out` with the people found in `region` of `frame` (BGR or gray).
+  /// Boxes are in frame pixels. Allocates (OpenCV pyramid); never throws.
+  virtual void detect(const cv::Mat& frame, const SearchRegion& region,
+                      std::vector<Detection>& out) = 0;
+};
+
+/// OpenCV's HOG + linear SVM people detector (getDefaultPeopleDetector, no
+/// model file). The 64x128 window holds a person of about 96 px, so smaller
+/// people are only found when the region is magnified: with an unknown size
+/// the region is upscaled by `upscale`; with a known size (the memorised
+/// target height) it is rescaled so that a person of 0.6x that height fills
+/// the window and the pyramid is cut to the levels covering up to
+/// `max_size_ratio`x, which also shrinks large people (fast).
+class HogPeopleDetector final : public Detector {
+ public:
+  explicit HogPeopleDetector(const DetectorParams& params, double max_size_ratio = 1.6);
+  void detect(const cv::Mat& frame, const SearchRegion& region,
+              std::vector<Detection>& out) override;
+
+  /// The magnification applied to a region and the pyramid levels used.
+  struct Plan {
+    double resize = 1.0;
+    int levels = 1;
+  };
+  [[nodiscard]] Plan plan(const SearchRegion& region) const;
+
+ private:
+  DetectorParams params_;
+  double max_size_ratio_;
+  cv::HOGDescriptor hog_;
+  cv::Mat gray_;
+  cv::Mat scaled_;
+  std::vector<cv::Rect> found_;
+  std::vector<double> weights_;
+};
+
+/// The window rectangle HOG returns holds the person with a margin; this
+/// shrinks it to the person (the proportions of OpenCV's peopledetect sample).
+[[nodiscard]] core::Box person_box_from_window(const cv::Rect2d& window);
+
+}  // namespace followd::redetect

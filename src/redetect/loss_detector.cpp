@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "redetect/loss_detector.hpp"
+
+#include <cmath>
+
+namespace followd::redetect {
+
+const char* to_string(LossCause c) noexcept {
+  switch (c) {
+    case LossCause::kNone: return "none";
+    case LossCause::kWeakResponse: return "weak_response";
+    case LossCause::kLeftImage: return "left_image";
+    case LossCause::kScaleJump: return "scale_jump";
+    case LossCause::kPositionJump: return "position_jump";
+    case LossCause::kTrackerLost: return "tracker_lost";
+  }
+  return "unknown";
+}
+
+double inside_fraction(const core::Box& box, cv::Size frame_size) noexcept {
+  if (!box.valid()) return 0.0;
+  const core::Box image{0.0, 0.0, static_cast<double>(frame_size.width),
+                        static_cast<double>(frame_size.height)};
+  const double iw = std::min(box.right_px(), image.right_px()) - std::max(box.x_px, 0.0);
+  const double ih = std::min(box.bottom_px(), image.bottom_px()) - std::max(box.y_px, 0.0);
+  if (iw <= 0.0 || ih <= 0.0) return 0.0;
+  return iw * ih / box.area_px2();
+}
+
+void LossDetector::reset() noexcept {
+  weak_run_ = 0;
+  has_previous_ = false;
+}
+
+LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_size) noexcept {
+  LossVerdict v;
+  const auto lose = [&](LossCause c) {
+    v.lost = true;
+    v.cause = c;
+    has_previous_ = false;
+    weak_run_ = 0;
+    return v;
+  };
+  if (r.lost || !r.box.valid() || !std::isfinite(r.peak) || !std::isfinite(r.psr))
+    return lose(LossCause::kTrackerLost);
+  if (inside_fraction(r.box, frame_size) < params_.min_inside) return lose(LossCause::kLeftImage);
+  if (has_previous_) {
+    const double scale = r.box.h_px / previous_.h_px;
+    if (std::abs(scale - 1.0) > params_.max_scale_jump) return lose(LossCause::kScaleJump);
+    if (core::center_distance_px(r.box, previous_) > params_.max_jump_heights * previous_.h_px)
+      return lose(LossCause::kPositionJump);
+  }
+  previous_ = r.box;
+  has_previous_ = true;
+  const bool weak = r.peak < params_.min_peak || r.psr < params_.min_psr;
+  weak_run_ = weak ? weak_run_ + 1 : 0;
+  if (weak_run_ >= params_.weak_frames) return lose(LossCause::kWeakResponse);
+  // A box touching the border is not confident either: part of the sample is
+  // outside the image and would teach the memory the image edge.
+  v.confident = r.peak >= params_.confident_peak && r.psr >= params_.confident_psr &&
+                inside_fraction(r.box, frame_size) > 0.999;
+  return v;
+}
+
+}  // namespace followd::redetect

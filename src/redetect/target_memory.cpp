@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "redetect/target_memory.hpp"
+
+namespace followd::redetect {
+
+void TargetMemory::clear() noexcept {
+  next_ = count_ = 0;
+  frame_ = 0;
+  confident_run_ = 0;
+  decline_start_ = -1;
+  frozen_.reset();
+}
+
+void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool confident) {
+  ++frame_;
+  if (!confident) {
+    if (decline_start_ < 0) decline_start_ = frame_;
+    confident_run_ = 0;
+    return;
+  }
+  decline_start_ = -1;
+  // The first confident frame of a run is stored at once so that even a short
+  // confident stretch leaves a memory; then one every `snapshot_every`.
+  if (confident_run_++ % params_.snapshot_every != 0) return;
+  appearance_.store(next_, frame, box);
+  slots_[next_] = {box, frame_};
+  next_ = (next_ + 1) % slots_.size();
+  if (count_ < slots_.size()) ++count_;
+}
+
+bool TargetMemory::freeze() {
+  if (count_ == 0) return false;
+  // Newest first: skip snapshots taken at or after the decline began, then
+  // `freeze_lag` more (they were trained while the drift was building up).
+  const std::int64_t limit = decline_start_ < 0 ? frame_ + 1 : decline_start_;
+  std::int64_t lag = params_.freeze_lag;
+  std::optional<std::size_t> chosen;
+  std::size_t oldest = 0;
+  for (std::size_t k = 0; k < count_; ++k) {
+    const std::size_t i = (next_ + slots_.size() - 1 - k) % slots_.size();
+    oldest = i;
+    if (slots_[i].frame >= limit) continue;
+    if (lag-- > 0) continue;
+    chosen = i;
+    break;
+  }
+  // Fewer snapshots than the lag asks for: the oldest one is the safest.
+  const std::size_t slot = chosen.value_or(oldest);
+  appearance_.freeze(slot);
+  frozen_ = slots_[slot].box;
+  return true;
+}
+
+std::optional<core::Box> TargetMemory::frozen_box() const noexcept { return frozen_; }
+
+}  // namespace followd::redetect

@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// The target's memory (method.md 2.1): a ring of model snapshots taken on
+// confident frames only. When the target is lost, the snapshot frozen is one
+// from before the confidence started to drop (and `freeze_lag` snapshots
+// older than the newest such one), so the drift of the last frames before the
+// loss never enters the memory. Real-time safe apart from what
+// Appearance::store does.
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "core/geometry.hpp"
+#include "redetect/appearance.hpp"
+#include "redetect/params.hpp"
+
+namespace followd::redetect {
+
+class TargetMemory {
+ public:
+  TargetMemory(const MemoryParams& params, Appearance& appearance)
+      : params_(params), appearance_(appearance) {}
+
+  /// Forgets every snapshot (a new target).
+  void clear() noexcept;
+  /// Call on every tracked frame; `confident` from the LossDetector.
+  void observe(const cv::Mat& frame, const core::Box& box, bool confident);
+  /// Freezes the memory; false when no confident snapshot exists.
+  bool freeze();
+  /// Box (size) of the target when the frozen snapshot was taken.
+  [[nodiscard]] std::optional<core::Box> frozen_box() const noexcept;
+  [[nodiscard]] std::size_t snapshots() const noexcept { return count_; }
+
+ private:
+  struct Slot {
+    core::Box box{};
+    std::int64_t frame = 0;
+  };
+  MemoryParams params_;
+  Appearance& appearance_;
+  std::array<Slot, Appearance::kSlots> slots_{};
+  std::size_t next_ = 0;   ///< ring write position
+  std::size_t count_ = 0;  ///< valid snapshots
+  std::int64_t frame_ = 0;
+  std::int64_t confident_run_ = 0;
+  std::int64_t decline_start_ = -1;  ///< first frame of the current non-confident run
+  std::optional<core::Box> frozen_;
+};
+
+}  // namespace followd::redetect

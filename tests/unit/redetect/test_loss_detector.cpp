@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: Apache-2.0
+#include <gtest/gtest.h>
+
+#include "redetect/loss_detector.hpp"
+
+namespace followd::redetect {
+namespace {
+
+const cv::Size kFrame{320, 240};
+// Defaults: min_peak 0.2, min_psr 4, weak_frames 3, confident 0.35 / 7.
+const track::TrackResult kStrong{{100, 60, 40, 100}, 0.6, 12.0, false};
+
+track::TrackResult weak() { return {{100, 60, 40, 100}, 0.1, 3.0, false}; }
+
+TEST(LossDetector, weak_response_for_weak_frames_in_a_row_declares_loss) {
+  LossDetector d(LossParams{});
+  ASSERT_FALSE(d.update(kStrong, kFrame).lost);
+  EXPECT_FALSE(d.update(weak(), kFrame).lost);
+  EXPECT_FALSE(d.update(weak(), kFrame).lost);
+  const auto v = d.update(weak(), kFrame);  // third weak frame = weak_frames
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, LossCause::kWeakResponse);
+}
+
+TEST(LossDetector, a_strong_frame_resets_the_weak_run) {
+  LossDetector d(LossParams{});
+  EXPECT_FALSE(d.update(weak(), kFrame).lost);
+  EXPECT_FALSE(d.update(weak(), kFrame).lost);
+  EXPECT_FALSE(d.update(kStrong, kFrame).lost);
+  EXPECT_FALSE(d.update(weak(), kFrame).lost);
+  EXPECT_FALSE(d.update(weak(), kFrame).lost);
+}
+
+TEST(LossDetector, box_mostly_outside_the_image_is_lost) {
+  LossDetector d(LossParams{});
+  auto r = kStrong;
+  r.box.x_px = -25.0;  // 15 of 40 px inside: 0.375 < min_inside 0.5
+  const auto v = d.update(r, kFrame);
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, LossCause::kLeftImage);
+}
+
+TEST(LossDetector, box_touching_the_border_is_tracked_but_not_confident) {
+  LossDetector d(LossParams{});
+  auto r = kStrong;
+  r.box.x_px = -10.0;  // 30 of 40 px inside
+  const auto v = d.update(r, kFrame);
+  EXPECT_FALSE(v.lost);
+  EXPECT_FALSE(v.confident);
+  LossDetector fresh(LossParams{});
+  EXPECT_TRUE(fresh.update(kStrong, kFrame).confident);  // same response, fully inside
+}
+
+TEST(LossDetector, sudden_scale_jump_is_lost) {
+  LossDetector d(LossParams{});
+  ASSERT_FALSE(d.update(kStrong, kFrame).lost);
+  auto r = kStrong;
+  r.box.h_px = 140.0;  // +40 % > max_scale_jump 30 %
+  const auto v = d.update(r, kFrame);
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, LossCause::kScaleJump);
+}
+
+TEST(LossDetector, sudden_position_jump_is_lost) {
+  LossDetector d(LossParams{});
+  ASSERT_FALSE(d.update(kStrong, kFrame).lost);
+  auto r = kStrong;
+  r.box.x_px += 120.0;  // 1.2 box heights > max_jump_heights 1.0
+  const auto v = d.update(r, kFrame);
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, LossCause::kPositionJump);
+}
+
+TEST(LossDetector, tracker_reported_loss_and_bad_numbers_are_lost) {
+  LossDetector d(LossParams{});
+  auto r = kStrong;
+  r.lost = true;
+  EXPECT_EQ(d.update(r, kFrame).cause, LossCause::kTrackerLost);
+  r = kStrong;
+  r.peak = std::nan("");
+  EXPECT_EQ(d.update(r, kFrame).cause, LossCause::kTrackerLost);
+}
+
+}  // namespace
+}  // namespace followd::redetect

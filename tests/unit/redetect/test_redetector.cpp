@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: Apache-2.0
+// Scenario tests on synthetic frames: textured figures on a noise background,
+// an NCC template tracker standing in for the correlation filter and an oracle
+// people detector (the rules, not the detector, are under test here).
+#include <gtest/gtest.h>
+
+#include "fakes.hpp"
+#include "redetect/redetector.hpp"
+
+namespace followd::redetect {
+namespace {
+
+using testing::Figure;
+using testing::NccTracker;
+using testing::OracleDetector;
+using testing::Scene;
+using testing::textured_figure;
+
+constexpr double kFps = 30.0;
+
+RedetectParams ncc_params() {
+  RedetectParams p;
+  // Normalised cross-correlation peaks near 1 on the target and rarely above
+  // 0.4 on an unrelated texture; the KCF defaults are for KCF's response scale.
+  p.loss.min_peak = 0.5;
+  p.loss.confident_peak = 0.8;
+  p.loss.min_psr = 3.0;
+  p.loss.confident_psr = 4.0;
+  p.rules.accept_threshold = 0.6;
+  return p;
+}
+
+class RedetectorScenario : public ::testing::Test {
+ protected:
+  Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  Figure stranger{textured_figure(40, 100, 22), {30, 120}};
+  NccTracker tracker;
+  OracleDetector detector;
+  RedetectParams params = ncc_params();
+  Redetector rd{params, detector, tracker};
+
+  /// Tracks the target walking left at 5 px/frame until the re-detector
+  /// declares it lost; returns the frames it took.
+  int walk_out_left() {
+    const cv::Mat first = scene.render({target});
+    EXPECT_TRUE(tracker.init(first, target.box()));
+    rd.start(first, target.box());
+    for (int i = 1; i < 100; ++i) {
+      target.center.x_px -= 5.0;
+      const cv::Mat frame = scene.render({target});
+      const auto v = rd.on_tracking(frame, tracker.update(frame));
+      if (v.lost) return i;
+    }
+    return -1;
+  }
+};
+
+TEST_F(RedetectorScenario, person_leaving_on_the_left_is_lost_and_searched_on_the_left) {
+  const int frames = walk_out_left();
+  // Starts at x = 160 and is 40 px wide: the box is less than half inside
+  // once the centre passes x = 0, i.e. after about 32 frames.
+  ASSERT_GT(frames, 0);
+  EXPECT_LE(frames, 34);
+  EXPECT_TRUE(rd.lost());
+  EXPECT_EQ(rd.search_side(), core::Side::kLeft);
+  EXPECT_GT(tracker.stores, 1);  // confident frames entered the memory
+}
+
+TEST_F(RedetectorScenario, a_different_person_where_the_target_left_is_not_acquired) {
+  ASSERT_GT(walk_out_left(), 0);
+  detector.visible = {stranger};
+  const cv::Mat frame = scene.render({stranger});
+  double best_seen = 0.0;
+  for (int i = 0; i < 60; ++i) {
+    EXPECT_FALSE(rd.search(frame, i / kFps).has_value()) << "frame " << i;
+    best_seen = std::max(best_seen, rd.last_pass().best_peak);
+  }
+  // The stranger was a candidate every pass (oracle detector) and was
+  // rejected on its response, not overlooked.
+  EXPECT_GT(detector.calls, 0);
+  EXPECT_LT(best_seen, params.rules.accept_threshold);
+  EXPECT_EQ(tracker.resumes, 0);
+  EXPECT_TRUE(rd.lost());
+}
+
+TEST_F(RedetectorScenario, returning_target_is_reacquired_within_20_px) {
+  ASSERT_GT(walk_out_left(), 0);
+  // Away for a second, then it walks back in from the left at 3 px/frame.
+  const cv::Mat empty = scene.render({});
+  for (int i = 0; i < 30; ++i) EXPECT_FALSE(rd.search(empty, i / kFps).has_value());
+  target.center = {25.0, 120.0};  // fully in view (half width 20)
+  std::optional<core::Box> found;
+  int i = 30;
+  for (; i < 60 && !found; ++i) {
+    target.center.x_px += 3.0;
+    detector.visible = {target};
+    found = rd.search(scene.render({target}), i / kFps);
+  }
+  ASSERT_TRUE(found.has_value());
+  EXPECT_LE(i - 30, 5);  // confirm_passes = 2 passes, plus strips when the gate is wide
+  EXPECT_LE(core::center_distance_px(*found, target.box()), 20.0);
+  EXPECT_FALSE(rd.lost());
+  EXPECT_EQ(tracker.resumes, 1);
+  // Tracking goes on from the resumed model.
+  target.center.x_px += 3.0;
+  const cv::Mat next = scene.render({target});
+  const auto r = tracker.update(next);
+  EXPECT_FALSE(rd.on_tracking(next, r).lost);
+  EXPECT_LE(core::center_distance_px(r.box, target.box()), 20.0);
+}
+
+TEST_F(RedetectorScenario, target_next_to_a_stranger_is_reacquired_not_the_stranger) {
+  ASSERT_GT(walk_out_left(), 0);
+  target.center = {60.0, 120.0};
+  stranger.center = {130.0, 120.0};
+  detector.visible = {target, stranger};
+  const cv::Mat frame = scene.render({target, stranger});
+  std::optional<core::Box> found;
+  for (int i = 0; i < 10 && !found; ++i) found = rd.search(frame, 0.2 + i / kFps);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_LE(core::center_distance_px(*found, target.box()), 20.0);
+}
+
+TEST_F(RedetectorScenario, rule1_gate_follows_the_ego_motion) {
+  ASSERT_GT(walk_out_left(), 0);
+  // The target reappears 400 px right of where it left: too far for the
+  // gate right after the loss (radius 1 height + growth), unless the robot's
+  // own rotation explains the shift. The frame is widened to hold it.
+  Scene wide{640, 240, 5};
+  target.center = {rd.last_box().center().x_px + 400.0, 120.0};
+  detector.visible = {target};
+  const cv::Mat frame = wide.render({target});
+  const double t = 0.1;
+  ASSERT_LT(rd.gate_radius_px(100.0, t, 0.0), 400.0);
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(rd.search(frame, t).has_value());
+  std::optional<core::Box> found;
+  for (int i = 0; i < 6 && !found; ++i) found = rd.search(frame, t, 400.0);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_LE(core::center_distance_px(*found, target.box()), 20.0);
+}
+
+}  // namespace
+}  // namespace followd::redetect

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: Apache-2.0
+#include <gtest/gtest.h>
+
+#include "fakes.hpp"
+#include "redetect/target_memory.hpp"
+
+namespace followd::redetect {
+namespace {
+
+/// Records which slot was stored at which frame, and which was frozen.
+class RecordingAppearance final : public Appearance {
+ public:
+  std::array<double, kSlots> stored_h{};
+  std::size_t frozen = 99;
+  void store(std::size_t slot, const cv::Mat&, const core::Box& box) override {
+    stored_h.at(slot) = box.h_px;
+  }
+  void freeze(std::size_t slot) override { frozen = slot; }
+  [[nodiscard]] Probe probe(const cv::Mat&, core::Point2, double) const override { return {}; }
+  bool resume(const cv::Mat&, const core::Box&) override { return true; }
+};
+
+// The box height encodes the frame number so the frozen snapshot is readable.
+core::Box box_of_frame(int frame) { return {0, 0, 10, static_cast<double>(frame)}; }
+
+TEST(TargetMemory, freezes_a_snapshot_from_before_the_confidence_dropped) {
+  MemoryParams p;
+  p.snapshot_every = 5;
+  p.freeze_lag = 0;
+  RecordingAppearance a;
+  TargetMemory m(p, a);
+  const cv::Mat frame;
+  // Confident frames 1..20: snapshots at frames 1, 6, 11, 16 (every 5th of the run).
+  for (int f = 1; f <= 20; ++f) m.observe(frame, box_of_frame(f), true);
+  // Drift: frames 21..23 are not confident and must not enter the memory.
+  for (int f = 21; f <= 23; ++f) m.observe(frame, box_of_frame(f), false);
+  ASSERT_TRUE(m.freeze());
+  EXPECT_EQ(m.snapshots(), 4U);
+  ASSERT_TRUE(m.frozen_box().has_value());
+  EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 16.0);
+  EXPECT_EQ(a.frozen, 3U);
+}
+
+TEST(TargetMemory, freeze_lag_skips_the_newest_snapshots) {
+  MemoryParams p;
+  p.snapshot_every = 5;
+  p.freeze_lag = 2;
+  RecordingAppearance a;
+  TargetMemory m(p, a);
+  const cv::Mat frame;
+  for (int f = 1; f <= 20; ++f) m.observe(frame, box_of_frame(f), true);
+  ASSERT_TRUE(m.freeze());
+  // Newest is frame 16; two back is frame 6.
+  EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 6.0);
+}
+
+TEST(TargetMemory, ring_keeps_only_the_newest_snapshots) {
+  MemoryParams p;
+  p.snapshot_every = 1;
+  p.freeze_lag = 7;
+  RecordingAppearance a;
+  TargetMemory m(p, a);
+  const cv::Mat frame;
+  for (int f = 1; f <= 20; ++f) m.observe(frame, box_of_frame(f), true);
+  ASSERT_TRUE(m.freeze());
+  // Ring of 8 holds frames 13..20; lag 7 from frame 20 is frame 13.
+  EXPECT_EQ(m.snapshots(), 8U);
+  EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 13.0);
+}
+
+TEST(TargetMemory, without_a_confident_frame_nothing_can_be_frozen) {
+  RecordingAppearance a;
+  TargetMemory m(MemoryParams{}, a);
+  m.observe(cv::Mat(), box_of_frame(1), false);
+  EXPECT_FALSE(m.freeze());
+  EXPECT_FALSE(m.frozen_box().has_value());
+}
+
+}  // namespace
+}  // namespace followd::redetect
