@@ -35,6 +35,8 @@ add_subdirectory(src/guider)
 add_subdirectory(src/app)
 add_subdirectory(tools)
 
+include(cmake/Packaging.cmake)
+
 if(FOLLOWD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

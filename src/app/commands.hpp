@@ -26,6 +26,7 @@ struct GlobalOptions {
 using CommandRunner = std::function<int()>;
 
 // One line per subcommand; each issue adds its own.
-// void add_run_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run);
+void add_run_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run);
+void add_replay_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run);
 
 }  // namespace followd::app

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
 # Pure logic joining tracker, re-detector and servo: no threads, no hardware.
 followd_library(guider
-  SOURCES params.cpp vision_worker.cpp servo_stage.cpp
+  SOURCES params.cpp vision_worker.cpp servo_stage.cpp servo_law.cpp
   PUBLIC_LIBS followd::redetect followd::servo followd::hal)

@@ -5,6 +5,7 @@
 // a thin adapter (guider/adapters.hpp). Called on one thread (the vision
 // worker's, or the servo loop's for MotionLaw), never concurrently.
 #include <optional>
+#include <span>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -23,28 +24,29 @@ class PersonDetector {
   virtual void detect(const cv::Mat& image, std::vector<core::Box>& people) = 0;
 };
 
-/// Decides from tracker results that the target is lost (method.md 2.1).
+/// Decides from tracker results that the target is lost (method.md 2.1),
+/// and keeps the target's memory from the confident frames (2.1 "Memory").
+/// Without one, the worker's fallback is the tracker's own lost flag and the
+/// box centre leaving the image.
 class LossJudge {
  public:
   virtual ~LossJudge() = default;
-  /// A new target (or a re-acquired one) is being tracked from `box`.
-  virtual void reset(const core::Box& box) = 0;
-  /// nullptr while the target is held; otherwise a static reason text.
-  virtual const char* judge(const track::TrackResult& r, const cv::Size& image) = 0;
+  /// A new target is being tracked from `box` (forget the previous one).
+  virtual void start(const cv::Mat& image, const core::Box& box) = 0;
+  /// Every tracked frame: nullptr while the target is held, else a static
+  /// reason text.
+  virtual const char* judge(const cv::Mat& image, const track::TrackResult& r) = 0;
 };
 
 /// Finds the same target again after a loss (method.md 2.2-2.3).
 class Reacquirer {
  public:
   virtual ~Reacquirer() = default;
-  /// Tracking is confident on this frame (feeds the target's memory).
-  virtual void on_confident(const cv::Mat& image, const track::TrackResult& r) = 0;
-  /// The target was just declared lost at `last_box`.
-  virtual void on_lost(const cv::Mat& image, const core::Box& last_box, core::Timestamp stamp) = 0;
-  /// One search attempt on a frame. On success the tracker has been resumed
-  /// at the returned box (model restored from memory) and tracking continues.
-  virtual std::optional<core::Box> search(const cv::Mat& image, core::Timestamp stamp) = 0;
-  /// Side the target was last seen going; kUnknown lets the guider decide.
+  /// One search attempt on a frame, `seconds_lost` after the loss. On
+  /// success the tracker has been resumed at the returned box (model restored
+  /// from memory) and the loss judge is tracking again.
+  virtual std::optional<core::Box> search(const cv::Mat& image, double seconds_lost) = 0;
+  /// Side the target was last seen going; kUnknown lets the worker decide.
   [[nodiscard]] virtual core::Side search_side() const = 0;
 };
 
@@ -61,7 +63,7 @@ struct MotionInput {
   core::Timestamp now{};
   MotionMode mode = MotionMode::kStop;
   core::Measurement target{};        ///< the latest measurement (its stamps tell staleness)
-  core::RangeReading range{};        ///< latest range (valid=false: none)
+  std::span<const core::RangeReading> ranges;  ///< latest reading of each ultrasonic sensor
   hal::DriveFeedback feedback{};
   bool feedback_valid = false;
   bool clear_latch = false;          ///< operator cleared the E-STOP this tick

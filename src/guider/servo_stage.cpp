@@ -15,7 +15,7 @@ ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
   ServoOutput out;
   MotionInput m;
   m.now = in.now;
-  m.range = in.range;
+  m.ranges = in.ranges;
 
   // Clear-estop travels with the vision output: act on it once.
   if (in.vision != nullptr && in.vision->clear_seq != report_.clear_seq_applied) {
@@ -46,8 +46,7 @@ ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
   if (in.vision != nullptr) {
     m.target = in.vision->measurement;
     m.mode = mode_for(in.vision->state);
-    if (m.target.state == core::TargetState::kTracking &&
-        (!have_measurement_ || m.target.frame_seq != last_frame_seq_)) {
+    if (!have_measurement_ || m.target.frame_seq != last_frame_seq_) {
       out.new_measurement = true;
       out.capture_to_command = in.now - m.target.capture_stamp;
     }

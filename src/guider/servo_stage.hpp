@@ -8,7 +8,7 @@
 // `replay --deterministic` / `followd sim`:
 //
 //   guider::ServoStage servo(cfg.guider, law);                // law: a MotionLaw
-//   guider::ServoInput in{now, &vision_out, range, fb_status, fb, last_cmd_status};
+//   guider::ServoInput in{now, &vision_out, ranges, fb_status, fb, last_cmd_status};
 //   const guider::ServoOutput out = servo.tick(in);            // no allocation
 //   last_cmd_status = drive.command(out.wheels);
 //   report_mailbox.publish(servo.report());                  // back to the vision worker
@@ -29,7 +29,7 @@ namespace followd::guider {
 struct ServoInput {
   core::Timestamp now{};
   const VisionOutput* vision = nullptr;  ///< latest vision output, nullptr before the first
-  core::RangeReading range{};            ///< latest range reading (valid=false: none)
+  std::span<const core::RangeReading> ranges;  ///< latest reading per sensor (may be empty)
   hal::Status feedback_status = hal::Status::kNoData;
   hal::DriveFeedback feedback{};
   hal::Status last_command_status = hal::Status::kOk;  ///< result of the previous command()
@@ -41,7 +41,7 @@ struct ServoOutput {
   const char* stop_reason = nullptr;  ///< static text while stopped for a reason
   MotionMode mode = MotionMode::kStop;
   bool estop_latched = false;
-  bool new_measurement = false;       ///< first tick that acts on this frame's measurement
+  bool new_measurement = false;       ///< first tick that acts on this frame's output (any state)
   std::uint64_t frame_seq = 0;        ///< the measurement's frame
   core::Duration capture_to_command{}; ///< now - capture stamp (valid when new_measurement)
 };

@@ -20,27 +20,34 @@ VisionWorker::VisionWorker(const GuiderParams& params, const core::CameraParams&
   people_.reserve(32);
 }
 
-Refusal VisionWorker::command(const Command& c) {
+Refusal VisionWorker::validate(const Command& c, State state) const {
   switch (c.kind) {
     case CommandKind::kStart:
-      if (state_ == State::kEstop) return "E-STOP is latched: clear-estop first";
+      if (state == State::kEstop) return "E-STOP is latched: clear-estop first";
       if (c.has_box && !c.box.valid()) return "start: box must have finite numbers and a positive size";
       if (!c.has_box && parts_.detector == nullptr)
         return "start without a box needs a person detector, and none is configured";
-      pending_ = c;
       return nullptr;
     case CommandKind::kStop:
-      if (state_ == State::kEstop) return "E-STOP is latched: clear-estop first";
-      pending_ = c;
+      if (state == State::kEstop) return "E-STOP is latched: clear-estop first";
       return nullptr;
     case CommandKind::kClearEstop:
-      if (state_ != State::kEstop) return "clear-estop: no E-STOP is latched";
-      ++out_.clear_seq;
-      pending_.reset();
-      enter(State::kStopped, "clear-estop command");
+      if (state != State::kEstop) return "clear-estop: no E-STOP is latched";
       return nullptr;
   }
   return "unknown command";
+}
+
+Refusal VisionWorker::command(const Command& c) {
+  if (Refusal r = validate(c, state_)) return r;
+  if (c.kind == CommandKind::kClearEstop) {
+    ++out_.clear_seq;
+    pending_.reset();
+    enter(State::kStopped, "clear-estop command");
+  } else {
+    pending_ = c;
+  }
+  return nullptr;
 }
 
 void VisionWorker::enter(State to, const char* reason) {
@@ -57,7 +64,7 @@ bool VisionWorker::start_tracking(const hal::Frame& frame, const core::Box& box,
     enter(State::kStopped, "start: the tracker refused the box");
     return false;
   }
-  if (parts_.loss != nullptr) parts_.loss->reset(box);
+  if (parts_.loss != nullptr) parts_.loss->start(frame.image, box);
   last_box_ = box;
   last_dx_px_ = 0.0;
   last_result_ = track::TrackResult{box, 1.0, 0.0, false};
@@ -174,31 +181,31 @@ void VisionWorker::follow_step(const hal::Frame& frame) {
   const track::TrackResult r = parts_.tracker.update(frame.image);
   const cv::Size size = frame.image.size();
   const char* lost_reason = nullptr;
-  if (r.lost) lost_reason = "tracker reports the target lost";
-  else if (!r.box.valid()) lost_reason = "tracker returned an invalid box";
-  else if (!inside_image(r.box, size)) lost_reason = "target box left the image";
-  else if (parts_.loss != nullptr) lost_reason = parts_.loss->judge(r, size);
+  if (parts_.loss != nullptr) {
+    lost_reason = parts_.loss->judge(frame.image, r);
+  } else if (r.lost) {
+    lost_reason = "tracker reports the target lost";
+  } else if (!r.box.valid()) {
+    lost_reason = "tracker returned an invalid box";
+  } else if (!inside_image(r.box, size)) {
+    lost_reason = "target box left the image";
+  }
   last_result_ = r;
   if (lost_reason == nullptr) {
     last_dx_px_ = r.box.center().x_px - last_box_.center().x_px;
     last_box_ = r.box;
-    if (parts_.reacquirer != nullptr) parts_.reacquirer->on_confident(frame.image, r);
     return;
   }
   side_ = decide_side(size);
-  if (parts_.reacquirer != nullptr) {
-    parts_.reacquirer->on_lost(frame.image, last_box_, frame.stamp);
-    if (parts_.reacquirer->search_side() != core::Side::kUnknown)
-      side_ = parts_.reacquirer->search_side();
-  }
+  if (parts_.reacquirer != nullptr && parts_.reacquirer->search_side() != core::Side::kUnknown)
+    side_ = parts_.reacquirer->search_side();
   lost_since_ = frame.stamp;
   enter(State::kLost, lost_reason);
 }
 
 void VisionWorker::lost_step(const hal::Frame& frame) {
   if (parts_.reacquirer != nullptr) {
-    if (auto box = parts_.reacquirer->search(frame.image, frame.stamp)) {
-      if (parts_.loss != nullptr) parts_.loss->reset(*box);
+    if (auto box = parts_.reacquirer->search(frame.image, core::to_seconds(frame.stamp - lost_since_))) {
       last_box_ = *box;
       last_dx_px_ = 0.0;
       last_result_ = track::TrackResult{*box, last_result_.peak, last_result_.psr, false};

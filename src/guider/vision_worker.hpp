@@ -61,6 +61,10 @@ class VisionWorker {
   /// Applies an operator command before the next frame. Returns why it was
   /// refused (and then changes nothing), or nullptr.
   Refusal command(const Command& c);
+  /// Whether command(c) would be accepted in `state`. Safe to call from
+  /// another thread (reads only configuration), so a control thread can
+  /// answer a request before the worker applies it.
+  [[nodiscard]] Refusal validate(const Command& c, State state) const;
 
   /// One frame. `servo` is the servo stage's latest report; `now` the clock
   /// time after processing (only used for the processed stamp).

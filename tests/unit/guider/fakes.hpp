@@ -47,19 +47,29 @@ class FakeDetector final : public PersonDetector {
 
 class FakeReacquirer final : public Reacquirer {
  public:
-  void on_confident(const cv::Mat&, const track::TrackResult&) override { ++confident; }
-  void on_lost(const cv::Mat&, const core::Box& b, core::Timestamp) override { lost_at = b; }
-  std::optional<core::Box> search(const cv::Mat&, core::Timestamp) override {
+  std::optional<core::Box> search(const cv::Mat&, double seconds_lost) override {
     ++searches;
+    last_seconds_lost = seconds_lost;
     return found;
   }
   [[nodiscard]] core::Side search_side() const override { return side; }
 
-  int confident = 0;
   int searches = 0;
-  std::optional<core::Box> lost_at;
+  double last_seconds_lost = -1.0;
   std::optional<core::Box> found;
   core::Side side = core::Side::kUnknown;
+};
+
+/// Declares the target lost when the peak is under 0.3; counts starts.
+class FakeLossJudge final : public LossJudge {
+ public:
+  void start(const cv::Mat&, const core::Box& b) override { starts.push_back(b); }
+  const char* judge(const cv::Mat&, const track::TrackResult& r) override {
+    ++judged;
+    return r.peak < 0.3 ? "weak response" : nullptr;
+  }
+  std::vector<core::Box> starts;
+  int judged = 0;
 };
 
 /// Drives forward in kFollow, turns in kSearch, stops otherwise; latches an
@@ -70,7 +80,8 @@ class FakeLaw final : public MotionLaw {
     last = in;
     ++steps;
     if (in.clear_latch) latched = false;
-    if (in.range.valid && in.range.range_m < 0.5) latched = true;
+    for (const auto& r : in.ranges)
+      if (r.valid && r.range_m < 0.5) latched = true;
     MotionOutput out;
     if (latched) {
       out.latched = true;

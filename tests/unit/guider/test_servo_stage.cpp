@@ -117,7 +117,8 @@ TEST(ServoStage, law_latched_obstacle_stop_is_reported_back) {
   ServoStage stage(p, law);
   const VisionOutput v = following(1, core::from_ns(0));
   ServoInput in = at(core::from_ns(0), &v);
-  in.range = {0.3, true, core::from_ns(0), 0};
+  const core::RangeReading close{0.3, true, core::from_ns(0), 0};
+  in.ranges = {&close, 1};
   const ServoOutput out = stage.tick(in);
   EXPECT_TRUE(out.estop_latched);
   EXPECT_EQ(std::string(out.stop_reason), "obstacle");

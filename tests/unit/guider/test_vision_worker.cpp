@@ -154,7 +154,6 @@ TEST(VisionWorker, lost_target_holds_then_searches_toward_its_side_then_stops) {
   EXPECT_EQ(lost.measurement.state, core::TargetState::kLost);
   EXPECT_EQ(lost.measurement.search_side, core::Side::kRight);
   EXPECT_EQ(lost.measurement.box, (core::Box{310, 180, 40, 120}));  // last confident box
-  ASSERT_TRUE(rig.reacquirer.lost_at);
   const double t_lost = rig.t;
   State s = State::kLost;
   double t_search = -1.0;
@@ -166,6 +165,9 @@ TEST(VisionWorker, lost_target_holds_then_searches_toward_its_side_then_stops) {
   EXPECT_NEAR(t_search - t_lost, 0.5, kDt + 1e-9);  // first frame after the hold
   EXPECT_NEAR(rig.t - t_lost, 2.0, kDt + 1e-9);     // first frame after the time-out
   EXPECT_GT(rig.reacquirer.searches, 50);           // searched on every lost frame
+  // Searched on the timing-out frame too (search first, then the time-out):
+  // the first frame with k / 30 > 2.0 s is k = 61.
+  EXPECT_NEAR(rig.reacquirer.last_seconds_lost, 61.0 / 30.0, 1e-6);
   const auto log = drain(w);
   ASSERT_GE(log.size(), 4u);
   EXPECT_EQ(std::string(log[1].reason), "tracker reports the target lost");
@@ -230,6 +232,26 @@ TEST(VisionWorker, box_leaving_the_image_is_a_loss) {
   rig.tracker.script = {{{630, 180, 40, 120}, 0.9, 12, false}};  // centre x 650 > 640
   EXPECT_EQ(rig.next(w).state, State::kLost);
   EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kRight);
+}
+
+TEST(VisionWorker, loss_judge_decides_and_is_started_on_each_new_target) {
+  Rig rig;
+  guider::testing::FakeLossJudge judge;
+  VisionWorker w(rig.params, rig.camera, VisionParts{rig.tracker, nullptr, &judge, nullptr});
+  const core::Box box{300, 180, 40, 120};
+  ASSERT_EQ(w.command({CommandKind::kStart, true, box}), nullptr);
+  rig.next(w);
+  ASSERT_EQ(judge.starts.size(), 1u);
+  EXPECT_EQ(judge.starts[0], box);
+  // The tracker's own lost flag is overruled by the judge (peak 0.5 >= 0.3)...
+  rig.tracker.script = {{box, 0.5, 3, true}, {box, 0.1, 1, false}};
+  EXPECT_EQ(rig.next(w).state, State::kFollow);
+  // ...and a weak peak is a loss even without the flag.
+  EXPECT_EQ(rig.next(w).state, State::kLost);
+  EXPECT_EQ(judge.judged, 2);
+  const auto log = drain(w);
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(std::string(log[1].reason), "weak response");
 }
 
 }  // namespace

@@ -1,0 +1,372 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "app/pipeline.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace followd::app {
+namespace {
+
+constexpr std::array<std::string_view, 4> kThreadNames{"fl-capture", "fl-vision", "fl-servo",
+                                                       "fl-range"};
+constexpr auto kGrabTimeout = std::chrono::milliseconds(100);
+
+double ms(core::Duration d) { return core::to_seconds(d) * 1e3; }
+
+std::string device_error(std::string_view what, std::string_view step, hal::Status s) {
+  return fmt::format("{}: {} failed ({})", what, step, hal::to_string(s));
+}
+
+}  // namespace
+
+Pipeline::Pipeline(const DaemonParams& params, PipelineDevices devices,
+                   guider::VisionWorker& vision, guider::ServoStage& servo)
+    : params_(params), dev_(devices), vision_(vision), servo_(servo) {
+  has_range_ = dev_.range != nullptr && dev_.range->sensor_count() > 0;
+  const ThreadTableEntry* s = params_.thread("fl-servo");
+  const ThreadTableEntry* r = params_.thread("fl-range");
+  servo_period_ = core::from_seconds(1.0 / (s != nullptr && s->rate_hz > 0 ? s->rate_hz : 100.0));
+  range_period_ = core::from_seconds(1.0 / (r != nullptr && r->rate_hz > 0 ? r->rate_hz : 20.0));
+}
+
+Pipeline::~Pipeline() { stop_threads(); }
+
+bool Pipeline::bring_up(std::string& error) {
+  // Order: sensors first, motors last, so a failure never leaves them energised.
+  hal::Status s = hal::Status::kOk;
+  if (has_range_) {
+    if ((s = dev_.range->configure()) != hal::Status::kOk) {
+      error = device_error("range sensors", "configure", s);
+      return false;
+    }
+    if ((s = dev_.range->activate()) != hal::Status::kOk) {
+      error = device_error("range sensors", "activate", s);
+      (void)dev_.range->deactivate();
+      return false;
+    }
+  }
+  const auto undo_range = [&] {
+    if (has_range_) (void)dev_.range->deactivate();
+  };
+  if ((s = dev_.camera.configure()) != hal::Status::kOk ||
+      (s = dev_.camera.activate()) != hal::Status::kOk) {
+    const std::string detail = dev_.camera.last_error();
+    error = device_error("camera", "start", s) + (detail.empty() ? "" : ": " + detail);
+    (void)dev_.camera.deactivate();
+    undo_range();
+    return false;
+  }
+  if ((s = dev_.drive.configure()) != hal::Status::kOk ||
+      (s = dev_.drive.activate()) != hal::Status::kOk) {
+    error = device_error("drive", "start", s);
+    (void)dev_.drive.deactivate();
+    (void)dev_.camera.deactivate();
+    undo_range();
+    return false;
+  }
+  return true;
+}
+
+// ------------------------------------------------------------ the stages --
+
+void Pipeline::drain_commands() {
+  guider::Command c;
+  while (commands_.try_pop(c)) {
+    if (vision_.command(c) != nullptr) counters_.commands_refused.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void Pipeline::process_frame(hal::Frame& frame) {
+  drain_commands();
+  (void)to_vision_.read(vision_servo_report_);
+  const guider::VisionOutput out = vision_.process(frame, vision_servo_report_, dev_.clock.now());
+  to_servo_.publish(out);
+  vision_status_.publish(out);
+  vision_latency_.record(out.processed - frame.stamp);
+  counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
+}
+
+void Pipeline::read_ranges() {
+  RangeSet set;
+  const std::size_t n = std::min(dev_.range->sensor_count(), set.readings.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    core::RangeReading r;
+    if (dev_.range->measure(i, r) == hal::Status::kOk) {
+      counters_.range_readings.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      r.valid = false;
+      r.stamp = dev_.clock.now();
+      counters_.range_errors.fetch_add(1, std::memory_order_relaxed);
+    }
+    r.sensor = static_cast<std::uint8_t>(i);
+    set.readings[i] = r;
+  }
+  set.count = static_cast<std::uint8_t>(n);
+  ranges_.publish(set);
+}
+
+guider::ServoOutput Pipeline::servo_tick(core::Timestamp now) {
+  // Everything here is real-time: mailboxes, the drive's RT-safe calls, the
+  // stage (no allocation), histogram increments, a non-blocking ring push.
+  if (to_servo_.read(servo_vision_) != core::MailboxRead::kEmpty) servo_has_vision_ = true;
+  (void)ranges_.read(servo_ranges_);
+  guider::ServoInput in;
+  in.now = now;
+  in.vision = servo_has_vision_ ? &servo_vision_ : nullptr;
+  in.ranges = {servo_ranges_.readings.data(), servo_ranges_.count};
+  in.feedback_status = dev_.drive.feedback(in.feedback);
+  in.last_command_status = last_command_status_;
+  const guider::ServoOutput out = servo_.tick(in);
+  last_command_status_ = dev_.drive.command(out.wheels);
+  if (last_command_status_ != hal::Status::kOk ||
+      (in.feedback_status != hal::Status::kOk && in.feedback_status != hal::Status::kNoData))
+    counters_.drive_errors.fetch_add(1, std::memory_order_relaxed);
+  to_vision_.publish(servo_.report());
+  servo_status_.publish(out);
+  if (out.new_measurement) {
+    latency_.record(out.capture_to_command);
+    (void)records_.push(FrameRecord{servo_vision_.measurement.capture_stamp, out.frame_seq,
+                                    servo_vision_.state, servo_vision_.measurement, out.twist,
+                                    out.wheels, out.stop_reason, now});
+  }
+  counters_.servo_cycles.fetch_add(1, std::memory_order_relaxed);
+  return out;
+}
+
+// --------------------------------------------------------------- stepped --
+
+StepResult Pipeline::step() {
+  if (!step_schedule_) {
+    step_schedule_.emplace(servo_period_, dev_.clock.now());
+    next_range_ = dev_.clock.now();
+  }
+  dev_.clock.sleep_until(step_schedule_->deadline());
+  const core::Timestamp now = dev_.clock.now();
+  const core::Tick tick = step_schedule_->wake(now);
+  jitter_.record(tick.lateness);
+  StepResult r;
+  if (has_range_ && now >= next_range_) {
+    read_ranges();
+    next_range_ += range_period_;
+    if (next_range_ <= now) next_range_ = now + range_period_;
+  }
+  if (auto frame = dev_.camera.grab(core::Duration{0})) {
+    counters_.frames_captured.fetch_add(1, std::memory_order_relaxed);
+    process_frame(*frame);
+    r.frame = true;
+    r.image = frame->image;
+  } else {
+    drain_commands();  // commands still reach the worker between frames
+  }
+  r.vision = vision_.last_output();
+  r.servo = servo_tick(dev_.clock.now());
+  return r;
+}
+
+// -------------------------------------------------------------- threaded --
+
+void Pipeline::beat(std::size_t thread) noexcept {
+  heartbeat_ns_[thread].store(core::to_ns(dev_.clock.now()), std::memory_order_relaxed);
+}
+
+void Pipeline::start_threads(const std::vector<ThreadTableEntry>& table, bool realtime,
+                             std::vector<core::RtReport>& reports) {
+  if (run_.exchange(true)) return;
+  reports.assign(kThreads, core::RtReport{});
+  std::array<std::atomic<bool>, kThreads> started{};
+  const auto launch = [&](std::size_t index, auto body) {
+    core::ThreadSpec spec{std::string(kThreadNames[index])};
+    for (const auto& row : table)
+      if (row.name == kThreadNames[index]) spec = row.spec();
+    if (!realtime) spec = core::ThreadSpec{spec.name, core::SchedPolicy::kOther, 0, -1, spec.rate_hz};
+    beat(index);
+    running_thread_[index] = true;
+    threads_[index] = std::thread([this, index, spec, body, &reports, &started] {
+      reports[index] = core::apply_to_current_thread(spec);
+      started[index].store(true, std::memory_order_release);
+      started[index].notify_one();
+      body();
+    });
+    started[index].wait(false, std::memory_order_acquire);
+  };
+  launch(kServo, [this] { servo_loop(servo_period_); });
+  if (has_range_) launch(kRange, [this] { range_loop(range_period_); });
+  launch(kVision, [this] { vision_loop(); });
+  launch(kCapture, [this] { capture_loop(); });
+}
+
+void Pipeline::stop_threads() {
+  if (!run_.exchange(false)) return;
+  vision_wake_.fetch_add(1, std::memory_order_release);
+  vision_wake_.notify_all();
+  // Servo first so nothing commands the drive after shut_down() takes over.
+  for (std::size_t i : {kServo, kRange, kVision, kCapture}) {
+    if (threads_[i].joinable()) threads_[i].join();
+    running_thread_[i] = false;
+  }
+}
+
+void Pipeline::capture_loop() {
+  while (run_.load(std::memory_order_acquire)) {
+    std::optional<hal::Frame> f = dev_.camera.grab(kGrabTimeout);
+    beat(kCapture);
+    if (f) {
+      counters_.frames_captured.fetch_add(1, std::memory_order_relaxed);
+      (void)frames_.push(std::move(*f));
+    } else {
+      counters_.capture_timeouts.fetch_add(1, std::memory_order_relaxed);
+      if (dev_.camera.end_of_stream()) {
+        capture_done_.store(true, std::memory_order_release);
+        // A finished replay keeps beating (idle) until told to stop.
+        while (run_.load(std::memory_order_acquire)) {
+          dev_.clock.sleep_until(dev_.clock.now() + kGrabTimeout);
+          beat(kCapture);
+          vision_wake_.fetch_add(1, std::memory_order_release);
+          vision_wake_.notify_one();
+        }
+        return;
+      }
+    }
+    // Wake the vision worker on every grab attempt, frame or not, so it
+    // beats and takes commands even while the camera is silent.
+    vision_wake_.fetch_add(1, std::memory_order_release);
+    vision_wake_.notify_one();
+  }
+}
+
+void Pipeline::vision_loop() {
+  std::uint32_t seen = vision_wake_.load(std::memory_order_acquire);
+  hal::Frame frame;
+  while (run_.load(std::memory_order_acquire)) {
+    vision_wake_.wait(seen, std::memory_order_acquire);
+    seen = vision_wake_.load(std::memory_order_acquire);
+    beat(kVision);
+    bool any = false;
+    while (frames_.try_pop(frame)) {
+      process_frame(frame);
+      any = true;
+      beat(kVision);
+    }
+    if (!any) drain_commands();
+  }
+}
+
+void Pipeline::servo_loop(core::Duration period) {
+  core::PeriodicSchedule sched(period, dev_.clock.now());
+  while (run_.load(std::memory_order_acquire)) {
+    dev_.clock.sleep_until(sched.deadline());
+    const core::Timestamp now = dev_.clock.now();
+    const core::Tick tick = sched.wake(now);
+    jitter_.record(tick.lateness);
+    if (tick.skipped > 0) {
+      counters_.servo_overruns.fetch_add(1, std::memory_order_relaxed);
+      counters_.servo_skipped_periods.fetch_add(tick.skipped, std::memory_order_relaxed);
+    }
+    (void)servo_tick(now);
+    beat(kServo);
+  }
+}
+
+void Pipeline::range_loop(core::Duration period) {
+  core::PeriodicSchedule sched(period, dev_.clock.now());
+  while (run_.load(std::memory_order_acquire)) {
+    dev_.clock.sleep_until(sched.deadline());
+    (void)sched.wake(dev_.clock.now());
+    read_ranges();
+    beat(kRange);
+  }
+}
+
+bool Pipeline::heartbeats_fresh(core::Timestamp now, core::Duration max_age) const {
+  return stale_thread(now, max_age).empty();
+}
+
+std::string Pipeline::stale_thread(core::Timestamp now, core::Duration max_age) const {
+  for (std::size_t i = 0; i < kThreads; ++i) {
+    if (!running_thread_[i]) continue;
+    const core::Timestamp last = core::from_ns(heartbeat_ns_[i].load(std::memory_order_relaxed));
+    if (now - last > max_age) return std::string(kThreadNames[i]);
+  }
+  return {};
+}
+
+// -------------------------------------------------------------- control --
+
+guider::Refusal Pipeline::command(const guider::Command& c) {
+  guider::VisionOutput latest;
+  const guider::State state =
+      vision_status_.read(latest) == core::MailboxRead::kEmpty ? guider::State::kIdle : latest.state;
+  if (guider::Refusal r = vision_.validate(c, state)) return r;
+  if (commands_.size() >= commands_.capacity()) return "command queue full: try again";
+  (void)commands_.push(guider::Command{c});
+  return nullptr;
+}
+
+std::uint64_t Pipeline::frames_dropped() const noexcept {
+  return frames_.dropped() + dev_.camera.dropped_frames();
+}
+
+PipelineStatus Pipeline::status() {
+  PipelineStatus& s = last_status_;
+  if (vision_status_.read(s.vision) != core::MailboxRead::kEmpty) s.have_vision = true;
+  if (servo_status_.read(s.servo) != core::MailboxRead::kEmpty) s.have_servo = true;
+  if (s.have_servo && s.servo.stop_reason != nullptr) last_stop_reason_ = s.servo.stop_reason;
+  s.last_stop_reason = last_stop_reason_;
+  const auto get = [](const std::atomic<std::uint64_t>& a) { return a.load(std::memory_order_relaxed); };
+  s.frames_captured = get(counters_.frames_captured);
+  s.frames_processed = get(counters_.frames_processed);
+  s.frames_dropped = frames_dropped();
+  s.capture_timeouts = get(counters_.capture_timeouts);
+  s.servo_cycles = get(counters_.servo_cycles);
+  s.servo_overruns = get(counters_.servo_overruns);
+  s.drive_errors = get(counters_.drive_errors);
+  s.range_readings = get(counters_.range_readings);
+  s.range_errors = get(counters_.range_errors);
+  s.transitions_dropped = vision_.transitions_dropped();
+  s.records_dropped = records_.dropped();
+  s.latency_p50_ms = ms(latency_.percentile(0.5));
+  s.latency_p99_ms = ms(latency_.percentile(0.99));
+  s.latency_max_ms = ms(latency_.max());
+  s.jitter_p50_ms = ms(jitter_.percentile(0.5));
+  s.jitter_p99_ms = ms(jitter_.percentile(0.99));
+  s.jitter_max_ms = ms(jitter_.max());
+  s.vision_p50_ms = ms(vision_latency_.percentile(0.5));
+  s.vision_p99_ms = ms(vision_latency_.percentile(0.99));
+  return s;
+}
+
+ShutdownReport Pipeline::shut_down() {
+  stop_threads();
+  ShutdownReport r;
+  const core::Timestamp start = dev_.clock.now();
+  const core::Duration timeout = std::chrono::milliseconds(params_.shutdown_timeout_ms);
+  const core::Duration poll = std::chrono::milliseconds(10);
+  for (;;) {
+    const hal::Status cs = dev_.drive.command(core::WheelCommand{});
+    hal::DriveFeedback fb;
+    const hal::Status fs = dev_.drive.feedback(fb);
+    if (fs == hal::Status::kOk && std::abs(fb.left.velocity_rad_s) <= params_.rest_velocity_rad_s &&
+        std::abs(fb.right.velocity_rad_s) <= params_.rest_velocity_rad_s) {
+      r.drives_confirmed = true;
+      break;
+    }
+    if (dev_.clock.now() - start >= timeout) {
+      r.summary = fmt::format("drives did not confirm rest within {} ms (command {}, feedback {})",
+                              params_.shutdown_timeout_ms, hal::to_string(cs), hal::to_string(fs));
+      break;
+    }
+    dev_.clock.sleep_until(dev_.clock.now() + poll);
+  }
+  r.waited_s = core::to_seconds(dev_.clock.now() - start);
+  if (r.drives_confirmed)
+    r.summary = fmt::format("zero commanded, drives at rest after {:.0f} ms", r.waited_s * 1e3);
+  (void)dev_.drive.deactivate();
+  (void)dev_.camera.deactivate();
+  if (has_range_) (void)dev_.range->deactivate();
+  return r;
+}
+
+}  // namespace followd::app

@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: Apache-2.0
+// The threaded pipeline (four threads, ring + mailboxes) on fakes: a start
+// command is followed, the servo loop runs, records flow, and shut_down()
+// commands zero and deactivates. Run under TSan by the tsan preset.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "../guider/fakes.hpp"
+#include "app/pipeline.hpp"
+#include "fake_camera.hpp"
+#include "guider/servo_law.hpp"
+#include "hal/sim/sim_drive.hpp"
+
+namespace followd::app {
+namespace {
+
+using std::chrono::milliseconds;
+
+class FixedRange final : public hal::RangeSensor {
+ public:
+  hal::Status configure() override { return hal::Status::kOk; }
+  hal::Status activate() override { return hal::Status::kOk; }
+  hal::Status deactivate() override { return hal::Status::kOk; }
+  [[nodiscard]] std::size_t sensor_count() const override { return 1; }
+  hal::Status measure(std::size_t, core::RangeReading& out) override {
+    out = {range_m, true, core::MonotonicClock::now(), 0};
+    return hal::Status::kOk;
+  }
+  double range_m = 3.0;
+};
+
+struct Rig {
+  hal::MonotonicSystemClock clock;
+  testing::FakeCamera camera{clock, 100000, milliseconds(5)};  // 200 FPS: stresses the ring
+  hal::sim::SimDrive drive{clock};
+  FixedRange range;
+  guider::testing::FakeTracker tracker;
+  guider::testing::FakeLaw law;
+  guider::GuiderParams gp;
+  core::CameraParams cam;
+  guider::VisionWorker vision{gp, cam, guider::VisionParts{tracker}};
+  guider::ServoStage stage{gp, law};
+  DaemonParams dp;
+  Pipeline pipeline{dp, {camera, drive, &range, clock}, vision, stage};
+};
+
+template <class Pred>
+bool eventually(Pred pred, milliseconds timeout = milliseconds(5000)) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  return pred();
+}
+
+TEST(PipelineThreads, follows_a_started_target_and_shuts_down_to_zero) {
+  Rig rig;
+  std::string error;
+  ASSERT_TRUE(rig.pipeline.bring_up(error)) << error;
+  std::vector<core::RtReport> reports;
+  rig.pipeline.start_threads(rig.dp.threads, /*realtime=*/false, reports);
+  ASSERT_EQ(reports.size(), 4u);
+  EXPECT_NE(reports[0].summary.find("fl-capture"), std::string::npos);
+
+  EXPECT_EQ(rig.pipeline.command({guider::CommandKind::kStart, true, {60, 30, 20, 50}}), nullptr);
+  EXPECT_TRUE(eventually([&] { return rig.pipeline.status().vision.state == guider::State::kFollow; }));
+  // The FakeLaw drives 5 rad/s per wheel while following.
+  EXPECT_TRUE(eventually([&] { return rig.pipeline.status().servo.wheels.left_rad_s == 5.0; }));
+  EXPECT_TRUE(eventually([&] { return rig.pipeline.status().range_readings > 2; }));
+  EXPECT_TRUE(rig.pipeline.heartbeats_fresh(rig.clock.now(), milliseconds(500)));
+
+  // Records flow to the control thread; sequence numbers only go up.
+  FrameRecord r;
+  std::uint64_t records = 0;
+  std::uint64_t last = 0;
+  bool increasing = true;
+  eventually([&] {
+    while (rig.pipeline.pop_record(r)) {
+      if (records > 0 && r.frame_seq <= last) increasing = false;
+      last = r.frame_seq;
+      ++records;
+    }
+    return records > 20;
+  });
+  EXPECT_GT(records, 20u);
+  EXPECT_TRUE(increasing);
+
+  const ShutdownReport s = rig.pipeline.shut_down();
+  EXPECT_TRUE(s.drives_confirmed) << s.summary;
+  EXPECT_EQ(rig.drive.last_command(), (core::WheelCommand{0.0, 0.0}));
+  EXPECT_FALSE(rig.drive.active());
+  EXPECT_TRUE(rig.camera.deactivated());
+  const PipelineStatus st = rig.pipeline.status();
+  EXPECT_GT(st.servo_cycles, 10u);
+  EXPECT_GT(st.frames_processed, 10u);
+}
+
+TEST(PipelineThreads, stalled_thread_makes_heartbeats_stale) {
+  Rig rig;
+  std::string error;
+  ASSERT_TRUE(rig.pipeline.bring_up(error)) << error;
+  std::vector<core::RtReport> reports;
+  rig.pipeline.start_threads(rig.dp.threads, false, reports);
+  ASSERT_TRUE(eventually([&] { return rig.pipeline.heartbeats_fresh(rig.clock.now(), milliseconds(200)); }));
+  // Judged 1 s in the future with a 200 ms limit, every thread is stale;
+  // the first one named is the capture thread (table order).
+  EXPECT_FALSE(rig.pipeline.heartbeats_fresh(rig.clock.now() + milliseconds(1000), milliseconds(200)));
+  EXPECT_EQ(rig.pipeline.stale_thread(rig.clock.now() + milliseconds(1000), milliseconds(200)), "fl-capture");
+  (void)rig.pipeline.shut_down();
+}
+
+TEST(PipelineThreads, refused_command_changes_nothing) {
+  Rig rig;
+  std::string error;
+  ASSERT_TRUE(rig.pipeline.bring_up(error)) << error;
+  EXPECT_NE(rig.pipeline.command({guider::CommandKind::kClearEstop, false, {}}), nullptr);
+  EXPECT_NE(rig.pipeline.command({guider::CommandKind::kStart, false, {}}), nullptr);  // no detector
+  for (int i = 0; i < 20; ++i) (void)rig.pipeline.step();
+  EXPECT_EQ(rig.pipeline.status().vision.state, guider::State::kIdle);
+  (void)rig.pipeline.shut_down();
+}
+
+}  // namespace
+}  // namespace followd::app
