@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// Fault injection between a CAN user and its transport: cut what it sends
+// (a master whose process hung: no heartbeat, no commands) or what it
+// receives (bus silence as seen by the master). Works on any transport, so
+// the bench can inject the same faults on a real bus.
+#include <atomic>
+
+#include "hal/linux/can_transport.hpp"
+
+namespace followd::hal::sim {
+
+class CanBusGate final : public can::Transport {
+ public:
+  explicit CanBusGate(can::Transport& inner) : inner_(inner) {}
+  /// true: frames sent through the gate are silently dropped.
+  void cut_transmit(bool cut) noexcept { tx_cut_.store(cut); }
+  /// true: frames arriving are read and dropped; receive() times out.
+  void cut_receive(bool cut) noexcept { rx_cut_.store(cut); }
+
+  Status send(const can::Frame& f) override;
+  Status receive(can::Frame& out, core::Duration timeout) override;
+
+ private:
+  can::Transport& inner_;
+  std::atomic<bool> tx_cut_{false};
+  std::atomic<bool> rx_cut_{false};
+};
+
+}  // namespace followd::hal::sim
