@@ -164,7 +164,7 @@ Status ModbusDrive::configure() {
   consecutive_failures_.store(0);
   bus_fault_.store(false);
   // One probe read: a wrong port, baud or slave id fails here, not in motion.
-  if (read_feedback() != Io::kOk) {
+  if (with_retries([&] { return read_feedback(); }) != Io::kOk) {
     set_error("modbus " + params_.serial_port + ": slave " + std::to_string(params_.slave_id) +
               " does not answer the feedback read: " + modbus_strerror(errno));
     return Status::kTimeout;
@@ -173,10 +173,21 @@ Status ModbusDrive::configure() {
   return Status::kOk;
 }
 
+template <class Fn>
+ModbusDrive::Io ModbusDrive::with_retries(Fn&& transaction) {
+  // Start-up steps get the same tolerance as the bus cycle: one lost reply
+  // is not yet a fault, max_consecutive_failures in a row are.
+  for (int attempt = 0; attempt < params_.max_consecutive_failures; ++attempt) {
+    if (transaction() == Io::kOk) return Io::kOk;
+  }
+  return Io::kFailed;
+}
+
 Status ModbusDrive::enable_sequence() {
   const auto& r = params_.registers;
-  if (write_register(r.control_mode, r.mode_velocity) != Io::kOk || write_targets({0, 0}) != Io::kOk ||
-      write_register(r.control_word, r.cmd_enable) != Io::kOk) {
+  if (with_retries([&] { return write_register(r.control_mode, r.mode_velocity); }) != Io::kOk ||
+      with_retries([&] { return write_targets({0, 0}); }) != Io::kOk ||
+      with_retries([&] { return write_register(r.control_word, r.cmd_enable); }) != Io::kOk) {
     set_error("modbus " + params_.serial_port + ": enable sequence failed: " + modbus_strerror(errno));
     return Status::kBusError;
   }
@@ -186,7 +197,10 @@ Status ModbusDrive::enable_sequence() {
 Status ModbusDrive::activate() {
   if (ctx_ == nullptr) return Status::kNotActive;
   if (active_.load()) return Status::kOk;
-  if (read_feedback() != Io::kOk) return Status::kBusError;
+  if (with_retries([&] { return read_feedback(); }) != Io::kOk) {
+    set_error("modbus " + params_.serial_port + ": feedback read before enabling failed: " + modbus_strerror(errno));
+    return Status::kBusError;
+  }
   if (drive_fault_.load()) return Status::kDeviceFault;
   if (Status s = enable_sequence(); s != Status::kOk) return s;
   targets_.store(0);

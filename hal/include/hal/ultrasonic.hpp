@@ -52,6 +52,39 @@ struct Ping {
   return {PingKind::kRange, r};
 }
 
+/// Collects the ECHO edges of one ping from the event stream: the first
+/// rising edge at or after the trigger, then the first falling edge after
+/// it. Stray edges (a falling edge left from the previous ping, edges before
+/// the trigger) are ignored.
+class EchoEdges {
+ public:
+  explicit EchoEdges(core::Timestamp trigger) : trigger_(trigger) {}
+  void on_edge(bool rising, core::Timestamp t) noexcept {
+    if (t < trigger_ || fell_) return;
+    if (rising && !rose_) {
+      rise_ = t;
+      rose_ = true;
+    } else if (!rising && rose_ && t >= rise_) {
+      fall_ = t;
+      fell_ = true;
+    }
+  }
+  [[nodiscard]] bool complete() const noexcept { return fell_; }
+  [[nodiscard]] bool rose() const noexcept { return rose_; }
+  [[nodiscard]] Ping classify(const RangeParams& p) const noexcept {
+    // Flags instead of std::optional members: GCC 12 warns (falsely) about
+    // maybe-uninitialised optionals here under -O3.
+    return classify_ping(rose_ ? std::optional(rise_) : std::nullopt, fell_ ? std::optional(fall_) : std::nullopt, p);
+  }
+
+ private:
+  core::Timestamp trigger_;
+  core::Timestamp rise_{};
+  core::Timestamp fall_{};
+  bool rose_ = false;
+  bool fell_ = false;
+};
+
 /// Joins the pings of one measurement. `scratch` holds at least pings.size()
 /// doubles (no allocation here: this runs on fl-range). The result is valid
 /// when more than half of the pings saw a range; its range is their median

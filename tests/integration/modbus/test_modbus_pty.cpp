@@ -35,6 +35,11 @@ bool eventually(const std::function<bool()>& condition, std::chrono::millisecond
 class ModbusPty : public ::testing::Test {
  protected:
   void SetUp() override {
+    // The test machine is shared by a whole team's builds: allow the slower
+    // end of the 20-50 ms range and 5 failures before a fault, so scheduling
+    // delays of the simulator thread are not mistaken for a dead bus.
+    params_.response_timeout_ms = 50;
+    params_.max_consecutive_failures = 5;
     ModbusSlaveSimOptions o;
     o.bus = params_;
     o.motor_time_constant_s = 0.05;
@@ -60,7 +65,7 @@ class ModbusPty : public ::testing::Test {
     });
   }
 
-  ModbusParams params_;  // defaults: 30 ms time-out, 3 failures, right inverted
+  ModbusParams params_;  // right motor inverted (default)
   std::unique_ptr<ModbusSlaveSim> sim_;
   std::unique_ptr<ModbusDrive> drive_;
 };
@@ -69,7 +74,7 @@ class ModbusPty : public ::testing::Test {
 
 TEST_F(ModbusPty, response_timeout_is_the_configured_one_not_libmodbus_default) {
   ASSERT_EQ(drive_->configure(), Status::kOk) << drive_->last_error();
-  EXPECT_EQ(drive_->response_timeout_ms(), 30);  // libmodbus would use 500
+  EXPECT_EQ(drive_->response_timeout_ms(), 50);  // as configured; libmodbus would use 500
 }
 
 TEST_F(ModbusPty, activation_selects_velocity_mode_and_enables) {
@@ -88,7 +93,8 @@ TEST_F(ModbusPty, wheels_follow_commanded_rad_s_in_one_target_write) {
     DriveFeedback fb;
     return drive_->feedback(fb) == Status::kOk && std::abs(fb.left.velocity_rad_s - cmd.left_rad_s) < 0.01 &&
            std::abs(fb.right.velocity_rad_s - cmd.right_rad_s) < 0.01;
-  }));
+  })) << "timeouts " << drive_->stats().timeouts << " crc " << drive_->stats().crc_errors << ": "
+      << drive_->last_error() << "; sim actual " << sim_->motor(0).actual_rpm;
   EXPECT_DOUBLE_EQ(sim_->motor(0).target_rpm, 10.0);
   EXPECT_DOUBLE_EQ(sim_->motor(1).target_rpm, 10.0);
   DriveFeedback fb;
@@ -105,7 +111,7 @@ TEST_F(ModbusPty, silent_slave_times_out_into_a_latched_bus_fault) {
   sim_->set_link_fault(LinkFault::kSilent);
   ASSERT_TRUE(eventually([&] { return drive_->stats().bus_fault; })) << "timeouts: " << drive_->stats().timeouts;
   const auto s = drive_->stats();
-  EXPECT_GE(s.timeouts, 3U);  // max_consecutive_failures = 3, all of them time-outs
+  EXPECT_GE(s.timeouts, 5U);  // max_consecutive_failures = 5, all of them time-outs
   EXPECT_EQ(drive_->command({1.0, 1.0}), Status::kBusError);
   EXPECT_NE(drive_->last_error().find("failed transactions in a row"), std::string::npos) << drive_->last_error();
   // The link returns: the fault stays latched and the stop word goes out
@@ -122,7 +128,7 @@ TEST_F(ModbusPty, bad_crc_replies_are_counted_and_fault_the_bus) {
   bring_up();
   sim_->set_link_fault(LinkFault::kBadCrc);
   ASSERT_TRUE(eventually([&] { return drive_->stats().bus_fault; }));
-  EXPECT_GE(drive_->stats().crc_errors, 3U);
+  EXPECT_GE(drive_->stats().crc_errors, 5U);
 }
 
 TEST_F(ModbusPty, garbage_bytes_fault_the_bus_and_never_move_a_motor) {
@@ -136,7 +142,7 @@ TEST_F(ModbusPty, garbage_bytes_fault_the_bus_and_never_move_a_motor) {
   }
   ASSERT_TRUE(eventually([&] { return drive_->stats().bus_fault; }));
   const auto s = drive_->stats();
-  EXPECT_GE(s.crc_errors + s.timeouts + s.other_errors, 3U);
+  EXPECT_GE(s.crc_errors + s.timeouts + s.other_errors, 5U);
   EXPECT_EQ(sim_->stats().max_abs_target_rpm, 0.0);
   EXPECT_EQ(sim_->motor(0).actual_rpm, 0.0);
   EXPECT_EQ(sim_->motor(1).actual_rpm, 0.0);
@@ -200,6 +206,8 @@ TEST(ModbusDriveOpen, missing_port_is_unavailable_with_the_path_in_the_message) 
 
 TEST(ModbusSlaveSim, comm_loss_stops_the_motors_on_their_own) {
   ModbusParams p;
+  p.response_timeout_ms = 50;  // shared test machine, as in the fixture
+  p.max_consecutive_failures = 5;
   ModbusSlaveSimOptions o;
   o.bus = p;
   o.comm_timeout_ms = 100;

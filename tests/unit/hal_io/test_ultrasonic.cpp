@@ -94,3 +94,32 @@ TEST(Ultrasonic, even_count_takes_lower_middle) {
   EXPECT_EQ(combine_pings(pings, scratch, r), Status::kOk);
   EXPECT_DOUBLE_EQ(r.range_m, 2.0);  // sorted 1 2 3 4, lower middle = 2
 }
+
+TEST(Ultrasonic, echo_edges_ignore_stray_edges_around_the_pulse) {
+  RangeParams p;
+  using followd::hal::EchoEdges;
+  const auto trigger = from_ns(10'000'000);
+  EchoEdges e(trigger);
+  e.on_edge(true, trigger - 1ms);     // before the trigger: an old ping's edge
+  e.on_edge(false, trigger + 100us);  // falling before any rise: the tail of an old pulse
+  EXPECT_FALSE(e.rose());
+  e.on_edge(true, trigger + 500us);
+  EXPECT_FALSE(e.complete());
+  e.on_edge(false, trigger + 500us + 5824us);  // 1 m at 20 degC
+  e.on_edge(true, trigger + 20ms);             // after completion: ignored
+  ASSERT_TRUE(e.complete());
+  const Ping ping = e.classify(p);
+  EXPECT_EQ(ping.kind, PingKind::kRange);
+  EXPECT_NEAR(ping.range_m, 1.0, 1e-3);
+}
+
+TEST(Ultrasonic, echo_edges_without_a_fall_are_a_silent_ping) {
+  RangeParams p;
+  using followd::hal::EchoEdges;
+  const auto trigger = from_ns(10'000'000);
+  EchoEdges none(trigger);
+  EXPECT_EQ(none.classify(p).kind, PingKind::kSilent);  // no edge at all
+  EchoEdges stuck(trigger);
+  stuck.on_edge(true, trigger + 500us);
+  EXPECT_EQ(stuck.classify(p).kind, PingKind::kSilent);  // ECHO never came down
+}

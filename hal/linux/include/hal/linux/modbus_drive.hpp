@@ -72,6 +72,8 @@ class ModbusDrive final : public Drive {
   Io write_targets(modbus::TargetRegisters t);
   Io read_feedback();
   Io record(int rc);
+  template <class Fn>
+  Io with_retries(Fn&& transaction);
   void set_error(std::string message);
   Status do_clear_faults();
   Status enable_sequence();
