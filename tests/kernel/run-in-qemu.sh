@@ -15,8 +15,7 @@
 #   --require FILE     skip (77) when FILE is not an executable (its target
 #                      has not landed yet); FOLLOWD_KERNEL_STRICT=1 fails instead
 #   --need FILE        fail when FILE is not an executable (its target exists)
-#   --require-sub BIN SUB   same, when `BIN SUB --help` fails (a subcommand
-#                      that has not landed yet)
+#   --require-sub BIN SUB   same, when BIN has no subcommand SUB yet
 # Environment: FOLLOWD_QEMU_DEBUG=1 shows kernel messages (no `quiet`);
 # FOLLOWD_QEMU_EXTRA="..." appends qemu options (used by the exit-status test).
 set -uo pipefail
@@ -55,7 +54,9 @@ done
 for s in "${subs[@]}"; do
   bin=${s%%|*} sub=${s#*|}
   [[ -x "$bin" ]] || missing "$name needs $bin, which is not built"
-  "$bin" "$sub" --help >/dev/null 2>&1 || missing "$name needs \`$(basename "$bin") $sub\`, which this build does not have"
+  # CLI11 prints the top-level help for an unknown word before --help, so
+  # only a usage line naming the subcommand proves it exists.
+  "$bin" "$sub" --help 2>&1 | grep -q "^Usage: .* $sub\b" || missing "$name needs \`$(basename "$bin") $sub\`, which this build does not have"
 done
 
 # Only "qemu cannot run at all" skips; everything after this is pass/fail.

@@ -31,7 +31,8 @@ vcan_up() {
 # format ("(sec.usec) vcan0 123#DEADBEEF"). Started first, with a pause,
 # so that the first frame is not sent before candump has bound its socket.
 candump_start() {
-  candump -L "$1" >"$2" & kt_candump_pid=$!
+  # Line-buffered, so a check can poll the file while the bus runs.
+  stdbuf -oL candump -L "$1" >"$2" & kt_candump_pid=$!
   sleep 0.5
 }
 candump_stop() {
