@@ -49,3 +49,7 @@ kernel_needs(daemon_needs followd followd-drive-sim)
 followd_kernel_test(daemon ${run} --name daemon --timeout 300 ${daemon_needs}
                     --require-sub ${bin}/followd run
                     ${CMAKE_BINARY_DIR} ${kt}/guest/daemon.sh ${bin})
+
+kernel_needs(v4l2_needs followd-v4l2-probe)
+followd_kernel_test(v4l2_probe ${run} --name v4l2_probe --timeout 400 ${v4l2_needs}
+                    ${CMAKE_BINARY_DIR} ${kt}/guest/v4l2_probe.sh ${bin})
