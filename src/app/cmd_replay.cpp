@@ -154,20 +154,19 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
   } else {
     std::vector<core::RtReport> reports;
     pipeline.start_threads(cfg.daemon.threads, /*realtime=*/false, reports);
-    // Done when the clip is over, every captured frame was processed and no
-    // record arrived for a while (the servo may skip a frame that was
-    // replaced within one of its periods, so counts need not match).
+    // Done when the clip is over, no captured frame waits for the worker and
+    // no record arrived for a while (frames dropped by the ring and frames
+    // replaced within one servo period have no line, so counts need not match).
     std::uint64_t seen = 0;
     core::Timestamp quiet_since = wall.now();
     for (;;) {
       wall.sleep_until(wall.now() + std::chrono::milliseconds(20));
       drain();
-      const PipelineStatus s = pipeline.status();
       if (lines != seen) {
         seen = lines;
         quiet_since = wall.now();
       }
-      if (pipeline.capture_finished() && s.frames_processed == s.frames_captured &&
+      if (pipeline.capture_finished() && pipeline.frames_queued() == 0 &&
           wall.now() - quiet_since > std::chrono::milliseconds(200))
         break;
     }

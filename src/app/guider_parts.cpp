@@ -3,6 +3,8 @@
 
 #include <opencv2/tracking.hpp>
 
+#include "redetect/detector.hpp"
+
 namespace followd::app {
 namespace {
 
@@ -33,11 +35,29 @@ class OpenCvKcf final : public track::Tracker {
   core::Box last_{};
 };
 
+/// redetect's HOG people detector over the whole frame, for acquisition.
+class HogAcquisition final : public guider::PersonDetector {
+ public:
+  explicit HogAcquisition(const redetect::DetectorParams& p) : hog_(p) {}
+  void detect(const cv::Mat& image, std::vector<core::Box>& people) override {
+    hog_.detect(image, redetect::SearchRegion{cv::Rect(0, 0, image.cols, image.rows), 0.0}, found_);
+    people.clear();
+    for (const auto& d : found_) people.push_back(d.box);
+  }
+
+ private:
+  redetect::HogPeopleDetector hog_;
+  std::vector<redetect::Detection> found_;
+};
+
 }  // namespace
 
-GuiderParts make_guider_parts(const Config& /*cfg*/) {
+GuiderParts make_guider_parts(const Config& cfg) {
   GuiderParts p;
   p.tracker = std::make_unique<OpenCvKcf>();
+  p.detector = std::make_unique<HogAcquisition>(cfg.redetect.detector);
+  // No loss judge while the interim tracker reports no PSR: the worker's
+  // fallback (the tracker's lost flag, the box leaving the image) decides.
   return p;
 }
 

@@ -176,6 +176,8 @@ class Pipeline {
   [[nodiscard]] const core::LatencyHistogram& latency() const noexcept { return latency_; }
   [[nodiscard]] const core::LatencyHistogram& jitter() const noexcept { return jitter_; }
   [[nodiscard]] const PipelineCounters& counters() const noexcept { return counters_; }
+  /// Frames captured but not yet taken by the vision worker.
+  [[nodiscard]] std::size_t frames_queued() const noexcept { return frames_.size(); }
   /// Frames lost between capture and vision (ring drops + camera drops).
   [[nodiscard]] std::uint64_t frames_dropped() const noexcept;
 
