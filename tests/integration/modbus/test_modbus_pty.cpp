@@ -195,6 +195,19 @@ TEST_F(ModbusPty, wrong_slave_id_fails_configure_with_a_clear_message) {
   EXPECT_NE(other.last_error().find("slave 7"), std::string::npos) << other.last_error();
 }
 
+TEST_F(ModbusPty, exception_replies_are_counted_and_fault_the_bus) {
+  bring_up();
+  ASSERT_EQ(drive_->deactivate(), Status::kOk);
+  // A register map the driver does not have: every feedback read gets an
+  // ILLEGAL DATA ADDRESS exception from the slave.
+  params_.registers.feedback_block = 0x3000;
+  ModbusDrive wrong_map(params_);
+  EXPECT_EQ(wrong_map.configure(), Status::kTimeout);
+  EXPECT_GE(wrong_map.stats().exceptions, 5U);  // 5 attempts, each an exception
+  EXPECT_EQ(wrong_map.stats().timeouts, 0U);
+  EXPECT_TRUE(wrong_map.stats().bus_fault);
+}
+
 TEST(ModbusDriveOpen, missing_port_is_unavailable_with_the_path_in_the_message) {
   ModbusParams p;
   p.serial_port = "/dev/followd-no-such-tty";

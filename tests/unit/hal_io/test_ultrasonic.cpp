@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "hal/linux/gpio_ultrasonic.hpp"
 #include "hal/ultrasonic.hpp"
 
 using namespace std::chrono_literals;
@@ -122,4 +123,16 @@ TEST(Ultrasonic, echo_edges_without_a_fall_are_a_silent_ping) {
   EchoEdges stuck(trigger);
   stuck.on_edge(true, trigger + 500us);
   EXPECT_EQ(stuck.classify(p).kind, PingKind::kSilent);  // ECHO never came down
+}
+
+TEST(GpioUltrasonic, missing_chip_fails_configure_naming_sensor_and_chip) {
+  RangeParams p;
+  p.sensors = {{"rear", "followd-no-such-chip", 5, 6}};
+  followd::hal::gpio::GpioUltrasonic s(p);
+  EXPECT_EQ(s.configure(), Status::kUnavailable);
+  EXPECT_NE(s.last_error().find("range sensor 'rear' (followd-no-such-chip lines 5/6)"), std::string::npos)
+      << s.last_error();
+  RangeReading r;
+  EXPECT_EQ(s.activate(), Status::kNotActive);
+  EXPECT_EQ(s.measure(0, r), Status::kNotActive);
 }
