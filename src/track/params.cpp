@@ -5,9 +5,55 @@ namespace followd::track {
 
 void describe(core::FieldVisitor& f, TrackerParams& p) {
   f.real("padding", p.padding, {1.0, 5.0}, "1", "sample window side over target side (1.1)");
+  f.integer("cell_px", p.cell_px, {1, 8}, "px", "fHOG cell side (1.1)");
+  f.integer("max_template_cells", p.max_template_cells, {64, 16384}, "cells",
+            "cap on the feature grid area; larger windows are resampled down (speed)");
+  f.integer("min_template_cells", p.min_template_cells, {16, 16384}, "cells",
+            "floor on the feature grid area; smaller windows are resampled up");
+  f.check(p.min_template_cells <= p.max_template_cells, "min_template_cells",
+          "must not exceed max_template_cells");
+  f.boolean("use_colour", p.use_colour, "add Lab colour channels to fHOG (1.1)");
+  f.real("colour_weight", p.colour_weight, {0.0, 10.0}, "1", "weight of the colour channels");
+  f.choice("kernel", p.kernel, {"gaussian", "polynomial", "linear"},
+           "correlation kernel (paper eq. 20)");
+  f.real("kernel_sigma", p.kernel_sigma, {0.01, 10.0}, "1", "Gaussian kernel width (1.1)");
+  f.real("poly_a", p.poly_a, {0.0, 10.0}, "1", "polynomial kernel offset (eq. 20)");
+  f.real("poly_b", p.poly_b, {1.0, 10.0}, "1", "polynomial kernel degree (eq. 20)");
+  f.real("output_sigma_factor", p.output_sigma_factor, {0.01, 1.0}, "1",
+         "Gaussian label width over target size (1.1)");
+  f.real("lambda", p.lambda, {1e-8, 1.0}, "1", "ridge regulariser (1.1)");
   f.real("learning_rate", p.learning_rate, {0.0, 1.0}, "1", "model interpolation factor (1.1)");
+  f.real("psr_update_min", p.psr_update_min, {0.0, 100.0}, "1",
+         "no model update below this PSR (occlusion guard)");
+  f.real("psr_full_update", p.psr_full_update, {0.0, 100.0}, "1",
+         "full learning rate from this PSR up");
+  f.check(p.psr_update_min <= p.psr_full_update, "psr_update_min",
+          "must not exceed psr_full_update");
+  f.real("psr_lost", p.psr_lost, {0.0, 100.0}, "1", "PSR below this: target lost (2.1)");
+  f.real("peak_lost", p.peak_lost, {0.0, 1.0}, "1", "response peak below this: target lost (2.1)");
+  f.real("peak_ratio_lost", p.peak_ratio_lost, {0.0, 1.0}, "1",
+         "peak below this fraction of its running mean: target lost (2.1)");
+  f.real("peak_ratio_update_min", p.peak_ratio_update_min, {0.0, 1.0}, "1",
+         "no model update below this peak ratio (occlusion guard)");
+  f.real("peak_ratio_full_update", p.peak_ratio_full_update, {0.0, 1.0}, "1",
+         "full learning rate from this peak ratio up");
+  f.check(p.peak_ratio_update_min <= p.peak_ratio_full_update, "peak_ratio_update_min",
+          "must not exceed peak_ratio_full_update");
+  f.real("peak_mean_rate", p.peak_mean_rate, {0.0, 1.0}, "1",
+         "interpolation factor of the running mean of confident peaks");
+  f.integer("psr_exclusion_cells", p.psr_exclusion_cells, {0, 10}, "cells",
+            "half-side of the window around the peak left out of the sidelobe");
   f.boolean("use_tcb_mask", p.use_tcb_mask, "weight samples by the TCB screening mask (1.3)");
+  f.real("mask_floor", p.mask_floor, {0.0, 1.0}, "1", "mask weight outside the band (1.3 step 6)");
   f.boolean("use_scale", p.use_scale, "estimate scale by a parabola fit (1.4)");
+  f.integer("num_scales", p.num_scales, {3, 15}, "1", "scales evaluated per frame (eq. 22)");
+  f.check(p.num_scales % 2 == 1, "num_scales", "must be odd");
+  f.real("scale_step", p.scale_step, {1.001, 1.5}, "1", "ratio between neighbouring scales");
+  f.real("scale_guard", p.scale_guard, {0.0, 1.0}, "1",
+         "fitted scale change beyond this fraction falls back to the best sample (1.4)");
+  f.real("scale_learning", p.scale_learning, {0.0, 1.0}, "1", "smoothing of the scale estimate");
+  f.real("min_target_px", p.min_target_px, {1.0, 100.0}, "px",
+         "thinner boxes are widened to this for sampling");
 }
 
 }  // namespace followd::track

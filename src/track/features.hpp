@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// Feature channels of a sample (method.md 1.1): Felzenszwalb-style fHOG
+// (31 channels on cells of `cell_px`) plus optional Lab colour averaged per
+// cell. Every channel is a CV_32F matrix of grid size; buffers are reused
+// between calls of the same size, so the steady state does not allocate.
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace followd::track {
+
+inline constexpr int kFhogChannels = 31;
+inline constexpr int kColourChannels = 3;
+
+struct FeatureConfig {
+  int cell_px = 4;
+  bool use_colour = true;
+  float colour_weight = 0.5F;
+  [[nodiscard]] int channels() const noexcept {
+    return kFhogChannels + (use_colour ? kColourChannels : 0);
+  }
+};
+
+/// Scratch space for fhog(); keep one per thread.
+struct FhogScratch {
+  std::vector<float> hist;   // cells x 18 orientation bins
+  std::vector<float> norm;   // cells: gradient energy
+  cv::Mat lab;
+  cv::Mat lab_cells;
+};
+
+/// `patch` is 8-bit BGR of size (cols*cell + 2) x (rows*cell + 2): one pixel
+/// of margin on every side so that gradients exist at the grid border.
+/// Writes cfg.channels() matrices of rows x cols into `out`.
+void extract_features(const cv::Mat& patch, cv::Size grid, const FeatureConfig& cfg,
+                      std::vector<cv::Mat>& out, FhogScratch& scratch);
+
+}  // namespace followd::track

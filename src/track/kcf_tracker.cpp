@@ -1,0 +1,374 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "track/kcf_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace followd::track {
+namespace {
+
+// Running peak mean at (re)start: a typical peak of the first tracked frames
+// (fHOG KCF responses settle around 0.4-0.7), so one low first frame is not
+// taken as an occlusion.
+constexpr double kInitialPeakMean = 0.5;
+
+Kernel kernel_from(const TrackerParams& p) {
+  Kernel k;
+  k.type = p.kernel == "polynomial" ? KernelType::polynomial
+           : p.kernel == "linear"   ? KernelType::linear
+                                    : KernelType::gaussian;
+  k.sigma = p.kernel_sigma;
+  k.poly_a = p.poly_a;
+  k.poly_b = p.poly_b;
+  return k;
+}
+
+FeatureConfig features_from(const TrackerParams& p) {
+  FeatureConfig f;
+  f.cell_px = static_cast<int>(p.cell_px);
+  f.use_colour = p.use_colour;
+  f.colour_weight = static_cast<float>(p.colour_weight);
+  return f;
+}
+
+int even_at_least(double v, int lo) {
+  const int n = static_cast<int>(std::lround(v / 2.0)) * 2;
+  return std::max(n, lo);
+}
+
+cv::Mat hann_window(cv::Size grid) {
+  cv::Mat w;
+  cv::createHanningWindow(w, grid, CV_32F);
+  return w;
+}
+
+cv::Mat label_spectrum(const TrackerParams& p, cv::Size grid) {
+  // Target size in cells is the grid over the padding (method.md 1.1).
+  const double target_cells = std::sqrt(static_cast<double>(grid.area())) / p.padding;
+  return gaussian_label_spectrum(grid, std::max(target_cells * p.output_sigma_factor, 0.5));
+}
+
+}  // namespace
+
+FilterModel FilterModel::clone() const {
+  FilterModel m;
+  m.x_hat.reserve(x_hat.size());
+  for (const auto& x : x_hat) m.x_hat.push_back(x.clone());
+  m.alpha_hat = alpha_hat.clone();
+  m.x_energy = x_energy;
+  m.grid = grid;
+  m.window_px = window_px;
+  m.target_px = target_px;
+  m.window = window.clone();
+  m.mask = mask.clone();
+  return m;
+}
+
+struct KcfTracker::Scratch {
+  cv::Mat bgr;
+  cv::Mat patch;
+  cv::Mat resized;
+  std::vector<cv::Mat> feats;
+  FhogScratch fhog;
+  std::vector<cv::Mat> zf;
+  cv::Mat kf;
+  cv::Mat alphaf;
+  CorrelationScratch corr;
+  cv::Mat response;
+  cv::Mat tmp;
+  std::vector<Detection> detections;
+};
+
+KcfTracker::KcfTracker(const TrackerParams& params, std::string name)
+    : params_(params),
+      name_(std::move(name)),
+      kernel_(kernel_from(params)),
+      features_(features_from(params)),
+      scratch_(std::make_unique<Scratch>()) {}
+
+KcfTracker::~KcfTracker() = default;
+
+bool KcfTracker::accept_frame(const cv::Mat& frame, cv::Mat& bgr) const {
+  if (frame.empty() || frame.depth() != CV_8U || frame.cols < 8 || frame.rows < 8) return false;
+  if (has_target_ && frame.size() != frame_size_) return false;
+  switch (frame.channels()) {
+    case 3: bgr = frame; return true;
+    case 1: cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR); return true;
+    case 4: cv::cvtColor(frame, bgr, cv::COLOR_BGRA2BGR); return true;
+    default: return false;
+  }
+}
+
+core::Box KcfTracker::current_box() const {
+  return core::Box::from_center(center_, base_target_px_.width * scale_,
+                                base_target_px_.height * scale_);
+}
+
+cv::Size2d KcfTracker::window_at(double scale) const {
+  return {base_target_px_.width * scale * params_.padding,
+          base_target_px_.height * scale * params_.padding};
+}
+
+void KcfTracker::setup_geometry(const core::Box& box) {
+  base_target_px_ = {std::max(box.w_px, params_.min_target_px),
+                     std::max(box.h_px, params_.min_target_px)};
+  scale_ = 1.0;
+  center_ = box.center();
+  const cv::Size2d window = window_at(1.0);
+  const double cell = static_cast<double>(params_.cell_px);
+  const double area_cells = window.area() / (cell * cell);
+  double f = 1.0;
+  if (area_cells > static_cast<double>(params_.max_template_cells)) {
+    f = std::sqrt(static_cast<double>(params_.max_template_cells) / area_cells);
+  } else if (area_cells < static_cast<double>(params_.min_template_cells)) {
+    f = std::sqrt(static_cast<double>(params_.min_template_cells) / area_cells);
+  }
+  grid_ = {even_at_least(window.width / cell * f, 8), even_at_least(window.height / cell * f, 8)};
+  cos_window_ = hann_window(grid_);
+  yf_ = label_spectrum(params_, grid_);
+}
+
+void KcfTracker::sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px,
+                        cv::Size grid, Scratch& s) const {
+  const int cell = features_.cell_px;
+  const cv::Size patch_size(grid.width * cell + 2, grid.height * cell + 2);
+  const double sx = window_px.width / (grid.width * cell);
+  const double sy = window_px.height / (grid.height * cell);
+  // Pixel centres sit at integer coordinates; box coordinates at pixel edges.
+  const double cx = center.x_px - 0.5;
+  const double cy = center.y_px - 0.5;
+  if (sx > 1.5 || sy > 1.5) {
+    // Strong down-sampling: crop at full resolution, then area-average to
+    // avoid aliasing in the gradients.
+    const cv::Size src(std::max(1, static_cast<int>(std::lround(patch_size.width * sx))),
+                       std::max(1, static_cast<int>(std::lround(patch_size.height * sy))));
+    cv::getRectSubPix(bgr, src, cv::Point2f(static_cast<float>(cx), static_cast<float>(cy)),
+                      s.resized);
+    cv::resize(s.resized, s.patch, patch_size, 0.0, 0.0, cv::INTER_AREA);
+  } else {
+    const cv::Matx23d m(sx, 0.0, cx - sx * 0.5 * (patch_size.width - 1), 0.0, sy,
+                        cy - sy * 0.5 * (patch_size.height - 1));
+    cv::warpAffine(bgr, s.patch, m, patch_size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_REPLICATE);
+  }
+  extract_features(s.patch, grid, features_, s.feats, s.fhog);
+}
+
+KcfTracker::Detection KcfTracker::detect_at(const FilterModel& m, const cv::Mat& bgr,
+                                            core::Point2 center, cv::Size2d window_px,
+                                            Scratch& s) const {
+  sample(bgr, center, window_px, m.grid, s);
+  windowed_spectra(s.feats, m.window, s.zf, s.tmp);
+  const double zz = spectral_energy(s.zf);
+  kernel_correlation(kernel_, m.x_hat, m.x_energy, s.zf, zz, s.kf, s.corr);
+  response_map(m.alpha_hat, s.kf, s.response, s.tmp);
+  Detection d;
+  d.peak = find_peak(s.response, static_cast<int>(params_.psr_exclusion_cells));
+  // Cells -> image px at this sample's resolution.
+  d.peak.dx_cells *= window_px.width / m.grid.width;
+  d.peak.dy_cells *= window_px.height / m.grid.height;
+  return d;
+}
+
+void KcfTracker::train(const cv::Mat& bgr, double rate) {
+  Scratch& s = *scratch_;
+  const cv::Size2d window = window_at(scale_);
+  sample(bgr, center_, window, grid_, s);
+  windowed_spectra(s.feats, model_.window, s.zf, s.tmp);
+  const double xx = spectral_energy(s.zf);
+  kernel_correlation(kernel_, s.zf, xx, s.zf, xx, s.kf, s.corr);
+  train_alpha(yf_, s.kf, params_.lambda, s.alphaf);
+  if (rate >= 1.0 || !model_.valid()) {
+    model_.x_hat.resize(s.zf.size());
+    for (std::size_t c = 0; c < s.zf.size(); ++c) s.zf[c].copyTo(model_.x_hat[c]);
+    s.alphaf.copyTo(model_.alpha_hat);
+  } else {
+    for (std::size_t c = 0; c < s.zf.size(); ++c) {
+      cv::addWeighted(model_.x_hat[c], 1.0 - rate, s.zf[c], rate, 0.0, model_.x_hat[c]);
+    }
+    cv::addWeighted(model_.alpha_hat, 1.0 - rate, s.alphaf, rate, 0.0, model_.alpha_hat);
+  }
+  model_.x_energy = spectral_energy(model_.x_hat);
+  model_.grid = grid_;
+  model_.window_px = window;
+  model_.target_px = {base_target_px_.width * scale_, base_target_px_.height * scale_};
+}
+
+bool KcfTracker::init(const cv::Mat& frame, const core::Box& box) {
+  has_target_ = false;
+  try {
+    cv::Mat& bgr = scratch_->bgr;
+    if (!accept_frame(frame, bgr) || !box.valid()) return false;
+    const core::Box image{0.0, 0.0, static_cast<double>(frame.cols),
+                          static_cast<double>(frame.rows)};
+    // The box must overlap the image; it may cross the border.
+    if (box.right_px() <= 0.0 || box.bottom_px() <= 0.0 || box.x_px >= image.w_px ||
+        box.y_px >= image.h_px) {
+      return false;
+    }
+    frame_size_ = frame.size();
+    setup_geometry(box);
+    model_ = FilterModel{};
+    model_.mask = cv::Mat::ones(grid_, CV_32F);
+    model_.window = cos_window_.mul(model_.mask);
+    train(bgr, 1.0);
+    has_target_ = true;
+    peak_mean_ = kInitialPeakMean;
+    last_ = TrackResult{current_box(), 1.0, 0.0, false};
+    return true;
+  } catch (const cv::Exception&) {
+    has_target_ = false;
+    return false;
+  }
+}
+
+double KcfTracker::fit_scale(const std::vector<Detection>& d, std::size_t best) const {
+  const double best_scale = d[best].scale;
+  if (best == 0 || best + 1 == d.size()) return best_scale;  // no interior vertex
+  // Least-squares parabola y = a s^2 + b s + c over all sampled scales (eq. 22).
+  cv::Matx33d ata = cv::Matx33d::zeros();
+  cv::Vec3d aty(0.0, 0.0, 0.0);
+  for (const auto& det : d) {
+    const cv::Vec3d row(det.scale * det.scale, det.scale, 1.0);
+    ata += row * row.t();
+    aty += row * det.peak.value;
+  }
+  cv::Vec3d abc;
+  if (!cv::solve(ata, aty, abc, cv::DECOMP_SVD)) return best_scale;
+  const double a = abc[0];
+  const double b = abc[1];
+  if (a >= 0.0) return best_scale;  // opens upwards: no maximum
+  const double vertex = -b / (2.0 * a);
+  if (!std::isfinite(vertex) || std::abs(vertex - 1.0) > params_.scale_guard) return best_scale;
+  // Never extrapolate beyond the sampled range.
+  return std::clamp(vertex, d.front().scale, d.back().scale);
+}
+
+TrackResult KcfTracker::update(const cv::Mat& frame) {
+  TrackResult lost = last_;
+  lost.lost = true;
+  lost.peak = 0.0;
+  lost.psr = 0.0;
+  if (!has_target_) return lost;
+  try {
+    Scratch& s = *scratch_;
+    if (!accept_frame(frame, s.bgr)) return lost;
+    const int n = params_.use_scale ? static_cast<int>(params_.num_scales) : 1;
+    s.detections.resize(static_cast<std::size_t>(n));
+    std::size_t best = 0;
+    for (int i = 0; i < n; ++i) {
+      const double rel = std::pow(params_.scale_step, i - n / 2);
+      Detection d = detect_at(model_, s.bgr, center_, window_at(scale_ * rel), s);
+      d.scale = rel;
+      s.detections[static_cast<std::size_t>(i)] = d;
+      if (d.peak.value > s.detections[best].peak.value) best = static_cast<std::size_t>(i);
+    }
+    const Peak& p = s.detections[best].peak;
+    center_.x_px = std::clamp(center_.x_px + p.dx_cells, 0.0, static_cast<double>(frame_size_.width));
+    center_.y_px = std::clamp(center_.y_px + p.dy_cells, 0.0, static_cast<double>(frame_size_.height));
+    if (params_.use_scale) {
+      const double factor = fit_scale(s.detections, best);
+      scale_ *= 1.0 + params_.scale_learning * (factor - 1.0);
+      // Keep the target between the minimum size and twice the frame.
+      const double min_scale =
+          params_.min_target_px / std::min(base_target_px_.width, base_target_px_.height);
+      const double max_scale = 2.0 * std::max(frame_size_.width, frame_size_.height) /
+                               std::max(base_target_px_.width, base_target_px_.height);
+      scale_ = std::clamp(scale_, min_scale, std::max(min_scale, max_scale));
+    }
+    TrackResult r;
+    r.box = current_box();
+    r.peak = p.value;
+    r.psr = p.psr;
+    // Absolute thresholds catch a flat response; the ratio to the running
+    // mean of confident peaks catches a sudden drop (occlusion) on targets
+    // whose peaks are low anyway.
+    const double ratio = p.value / std::max(peak_mean_, 1e-6);
+    r.lost = p.psr < params_.psr_lost || p.value < params_.peak_lost ||
+             ratio < params_.peak_ratio_lost;
+    // Adaptive learning rate: no update on low confidence, the full rate when
+    // both PSR and peak ratio are high, linear in between.
+    const auto ramp = [](double v, double lo, double hi) {
+      return hi > lo ? std::clamp((v - lo) / (hi - lo), 0.0, 1.0) : (v >= lo ? 1.0 : 0.0);
+    };
+    const double trust =
+        std::min(ramp(p.psr, params_.psr_update_min, params_.psr_full_update),
+                 ramp(ratio, params_.peak_ratio_update_min, params_.peak_ratio_full_update));
+    if (trust > 0.0 && !r.lost) {
+      train(s.bgr, params_.learning_rate * trust);
+      peak_mean_ += params_.peak_mean_rate * (p.value - peak_mean_);
+    }
+    last_ = r;
+    return r;
+  } catch (const cv::Exception&) {
+    return lost;
+  }
+}
+
+FilterModel KcfTracker::model() const { return model_.clone(); }
+
+cv::Mat KcfTracker::mask() const { return model_.mask.clone(); }
+
+KcfTracker::Probe KcfTracker::probe(const FilterModel& m, const cv::Mat& frame,
+                                    core::Point2 center, double target_h_px) const {
+  Probe out;
+  try {
+    if (!m.valid() || static_cast<int>(m.x_hat.size()) != features_.channels() ||
+        !(target_h_px > 0.0) || !std::isfinite(target_h_px) || m.target_px.height <= 0.0 ||
+        !std::isfinite(center.x_px) || !std::isfinite(center.y_px)) {
+      return out;
+    }
+    Scratch s;
+    if (frame.empty() || frame.depth() != CV_8U) return out;
+    if (frame.channels() == 3) {
+      s.bgr = frame;
+    } else if (frame.channels() == 1) {
+      cv::cvtColor(frame, s.bgr, cv::COLOR_GRAY2BGR);
+    } else {
+      return out;
+    }
+    const double f = target_h_px / m.target_px.height;
+    const Detection d =
+        detect_at(m, s.bgr, center, {m.window_px.width * f, m.window_px.height * f}, s);
+    out.peak = d.peak.value;
+    out.psr = d.peak.psr;
+    out.offset_px = {d.peak.dx_cells, d.peak.dy_cells};
+  } catch (const cv::Exception&) {
+    out = Probe{};
+  }
+  return out;
+}
+
+bool KcfTracker::resume(const cv::Mat& frame, const core::Box& box, const FilterModel& m) {
+  try {
+    if (!m.valid() || !box.valid() || m.target_px.height <= 0.0 ||
+        static_cast<int>(m.x_hat.size()) != features_.channels()) {
+      return false;
+    }
+    cv::Mat bgr;
+    const bool had = has_target_;
+    has_target_ = false;  // accept any frame size on resume
+    if (!accept_frame(frame, bgr)) {
+      has_target_ = had;
+      return false;
+    }
+    frame_size_ = frame.size();
+    model_ = m.clone();
+    grid_ = m.grid;
+    base_target_px_ = m.target_px;
+    scale_ = box.h_px / m.target_px.height;
+    center_ = box.center();
+    cos_window_ = hann_window(grid_);
+    yf_ = label_spectrum(params_, grid_);
+    has_target_ = true;
+    peak_mean_ = kInitialPeakMean;
+    last_ = TrackResult{current_box(), 1.0, 0.0, false};
+    return true;
+  } catch (const cv::Exception&) {
+    return false;
+  }
+}
+
+}  // namespace followd::track

@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// followd's tracker (method.md 1): KCF on fHOG + Lab features whose window is
+// multiplied by the TCB screening mask, with a parabola-fit scale estimate.
+// The ablations `followd-notcb` / `followd-noscale` are this class with
+// use_tcb_mask / use_scale switched off.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/geometry.hpp"
+#include "track/correlation.hpp"
+#include "track/features.hpp"
+#include "track/params.hpp"
+#include "track/tracker.hpp"
+
+namespace followd::track {
+
+/// A trained filter, self-contained: enough to evaluate it on any frame.
+/// Copies are deep (model() clones), so a snapshot never changes afterwards.
+struct FilterModel {
+  std::vector<cv::Mat> x_hat;  ///< model feature spectra, one CV_32FC2 per channel
+  cv::Mat alpha_hat;           ///< dual coefficients spectrum, CV_32FC2
+  double x_energy = 0.0;       ///< |x|^2 of the model features
+  cv::Size grid{};             ///< feature grid (cells)
+  cv::Size2d window_px{};      ///< sample window size in image px at training
+  cv::Size2d target_px{};      ///< target size in image px at training
+  cv::Mat window;              ///< cosine window .* mask used in training (grid, CV_32F)
+  cv::Mat mask;                ///< screening mask m_p (grid, CV_32F; all ones without TCB)
+  [[nodiscard]] bool valid() const noexcept { return !alpha_hat.empty() && !x_hat.empty(); }
+  [[nodiscard]] FilterModel clone() const;
+};
+
+class KcfTracker final : public Tracker {
+ public:
+  struct Probe {
+    double peak = 0.0;
+    double psr = 0.0;
+    core::Point2 offset_px{};  ///< response peak offset from `center`, image px
+  };
+
+  explicit KcfTracker(const TrackerParams& params, std::string name = "followd");
+  ~KcfTracker() override;
+  KcfTracker(const KcfTracker&) = delete;
+  KcfTracker& operator=(const KcfTracker&) = delete;
+
+  bool init(const cv::Mat& frame, const core::Box& box) override;
+  TrackResult update(const cv::Mat& frame) override;
+  [[nodiscard]] std::string name() const override { return name_; }
+
+  /// Snapshot of the current model (for the re-detection memory).
+  [[nodiscard]] FilterModel model() const;
+  /// Evaluates `m` on a sample of `frame` centred at `center`, the window
+  /// scaled so that the model's target is `target_h_px` tall (method.md 2.2,
+  /// eq. 25-27). Const, thread-compatible, never throws.
+  [[nodiscard]] Probe probe(const FilterModel& m, const cv::Mat& frame, core::Point2 center,
+                            double target_h_px) const;
+  /// Resumes tracking at `box` with model `m` restored (after re-detection).
+  bool resume(const cv::Mat& frame, const core::Box& box, const FilterModel& m);
+
+  /// The current screening mask m_p on the feature grid (empty before init).
+  [[nodiscard]] cv::Mat mask() const;
+  [[nodiscard]] const TrackerParams& params() const noexcept { return params_; }
+
+ private:
+  struct Scratch;
+  struct Detection {
+    Peak peak;
+    double scale = 1.0;  ///< relative scale of the sample
+  };
+
+  [[nodiscard]] bool accept_frame(const cv::Mat& frame, cv::Mat& bgr) const;
+  [[nodiscard]] core::Box current_box() const;
+  [[nodiscard]] cv::Size2d window_at(double scale) const;
+  Detection detect_at(const FilterModel& m, const cv::Mat& bgr, core::Point2 center,
+                      cv::Size2d window_px, Scratch& s) const;
+  void sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid,
+              Scratch& s) const;
+  void train(const cv::Mat& bgr, double rate);
+  void setup_geometry(const core::Box& box);
+  [[nodiscard]] double fit_scale(const std::vector<Detection>& d, std::size_t best) const;
+
+  TrackerParams params_;
+  std::string name_;
+  Kernel kernel_;
+  FeatureConfig features_;
+
+  bool has_target_ = false;
+  cv::Size frame_size_{};
+  core::Point2 center_{};
+  cv::Size2d base_target_px_{};  ///< target size at init (scale 1)
+  double scale_ = 1.0;
+  double peak_mean_ = 1.0;  ///< running mean of the peaks of confident frames
+  cv::Size grid_{};
+  cv::Mat yf_;
+  cv::Mat cos_window_;
+  FilterModel model_;
+  std::unique_ptr<Scratch> scratch_;
+  TrackResult last_{};
+};
+
+}  // namespace followd::track
