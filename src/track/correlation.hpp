@@ -7,9 +7,9 @@
 
 #include <opencv2/core.hpp>
 
-namespace followd::track {
+#include "track/params.hpp"
 
-enum class KernelType { gaussian, polynomial, linear };
+namespace followd::track {
 
 struct Kernel {
   KernelType type = KernelType::gaussian;

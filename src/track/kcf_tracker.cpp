@@ -16,9 +16,7 @@ constexpr double kInitialPeakMean = 0.5;
 
 Kernel kernel_from(const TrackerParams& p) {
   Kernel k;
-  k.type = p.kernel == "polynomial" ? KernelType::polynomial
-           : p.kernel == "linear"   ? KernelType::linear
-                                    : KernelType::gaussian;
+  k.type = p.kernel;
   k.sigma = p.kernel_sigma;
   k.poly_a = p.poly_a;
   k.poly_b = p.poly_b;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "track/params.hpp"
 
+#include <string>
+
 namespace followd::track {
 
 void describe(core::FieldVisitor& f, TrackerParams& p) {
@@ -14,8 +16,15 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
           "must not exceed max_template_cells");
   f.boolean("use_colour", p.use_colour, "add Lab colour channels to fHOG (1.1)");
   f.real("colour_weight", p.colour_weight, {0.0, 10.0}, "1", "weight of the colour channels");
-  f.choice("kernel", p.kernel, {"gaussian", "polynomial", "linear"},
+  // Stored as an enum (no std::string in the Params), spelled as a word.
+  std::string kernel = p.kernel == KernelType::polynomial ? "polynomial"
+                       : p.kernel == KernelType::linear   ? "linear"
+                                                          : "gaussian";
+  f.choice("kernel", kernel, {"gaussian", "polynomial", "linear"},
            "correlation kernel (paper eq. 20)");
+  p.kernel = kernel == "polynomial" ? KernelType::polynomial
+             : kernel == "linear"   ? KernelType::linear
+                                    : KernelType::gaussian;
   f.real("kernel_sigma", p.kernel_sigma, {0.01, 10.0}, "1", "Gaussian kernel width (1.1)");
   f.real("poly_a", p.poly_a, {0.0, 10.0}, "1", "polynomial kernel offset (eq. 20)");
   f.real("poly_b", p.poly_b, {1.0, 10.0}, "1", "polynomial kernel degree (eq. 20)");

@@ -3,11 +3,13 @@
 // Tracker parameters (method.md section 1). Defaults live here only; every
 // value the paper leaves open is named here with the equation it belongs to.
 #include <cstdint>
-#include <string>
 
 #include "core/fields.hpp"
 
 namespace followd::track {
+
+/// Correlation kernel (paper eq. 20).
+enum class KernelType { gaussian, polynomial, linear };
 
 struct TrackerParams {
   // --- KCF (method.md 1.1, paper eq. 8-21) ---
@@ -17,7 +19,7 @@ struct TrackerParams {
   std::int64_t min_template_cells = 300;   ///< floor on the feature grid area; smaller windows are resampled up
   bool use_colour = true;              ///< add Lab colour channels to the 31 fHOG channels (1.1)
   double colour_weight = 0.5;          ///< scale of the colour channels relative to fHOG
-  std::string kernel = "gaussian";     ///< "gaussian", "polynomial" or "linear" (paper eq. 20)
+  KernelType kernel = KernelType::gaussian;  ///< config words "gaussian", "polynomial", "linear"
   double kernel_sigma = 0.5;           ///< Gaussian kernel width sigma_k (1.1)
   double poly_a = 1.0;                 ///< polynomial kernel (x.z/N + a)^b
   double poly_b = 2.0;
