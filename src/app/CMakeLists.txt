@@ -7,7 +7,7 @@ followd_library(app
           commands.cpp cmd_run.cpp cmd_replay.cpp
   PUBLIC_LIBS followd::guider followd::hal followd::hal_linux followd::hal_sim
               spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE_LIBS PkgConfig::TOMLPP PkgConfig::SYSTEMD opencv_tracking opencv_videoio opencv_imgproc)
+  PRIVATE_LIBS PkgConfig::TOMLPP PkgConfig::SYSTEMD opencv_videoio opencv_imgproc)
 
 followd_executable(followd SOURCES main.cpp LIBS followd::app)
 install(TARGETS followd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

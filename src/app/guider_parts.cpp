@@ -1,39 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "app/guider_parts.hpp"
 
-#include <opencv2/tracking.hpp>
-
 #include "redetect/detector.hpp"
+#include "redetect/loss_detector.hpp"
+#include "track/factory.hpp"
 
 namespace followd::app {
 namespace {
-
-// INTERIM until track::KcfTracker lands on main: OpenCV's own KCF behind the
-// track::Tracker contract, so the pipeline can run end to end. It reports
-// no confidence (peak 1/0, PSR 0): found or lost only.
-class OpenCvKcf final : public track::Tracker {
- public:
-  bool init(const cv::Mat& frame, const core::Box& box) override {
-    if (frame.empty() || !box.valid()) return false;
-    tracker_ = cv::TrackerKCF::create();
-    tracker_->init(frame, cv::Rect(cv::Rect2d(box.x_px, box.y_px, box.w_px, box.h_px)));
-    last_ = box;
-    return true;
-  }
-  track::TrackResult update(const cv::Mat& frame) override {
-    if (!tracker_ || frame.empty()) return {last_, 0.0, 0.0, true};
-    cv::Rect r;
-    const bool found = tracker_->update(frame, r);
-    if (found) last_ = {static_cast<double>(r.x), static_cast<double>(r.y),
-                        static_cast<double>(r.width), static_cast<double>(r.height)};
-    return {last_, found ? 1.0 : 0.0, 0.0, !found};
-  }
-  [[nodiscard]] std::string name() const override { return "opencv-kcf"; }
-
- private:
-  cv::Ptr<cv::TrackerKCF> tracker_;
-  core::Box last_{};
-};
 
 /// redetect's HOG people detector over the whole frame, for acquisition.
 class HogAcquisition final : public guider::PersonDetector {
@@ -50,14 +23,30 @@ class HogAcquisition final : public guider::PersonDetector {
   std::vector<redetect::Detection> found_;
 };
 
+/// redetect's loss decision (confidence run, box leaving, jumps).
+class LossDecision final : public guider::LossJudge {
+ public:
+  explicit LossDecision(const redetect::LossParams& p) : loss_(p) {}
+  void start(const cv::Mat&, const core::Box&) override { loss_.reset(); }
+  const char* judge(const cv::Mat& image, const track::TrackResult& r) override {
+    const redetect::LossVerdict v = loss_.update(r, image.size());
+    return v.lost ? redetect::to_string(v.cause) : nullptr;
+  }
+
+ private:
+  redetect::LossDetector loss_;
+};
+
 }  // namespace
 
 GuiderParts make_guider_parts(const Config& cfg) {
   GuiderParts p;
-  p.tracker = std::make_unique<OpenCvKcf>();
+  p.tracker = track::make_tracker("followd", cfg.tracker);  // KCF + TCB mask + scale
   p.detector = std::make_unique<HogAcquisition>(cfg.redetect.detector);
-  // No loss judge while the interim tracker reports no PSR: the worker's
-  // fallback (the tracker's lost flag, the box leaving the image) decides.
+  p.loss = std::make_unique<LossDecision>(cfg.redetect.loss);
+  // Re-acquisition (redetect::Redetector) needs the tracker's filter behind
+  // redetect::Appearance (KcfAppearance), not on main yet: a lost target is
+  // searched for by turning, then the robot stops after the time-out.
   return p;
 }
 
