@@ -96,6 +96,12 @@ void Controller::reset_follow_state() noexcept {
   rotating_in_place_ = false;
   saturated_v_ = false;
   saturated_w_ = false;
+  last_abs_error_.setZero();
+  last_frame_stamp_.reset();
+  // Until two frames show the errors' trend, assume they shrink on their own:
+  // no integration on the first frame after (re-)acquisition.
+  converging_v_ = true;
+  converging_w_ = true;
 }
 
 double Controller::step_dt(core::Timestamp now) noexcept {
@@ -220,21 +226,24 @@ Controller::Command Controller::servo_law(const StepInput& in, double dt, StepOu
   const bool close_range = m.box.y_px <= p_.border_margin_px ||
                            m.box.bottom_px() >= cam.height_px - p_.border_margin_px;
   TrackingErrors& err = out.errors;
-  const double z = estimate_depth(m.box, close_range, in.now, dt, err.depth_source);
-  const CornerDepths depths{z, z, z, z};
+  const double z_capture = estimate_depth(m.box, close_range, in.now, dt, err.depth_source);
   Corners s = corners_of(camera_, m.box);
   const double a = cam.mount_forward_m;
 
-  // Latency compensation: move the corners by the robot's own motion since capture.
+  // Latency compensation: move the corners (and the depth) by the robot's own
+  // motion since capture, J * u * age to first order.
+  double z = z_capture;
   const double age_s = std::max(0.0, core::to_seconds(in.now - m.capture_stamp));
   if (in.ego_motion && finite(*in.ego_motion)) {
     const Eigen::Vector2d u(in.ego_motion->linear_m_s, in.ego_motion->angular_rad_s);
     for (std::size_t i = 0; i < 4; ++i) {
-      const Eigen::Vector2d ds = robot_point_interaction(s[i], z, a) * u * age_s;
+      const Eigen::Vector2d ds = robot_point_interaction(s[i], z_capture, a) * u * age_s;
       s[i].x += ds(0);
       s[i].y += ds(1);
     }
+    z = std::clamp(z_capture - u(0) * age_s, p_.depth_min_m, p_.depth_max_m);
   }
+  const CornerDepths depths{z, z, z, z};
 
   // u_p = -J+ e (eq. 33), with e = s - s* (eq. 34); in close range only the
   // x rows (width and horizontal centre), the y rows are clipped corners.
@@ -285,22 +294,61 @@ Controller::Command Controller::servo_law(const StepInput& in, double dt, StepOu
   const double bound = p_.rotate_in_place_bearing_rad;
   rotating_in_place_ = std::abs(err.bearing_rad) > (rotating_in_place_ ? 0.7 * bound : bound);
 
-  // Integral (eq. 35) with anti-windup: it runs only near the goal (integral
-  // separation), not while the previous command saturated, and is clamped.
-  const bool integrate_v = std::abs(err.distance_error_m) < p_.integral_zone_m &&
-                           !saturated_v_ && !rotating_in_place_;
-  if (integrate_v) integral_(0) += u_p(0) * dt;
+  // Is each axis's error shrinking about as fast as the robot's own motion
+  // would shrink it for a standing person (|d depth/dt| ~ v, |d bearing/dt|
+  // ~ w)? Then the person is not moving and integrating would only wind up.
+  // Decided once per new frame, from the errors across frames.
+  // (Capture-time depth: the latency prediction would add the step phase.)
+  const Eigen::Vector2d abs_error(std::abs(z_capture - p_.follow_distance_m), std::abs(u_p(1)));
+  if (!last_frame_stamp_ || m.capture_stamp != *last_frame_stamp_) {
+    if (last_frame_stamp_) {
+      const double span_s = core::to_seconds(m.capture_stamp - *last_frame_stamp_);
+      if (span_s > 0.0) {
+        const Eigen::Vector2d rate = (abs_error - last_abs_error_) / span_s;
+        const double f = p_.integral_converging_fraction;
+        converging_v_ = rate(0) < -f * std::abs(v_.value());
+        converging_w_ = rate(1) < -f * std::abs(w_.value());
+      }
+    }
+    last_frame_stamp_ = m.capture_stamp;
+    last_abs_error_ = abs_error;
+  }
+
+  // Integral (eq. 35) with anti-windup: an axis integrates only while its
+  // command followed the law last step (no saturation) and its error is not
+  // already shrinking fast; the integral is clamped. Approaching a standing
+  // person the error shrinks fast, so nothing winds up; behind a walking
+  // person the error holds and the integral grows to the person's speed.
+  if (!saturated_v_ && !converging_v_ && !rotating_in_place_) {
+    integral_(0) += u_p(0) * dt;
+  }
   if (rotating_in_place_) integral_(0) = 0.0;
-  if (!saturated_w_) integral_(1) += u_p(1) * dt;
+  if (!saturated_w_ && !converging_w_) integral_(1) += u_p(1) * dt;
   if (p_.gain_i > 0.0) {
     const double iv = p_.integral_max_fraction * p_.max_linear_m_s / p_.gain_i;
     const double iw = p_.integral_max_fraction * p_.max_angular_rad_s / p_.gain_i;
     integral_(0) = std::clamp(integral_(0), -iv, iv);
     integral_(1) = std::clamp(integral_(1), -iw, iw);
   }
+  const Eigen::Vector2d integral_part = p_.gain_i * integral_;
+  err.integral_linear_m_s = integral_part(0);
+  err.integral_angular_rad_s = integral_part(1);
+
+  // Proportional part. The approach is capped so the robot can still brake
+  // to the goal at a fraction of the deceleration limit, after the distance
+  // covered while the jerk limit ramps the braking up. Braking is relative to
+  // the integral part, which is the law's estimate of the person's own speed.
+  Eigen::Vector2d prop = p_.gain_p * u_p;
+  if (u_p(0) > 0.0) {
+    const double ramp_s = p_.max_linear_decel_m_s2 / p_.max_linear_jerk_m_s3;
+    const double closing_m_s = std::max(0.0, v_.value() - std::max(0.0, integral_part(0)));
+    const double room_m = std::max(0.0, err.distance_error_m - closing_m_s * ramp_s);
+    const double cap = std::sqrt(2.0 * p_.braking_fraction * p_.max_linear_decel_m_s2 * room_m);
+    prop(0) = std::min(prop(0), cap);
+  }
   Command c;
-  c.v = p_.gain_p * u_p(0) + p_.gain_i * integral_(0);
-  c.w = p_.gain_p * u_p(1) + p_.gain_i * integral_(1);
+  c.v = prop(0) + integral_part(0);
+  c.w = prop(1) + integral_part(1);
   if (rotating_in_place_) c.v = 0.0;
   if (!p_.allow_reverse) c.v = std::max(0.0, c.v);
   out.mode = rotating_in_place_ ? Mode::kRotateInPlace
@@ -314,13 +362,23 @@ void Controller::shape(const Command& c, double dt, StepOutput& out) noexcept {
     v_.reset();
     w_.reset();
   } else {
-    v_.step(c.v, linear_limits_, dt, c.emergency);
-    w_.step(c.w, angular_limits_, dt, c.emergency);
+    // Saturate the target on the wheels first (scaling both keeps the
+    // curvature), so the rate limiters steer toward a reachable command.
+    const core::Twist clamped{std::clamp(c.v, -p_.max_linear_m_s, p_.max_linear_m_s),
+                              std::clamp(c.w, -p_.max_angular_rad_s, p_.max_angular_rad_s)};
+    const core::Twist target = twist_from_wheels(
+        saturate_wheels(wheels_from_twist(clamped, robot_), p_.max_wheel_rad_s), robot_);
+    v_.step(target.linear_m_s, linear_limits_, dt, c.emergency);
+    w_.step(target.angular_rad_s, angular_limits_, dt, c.emergency);
   }
+  if (!p_.allow_reverse && v_.value() < 0.0) v_.override_value(0.0, dt);  // settling undershoot
   core::Twist t{v_.value(), w_.value()};
   core::WheelCommand wheels = wheels_from_twist(t, robot_);
   const core::WheelCommand sat = saturate_wheels(wheels, p_.max_wheel_rad_s);
   if (!(sat == wheels)) {
+    // Only when v and w, limited separately, crossed the wheel limit on the
+    // way to a reachable target; scaled here as a last resort.
+    ++counters_.wheel_saturations;
     wheels = sat;
     t = twist_from_wheels(wheels, robot_);
     v_.override_value(t.linear_m_s, dt);

@@ -88,6 +88,8 @@ struct TrackingErrors {
   double center_error_px = 0.0;           ///< box centre x minus principal point
   DepthSource depth_source = DepthSource::kNone;
   double condition = 0.0;                 ///< of the interaction matrix used
+  double integral_linear_m_s = 0.0;       ///< integral part of v (k2 * integral, eq. 35)
+  double integral_angular_rad_s = 0.0;    ///< integral part of w
 };
 
 struct Counters {
@@ -99,6 +101,7 @@ struct Counters {
   std::uint64_t ill_conditioned = 0;
   std::uint64_t protective_stops = 0;      ///< latches
   std::uint64_t internal_faults = 0;
+  std::uint64_t wheel_saturations = 0;     ///< output scaled after the rate limiters
 };
 
 struct StepOutput {
@@ -167,6 +170,11 @@ class Controller {
   bool rotating_in_place_ = false;
   bool saturated_v_ = false;
   bool saturated_w_ = false;
+  // Conditional integration: per axis, is |error| shrinking fast on its own?
+  Eigen::Vector2d last_abs_error_ = Eigen::Vector2d::Zero();
+  std::optional<core::Timestamp> last_frame_stamp_;
+  bool converging_v_ = false;
+  bool converging_w_ = false;
   bool protective_latched_ = false;
   std::optional<core::Timestamp> search_start_;
   double last_bearing_rad_ = 0.0;

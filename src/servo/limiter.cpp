@@ -24,11 +24,13 @@ double AxisLimiter::step(double target, const AxisLimits& lim, double dt_s, bool
   // Desired rate: reach the target this step, but no faster than a rate the
   // jerk limit can bring back to zero on arrival, so the value settles
   // without overshooting: ramping a rate `a` down in steps of j*dt covers
-  // a^2/(2j) + a*dt/2, solved for a.
+  // a^2/(2j) + a*dt/2, solved for a. Planning with 80 % of the jerk leaves
+  // the discrete ramp-down room to arrive exactly (no overshoot, no reverse).
   const double reach = std::abs(err) / dt_s;
   const double half = 0.5 * dt_s;
+  const double jerk_plan = 0.8 * lim.jerk;
   const double settle =
-      lim.jerk * (std::sqrt(half * half + 2.0 * std::abs(err) / lim.jerk) - half);
+      jerk_plan * (std::sqrt(half * half + 2.0 * std::abs(err) / jerk_plan) - half);
   const double desired = std::copysign(std::min({reach, settle, rate_max}), err);
   rate_ = std::clamp(desired, rate_ - lim.jerk * dt_s, rate_ + lim.jerk * dt_s);
   rate_ = std::clamp(rate_, -std::max(lim.accel, lim.decel), std::max(lim.accel, lim.decel));

@@ -17,8 +17,10 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
          "bearing error treated as zero (dead band)");
   f.real("gain_p", p.gain_p, {0.0, 20.0}, "1/s", "proportional gain k1 (eq. 35)");
   f.real("gain_i", p.gain_i, {0.0, 20.0}, "1/s^2", "integral gain k2 (eq. 35)");
-  f.real("integral_zone_m", p.integral_zone_m, {0.0, 10.0}, "m",
-         "the integral runs only while |depth error| is below this (integral separation)");
+  f.real("integral_converging_fraction", p.integral_converging_fraction, {0.0, 1.0}, "1",
+         "anti-windup: integrate an axis only while its error shrinks slower than this * its speed");
+  f.real("braking_fraction", p.braking_fraction, {0.05, 1.0}, "1",
+         "proportional approach speed <= sqrt(2 * this * decel * depth error)");
   f.real("integral_max_fraction", p.integral_max_fraction, {0.0, 1.0}, "1",
          "anti-windup: |k2*integral| at most this fraction of the speed limits");
   f.real("singular_value_min", p.singular_value_min, {1e-12, 1.0}, "1",

@@ -14,22 +14,27 @@ struct ServoParams {
   double person_height_m = 1.7;    ///< assumed person height H: desired box and depth Z = fy*H/h
   double person_width_m = 0.5;     ///< assumed person width: desired box and close-range depth
   double deadband_distance_m = 0.03;  ///< |depth error| below this counts as on target
-  double deadband_bearing_rad = 0.004;  ///< |bearing| below this counts as centred (~2 px)
+  double deadband_bearing_rad = 0.0015;  ///< |bearing| below this counts as centred (~0.8 px)
 
   // --- PI law (eq. 35) ---
-  double gain_p = 1.2;   ///< k1 [1/s]
-  double gain_i = 0.15;  ///< k2 [1/s^2]
-  /// The integral acts only while |depth error| is inside this zone (integral
-  /// separation: the approach to a standing person builds no windup).
-  double integral_zone_m = 0.6;
-  double integral_max_fraction = 0.8;  ///< |k2 * integral| <= this * speed limit (anti-windup)
+  double gain_p = 3.0;   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]
+  double gain_i = 2.5;  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]
+  /// Conditional integration: an axis integrates only while its error shrinks
+  /// slower than this fraction of the robot's own speed on that axis (so the
+  /// person's own motion opposes it). Approaching a standing person builds no
+  /// windup, and without reverse a windup overshoot could not be undone.
+  double integral_converging_fraction = 0.5;
+  /// The proportional approach speed is capped so the robot can still stop at
+  /// the goal: v_p <= sqrt(2 * braking_fraction * decel * depth error).
+  double braking_fraction = 0.5;
+  double integral_max_fraction = 1.0;  ///< |k2 * integral| <= this * speed limit (anti-windup)
   double singular_value_min = 1e-4;    ///< pseudo-inverse drops singular values below this
   double condition_max = 1e4;          ///< larger condition number: ill-posed, stop
 
   // --- Depth (method.md 3.2) ---
   double depth_min_m = 0.3;
   double depth_max_m = 15.0;
-  double depth_filter_s = 0.15;       ///< first-order filter time constant on Z
+  double depth_filter_s = 0.03;       ///< first-order filter time constant on Z
   double range_fresh_s = 0.2;         ///< ultrasonic reading older than this is not used
   double range_consistency = 0.25;    ///< ultrasonic used for Z when |range-Z_box| <= this * Z_box
   double range_sensor_forward_m = 0.0;  ///< ultrasonic sensors ahead of the wheel axis

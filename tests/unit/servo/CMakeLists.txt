@@ -1,2 +1,3 @@
 # SPDX-License-Identifier: Apache-2.0
 followd_test(test_servo_maths unit SOURCES test_servo_maths.cpp LIBS followd::servo)
+followd_test(test_servo_closed_loop unit SOURCES test_closed_loop.cpp LIBS followd::servo)
