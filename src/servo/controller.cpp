@@ -183,9 +183,8 @@ bool Controller::obstacle_inside_stop_distance(core::Timestamp now) const noexce
   return false;
 }
 
-double Controller::estimate_depth(const core::Box& box, bool close_range, core::Timestamp now,
+double Controller::estimate_depth(const Corners& c, bool close_range, core::Timestamp now,
                                   double dt, DepthSource& source) noexcept {
-  const Corners c = corners_of(camera_, box);
   // From the box size: Z = H / (y_bottom - y_top) in normalised units (the
   // paper's Z = fy*H/h_px), or from the width when head or feet are cut off.
   double z = 0.0;
@@ -226,8 +225,8 @@ Controller::Command Controller::servo_law(const StepInput& in, double dt, StepOu
   const bool close_range = m.box.y_px <= p_.border_margin_px ||
                            m.box.bottom_px() >= cam.height_px - p_.border_margin_px;
   TrackingErrors& err = out.errors;
-  const double z_capture = estimate_depth(m.box, close_range, in.now, dt, err.depth_source);
-  Corners s = corners_of(camera_, m.box);
+  Corners s = corners_of(camera_, m.box);  // undistorted, normalised, at capture time
+  const double z_capture = estimate_depth(s, close_range, in.now, dt, err.depth_source);
   const double a = cam.mount_forward_m;
 
   // Latency compensation: move the corners (and the depth) by the robot's own

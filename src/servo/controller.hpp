@@ -144,7 +144,7 @@ class Controller {
   void accept_inputs(const StepInput& in) noexcept;
   [[nodiscard]] bool obstacle_inside_stop_distance(core::Timestamp now) const noexcept;
   [[nodiscard]] Command servo_law(const StepInput& in, double dt, StepOutput& out) noexcept;
-  [[nodiscard]] double estimate_depth(const core::Box& box, bool close_range, core::Timestamp now,
+  [[nodiscard]] double estimate_depth(const Corners& c, bool close_range, core::Timestamp now,
                                       double dt, DepthSource& source) noexcept;
   void reset_follow_state() noexcept;
   void shape(const Command& c, double dt, StepOutput& out) noexcept;

@@ -3,7 +3,8 @@
 // Closed-loop harness: Controller + kinematic plant (servo/testing/plant.hpp).
 // The camera samples at 30 Hz and the measurement arrives after a vision
 // latency; the drive follows the command exactly (kinematic), and its
-// feedback and the ego-motion are the command.
+// feedback and the ego-motion are the command. SERVO_TRACE=1 in the
+// environment prints the state every 0.1 s (for tuning, not for asserting).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,0 +1,319 @@
+// SPDX-License-Identifier: Apache-2.0
+// Safety in the loop and the controller's modes, stepping the Controller directly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "servo/controller.hpp"
+#include "servo/testing/plant.hpp"
+
+using namespace followd;
+using namespace followd::servo;
+
+namespace {
+
+constexpr double kDt = 0.01;
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+core::Timestamp at(double t_s) { return core::Timestamp{} + core::from_seconds(100.0 + t_s); }
+
+// A perfect measurement of a person at (x, y) seen from the origin, captured at `t`.
+core::Measurement seen(double x_m, double y_m, double t_s, std::uint64_t seq = 1) {
+  const core::CameraParams cam;
+  core::Measurement m;
+  m.state = core::TargetState::kTracking;
+  m.box = *plant::observe_box(Pose2{}, cam, plant::Person{x_m, y_m});
+  m.capture_stamp = at(t_s);
+  m.frame_seq = seq;
+  m.peak = 0.8;
+  return m;
+}
+
+struct Rig {
+  ServoParams params{};
+  Controller ctl{params, core::CameraParams{}, core::RobotParams{}};
+  double t = 0.0;
+  std::vector<core::RangeReading> ranges;
+
+  explicit Rig(ServoParams p = {}) : params(p), ctl(p, core::CameraParams{}, core::RobotParams{}) {}
+
+  StepOutput step(std::optional<core::Measurement> m, Intent intent = Intent::kFollow,
+                  core::Side side = core::Side::kUnknown) {
+    StepInput in;
+    in.now = at(t);
+    in.measurement = std::move(m);
+    in.ranges = {ranges.data(), ranges.size()};
+    in.intent = intent;
+    in.search_side = side;
+    t += kDt;
+    return ctl.step(in);
+  }
+  // Follows a person 4 m ahead with fresh frames until moving at `v_min`.
+  StepOutput drive_up(double v_min = 0.5) {
+    StepOutput out;
+    for (int i = 0; i < 500 && out.twist.linear_m_s < v_min; ++i) out = step(seen(4.0, 0.0, t));
+    return out;
+  }
+};
+
+bool finite(const StepOutput& o) {
+  return std::isfinite(o.twist.linear_m_s) && std::isfinite(o.twist.angular_rad_s) &&
+         std::isfinite(o.wheels.left_rad_s) && std::isfinite(o.wheels.right_rad_s);
+}
+
+}  // namespace
+
+TEST(ServoSafety, stale_measurement_brakes_within_one_cycle) {
+  Rig rig;
+  StepOutput out = rig.drive_up();
+  ASSERT_GE(out.twist.linear_m_s, 0.5);
+  // The vision worker stalls: the last frame (captured now) keeps being offered.
+  const core::Measurement last = seen(4.0, 0.0, rig.t);
+  const double capture_t = rig.t;
+  double v_prev = out.twist.linear_m_s;
+  while (rig.t - capture_t <= rig.params.stale_timeout_s + 1e-9) {
+    out = rig.step(last);
+    ASSERT_EQ(out.stop_reason, StopReason::kNone);
+    v_prev = out.twist.linear_m_s;
+  }
+  // First cycle past 0.5 s: stale, braking at the emergency rate already.
+  out = rig.step(last);
+  EXPECT_EQ(out.stop_reason, StopReason::kStaleMeasurement);
+  EXPECT_TRUE(out.emergency);
+  EXPECT_LT(out.twist.linear_m_s, v_prev);
+  EXPECT_NEAR(v_prev - out.twist.linear_m_s, rig.params.emergency_decel_m_s2 * kDt, 1e-9);
+  for (int i = 0; i < 100; ++i) out = rig.step(last);
+  EXPECT_EQ(out.twist.linear_m_s, 0.0);
+  EXPECT_EQ(out.wheels, core::WheelCommand{});
+}
+
+TEST(ServoSafety, obstacle_at_0_4m_latches_a_stop_until_cleared) {
+  Rig rig;
+  (void)rig.drive_up();
+  // Stop distance at v >= 0 is at least the 0.5 m margin > 0.4 m.
+  rig.ranges = {{0.4, true, at(rig.t), 0}};
+  StepOutput out = rig.step(seen(4.0, 0.0, rig.t));
+  EXPECT_EQ(out.stop_reason, StopReason::kProtectiveStop);
+  EXPECT_TRUE(out.protective_stop_latched);
+  EXPECT_TRUE(out.emergency);
+  EXPECT_EQ(out.counters.protective_stops, 1u);
+  // The obstacle goes, fresh target measurements keep coming: still stopped.
+  rig.ranges = {{0.0, false, at(rig.t), 0}};
+  for (int i = 0; i < 300; ++i) {
+    rig.ranges[0].stamp = at(rig.t);
+    out = rig.step(seen(4.0, 0.0, rig.t, 10 + static_cast<std::uint64_t>(i)));
+    ASSERT_EQ(out.stop_reason, StopReason::kProtectiveStop);
+  }
+  EXPECT_EQ(out.twist, core::Twist{});
+  rig.ctl.clear_protective_stop();
+  out = rig.step(seen(4.0, 0.0, rig.t, 999));
+  EXPECT_EQ(out.stop_reason, StopReason::kNone);
+  EXPECT_FALSE(out.protective_stop_latched);
+  EXPECT_GT(out.twist.linear_m_s, 0.0);
+}
+
+TEST(ServoSafety, obstacle_stop_distance_grows_with_speed) {
+  // At v = 1.5 m/s: 1.5 * 0.1 + 1.5^2 / (2 * 3) + 0.5 = 1.025 m, so 0.9 m
+  // stops a fast robot while it would not stop a standing one (0.5 m).
+  Rig fast;
+  (void)fast.drive_up(1.45);
+  fast.ranges = {{0.9, true, at(fast.t), 0}};
+  EXPECT_EQ(fast.step(seen(4.0, 0.0, fast.t)).stop_reason, StopReason::kProtectiveStop);
+  Rig still;
+  still.ranges = {{0.9, true, at(0.0), 0}};
+  EXPECT_FALSE(still.step(seen(4.0, 0.0, 0.0)).protective_stop_latched);
+}
+
+TEST(ServoSafety, nan_in_any_input_never_reaches_the_wheels) {
+  Rig rig;
+  (void)rig.drive_up();
+  const auto check = [&](StepInput in, const char* what) {
+    in.now = at(rig.t);
+    rig.t += kDt;
+    const StepOutput out = rig.ctl.step(in);
+    EXPECT_TRUE(finite(out)) << what;
+    return out;
+  };
+  const std::uint64_t ignored_before = rig.step(seen(4.0, 0.0, rig.t)).counters.ignored_measurements;
+  for (int field = 0; field < 4; ++field) {
+    core::Measurement m = seen(4.0, 0.0, rig.t);
+    double* f[] = {&m.box.x_px, &m.box.y_px, &m.box.w_px, &m.box.h_px};
+    *f[field] = kNaN;
+    StepInput in;
+    in.measurement = m;
+    in.intent = Intent::kFollow;
+    check(in, "box");
+    *f[field] = std::numeric_limits<double>::infinity();
+    in.measurement = m;
+    check(in, "box inf");
+  }
+  StepInput in;
+  in.intent = Intent::kFollow;
+  in.measurement = seen(4.0, 0.0, rig.t);
+  const core::RangeReading bad_range{kNaN, true, at(rig.t), 0};
+  in.ranges = {&bad_range, 1};
+  in.drive_feedback = core::Twist{kNaN, 0.0};
+  in.ego_motion = core::Twist{0.0, kNaN};
+  const StepOutput out = check(in, "range, feedback, ego-motion");
+  EXPECT_EQ(out.counters.ignored_measurements, ignored_before + 8);
+  EXPECT_GE(out.counters.ignored_ranges, 1u);
+  EXPECT_GE(out.counters.ignored_feedback, 1u);
+  EXPECT_EQ(out.stop_reason, StopReason::kNone);  // the good measurement still drives
+}
+
+TEST(ServoSafety, absurd_inputs_are_ignored_and_counted) {
+  Rig rig;
+  core::Measurement huge = seen(4.0, 0.0, 0.0);
+  huge.box.w_px = 1e6;  // wider than 4 images
+  StepOutput out = rig.step(huge);
+  EXPECT_EQ(out.stop_reason, StopReason::kNoMeasurement);
+  EXPECT_EQ(out.counters.ignored_measurements, 1u);
+  core::Measurement future = seen(4.0, 0.0, 5.0);  // captured 5 s in the future
+  out = rig.step(future);
+  EXPECT_EQ(out.counters.ignored_measurements, 2u);
+  rig.ranges = {{-1.0, true, at(rig.t), 0}, {100.0, true, at(rig.t), 1}};
+  out = rig.step(std::nullopt);
+  EXPECT_EQ(out.counters.ignored_ranges, 2u);
+  EXPECT_EQ(out.twist, core::Twist{});
+}
+
+TEST(ServoSafety, search_turns_toward_the_given_side_then_stops_after_timeout) {
+  for (const core::Side side : {core::Side::kLeft, core::Side::kRight}) {
+    Rig rig;
+    StepOutput out;
+    for (int i = 0; i < 200; ++i) out = rig.step(std::nullopt, Intent::kSearch, side);
+    EXPECT_EQ(out.mode, Mode::kSearching);
+    EXPECT_EQ(out.twist.linear_m_s, 0.0);
+    // Left is counter-clockwise: w > 0, at the bounded search rate.
+    const double expected_w = side == core::Side::kLeft ? rig.params.search_rate_rad_s
+                                                        : -rig.params.search_rate_rad_s;
+    EXPECT_NEAR(out.twist.angular_rad_s, expected_w, 1e-9);
+    EXPECT_LT(out.wheels.left_rad_s * out.wheels.right_rad_s, 0.0);  // in place
+    while (rig.t < rig.params.search_timeout_s + 0.01) {
+      out = rig.step(std::nullopt, Intent::kSearch, side);
+      ASSERT_LE(std::abs(out.twist.angular_rad_s), rig.params.search_rate_rad_s + 1e-9);
+    }
+    EXPECT_EQ(out.stop_reason, StopReason::kSearchTimeout);
+    for (int i = 0; i < 200; ++i) out = rig.step(std::nullopt, Intent::kSearch, side);
+    EXPECT_EQ(out.stop_reason, StopReason::kSearchTimeout);
+    EXPECT_EQ(out.twist, core::Twist{});
+  }
+}
+
+TEST(ServoSafety, search_without_a_side_turns_where_the_target_was_last_seen) {
+  Rig rig;
+  (void)rig.step(seen(4.0, -1.0, 0.0));  // person to the right (y < 0)
+  StepOutput out;
+  for (int i = 0; i < 100; ++i) out = rig.step(std::nullopt, Intent::kSearch);
+  EXPECT_LT(out.twist.angular_rad_s, 0.0);
+}
+
+TEST(ServoSafety, e_stop_zeroes_the_wheels_at_once) {
+  Rig rig;
+  (void)rig.drive_up();
+  const StepOutput out = rig.step(seen(4.0, 0.0, rig.t), Intent::kEStop);
+  EXPECT_EQ(out.stop_reason, StopReason::kEStop);
+  EXPECT_EQ(out.wheels, core::WheelCommand{});
+}
+
+TEST(ServoSafety, every_stop_has_a_reason) {
+  Rig rig;
+  EXPECT_EQ(rig.step(std::nullopt).stop_reason, StopReason::kNoMeasurement);
+  core::Measurement lost = seen(4.0, 0.0, rig.t);
+  lost.state = core::TargetState::kLost;
+  EXPECT_EQ(rig.step(lost).stop_reason, StopReason::kTargetLost);
+  EXPECT_EQ(rig.step(std::nullopt, Intent::kStop).stop_reason, StopReason::kGuiderStop);
+  for (auto r : {StopReason::kNone, StopReason::kEStop, StopReason::kGuiderStop,
+                 StopReason::kProtectiveStop, StopReason::kNoMeasurement,
+                 StopReason::kStaleMeasurement, StopReason::kTargetLost,
+                 StopReason::kSearchTimeout, StopReason::kIllConditioned,
+                 StopReason::kInternalFault}) {
+    EXPECT_NE(to_string(r), "unknown");
+  }
+}
+
+TEST(ServoModes, box_cut_at_the_bottom_switches_to_close_range) {
+  // At 1.5 m the feet of a 1.7 m person are below a 0.9 m camera's image.
+  Rig rig;
+  const StepOutput out = rig.step(seen(1.5, 0.0, 0.0));
+  EXPECT_EQ(out.mode, Mode::kCloseRange);
+  EXPECT_EQ(out.errors.depth_source, DepthSource::kBoxWidth);
+  EXPECT_NEAR(out.errors.depth_m, 1.5, 0.01);  // width-based depth, W / (x_r - x_l)
+  EXPECT_EQ(out.twist.linear_m_s, 0.0);        // too close, no reverse
+}
+
+TEST(ServoModes, reverse_only_when_configured) {
+  ServoParams p;
+  p.allow_reverse = true;
+  Rig rig(p);
+  StepOutput out;
+  for (int i = 0; i < 50; ++i) out = rig.step(seen(1.5, 0.0, rig.t));
+  EXPECT_LT(out.twist.linear_m_s, 0.0);
+}
+
+TEST(ServoModes, large_bearing_rotates_in_place) {
+  // Person at 28 deg to the left (atan(2.1/4)) > 0.45 rad? No: 0.48 rad > 0.45.
+  Rig rig;
+  StepOutput out;
+  for (int i = 0; i < 20; ++i) out = rig.step(seen(4.0, 2.1, rig.t));
+  EXPECT_EQ(out.mode, Mode::kRotateInPlace);
+  EXPECT_EQ(out.twist.linear_m_s, 0.0);
+  EXPECT_GT(out.twist.angular_rad_s, 0.0);  // toward the left
+}
+
+TEST(ServoModes, fresh_consistent_ultrasonic_gives_the_depth) {
+  Rig rig;
+  rig.ranges = {{3.9, true, at(0.0), 0}};  // box says 4.0 m: within 25 %
+  StepOutput out = rig.step(seen(4.0, 0.0, 0.0));
+  EXPECT_EQ(out.errors.depth_source, DepthSource::kUltrasonic);
+  EXPECT_NEAR(out.errors.depth_m, 3.9, 1e-9);
+  Rig other;
+  other.ranges = {{2.0, true, at(0.0), 0}};  // something else, nearer: not the target
+  out = other.step(seen(4.0, 0.0, 0.0));
+  EXPECT_EQ(out.errors.depth_source, DepthSource::kBoxHeight);
+  EXPECT_NEAR(out.errors.depth_m, 4.0, 0.02);
+}
+
+TEST(ServoModes, following_resumes_from_the_measured_speed_without_a_jump) {
+  Rig rig;
+  (void)rig.drive_up(0.8);
+  // Lost for a moment (guider stops), the drive still rolls at 0.6 m/s.
+  core::Measurement lost = seen(4.0, 0.0, rig.t);
+  lost.state = core::TargetState::kLost;
+  (void)rig.step(lost);
+  StepInput in;
+  in.now = at(rig.t);
+  in.measurement = seen(4.0, 0.0, rig.t);
+  in.drive_feedback = core::Twist{0.6, 0.0};
+  in.intent = Intent::kFollow;
+  const StepOutput out = rig.ctl.step(in);
+  EXPECT_EQ(out.stop_reason, StopReason::kNone);
+  // Continues from 0.6 m/s, at most one step of the acceleration limit away.
+  EXPECT_NEAR(out.twist.linear_m_s, 0.6, rig.params.max_linear_accel_m_s2 * kDt + 1e-9);
+  EXPECT_EQ(out.errors.integral_linear_m_s, 0.0);  // integrator reset on re-acquisition
+}
+
+TEST(ServoModes, centred_person_at_the_follow_distance_is_in_the_dead_band) {
+  // Desired box = the box of the assumed person at 2 m: no command at all.
+  ServoParams p;
+  core::CameraParams cam;
+  // Whole person visible at 2 m: feet at 554 * 0.85 / 2 = 235 px below the
+  // centre (< 239.5), head at 554 * 0.85 / 2 = 235 px above.
+  cam.mount_height_m = 0.85;
+  Controller ctl(p, cam, core::RobotParams{});
+  core::Measurement m;
+  m.state = core::TargetState::kTracking;
+  m.box = *plant::observe_box(Pose2{}, cam, plant::Person{2.0, 0.0});
+  m.capture_stamp = at(0.0);
+  StepInput in;
+  in.now = at(0.0);
+  in.measurement = m;
+  in.intent = Intent::kFollow;
+  const StepOutput out = ctl.step(in);
+  EXPECT_EQ(out.mode, Mode::kFollowing);
+  EXPECT_NEAR(out.errors.distance_error_m, 0.0, 1e-9);
+  EXPECT_EQ(out.twist, core::Twist{});
+  for (double e : out.errors.feature_error) EXPECT_NEAR(e, 0.0, 1e-12);
+}
