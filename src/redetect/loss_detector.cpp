@@ -41,7 +41,7 @@ LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_siz
     weak_run_ = 0;
     return v;
   };
-  if (r.lost || !r.box.valid() || !std::isfinite(r.peak) || !std::isfinite(r.psr))
+  if (!r.box.valid() || !std::isfinite(r.peak) || !std::isfinite(r.psr))
     return lose(LossCause::kTrackerLost);
   if (inside_fraction(r.box, frame_size) < params_.min_inside) return lose(LossCause::kLeftImage);
   if (has_previous_) {
@@ -52,7 +52,9 @@ LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_siz
   }
   previous_ = r.box;
   has_previous_ = true;
-  const bool weak = r.peak < params_.min_peak || r.psr < params_.min_psr;
+  // The tracker's own per-frame "lost" is one weak frame: a single bad
+  // response (motion blur, a passing occluder) must not end the track.
+  const bool weak = r.lost || r.peak < params_.min_peak || r.psr < params_.min_psr;
   weak_run_ = weak ? weak_run_ + 1 : 0;
   if (weak_run_ >= params_.weak_frames) return lose(LossCause::kWeakResponse);
   // A box touching the border is not confident either: part of the sample is

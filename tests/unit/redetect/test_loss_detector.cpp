@@ -71,13 +71,22 @@ TEST(LossDetector, sudden_position_jump_is_lost) {
   EXPECT_EQ(v.cause, LossCause::kPositionJump);
 }
 
-TEST(LossDetector, tracker_reported_loss_and_bad_numbers_are_lost) {
+TEST(LossDetector, tracker_lost_flag_counts_as_a_weak_frame) {
   LossDetector d(LossParams{});
   auto r = kStrong;
-  r.lost = true;
+  r.lost = true;  // strong numbers, but the tracker doubts this frame
+  EXPECT_FALSE(d.update(r, kFrame).lost);
+  EXPECT_FALSE(d.update(r, kFrame).lost);
+  EXPECT_EQ(d.update(r, kFrame).cause, LossCause::kWeakResponse);
+}
+
+TEST(LossDetector, unusable_box_or_numbers_are_lost_at_once) {
+  LossDetector d(LossParams{});
+  auto r = kStrong;
+  r.peak = std::nan("");
   EXPECT_EQ(d.update(r, kFrame).cause, LossCause::kTrackerLost);
   r = kStrong;
-  r.peak = std::nan("");
+  r.box.w_px = 0.0;
   EXPECT_EQ(d.update(r, kFrame).cause, LossCause::kTrackerLost);
 }
 
