@@ -28,7 +28,7 @@ HogPeopleDetector::Plan HogPeopleDetector::plan(const SearchRegion& region) cons
   // Smallest expected person (h / ratio) fills the window exactly: levels
   // then only need to reach the largest (h * ratio).
   const double smallest = region.person_h_px / max_size_ratio_;
-  const double resize = std::clamp(params_.window_person_px / smallest, 0.2, 3.0);
+  const double resize = std::clamp(params_.window_person_px / smallest, 0.2, 2.5);
   const double span = max_size_ratio_ * max_size_ratio_;
   const int levels = static_cast<int>(std::ceil(std::log(span) / std::log(params_.scale_step))) + 1;
   return {resize, std::min(levels, static_cast<int>(params_.max_levels))};

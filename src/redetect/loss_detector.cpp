@@ -52,9 +52,10 @@ LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_siz
   }
   previous_ = r.box;
   has_previous_ = true;
-  // The tracker's own per-frame "lost" is one weak frame: a single bad
-  // response (motion blur, a passing occluder) must not end the track.
-  const bool weak = r.lost || r.peak < params_.min_peak || r.psr < params_.min_psr;
+  // The tracker's own per-frame "lost" is at most one weak frame: a single
+  // bad response (motion blur, a passing occluder) must not end the track.
+  const bool weak = (params_.count_tracker_flag && r.lost) || r.peak < params_.min_peak ||
+                    r.psr < params_.min_psr;
   weak_run_ = weak ? weak_run_ + 1 : 0;
   if (weak_run_ >= params_.weak_frames) return lose(LossCause::kWeakResponse);
   // A box touching the border is not confident either: part of the sample is

@@ -9,6 +9,9 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
             auto& l = p.loss;
             s.real("min_peak", l.min_peak, {0.0, 1.0}, "1", "a frame with a lower response peak is weak");
             s.real("min_psr", l.min_psr, {0.0, 100.0}, "1", "a frame with a lower PSR is weak");
+            s.boolean("count_tracker_flag", l.count_tracker_flag,
+                      "count the tracker's own per-frame lost flag as a weak frame (it catches a drift "
+                      "onto the background; it also fires on fast camera pans)");
             s.integer("weak_frames", l.weak_frames, {1, 100}, "frames",
                       "consecutive weak frames that declare the target lost");
             s.real("confident_peak", l.confident_peak, {0.0, 1.0}, "1",

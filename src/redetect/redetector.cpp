@@ -90,7 +90,8 @@ void Redetector::plan_strips(cv::Size frame, core::Point2 gate_center, double ra
   next_strip_ = 0;
   const cv::Rect image(0, 0, frame.width, frame.height);
   const double half_w = radius + 0.5 * h_px;  // a person centred on the rim is still whole
-  const double half_h = radius + 0.75 * h_px;
+  // People walk on the ground: the gate is flatter than it is wide.
+  const double half_h = 0.75 * h_px + 0.25 * radius;
   const cv::Rect gate = cv::Rect(cv::Point(static_cast<int>(gate_center.x_px - half_w),
                                            static_cast<int>(gate_center.y_px - half_h)),
                                  cv::Point(static_cast<int>(gate_center.x_px + half_w),
@@ -194,8 +195,8 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   // Keep the next passes within the budget: narrower strips when too slow,
   // wider again when there is room.
   const double budget = params_.detector.budget_ms;
-  if (pass_.ms > budget && strip_width_px_ > 2.0 * h) {
-    strip_width_px_ = std::max(2.0 * h, strip_width_px_ * 0.9 * budget / pass_.ms);
+  if (pass_.ms > budget && strip_width_px_ > 1.5 * h) {
+    strip_width_px_ = std::max(1.5 * h, strip_width_px_ * 0.9 * budget / pass_.ms);
   } else if (pass_.ms < 0.5 * budget) {
     strip_width_px_ *= 1.25;
   }

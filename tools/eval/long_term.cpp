@@ -97,8 +97,11 @@ CameraPlan plan_camera(const std::vector<core::Box>& truth, cv::Size frame,
           const int end = t + pan_frames + absent + pan_frames + opt.recovery_window;
           const bool first_right = (rng() & 1U) != 0U;
           std::optional<bool> dir;
-          for (bool right : {first_right, !first_right})
-            if (!dir && feasible(t, t + pan_frames + absent, right)) dir = right;
+          for (bool right : {first_right, !first_right}) {
+            // The absence starts once the pan has reached the hold position.
+            const int reach = static_cast<int>(std::ceil(std::abs(hold(t, right) - o) / speed));
+            if (!dir && feasible(t + reach, t + reach + absent, right)) dir = right;
+          }
           if (dir && end < n) {
             ev = OutOfViewEvent{};
             ev.pan_start = t;
@@ -388,9 +391,20 @@ int run_long_term_eval(const EvalOptions& opt, const LongTermOptions& lt) {
       continue;
     }
     const std::uint64_t seed = sequence_seed(lt.seed, seq->name);
-    const CameraPlan plan = plan_camera(seq->truth, seq->frames[0].size(), lt, seed);
+    // A target in the middle of the frame cannot be left out of view by a
+    // wide crop that stays inside the frame: narrow the crop until an event fits.
+    LongTermOptions seq_lt = lt;
+    CameraPlan plan;
+    for (double fraction : {lt.crop_fraction, 0.5, 0.4}) {
+      if (fraction > lt.crop_fraction) continue;
+      seq_lt.crop_fraction = fraction;
+      plan = plan_camera(seq->truth, seq->frames[0].size(), seq_lt, seed);
+      if (!plan.events.empty()) break;
+    }
+    fmt::print("  {}: crop {} of {} px wide\n", seq->name, plan.crop_w, seq->frames[0].cols);
     auto& ej = events_json[seq->name];
     ej = nlohmann::json::array();
+    per_sequence[seq->name]["crop_w"] = plan.crop_w;
     for (const auto& ev : plan.events) {
       fmt::print("  {}: seed {} event pan {} from frame {}, absent {}-{}, back in view {}\n",
                  seq->name, seed, ev.pan_right ? "right" : "left", ev.pan_start + 1,
@@ -413,7 +427,7 @@ int run_long_term_eval(const EvalOptions& opt, const LongTermOptions& lt) {
       } else {
         entry = std::make_unique<PeerEntry>(std::move(tracker));
       }
-      const Tally t = run_one(*entry, *seq, plan, lt);
+      const Tally t = run_one(*entry, *seq, plan, seq_lt);
       totals[name].add(t);
       per_sequence[seq->name][name] = metrics(t);
     }

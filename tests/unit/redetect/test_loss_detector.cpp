@@ -7,10 +7,10 @@ namespace followd::redetect {
 namespace {
 
 const cv::Size kFrame{320, 240};
-// Defaults: min_peak 0.2, min_psr 4, weak_frames 3, confident 0.35 / 7.
+// Defaults: min_peak 0.1, min_psr 5, weak_frames 3, confident 0.3 / 7.
 const track::TrackResult kStrong{{100, 60, 40, 100}, 0.6, 12.0, false};
 
-track::TrackResult weak() { return {{100, 60, 40, 100}, 0.1, 3.0, false}; }
+track::TrackResult weak() { return {{100, 60, 40, 100}, 0.05, 3.0, false}; }
 
 TEST(LossDetector, weak_response_for_weak_frames_in_a_row_declares_loss) {
   LossDetector d(LossParams{});
@@ -78,6 +78,15 @@ TEST(LossDetector, tracker_lost_flag_counts_as_a_weak_frame) {
   EXPECT_FALSE(d.update(r, kFrame).lost);
   EXPECT_FALSE(d.update(r, kFrame).lost);
   EXPECT_EQ(d.update(r, kFrame).cause, LossCause::kWeakResponse);
+}
+
+TEST(LossDetector, tracker_lost_flag_alone_is_ignored_when_not_counted) {
+  LossParams p;
+  p.count_tracker_flag = false;
+  LossDetector d(p);
+  auto r = kStrong;
+  r.lost = true;
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(d.update(r, kFrame).lost);
 }
 
 TEST(LossDetector, unusable_box_or_numbers_are_lost_at_once) {
