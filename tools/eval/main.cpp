@@ -11,6 +11,7 @@
 
 #include "app/config.hpp"
 #include "eval.hpp"
+#include "long_term.hpp"
 #include "track/factory.hpp"
 
 int main(int argc, char** argv) {
@@ -28,11 +29,20 @@ int main(int argc, char** argv) {
   cli.add_option("--set", overrides, "tracker parameter KEY=VALUE (TOML syntax) over the defaults")
       ->allow_extra_args(false);
   cli.add_option("sequences", opt.sequence_dirs, "sequence folders")->required();
+  bool long_term = false;
+  eval::LongTermOptions lt;
+  cli.add_flag("--long-term", long_term,
+               "out-of-view events with a virtual camera, re-detection metrics (long_term.hpp)");
+  cli.add_option("--seed", lt.seed, "--long-term: seed of the events")->capture_default_str();
+  cli.add_option("--absent-frames", lt.absent_frames, "--long-term: K, frames fully out of view")
+      ->capture_default_str();
   CLI11_PARSE(cli, argc, argv);
 
   if (!config_path.empty()) {
     try {
-      opt.params = app::load_config(config_path).tracker;
+      const auto config = app::load_config(config_path);
+      opt.params = config.tracker;
+      lt.redetect = config.redetect;
     } catch (const std::exception& e) {
       fmt::print(stderr, "{}\n", e.what());
       return 2;
@@ -56,6 +66,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (long_term && cli.get_option("--trackers")->count() == 0) trackers = eval::kLongTermTrackers;
   const auto known = track::tracker_names();
   std::size_t start = 0;
   while (start <= trackers.size()) {
@@ -71,5 +82,5 @@ int main(int argc, char** argv) {
     start = comma + 1;
   }
   cv::setNumThreads(1);  // every tracker single-threaded: fair FPS ratios
-  return eval::run_one_pass_eval(opt);
+  return long_term ? eval::run_long_term_eval(opt, lt) : eval::run_one_pass_eval(opt);
 }

@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: Apache-2.0
+// followd's tracker + re-detector on real frames (PETS09-S2L1, one walker in
+// a crowd) seen through the long-term eval's virtual camera: the camera pans
+// away until the walker is out of view, with other people still in view.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "long_term.hpp"
+#include "redetect/kcf_appearance.hpp"
+#include "redetect/redetector.hpp"
+#include "sequence.hpp"
+#include "track/kcf_tracker.hpp"
+
+namespace followd::redetect {
+namespace {
+
+TEST(RedetectorRealFrames, walker_panned_out_of_view_is_lost_on_the_right_side_and_nobody_adopted) {
+  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+  std::string error;
+  const auto seq = eval::load_sequence(dir, error);
+  ASSERT_TRUE(seq.has_value()) << error;
+  eval::LongTermOptions opt;
+  opt.crop_fraction = 0.5;  // what followd-eval --long-term settles on for this sequence
+  const auto plan = eval::plan_camera(seq->truth, seq->frames[0].size(), opt, 3);
+  ASSERT_FALSE(plan.events.empty());
+  const auto& ev = plan.events.front();
+
+  track::KcfTracker kcf(track::TrackerParams{});
+  KcfAppearance appearance(kcf);
+  RedetectParams params;
+  HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
+  Redetector rd(params, hog, appearance);
+  const auto crop = [&](int i) {
+    return seq->frames[static_cast<std::size_t>(i)](
+        cv::Rect(plan.offset_px[static_cast<std::size_t>(i)], 0, plan.crop_w, seq->frames[0].rows));
+  };
+  const auto& t0 = seq->truth[0];
+  const core::Box first{t0.x_px - plan.offset_px[0], t0.y_px, t0.w_px, t0.h_px};
+  ASSERT_TRUE(kcf.init(crop(0), first));
+  rd.start(crop(0), first);
+
+  int lost_at = -1;
+  int frames_lost = 0;
+  double ego_px = 0.0;
+  for (int i = 1; i < ev.absent_end; ++i) {
+    const cv::Mat frame = crop(i);
+    if (!rd.lost()) {
+      if (rd.on_tracking(frame, kcf.update(frame)).lost && lost_at < 0) lost_at = i;
+      continue;
+    }
+    ego_px -= plan.offset_px[static_cast<std::size_t>(i)] - plan.offset_px[static_cast<std::size_t>(i - 1)];
+    ++frames_lost;
+    const auto box = rd.search(frame, frames_lost / 30.0, ego_px);
+    if (i >= ev.absent_begin) {
+      EXPECT_FALSE(box.has_value()) << "adopted something at frame " << i;
+    }
+  }
+  // The camera pans left (or right): the walker leaves on the right (left).
+  ASSERT_GE(lost_at, 0) << "never declared lost";
+  EXPECT_GE(lost_at, ev.pan_start);
+  EXPECT_LE(lost_at, ev.absent_begin + 3);
+  EXPECT_TRUE(rd.lost());
+  EXPECT_EQ(rd.search_side(), ev.pan_right ? core::Side::kLeft : core::Side::kRight);
+}
+
+}  // namespace
+}  // namespace followd::redetect
