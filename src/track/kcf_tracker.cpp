@@ -189,9 +189,47 @@ void KcfTracker::train(const cv::Mat& bgr, double rate) {
     cv::addWeighted(model_.alpha_hat, 1.0 - rate, s.alphaf, rate, 0.0, model_.alpha_hat);
   }
   model_.x_energy = spectral_energy(model_.x_hat);
+  if (params_.use_tcb_mask && params_.tcb_extract) update_mask(s.patch);
   model_.grid = grid_;
   model_.window_px = window;
   model_.target_px = {base_target_px_.width * scale_, base_target_px_.height * scale_};
+}
+
+void KcfTracker::reset_mask() {
+  stability_.reset();
+  frames_since_extract_ = 0;
+  const cv::Size work = work_size();
+  band_ = prior_band(work, {work.width / params_.padding, work.height / params_.padding});
+  model_.mask = params_.use_tcb_mask
+                    ? render_mask(band_, work, grid_, params_.mask_floor, params_.tcb.smooth_units)
+                    : cv::Mat::ones(grid_, CV_32F);
+  model_.window = cos_window_.mul(model_.mask);
+}
+
+// Stability map of the new training sample, then the TCB: a full extraction
+// every reextract_frames, the per-frame normal update in between (1.3).
+void KcfTracker::update_mask(const cv::Mat& patch) {
+  const int cell = features_.cell_px;
+  const cv::Mat inner = patch(cv::Rect(1, 1, grid_.width * cell, grid_.height * cell));
+  cv::Mat lab;
+  cv::Mat small;
+  cv::resize(inner, small, work_size(), 0.0, 0.0, cv::INTER_AREA);
+  small.convertTo(small, CV_32FC3, 1.0 / 255.0);
+  cv::cvtColor(small, lab, cv::COLOR_BGR2Lab);
+  stability_.push(lab, params_.tcb);
+  const cv::Size work = work_size();
+  const cv::Size2d target(work.width / params_.padding, work.height / params_.padding);
+  ++frames_since_extract_;
+  if (frames_since_extract_ >= params_.tcb.reextract_frames &&
+      stability_.frames() >= static_cast<std::size_t>(params_.tcb.history_frames)) {
+    frames_since_extract_ = 0;
+    ContourBand extracted;
+    if (extract_band(stability_.map(), target, params_.tcb, extracted)) band_ = extracted;
+  } else if (!band_.from_prior) {
+    update_band(stability_.map(), params_.tcb, band_);
+  }
+  model_.mask = render_mask(band_, work, grid_, params_.mask_floor, params_.tcb.smooth_units);
+  model_.window = cos_window_.mul(model_.mask);
 }
 
 bool KcfTracker::init(const cv::Mat& frame, const core::Box& box) {
@@ -209,8 +247,7 @@ bool KcfTracker::init(const cv::Mat& frame, const core::Box& box) {
     frame_size_ = frame.size();
     setup_geometry(box);
     model_ = FilterModel{};
-    model_.mask = cv::Mat::ones(grid_, CV_32F);
-    model_.window = cos_window_.mul(model_.mask);
+    reset_mask();
     train(bgr, 1.0);
     has_target_ = true;
     peak_mean_ = kInitialPeakMean;
@@ -355,6 +392,8 @@ bool KcfTracker::resume(const cv::Mat& frame, const core::Box& box, const Filter
     frame_size_ = frame.size();
     model_ = m.clone();
     grid_ = m.grid;
+    stability_.reset();
+    frames_since_extract_ = 0;
     base_target_px_ = m.target_px;
     scale_ = box.h_px / m.target_px.height;
     center_ = box.center();

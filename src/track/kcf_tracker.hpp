@@ -14,6 +14,7 @@
 #include "track/correlation.hpp"
 #include "track/features.hpp"
 #include "track/params.hpp"
+#include "track/tcb.hpp"
 #include "track/tracker.hpp"
 
 namespace followd::track {
@@ -80,6 +81,9 @@ class KcfTracker final : public Tracker {
               Scratch& s) const;
   void train(const cv::Mat& bgr, double rate);
   void setup_geometry(const core::Box& box);
+  void reset_mask();
+  void update_mask(const cv::Mat& patch);
+  [[nodiscard]] cv::Size work_size() const { return {grid_.width * 2, grid_.height * 2}; }
   [[nodiscard]] double fit_scale(const std::vector<Detection>& d, std::size_t best) const;
 
   TrackerParams params_;
@@ -93,6 +97,9 @@ class KcfTracker final : public Tracker {
   cv::Size2d base_target_px_{};  ///< target size at init (scale 1)
   double scale_ = 1.0;
   double peak_mean_ = 1.0;  ///< running mean of the peaks of confident frames
+  StabilityMap stability_;
+  ContourBand band_;
+  std::int64_t frames_since_extract_ = 0;
   cv::Size grid_{};
   cv::Mat yf_;
   cv::Mat cos_window_;

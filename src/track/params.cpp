@@ -54,6 +54,10 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
             "half-side of the window around the peak left out of the sidelobe");
   f.boolean("use_tcb_mask", p.use_tcb_mask, "weight samples by the TCB screening mask (1.3)");
   f.real("mask_floor", p.mask_floor, {0.0, 1.0}, "1", "mask weight outside the band (1.3 step 6)");
+  f.boolean("tcb_extract", p.tcb_extract,
+            "extract the TCB from the stability map; false: person-shaped prior mask only (1.3)");
+  f.table("tcb", "feature stability map and target contour band (method.md 1.2, 1.3)",
+          [&](core::FieldVisitor& t) { describe(t, p.tcb); });
   f.boolean("use_scale", p.use_scale, "estimate scale by a parabola fit (1.4)");
   f.integer("num_scales", p.num_scales, {3, 15}, "1", "scales evaluated per frame (eq. 22)");
   f.check(p.num_scales % 2 == 1, "num_scales", "must be odd");

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "core/fields.hpp"
+#include "track/tcb.hpp"
 
 namespace followd::track {
 
@@ -38,7 +39,9 @@ struct TrackerParams {
   std::int64_t psr_exclusion_cells = 2;  ///< sidelobe excludes a (2r+1)^2 window around the peak
   // --- screening mask (1.2, 1.3) ---
   bool use_tcb_mask = true;            ///< multiply the window by the TCB screening mask m_p (1.3)
-  double mask_floor = 0.25;            ///< mask weight outside the band (1.3 step 6)
+  double mask_floor = 0.5;             ///< mask weight outside the band (1.3 step 6); 0.25 measured worse
+  bool tcb_extract = false;            ///< extract the TCB from D_F; false: the person-shaped prior only (extraction measured worse, see README)
+  TcbParams tcb;                       ///< [tracker.tcb]: stability map and TCB (1.2, 1.3)
   // --- scale (1.4, paper eq. 22) ---
   bool use_scale = true;               ///< quadratic-fit scale estimate (1.4)
   std::int64_t num_scales = 3;         ///< responses evaluated per frame, odd, >= 3 (eq. 22)

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: Apache-2.0
+// Micro-benchmarks of the tracker's stages on a 24x50-cell sample (a
+// pedestrian box of about 40x80 px with padding 2.5, cell 4 px).
+#include <benchmark/benchmark.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "track/correlation.hpp"
+#include "track/features.hpp"
+#include "track/tcb.hpp"
+
+namespace {
+
+using namespace followd::track;
+
+const cv::Size kGrid(24, 50);
+
+cv::Mat noise_patch(cv::Size size) {
+  cv::Mat m(size, CV_8UC3);
+  cv::RNG rng(1);
+  rng.fill(m, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(m, m, cv::Size(0, 0), 2.0);
+  return m;
+}
+
+void BM_features_fhog_lab(benchmark::State& state) {
+  const cv::Mat patch = noise_patch({kGrid.width * 4 + 2, kGrid.height * 4 + 2});
+  FeatureConfig cfg;
+  std::vector<cv::Mat> out;
+  FhogScratch s;
+  for (auto _ : state) {
+    extract_features(patch, kGrid, cfg, out, s);
+    benchmark::DoNotOptimize(out.front().data);
+  }
+}
+BENCHMARK(BM_features_fhog_lab);
+
+void BM_fft_and_gaussian_correlation(benchmark::State& state) {
+  const cv::Mat patch = noise_patch({kGrid.width * 4 + 2, kGrid.height * 4 + 2});
+  FeatureConfig cfg;
+  std::vector<cv::Mat> feats;
+  FhogScratch fs;
+  extract_features(patch, kGrid, cfg, feats, fs);
+  cv::Mat window;
+  cv::createHanningWindow(window, kGrid, CV_32F);
+  std::vector<cv::Mat> xf;
+  std::vector<cv::Mat> zf;
+  cv::Mat tmp;
+  windowed_spectra(feats, window, xf, tmp);
+  const double xx = spectral_energy(xf);
+  CorrelationScratch cs;
+  cv::Mat kf;
+  cv::Mat alphaf;
+  cv::Mat response;
+  train_alpha(gaussian_label_spectrum(kGrid, 1.0), xf.front(), 1e-4, alphaf);
+  for (auto _ : state) {
+    // One detection: forward DFTs of the sample, kernel, inverse DFT.
+    windowed_spectra(feats, window, zf, tmp);
+    kernel_correlation(Kernel{}, xf, xx, zf, spectral_energy(zf), kf, cs);
+    response_map(alphaf, kf, response, tmp);
+    benchmark::DoNotOptimize(find_peak(response, 2).value);
+  }
+}
+BENCHMARK(BM_fft_and_gaussian_correlation);
+
+void BM_stability_map(benchmark::State& state) {
+  const cv::Size work(kGrid.width * 2, kGrid.height * 2);
+  cv::Mat lab;
+  noise_patch(work).convertTo(lab, CV_32FC3, 1.0 / 255.0);
+  StabilityMap map;
+  TcbParams p;
+  for (auto _ : state) {
+    map.push(lab, p);
+    benchmark::DoNotOptimize(map.map().data);
+  }
+}
+BENCHMARK(BM_stability_map);
+
+void BM_tcb_update_and_mask(benchmark::State& state) {
+  const cv::Size work(kGrid.width * 2, kGrid.height * 2);
+  cv::Mat lab;
+  noise_patch(work).convertTo(lab, CV_32FC3, 1.0 / 255.0);
+  StabilityMap map;
+  TcbParams p;
+  for (int k = 0; k < 3; ++k) map.push(lab, p);
+  ContourBand band = prior_band(work, {work.width / 2.5, work.height / 2.5});
+  band.from_prior = false;
+  for (auto _ : state) {
+    update_band(map.map(), p, band);
+    benchmark::DoNotOptimize(render_mask(band, work, kGrid, 0.5, 1.0).data);
+  }
+}
+BENCHMARK(BM_tcb_update_and_mask);
+
+void BM_tcb_extraction(benchmark::State& state) {
+  const cv::Size work(kGrid.width * 2, kGrid.height * 2);
+  cv::Mat lab;
+  noise_patch(work).convertTo(lab, CV_32FC3, 1.0 / 255.0);
+  StabilityMap map;
+  TcbParams p;
+  for (int k = 0; k < 3; ++k) map.push(lab, p);
+  ContourBand band;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(extract_band(map.map(), {work.width / 2.5, work.height / 2.5}, p, band));
+  }
+}
+BENCHMARK(BM_tcb_extraction);
+
+}  // namespace
+
+BENCHMARK_MAIN();
