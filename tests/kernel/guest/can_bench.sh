@@ -36,24 +36,25 @@ check "followd bench exits 0 (every scenario passed)" test "$rc" -eq 0
 check "drive simulator survived the bench" sim_stop
 candump_stop
 echo "--- drive simulator log"; tail -n 30 "$KT_OUT/drive-sim-bench.log"
-echo "--- bench report"; cat "$KT_OUT/bench.json" 2>/dev/null; echo
-check "bench report: scenarios present and all passed" python3 - "$KT_OUT/bench.json" <<'PY'
+echo "--- bench report (first 6 kB)"; head -c 6000 "$KT_OUT/bench.json" 2>/dev/null; echo
+# Report layout (src/app/bench/bench_runner.cpp): {"pass", "scenarios": [{"name",
+# "pass", "skipped"?, "detail"?}]}. Against drives on a real bus the bench can
+# skip only what needs a hook inside a simulated drive (drive_fault); every
+# bus-side scenario must have run.
+check "bench report: every bus-side scenario ran and passed" python3 - "$KT_OUT/bench.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
-results = []
-def walk(x, path):
-    if isinstance(x, dict):
-        if isinstance(x.get('pass'), bool):
-            results.append((path + '/' + str(x.get('name', '')), x['pass']))
-        for k, v in x.items():
-            walk(v, path + '/' + k)
-    elif isinstance(x, list):
-        for i, v in enumerate(x):
-            walk(v, f'{path}[{i}]')
-walk(r, '')
-for p, ok in results:
-    print(('  pass ' if ok else '  FAIL ') + p)
-sys.exit(0 if results and all(ok for _, ok in results) else 1)
+got = {s.get('name'): s for s in r.get('scenarios', [])}
+for s in r.get('scenarios', []):
+    tag = 'skip' if s.get('skipped') else ('pass' if s.get('pass') else 'FAIL')
+    print(f"  {tag} {s.get('name')}: {s.get('detail', '')}")
+ok = r.get('pass') is True
+for name in ('bring_up', 'motion_profile', 'bus_silence', 'master_stopped', 'final_stop'):
+    s = got.get(name)
+    if s is None or s.get('skipped') or s.get('pass') is not True:
+        print(f'  missing, skipped or failed: {name}')
+        ok = False
+sys.exit(0 if ok else 1)
 PY
 echo "--- bus during the bench ($(wc -l <"$KT_OUT/bench.candump") frames)"
 check "bus: NMT, SDO, PDO and heartbeat frames as CANopen requires" \
