@@ -7,15 +7,18 @@
 source "$(dirname "$0")/lib.sh"
 export KT_BIN=$1
 canlog="python3 $(dirname "$0")/canlog.py"
-left=$(canopen_setting left_node_id) right=$(canopen_setting right_node_id)
-master=$(canopen_setting master_node_id) hb_timeout=$(canopen_setting drive_heartbeat_timeout_ms)
+cfg=$(dirname "$0")/vcan0-emulated.toml   # timing scaled for qemu TCG (see there)
+followd=("$KT_BIN/followd" --config "$cfg")
+left=$(canopen_setting left_node_id --config "$cfg") right=$(canopen_setting right_node_id --config "$cfg")
+master=$(canopen_setting master_node_id --config "$cfg")
+hb_timeout=$(canopen_setting drive_heartbeat_timeout_ms --config "$cfg")
 echo "config: drives $left,$right, master $master, drives' heartbeat consumer time-out ${hb_timeout} ms"
 ids=(--nodes "$left,$right" --master "$master")
 
 check "ip link add vcan0 type vcan" vcan_up vcan0
 
 sim_start() {  # sim_start LOG: the drive simulator as its own process
-  "$KT_BIN/followd-drive-sim" --can vcan0 --nodes "$left,$right" >"$1" 2>&1 &
+  chrt -f 50 "$KT_BIN/followd-drive-sim" --can vcan0 --node "$left" --node "$right" >"$1" 2>&1 &
   sim_pid=$!
   sleep 0.5
   kill -0 "$sim_pid" 2>/dev/null || { cat "$1"; return 1; }
@@ -29,7 +32,7 @@ sim_stop() {
 candump_start vcan0 "$KT_OUT/bench.candump"
 check "followd-drive-sim started on vcan0" sim_start "$KT_OUT/drive-sim-bench.log"
 echo "--- followd bench"
-timeout 180 "$KT_BIN/followd" bench --drive canopen --can vcan0 --json "$KT_OUT/bench.json"
+timeout 180 "${followd[@]}" bench --drive canopen --can vcan0 --json "$KT_OUT/bench.json"
 rc=$?
 echo "--- followd bench exited $rc"
 check "followd bench exits 0 (every scenario passed)" test "$rc" -eq 0
@@ -63,7 +66,7 @@ check "bus: NMT, SDO, PDO and heartbeat frames as CANopen requires" \
 # --- 2. master killed mid-motion --------------------------------------------
 candump_start vcan0 "$KT_OUT/kill.candump"
 check "followd-drive-sim restarted" sim_start "$KT_OUT/drive-sim-kill.log"
-"$KT_BIN/followd" bench --drive canopen --can vcan0 --json "$KT_OUT/bench-killed.json" \
+"${followd[@]}" bench --drive canopen --can vcan0 --json "$KT_OUT/bench-killed.json" \
   >"$KT_OUT/bench-killed.log" 2>&1 &
 bench_pid=$!
 if wait_for 60 $canlog moving "$KT_OUT/kill.candump" "${ids[@]}"; then

@@ -25,15 +25,15 @@ fps = 25.0
 [drive]
 backend = "canopen"
 
-[drive.canopen]
-interface = "vcan0"
-
 [range]
 backend = "sim"
 
 [daemon]
 control_socket = "/run/followd-control.sock"
+
 TOML
+# [drive.canopen] on vcan0 with the timing scaled for qemu TCG (see there).
+cat "$(dirname "$0")/vcan0-emulated.toml" >>"$cfg"
 check "daemon config accepted (followd --check-config)" "$KT_BIN/followd" --check-config "$cfg"
 left=$(canopen_setting left_node_id --config "$cfg") right=$(canopen_setting right_node_id --config "$cfg")
 master=$(canopen_setting master_node_id --config "$cfg")
@@ -41,7 +41,7 @@ ids=(--nodes "$left,$right" --master "$master")
 echo "config: drives $left,$right, master $master"
 
 candump_start vcan0 "$KT_OUT/daemon.candump"
-"$KT_BIN/followd-drive-sim" --can vcan0 --nodes "$left,$right" >"$KT_OUT/drive-sim.log" 2>&1 &
+chrt -f 50 "$KT_BIN/followd-drive-sim" --can vcan0 --node "$left" --node "$right" >"$KT_OUT/drive-sim.log" 2>&1 &
 sim_pid=$!
 sleep 0.5
 check "followd-drive-sim running on vcan0" kill -0 "$sim_pid"

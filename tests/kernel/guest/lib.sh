@@ -52,10 +52,11 @@ vivid_load() {
   return 1
 }
 
-# canopen_setting KEY: the effective [drive.canopen] value of KEY, from the
+# canopen_setting KEY [OPTS]: the effective [drive.canopen] value of KEY, from the
 # daemon's own --print-config (so the checks follow the shipped defaults).
-canopen_setting() {
-  "$KT_BIN/followd" --print-config "$@" | awk -v k="$1" '
+canopen_setting() {  # canopen_setting KEY [followd options...]
+  local key=$1; shift
+  "$KT_BIN/followd" "$@" --print-config | awk -v k="$key" '
     /^\[/ { in_sec = ($0 == "[drive.canopen]") }
     in_sec && $1 == k && $2 == "=" { v = $3; gsub(/"/, "", v); print v; exit }'
 }
@@ -68,3 +69,10 @@ wait_for() {
     sleep 0.2
   done
 }
+
+# The drive simulator runs under SCHED_FIFO (chrt -f 50 in the checks): real
+# drives are hardware of their own that the master's CPU load cannot stall,
+# but here they share the guest's one emulated CPU. At normal priority the
+# simulator went silent for 600 ms in the middle of a bench run (measured on
+# the bus: no TPDO, no heartbeat), and the master rightly faulted on stale
+# feedback.

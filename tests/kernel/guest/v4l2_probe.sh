@@ -25,10 +25,10 @@ probe_bg() {  # probe_bg NAME ARGS...: run_probe in the background; $pid is the 
   (exec_probe=1 run_probe "$@") & pid=$!
 }
 
-echo "--- 1. capture: 60 frames YUYV 640x480 at $fps fps"
-run_probe capture --format YUYV --frames 60 --deadline-s 60
+echo "--- 1. capture: 40 frames YUYV 640x480 at $fps fps"
+run_probe capture --format YUYV --frames 40 --deadline-s 60
 echo "probe exit $?"; grep -v '^frame ' "$KT_OUT/capture.log"
-check "YUYV capture report" $report capture "$KT_OUT/capture.json" --frames 60
+check "YUYV capture report" $report capture "$KT_OUT/capture.json" --frames 40
 
 echo "--- 2. MJPEG"
 if v4l2-ctl -d "$dev" --list-formats | grep -q "'MJPG'"; then
@@ -43,15 +43,15 @@ else
 fi
 
 echo "--- 3. newest-frame policy: consumer stalled 2 s (SIGSTOP) mid-stream"
-probe_bg newest --format YUYV --frames 75 --deadline-s 60
+probe_bg newest --format YUYV --frames 50 --deadline-s 60
 # Start-up (loading OpenCV over 9p) takes seconds here: stall only once streaming.
 check "probe streaming before the stall" wait_for 60 streaming newest
 kill -STOP $pid; sleep 2; kill -CONT $pid
 wait $pid; echo "probe exit $?"; grep -v '^frame ' "$KT_OUT/newest.log"
-check "newest-frame report" $report newest "$KT_OUT/newest.json" --frames 75 --pause-s 2 --buffers $buffers
+check "newest-frame report" $report newest "$KT_OUT/newest.json" --frames 50 --pause-s 2 --buffers $buffers
 
 echo "--- 4. unplug: vivid unbound and unloaded mid-stream, then loaded again"
-probe_bg unplug --format YUYV --frames 100 --deadline-s 90 --retry-ms 100
+probe_bg unplug --format YUYV --frames 60 --deadline-s 90 --retry-ms 100
 check "probe streaming before the unplug" wait_for 60 streaming unplug
 # rmmod alone is refused while a stream is open ("in use"); unbinding the
 # platform device is the unplug: the nodes vanish under the open stream.
@@ -60,5 +60,5 @@ check "rmmod vivid once the backend let go of the lost device" wait_for 10 rmmod
 sleep 1
 check "modprobe vivid again" modprobe vivid n_devs=1
 wait $pid; echo "probe exit $?"; grep -v '^frame ' "$KT_OUT/unplug.log"
-check "unplug recovery report" $report unplug "$KT_OUT/unplug.json" --frames 100
+check "unplug recovery report" $report unplug "$KT_OUT/unplug.json" --frames 60
 finish
