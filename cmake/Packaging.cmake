@@ -51,6 +51,7 @@ set(CPACK_PACKAGE_VENDOR "followd")
 set(CPACK_PACKAGE_CONTACT "followd maintainers <dev@followd.invalid>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
 set(CPACK_PACKAGING_INSTALL_PREFIX "/usr")
+set(CPACK_INSTALL_PREFIX "/usr")  # with CPACK_SET_DESTDIR the install step uses this prefix
 set(CPACK_SET_DESTDIR ON)  # so install(CODE) sees prefix /usr and puts config in /etc
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION "misc")
