@@ -3,10 +3,11 @@
 # only place that names concrete backends.
 followd_library(app
   SOURCES config.cpp config_toml.cpp daemon_params.cpp
-          cmd_bench.cpp bench/bench_runner.cpp bench/canopen_target.cpp bench/modbus_target.cpp
   PUBLIC_LIBS followd::guider followd::hal followd::hal_linux followd::hal_sim
               spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE_LIBS PkgConfig::TOMLPP)
 
-followd_executable(followd SOURCES main.cpp LIBS followd::app)
+followd_executable(followd SOURCES main.cpp
+  cmd_bench.cpp bench/bench_runner.cpp bench/canopen_target.cpp bench/modbus_target.cpp
+  LIBS followd::app)
 install(TARGETS followd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
