@@ -410,7 +410,10 @@ Status CanopenDrive::clear_faults() {
   if (!configured_.load()) return Status::kNotActive;
   active_.store(false);
   for (const Node& n : nodes_) (void)bus_.send(make_nmt(NmtCommand::kStart, n.id));
-  // Fault reset acts on the rising edge of controlword bit 7.
+  // Fault reset acts on the rising edge of controlword bit 7, and only in
+  // Fault: let a running fault reaction (braking ramp) finish first.
+  (void)wait_both([](const Node& n) { return decode_statusword(n.statusword) != DriveState::kFaultReactionActive; },
+                  milliseconds(p_.state_change_timeout_ms));
   for (const Node& n : nodes_) send_rpdo(n, cw::kDisableVoltage, 0);
   for (const Node& n : nodes_) send_rpdo(n, cw::kFaultReset, 0);
   const Status s = wait_both(

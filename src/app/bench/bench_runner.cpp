@@ -225,8 +225,12 @@ class Runner {
     std::snprintf(detail, sizeof detail, "tracking RMS %.3f rad/s, latency median %.1f ms max %.1f ms (%zu steps)",
                   rms, latencies_ms.empty() ? NAN : latencies_ms[latencies_ms.size() / 2],
                   latencies_ms.empty() ? NAN : latencies_ms.back(), latencies_ms.size());
-    if (!pass) stop_motors();
-    return json{{"scenario", {{"name", "motion_profile"}, {"pass", pass}, {"detail", detail}}}, {"figures", figures}};
+    std::string text = detail;
+    if (!pass) {
+      text += " (" + t_.last_error() + ")";
+      stop_motors();
+    }
+    return json{{"scenario", {{"name", "motion_profile"}, {"pass", pass}, {"detail", text}}}, {"figures", figures}};
   }
 
   /// Recovers after a fault scenario: restores the hook, clears, re-enables.

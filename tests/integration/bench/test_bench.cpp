@@ -18,7 +18,7 @@ namespace {
 nlohmann::json run_bench(const std::string& drive, const std::string& name) {
   const auto path = std::filesystem::temp_directory_path() / ("followd_bench_" + name + ".json");
   std::filesystem::remove(path);
-  const std::string cmd = std::string(FOLLOWD_BIN) + " --log-level warn bench --drive " + drive +
+  const std::string cmd = std::string(FOLLOWD_BIN) + " --log-level warn -c " FOLLOWD_SOURCE_DIR "/tests/integration/bench/bench_ci.toml bench --drive " + drive +
                           " --simulate --json " + path.string();
   const int rc = std::system(cmd.c_str());
   std::ifstream in(path);
