@@ -58,7 +58,7 @@ class Runner {
     json up = bring_up();
     const bool up_ok = up["pass"].get<bool>();
     add(std::move(up));
-    json profile;
+    json profile = json::object();
     if (up_ok) {
       profile = motion_profile();
       add(profile["scenario"]);
