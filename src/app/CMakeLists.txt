@@ -9,5 +9,7 @@ followd_library(app
               spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE_LIBS PkgConfig::TOMLPP PkgConfig::SYSTEMD opencv_videoio opencv_imgproc)
 
-followd_executable(followd SOURCES main.cpp LIBS followd::app)
+followd_executable(followd SOURCES main.cpp
+  cmd_bench.cpp bench/bench_runner.cpp bench/canopen_target.cpp bench/modbus_target.cpp
+  LIBS followd::app)
 install(TARGETS followd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
