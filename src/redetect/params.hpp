@@ -40,7 +40,7 @@ struct DetectorParams {
 
 /// Verification rules 1-3 and re-location (method.md 2.2-2.3, paper eq. 23-27).
 struct RuleParams {
-  double accept_threshold = 0.30;   ///< rule 3 epsilon_j: minimum memory response (eq. 25)
+  double accept_threshold = 0.40;   ///< rule 3 epsilon_j: minimum memory response (eq. 25)
   double gate_heights = 1.0;        ///< rule 1: gate radius at loss, in target heights (eq. 23)
   double gate_growth_heights_s = 1.0;  ///< rule 1: gate growth per second lost, in target heights
   double gate_ego_gain = 0.5;       ///< rule 1: extra radius per pixel of ego-motion since loss
