@@ -19,4 +19,11 @@ function(followd_test name label)
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# Tests that replace global operator new/delete with a counting malloc/free
+# pair: with ASan's -O2 -g GCC 12 inlines both sides and reports the
+# (consistent) pair as mismatched, a known false positive.
+function(followd_counting_allocator_test target)
+  target_compile_options(${target} PRIVATE -Wno-mismatched-new-delete)
+endfunction()
+
 followd_add_subdirs()

@@ -7,7 +7,4 @@ followd_test(test_pipeline_core unit
 followd_test(test_pipeline_threads unit SOURCES test_pipeline_threads.cpp LIBS followd::app)
 # Own binary: it replaces the global operator new.
 followd_test(test_servo_no_alloc unit SOURCES test_servo_no_alloc.cpp LIBS followd::app)
-# The test replaces global operator new/delete with a malloc/free pair (to
-# count allocations). With ASan's -O2 -g, GCC 12 inlines both sides and
-# reports the (consistent) pair as mismatched: a known false positive.
-target_compile_options(test_servo_no_alloc PRIVATE -Wno-mismatched-new-delete)
+followd_counting_allocator_test(test_servo_no_alloc)
