@@ -2,10 +2,12 @@
 # followd::app: configuration, pipeline wiring, subcommands. main.cpp is the
 # only place that names concrete backends.
 followd_library(app
-  SOURCES config.cpp config_toml.cpp daemon_params.cpp
-  PUBLIC_LIBS followd::guider followd::hal followd::hal_linux followd::hal_sim
+  SOURCES config.cpp config_toml.cpp daemon_params.cpp cmd_sim.cpp
+  PUBLIC_LIBS followd::guider followd::hal followd::hal_linux followd::hal_sim followd::simworld
               spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE_LIBS PkgConfig::TOMLPP)
 
 followd_executable(followd SOURCES main.cpp LIBS followd::app)
 install(TARGETS followd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+target_compile_definitions(followd_app PRIVATE
+  FOLLOWD_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/tools/sim/scenarios")

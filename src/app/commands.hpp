@@ -27,5 +27,6 @@ using CommandRunner = std::function<int()>;
 
 // One line per subcommand; each issue adds its own.
 // void add_run_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run);
+void add_sim_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run);
 
 }  // namespace followd::app

@@ -4,6 +4,7 @@
 // Each section's keys, ranges, units and docs are declared next to its Params
 // struct (describe()); this file only assembles them.
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -48,6 +49,14 @@ class ConfigError : public std::runtime_error {
 [[nodiscard]] Config load_config(const std::filesystem::path& path);
 /// Same, from text (`origin` names it in messages).
 [[nodiscard]] Config parse_config(std::string_view text, const std::string& origin);
+
+/// Loads any describe()d structure (e.g. a simulator scenario) from TOML
+/// with the same validation and messages as the configuration: unknown keys,
+/// wrong types and out-of-range values throw ConfigError.
+void parse_fields(std::string_view text, const std::string& origin,
+                  const std::function<void(core::FieldVisitor&)>& describe_root);
+void load_fields(const std::filesystem::path& path,
+                 const std::function<void(core::FieldVisitor&)>& describe_root);
 
 /// The configuration as a TOML document, every key commented with its
 /// documentation, unit, range and default.

@@ -348,7 +348,8 @@ class TomlPrinter final : public core::FieldVisitor {
 
 }  // namespace
 
-Config parse_config(std::string_view text, const std::string& origin) {
+void parse_fields(std::string_view text, const std::string& origin,
+                  const std::function<void(core::FieldVisitor&)>& describe_root) {
   toml::table root;
   try {
     root = toml::parse(text, origin);
@@ -357,12 +358,25 @@ Config parse_config(std::string_view text, const std::string& origin) {
     throw ConfigError({fmt::format("{}:{}:{}: TOML syntax error: {}", origin, src.begin.line,
                                    src.begin.column, e.description())});
   }
-  Config c;
   std::vector<std::string> problems;
   TomlLoader loader(root, "", origin, problems);
-  describe(loader, c);
+  describe_root(loader);
   loader.finish();
   if (!problems.empty()) throw ConfigError(std::move(problems));
+}
+
+void load_fields(const std::filesystem::path& path,
+                 const std::function<void(core::FieldVisitor&)>& describe_root) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError({fmt::format("{}: cannot open file", path.string())});
+  std::stringstream ss;
+  ss << in.rdbuf();
+  parse_fields(ss.str(), path.string(), describe_root);
+}
+
+Config parse_config(std::string_view text, const std::string& origin) {
+  Config c;
+  parse_fields(text, origin, [&](core::FieldVisitor& f) { describe(f, c); });
   return c;
 }
 

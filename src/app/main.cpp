@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
 
   CommandRunner run;
   // add_run_command(app, g, run);   <- each subcommand registers here
+  add_sim_command(app, g, run);
 
   try {
     app.parse(argc, argv);

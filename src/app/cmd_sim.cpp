@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: Apache-2.0
+// `followd sim`: the closed-loop simulator (tools/sim). Renders the robot's
+// camera view of a scenario, runs the guider against it through simulated
+// camera, drive and ultrasonic devices, and reports metrics.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "app/commands.hpp"
+#include "sim/runner.hpp"
+#include "sim/stand_in_guider.hpp"
+
+#ifndef FOLLOWD_SCENARIO_DIR
+#define FOLLOWD_SCENARIO_DIR "tools/sim/scenarios"
+#endif
+
+namespace followd::app {
+namespace {
+
+struct SimOptions {
+  std::string scenario = "quick";
+  std::string json_path;
+  std::string plot_path;
+  std::string video_path;
+  double speed = 0.0;
+  bool quiet = false;
+};
+
+std::filesystem::path resolve_scenario(const std::string& name) {
+  if (std::filesystem::exists(name)) return name;
+  for (const std::filesystem::path& dir : {std::filesystem::path(FOLLOWD_SCENARIO_DIR),
+                                          std::filesystem::path("tools/sim/scenarios")}) {
+    const auto p = dir / (name + ".toml");
+    if (std::filesystem::exists(p)) return p;
+  }
+  throw std::runtime_error(fmt::format("no scenario '{}' (looked for {}/{}.toml)", name,
+                                       FOLLOWD_SCENARIO_DIR, name));
+}
+
+int run_sim(const GlobalOptions& g, const SimOptions& o) {
+  const Config config = load_effective_config(g);
+  sim::Scenario scenario;
+  load_fields(resolve_scenario(o.scenario), [&](core::FieldVisitor& f) { sim::describe(f, scenario); });
+  sim::RunOptions run;
+  run.speed = o.speed;
+  run.video_path = o.video_path;
+  run.plot_path = o.plot_path;
+  if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
+  spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
+  const auto factory = [&](sim::SimDevices& d) {
+    return sim::make_stand_in_guider(d, config.camera, config.robot, config.servo.follow_distance_m);
+  };
+  const sim::RunResult r = sim::run_scenario(scenario, config.camera, config.robot,
+                                             config.servo.follow_distance_m,
+                                             config.servo.follow_band_m, factory, run);
+  const std::string text = r.metrics.dump(2);
+  if (!o.json_path.empty()) {
+    std::ofstream out(o.json_path);
+    if (!out) throw std::runtime_error("cannot write " + o.json_path);
+    out << text << '\n';
+  }
+  const auto& m = r.metrics;
+  std::cout << text << '\n';
+  std::cout << fmt::format(
+      "sim {}: {:.0f} s simulated in {:.1f} s wall ({:.1f}x); within {:.1f}+-{:.1f} m {:.1f} % of the "
+      "time; distance mean {:.2f} m, p95 {:.2f} m; collisions {}; distractor frames {}; lost {} "
+      "recovered {}; path {:.1f} m\n",
+      scenario.name, m["sim_seconds"].get<double>(), m["wall_seconds"].get<double>(),
+      m["speedup"].get<double>(), config.servo.follow_distance_m, config.servo.follow_band_m,
+      100.0 * m["within_band"].get<double>(), m["distance_mean_m"].get<double>(),
+      m["distance_p95_m"].get<double>(), m["collisions"].get<int>(),
+      m["distractor_frames"].get<int>(), m["lost_events"].get<int>(),
+      m["recovered_events"].get<int>(), m["path_m"].get<double>());
+  return 0;
+}
+
+}  // namespace
+
+void add_sim_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run) {
+  auto opts = std::make_shared<SimOptions>();
+  CLI::App* sub = app.add_subcommand("sim", "run the closed-loop simulator on a scenario");
+  sub->add_option("--scenario", opts->scenario,
+                  "scenario name (tools/sim/scenarios/NAME.toml) or a file path")
+      ->capture_default_str();
+  sub->add_option("--json", opts->json_path, "write the metrics JSON to this file");
+  sub->add_option("--plot", opts->plot_path, "write a top-down trajectory plot (PNG)");
+  sub->add_option("--video", opts->video_path, "write the camera video with overlays (MP4)");
+  sub->add_option("--speed", opts->speed, "0: as fast as possible, 1: real time, x: x times real time")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_flag("--quiet", opts->quiet, "no progress lines");
+  sub->callback([&g, &run, opts] { run = [&g, opts] { return run_sim(g, *opts); }; });
+}
+
+}  // namespace followd::app

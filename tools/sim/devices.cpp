@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "sim/devices.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace followd::sim {
+
+hal::Status WorldCamera::activate() {
+  active_ = true;
+  return hal::Status::kOk;
+}
+
+hal::Status WorldCamera::deactivate() {
+  active_ = false;
+  return hal::Status::kOk;
+}
+
+std::optional<hal::Frame> WorldCamera::grab(core::Duration /*timeout*/) {
+  if (!active_) return std::nullopt;
+  hal::Frame f;
+  renderer_.render(plant_.pose(), time_.now_s(), f.image);
+  f.stamp = time_.clock.now();
+  f.seq = ++seq_;
+  last_ = f;
+  return f;
+}
+
+hal::Status PlantDrive::activate() {
+  active_ = true;
+  return hal::Status::kOk;
+}
+
+hal::Status PlantDrive::deactivate() {
+  active_ = false;
+  plant_.disable();
+  return hal::Status::kOk;
+}
+
+hal::Status PlantDrive::command(const core::WheelCommand& cmd) {
+  if (!active_) return hal::Status::kNotActive;
+  if (!std::isfinite(cmd.left_rad_s) || !std::isfinite(cmd.right_rad_s)) return hal::Status::kInvalid;
+  plant_.command(cmd);
+  ++commands_;
+  return hal::Status::kOk;
+}
+
+hal::Status PlantDrive::feedback(hal::DriveFeedback& out) {
+  if (!active_) return hal::Status::kNotActive;
+  const core::WheelCommand w = plant_.wheel_speed();
+  out.left = {w.left_rad_s, plant_.left_angle_rad(), false, 0};
+  out.right = {w.right_rad_s, plant_.right_angle_rad(), false, 0};
+  out.stamp = clock_.now();
+  return hal::Status::kOk;
+}
+
+std::optional<double> ultrasonic_truth(const World& world, const DiffDrivePlant& plant,
+                                       std::size_t index, double t_s) {
+  const auto& mounts = world.scenario().robot.ultrasonic;
+  if (index >= mounts.size()) return std::nullopt;
+  const UltrasonicMount& m = mounts[index];
+  const Pose2& p = plant.pose();
+  const double c = std::cos(p.yaw_rad), s = std::sin(p.yaw_rad);
+  const Vec2 origin{p.x_m + c * m.forward_m - s * m.left_m, p.y_m + s * m.forward_m + c * m.left_m};
+  const double axis = p.yaw_rad + m.yaw_deg * std::numbers::pi / 180.0;
+  const double half = 0.5 * m.cone_deg * std::numbers::pi / 180.0;
+  constexpr double kSensorHeight_m = 0.35;
+  std::optional<double> best;
+  for (int i = -3; i <= 3; ++i) {
+    const auto r = world.ray_cast(origin, axis + half * i / 3.0, kSensorHeight_m, m.max_range_m, t_s);
+    if (r && (!best || *r < *best)) best = r;
+  }
+  return best;
+}
+
+}  // namespace followd::sim

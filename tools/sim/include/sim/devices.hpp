@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// HAL devices over the simulated world, so the daemon's pipeline runs
+// unchanged against it: a camera that renders the robot's view, a drive that
+// moves the plant, ultrasonic sensors that ray-cast. All use the simulation
+// clock (a SteppedClock) for time stamps.
+#include <cstdint>
+#include <optional>
+
+#include "hal/camera.hpp"
+#include "hal/clock.hpp"
+#include "hal/drive.hpp"
+#include "hal/range_sensor.hpp"
+#include "sim/plant.hpp"
+#include "sim/renderer.hpp"
+#include "sim/world.hpp"
+
+namespace followd::sim {
+
+/// Maps the simulation clock to scenario time (seconds since the start).
+struct SimTime {
+  const hal::Clock& clock;
+  core::Timestamp start;
+  [[nodiscard]] double now_s() const { return core::to_seconds(clock.now() - start); }
+};
+
+/// Renders the view of the plant's current pose at the clock's time.
+/// grab() never blocks: in a stepped simulation the frame is "captured" now.
+class WorldCamera final : public hal::Camera {
+ public:
+  WorldCamera(Renderer& renderer, const DiffDrivePlant& plant, SimTime time)
+      : renderer_(renderer), plant_(plant), time_(time) {}
+  hal::Status configure() override { return hal::Status::kOk; }
+  hal::Status activate() override;
+  hal::Status deactivate() override;
+  std::optional<hal::Frame> grab(core::Duration timeout) override;
+  [[nodiscard]] std::uint64_t dropped_frames() const override { return 0; }
+  /// The last frame rendered (for video and overlays); shares the pixels.
+  [[nodiscard]] const hal::Frame& last_frame() const noexcept { return last_; }
+
+ private:
+  Renderer& renderer_;
+  const DiffDrivePlant& plant_;
+  SimTime time_;
+  hal::Frame last_;
+  std::uint64_t seq_ = 0;
+  bool active_ = false;
+};
+
+/// The plant's wheels behind the hal::Drive lifecycle.
+class PlantDrive final : public hal::Drive {
+ public:
+  PlantDrive(DiffDrivePlant& plant, const hal::Clock& clock) : plant_(plant), clock_(clock) {}
+  hal::Status configure() override { return hal::Status::kOk; }
+  hal::Status activate() override;
+  hal::Status deactivate() override;
+  hal::Status command(const core::WheelCommand& cmd) override;
+  hal::Status feedback(hal::DriveFeedback& out) override;
+  hal::Status clear_faults() override { return hal::Status::kOk; }
+  /// Commands received while active (for the metrics).
+  [[nodiscard]] std::uint64_t commands() const noexcept { return commands_; }
+
+ private:
+  DiffDrivePlant& plant_;
+  const hal::Clock& clock_;
+  bool active_ = false;
+  std::uint64_t commands_ = 0;
+};
+
+/// True range from ultrasonic mount `index` of the plant: the nearest hit of
+/// seven rays across the beam, or nullopt beyond max range.
+[[nodiscard]] std::optional<double> ultrasonic_truth(const World& world, const DiffDrivePlant& plant,
+                                                     std::size_t index, double t_s);
+
+}  // namespace followd::sim

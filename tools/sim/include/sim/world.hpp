@@ -1,0 +1,113 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// The simulated world's geometry and motion: static obstacles as vertical
+// segments, people walking their waypoints, and the geometric queries the
+// simulator needs (ultrasonic ray casts, clearance, line-of-sight).
+// Rendering lives in renderer.hpp; this file knows nothing about pixels.
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "sim/scenario.hpp"
+
+namespace followd::sim {
+
+struct Vec2 {
+  double x = 0.0;
+  double y = 0.0;
+};
+
+struct Vec3 {
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
+};
+
+struct Pose2 {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double yaw_rad = 0.0;
+};
+
+/// A vertical face: the segment a -> b on the ground, from z0 to z1.
+struct Segment {
+  Vec2 a, b;
+  double z0_m = 0.0;
+  double z1_m = 1.0;
+};
+
+struct PersonState {
+  Vec2 position;
+  double heading_rad = 0.0;   ///< walking direction
+  double walk_phase_rad = 0.0; ///< gait phase (one cycle = two steps)
+  double speed_m_s = 0.0;
+};
+
+/// One person's walk as a timeline: position, heading and gait at any time.
+class PersonWalk {
+ public:
+  explicit PersonWalk(const PersonSpec& spec);
+  [[nodiscard]] PersonState at(double t_s) const;
+  /// When the walk ends (infinity for laps = 0).
+  [[nodiscard]] double end_s() const noexcept { return end_s_; }
+  /// Length of the whole walk (one lap for laps = 0).
+  [[nodiscard]] double length_m() const noexcept { return length_m_; }
+
+ private:
+  struct Leg {
+    double t0 = 0.0, t1 = 0.0;  ///< seconds from the start of the lap
+    Vec2 from, to;
+    double dist0 = 0.0;         ///< distance walked before this leg (in the lap)
+    double heading = 0.0;
+  };
+  std::vector<Leg> legs_;       ///< legs of one lap, pauses as zero-length legs
+  double start_s_ = 0.0;
+  double lap_s_ = 0.0;
+  double lap_m_ = 0.0;
+  int laps_ = 1;
+  double end_s_ = 0.0;
+  double length_m_ = 0.0;
+};
+
+class World {
+ public:
+  static constexpr double kPersonRadius_m = 0.22;  ///< body as a cylinder, for ray casts
+
+  explicit World(Scenario scenario);
+
+  [[nodiscard]] const Scenario& scenario() const noexcept { return scenario_; }
+  [[nodiscard]] const std::vector<Segment>& segments() const noexcept { return segments_; }
+  [[nodiscard]] std::size_t person_count() const noexcept { return walks_.size(); }
+  [[nodiscard]] std::size_t target_index() const noexcept { return target_; }
+  [[nodiscard]] const PersonWalk& walk(std::size_t i) const { return walks_[i]; }
+  [[nodiscard]] PersonState person(std::size_t i, double t_s) const { return walks_[i].at(t_s); }
+  /// Simulated time the scenario runs for.
+  [[nodiscard]] double duration_s() const noexcept { return duration_s_; }
+
+  /// Distance along the horizontal ray from `origin` at height `z_m` to the
+  /// first obstacle or person, or nullopt beyond `max_m`.
+  [[nodiscard]] std::optional<double> ray_cast(Vec2 origin, double yaw_rad, double z_m,
+                                               double max_m, double t_s) const;
+  /// Shortest distance from `p` to an obstacle surface.
+  [[nodiscard]] double obstacle_clearance_m(Vec2 p) const;
+  /// Shortest distance from `p` to a person's body surface.
+  [[nodiscard]] double people_clearance_m(Vec2 p, double t_s) const;
+  /// Whether the straight line from `eye` to `point` is free of obstacles and
+  /// of people other than `self`.
+  [[nodiscard]] bool line_of_sight(const Vec3& eye, const Vec3& point, std::size_t self,
+                                   double t_s) const;
+  /// Brightness factor at time t for a camera at `where` (events x shade).
+  [[nodiscard]] double lighting_gain(double t_s, Vec2 where) const;
+
+ private:
+  Scenario scenario_;
+  std::vector<Segment> segments_;
+  std::vector<PersonWalk> walks_;
+  std::size_t target_ = 0;
+  double duration_s_ = 0.0;
+};
+
+/// The four ground corners of a box (counter-clockwise).
+[[nodiscard]] std::vector<Vec2> box_corners(const BoxSpec& b);
+
+}  // namespace followd::sim
