@@ -2,7 +2,7 @@
 # followd::app: configuration, pipeline wiring, subcommands. main.cpp is the
 # only place that names concrete backends.
 followd_library(app
-  SOURCES config.cpp config_toml.cpp daemon_params.cpp cmd_sim.cpp
+  SOURCES config.cpp config_toml.cpp daemon_params.cpp commands.cpp cmd_sim.cpp
   PUBLIC_LIBS followd::guider followd::hal followd::hal_linux followd::hal_sim followd::simworld
               spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE_LIBS PkgConfig::TOMLPP)

@@ -50,12 +50,10 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   run.plot_path = o.plot_path;
   if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
   spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
-  const auto factory = [&](sim::SimDevices& d) {
-    return sim::make_stand_in_guider(d, config.camera, config.robot, config.servo.follow_distance_m);
-  };
-  const sim::RunResult r = sim::run_scenario(scenario, config.camera, config.robot,
-                                             config.servo.follow_distance_m,
-                                             config.servo.follow_band_m, factory, run);
+  const auto factory = [&](sim::SimDevices& d) { return sim::make_stand_in_guider(d, config.camera, config.robot, config.servo); };
+  const sim::SimConfig sc{config.camera, config.robot, config.range, config.servo.follow_distance_m,
+                          config.servo.follow_band_m};
+  const sim::RunResult r = sim::run_scenario(scenario, sc, factory, run);
   const std::string text = r.metrics.dump(2);
   if (!o.json_path.empty()) {
     std::ofstream out(o.json_path);

@@ -7,17 +7,6 @@
 
 #include "app/commands.hpp"
 
-namespace followd::app {
-
-Config load_effective_config(const GlobalOptions& g) {
-  Config c = g.config_path.empty() ? Config{} : load_config(g.config_path);
-  const std::string level = g.log_level.empty() ? c.daemon.log_level : g.log_level;
-  spdlog::set_level(spdlog::level::from_str(level));
-  return c;
-}
-
-}  // namespace followd::app
-
 int main(int argc, char** argv) {
   using namespace followd::app;
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ [%n] %v");

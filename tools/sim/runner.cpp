@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <thread>
 
@@ -11,6 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+
+#include "hal/sim/range_sensor.hpp"
 
 namespace followd::sim {
 namespace {
@@ -217,10 +220,10 @@ void write_plot(const std::string& path, const World& world, const Trajectories&
   cv::imwrite(path, img);
 }
 
-RunResult run_scenario(const Scenario& scenario, const core::CameraParams& camera,
-                       const core::RobotParams& robot, double follow_distance_m,
-                       double follow_band_m, const GuiderFactory& make_guider,
-                       const RunOptions& options) {
+RunResult run_scenario(const Scenario& scenario, const SimConfig& config,
+                       const GuiderFactory& make_guider, const RunOptions& options) {
+  const core::CameraParams& camera = config.camera;
+  const core::RobotParams& robot = config.robot;
   const World world(scenario);
   Renderer renderer(world, camera);
   DiffDrivePlant plant(scenario.robot, robot, static_cast<std::uint32_t>(scenario.seed) + 7u);
@@ -228,7 +231,10 @@ RunResult run_scenario(const Scenario& scenario, const core::CameraParams& camer
   const SimTime time{clock, clock.now()};
   WorldCamera cam(renderer, plant, time);
   PlantDrive drive(plant, clock);
-  SimDevices devices{clock, cam, drive, world, plant, time};
+  hal::sim::SimRangeSensor range(config.range, clock, [&](std::size_t i, core::Timestamp) {
+    return ultrasonic_truth(world, plant, i, time.now_s());
+  });
+  SimDevices devices{clock, cam, drive, range, world, plant, time};
   std::unique_ptr<SteppedGuider> guider = make_guider(devices);
 
   // Start the follow the way the control interface does: with the target's
@@ -246,10 +252,11 @@ RunResult run_scenario(const Scenario& scenario, const core::CameraParams& camer
     if (!video.isOpened()) throw std::runtime_error("cannot write video " + options.video_path);
   }
 
-  Recorder rec(follow_distance_m, follow_band_m);
+  Recorder rec(config.follow_distance_m, config.follow_band_m);
   RunResult result;
   result.paths.others.resize(world.person_count() - 1);
   const auto wall_start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   const double dt = options.servo_period_s;
   const auto steps = static_cast<std::int64_t>(std::ceil(world.duration_s() / dt));
   std::uint64_t last_seq = 0;
@@ -311,6 +318,8 @@ RunResult run_scenario(const Scenario& scenario, const core::CameraParams& camer
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   result.metrics = rec.json(static_cast<double>(steps) * dt, wall_s);
   result.metrics["scenario"] = scenario.name;
+  // Process CPU time (all threads): the machine is shared, so wall time alone misleads.
+  result.metrics["cpu_seconds"] = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   if (!options.plot_path.empty()) write_plot(options.plot_path, world, result.paths);
   return result;
 }

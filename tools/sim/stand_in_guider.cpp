@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "sim/stand_in_guider.hpp"
 
-#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <opencv2/tracking.hpp>
+
+#include "servo/controller.hpp"
 
 namespace followd::sim {
 namespace {
@@ -12,10 +14,12 @@ namespace {
 class StandInGuider final : public SteppedGuider {
  public:
   StandInGuider(SimDevices& d, const core::CameraParams& cam, const core::RobotParams& robot,
-                double follow_m)
-      : d_(d), cam_(cam), robot_(robot), follow_m_(follow_m) {
+                const servo::ServoParams& servo)
+      : d_(d), cam_(cam), servo_(servo, cam, robot) {
     (void)d_.camera.activate();
     (void)d_.drive.activate();
+    (void)d_.range.configure();
+    (void)d_.range.activate();
   }
 
   bool start(const core::Box& box) override {
@@ -29,12 +33,27 @@ class StandInGuider final : public SteppedGuider {
       next_frame_ = now + core::from_seconds(1.0 / cam_.rate_hz) - core::from_seconds(1e-4);
       if (auto f = d_.camera.grab({})) on_frame(*f);
     }
-    servo_tick();
+    const std::size_t n = std::min(d_.range.sensor_count(), ranges_.size());
+    for (std::size_t i = 0; i < n; ++i) (void)d_.range.measure(i, ranges_[i]);
+    servo::StepInput in;
+    in.now = now;
+    if (m_.state != core::TargetState::kNone) in.measurement = m_;
+    in.ranges = {ranges_.data(), n};
+    in.intent = m_.state == core::TargetState::kTracking ? servo::Intent::kFollow
+                : m_.state == core::TargetState::kLost   ? servo::Intent::kSearch
+                                                         : servo::Intent::kStop;
+    in.search_side = m_.search_side;
+    last_ = servo_.step(in);
+    (void)d_.drive.command(last_.wheels);
   }
 
   [[nodiscard]] core::Measurement measurement() const override { return m_; }
   [[nodiscard]] std::string state_name() const override {
-    return m_.state == core::TargetState::kTracking ? "FOLLOW" : (m_.state == core::TargetState::kLost ? "LOST" : "IDLE");
+    const std::string s = m_.state == core::TargetState::kTracking ? "FOLLOW"
+                          : m_.state == core::TargetState::kLost   ? "SEARCH"
+                                                                   : "IDLE";
+    return s + "/" + std::string(servo::to_string(last_.mode)) + "/" +
+           std::string(servo::to_string(last_.stop_reason));
   }
 
  private:
@@ -43,51 +62,35 @@ class StandInGuider final : public SteppedGuider {
     m_.frame_seq = f.seq;
     if (pending_) {
       tracker_ = cv::TrackerKCF::create();
-      tracker_->init(f.image, cv::Rect(static_cast<int>(pending_->x_px), static_cast<int>(pending_->y_px),
-                                       static_cast<int>(pending_->w_px), static_cast<int>(pending_->h_px)));
+      tracker_->init(f.image, cv::Rect(cv::Rect2d(pending_->x_px, pending_->y_px, pending_->w_px, pending_->h_px)));
       m_.box = *pending_;
       m_.state = core::TargetState::kTracking;
-      init_h_ = pending_->h_px;
       pending_.reset();
       return;
     }
     if (!tracker_) return;
     cv::Rect r;
     if (tracker_->update(f.image, r)) {
-      // OpenCV's KCF keeps the initial size; scale is not estimated.
-      m_.box = {static_cast<double>(r.x), static_cast<double>(r.y), static_cast<double>(r.width),
-                static_cast<double>(r.height)};
+      const core::Box b{static_cast<double>(r.x), static_cast<double>(r.y),
+                        static_cast<double>(r.width), static_cast<double>(r.height)};
+      const double c = b.center().x_px;
+      m_.search_side = c < cam_.cx_px ? core::Side::kLeft : core::Side::kRight;
+      m_.box = b;
       m_.state = core::TargetState::kTracking;
     } else {
       m_.state = core::TargetState::kLost;
     }
   }
 
-  void servo_tick() {
-    core::Twist t{};
-    if (m_.state == core::TargetState::kTracking) {
-      const double x = (m_.box.center().x_px - cam_.cx_px) / cam_.fx_px;
-      // Without a scale estimate, depth from where the box's feet meet the ground.
-      const double yb = (m_.box.bottom_px() - cam_.cy_px) / cam_.fy_px;
-      const double depth = yb > 0.02 ? cam_.mount_height_m / yb : 6.0;
-      t.linear_m_s = std::clamp(0.8 * (depth - follow_m_), -0.3, 1.0);
-      t.angular_rad_s = std::clamp(-2.0 * x, -1.5, 1.5);
-      (void)init_h_;
-    }
-    const double b = robot_.track_width_m, r = robot_.wheel_radius_m;
-    (void)d_.drive.command({(t.linear_m_s - 0.5 * b * t.angular_rad_s) / r,
-                           (t.linear_m_s + 0.5 * b * t.angular_rad_s) / r});
-  }
-
   SimDevices& d_;
   core::CameraParams cam_;
-  core::RobotParams robot_;
-  double follow_m_;
+  servo::Controller servo_;
+  servo::StepOutput last_{};
+  std::array<core::RangeReading, 8> ranges_{};
   cv::Ptr<cv::Tracker> tracker_;
   std::optional<core::Box> pending_;
   core::Measurement m_;
   core::Timestamp next_frame_{};
-  double init_h_ = 0.0;
 };
 
 }  // namespace
@@ -95,8 +98,8 @@ class StandInGuider final : public SteppedGuider {
 std::unique_ptr<SteppedGuider> make_stand_in_guider(SimDevices& devices,
                                                     const core::CameraParams& camera,
                                                     const core::RobotParams& robot,
-                                                    double follow_distance_m) {
-  return std::make_unique<StandInGuider>(devices, camera, robot, follow_distance_m);
+                                                    const servo::ServoParams& servo) {
+  return std::make_unique<StandInGuider>(devices, camera, robot, servo);
 }
 
 }  // namespace followd::sim

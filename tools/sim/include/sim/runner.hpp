@@ -15,6 +15,8 @@
 #include "core/message.hpp"
 #include "hal/camera.hpp"
 #include "hal/drive.hpp"
+#include "hal/params.hpp"
+#include "hal/range_sensor.hpp"
 #include "hal/sim/stepped_clock.hpp"
 #include "sim/devices.hpp"
 
@@ -37,11 +39,12 @@ class SteppedGuider {
   [[nodiscard]] virtual std::string state_name() const = 0;
 };
 
-/// Devices the guider is built on; owned by the Simulation.
+/// Devices the guider is built on; owned by run_scenario().
 struct SimDevices {
   hal::sim::SteppedClock& clock;
   WorldCamera& camera;
   PlantDrive& drive;
+  hal::RangeSensor& range;  ///< hal::sim::SimRangeSensor over ultrasonic_truth()
   const World& world;
   const DiffDrivePlant& plant;
   SimTime time;
@@ -69,11 +72,18 @@ struct RunResult {
   Trajectories paths;
 };
 
+/// The parts of the daemon configuration the simulator itself needs.
+struct SimConfig {
+  core::CameraParams camera;  ///< the renderer uses the same intrinsics and mounting
+  core::RobotParams robot;    ///< the plant uses the same wheel geometry
+  hal::RangeParams range;     ///< noise, median, limits of the simulated sensors
+  double follow_distance_m = 2.0;  ///< the band the metrics score against
+  double follow_band_m = 0.5;
+};
+
 /// Runs `scenario` to its end with the guider from `make_guider`.
-[[nodiscard]] RunResult run_scenario(const Scenario& scenario, const core::CameraParams& camera,
-                                     const core::RobotParams& robot, double follow_distance_m,
-                                     double follow_band_m, const GuiderFactory& make_guider,
-                                     const RunOptions& options);
+[[nodiscard]] RunResult run_scenario(const Scenario& scenario, const SimConfig& config,
+                                     const GuiderFactory& make_guider, const RunOptions& options);
 
 /// Draws the top-down plot of a run.
 void write_plot(const std::string& path, const World& world, const Trajectories& paths);

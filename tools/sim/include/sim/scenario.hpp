@@ -70,7 +70,7 @@ struct ShadeRegion {
 };
 
 struct UltrasonicMount {
-  double forward_m = 0.25;  ///< ahead of the wheel axis
+  double forward_m = 0.0;   ///< ahead of the wheel axis (servo.range_sensor_forward_m must match)
   double left_m = 0.0;
   double yaw_deg = 0.0;
   double cone_deg = 30.0;   ///< full beam width

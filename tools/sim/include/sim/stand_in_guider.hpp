@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 // TEMPORARY stand-in for the daemon's stepped pipeline, used only until
-// app::Pipeline's step() mode is on main: OpenCV's KCF and a proportional
-// follow law. It is NOT the product (no TCB, no re-detection, no IBVS);
-// the simulator's results with it say nothing about followd's guider.
+// app::Pipeline's step() mode is on main. The servo is the product's
+// (servo::Controller: IBVS PI, limits, safety); the tracker is OpenCV's
+// KCF (not followd's KCF + TCB) and the state machine is two states
+// (follow / search), with no re-detection. Results with it are not the
+// product's guider.
 #include <memory>
 
+#include "servo/params.hpp"
 #include "sim/runner.hpp"
 
 namespace followd::sim {
@@ -13,6 +16,6 @@ namespace followd::sim {
 [[nodiscard]] std::unique_ptr<SteppedGuider> make_stand_in_guider(SimDevices& devices,
                                                                   const core::CameraParams& camera,
                                                                   const core::RobotParams& robot,
-                                                                  double follow_distance_m);
+                                                                  const servo::ServoParams& servo);
 
 }  // namespace followd::sim

@@ -1,0 +1,175 @@
+// SPDX-License-Identifier: Apache-2.0
+// The simulator's world is only useful if it is the world the guider thinks
+// it is: the renderer must project with the servo's camera model, ranges and
+// walks must be where the scenario says.
+#include <cmath>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "app/config.hpp"
+#include "servo/camera.hpp"
+#include "sim/devices.hpp"
+#include "sim/plant.hpp"
+#include "sim/renderer.hpp"
+#include "sim/world.hpp"
+
+namespace followd::sim {
+namespace {
+
+Scenario empty_scenario() {
+  Scenario s;
+  s.name = "test";
+  s.camera.noise_sigma = 0.0;
+  PersonSpec target;
+  target.role = "target";
+  target.waypoints = {{-50.0, 0.0, 0.5, 0.0}};  // far behind the camera: never drawn
+  s.people = {target};
+  return s;
+}
+
+/// Centroid (pixels) of where two renders differ.
+cv::Point2d difference_centroid(const cv::Mat& a, const cv::Mat& b, int& count) {
+  double sx = 0.0, sy = 0.0;
+  count = 0;
+  for (int v = 0; v < a.rows; ++v)
+    for (int u = 0; u < a.cols; ++u)
+      if (a.at<cv::Vec3b>(v, u) != b.at<cv::Vec3b>(v, u)) {
+        sx += u;
+        sy += v;
+        ++count;
+      }
+  return count > 0 ? cv::Point2d(sx / count, sy / count) : cv::Point2d(-1, -1);
+}
+
+struct ProjectionCase {
+  Pose2 robot;
+  double mount_forward_m;
+  Vec2 panel_center;  ///< a square panel facing the camera, 1.0 .. 1.6 m high (against the sky)
+};
+
+class RendererProjection : public ::testing::TestWithParam<ProjectionCase> {};
+
+// The renderer draws a square panel parallel to the image plane; the centroid of its
+// pixels is the image of the panel's centre. That image must be where the
+// servo's camera model (servo::CameraModel::to_pixel) puts the centre, with
+// the camera coordinates derived here independently of the renderer.
+TEST_P(RendererProjection, rendered_panel_centre_matches_servo_camera_model) {
+  const ProjectionCase c = GetParam();
+  core::CameraParams cam;
+  cam.mount_forward_m = c.mount_forward_m;
+  cam.fx_px = 560.0, cam.fy_px = 550.0, cam.cx_px = 322.0, cam.cy_px = 236.0;  // not symmetric on purpose
+  // Optical centre: mount_forward ahead of the wheel axis along the heading, at mount height.
+  const double ch = std::cos(c.robot.yaw_rad), sh = std::sin(c.robot.yaw_rad);
+  const double ox = c.robot.x_m + cam.mount_forward_m * ch, oy = c.robot.y_m + cam.mount_forward_m * sh;
+  // The panel is parallel to the image plane (along the camera's right
+  // axis), so its image is an exact rectangle whose centroid is the image of
+  // its centre.
+  const double dx = c.panel_center.x - ox, dy = c.panel_center.y - oy;
+  const Vec2 across{sh * 0.3, -ch * 0.3};  // half width 0.3 m
+  Scenario with = empty_scenario();
+  with.walls.push_back({c.panel_center.x - across.x, c.panel_center.y - across.y,
+                        c.panel_center.x + across.x, c.panel_center.y + across.y, 1.0, 1.6, "concrete"});
+  const Scenario without = empty_scenario();
+  // Measured at 4x resolution so pixel quantisation (up to 0.5 px of the
+  // mask's bounds) shrinks to 0.125 px: K scaled by 4, with the principal
+  // point moved so that pixel centres line up: u4 = 4 u + 1.5.
+  constexpr double kSuper = 4.0;
+  core::CameraParams fine = cam;
+  fine.width_px = static_cast<int>(cam.width_px * kSuper), fine.height_px = static_cast<int>(cam.height_px * kSuper);
+  fine.fx_px *= kSuper, fine.fy_px *= kSuper;
+  fine.cx_px = kSuper * cam.cx_px + 0.5 * (kSuper - 1.0), fine.cy_px = kSuper * cam.cy_px + 0.5 * (kSuper - 1.0);
+  const World w_with(with), w_without(without);
+  Renderer r_with(w_with, fine), r_without(w_without, fine);
+  cv::Mat a, b;
+  r_with.render(c.robot, 0.0, a);
+  r_without.render(c.robot, 0.0, b);
+  int count = 0;
+  const cv::Point2d fine_centroid = difference_centroid(a, b, count);
+  ASSERT_GT(count, 500) << "the panel must be in view";
+  const cv::Point2d centroid((fine_centroid.x - 0.5 * (kSuper - 1.0)) / kSuper,
+                             (fine_centroid.y - 0.5 * (kSuper - 1.0)) / kSuper);
+  // Camera frame (method.md 3.2): x right, y down, z along the heading.
+  const double z = dx * ch + dy * sh;
+  const double x = dx * sh - dy * ch;  // right = (sin yaw, -cos yaw)
+  const double y = cam.mount_height_m - 1.3;
+  const servo::CameraModel model(cam);
+  const core::Point2 expected = model.to_pixel({x / z, y / z});
+  EXPECT_NEAR(centroid.x, expected.x_px, 0.5);
+  EXPECT_NEAR(centroid.y, expected.y_px, 0.5);
+  // And the renderer's own projection function agrees with the model too.
+  const auto p = project(cam, camera_pose(cam, c.robot), {c.panel_center.x, c.panel_center.y, 1.3});
+  ASSERT_TRUE(p);
+  EXPECT_NEAR(p->x_px, expected.x_px, 1e-6);
+  EXPECT_NEAR(p->y_px, expected.y_px, 1e-6);
+}
+
+INSTANTIATE_TEST_SUITE_P(Poses, RendererProjection,
+                         ::testing::Values(ProjectionCase{{0.0, 0.0, 0.0}, 0.0, {5.0, 0.7}},
+                                           ProjectionCase{{1.0, -0.5, 0.3}, 0.2, {6.0, 1.0}},
+                                           ProjectionCase{{-2.0, 3.0, -2.5}, 0.1, {-6.0, 0.5}}));
+
+// A wall 3 m ahead across the sensor's axis: every ray of the beam hits it,
+// the central one first, at 3 m minus the sensor's mount offset.
+TEST(Ultrasonic, ray_cast_finds_wall_ahead_at_its_distance) {
+  Scenario s = empty_scenario();
+  s.walls.push_back({3.0, -2.0, 3.0, 2.0, 0.0, 2.0, "brick"});
+  s.robot.ultrasonic = {{0.2, 0.0, 0.0, 30.0, 4.0}};
+  const World w(s);
+  const DiffDrivePlant plant(s.robot, core::RobotParams{}, 1);
+  const auto r = ultrasonic_truth(w, plant, 0, 0.0);
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(*r, 2.8, 1e-9);
+  s.robot.yaw_deg = 180.0;  // facing away: nothing within 4 m
+  const World w2(s);
+  const DiffDrivePlant away(s.robot, core::RobotParams{}, 1);
+  EXPECT_FALSE(ultrasonic_truth(w2, away, 0, 0.0));
+}
+
+// 0.5 m/s over a 5 m leg after a 2 s pause at the start: at t = 2 + 5 = 7 s
+// the person is half-way (2.5 m), at 12 s at the end, and stays there.
+TEST(PersonWalk, walks_waypoints_at_their_speed_after_pauses) {
+  PersonSpec p;
+  p.waypoints = {{0.0, 0.0, 0.5, 2.0}, {5.0, 0.0, 0.5, 0.0}};
+  const PersonWalk walk(p);
+  EXPECT_NEAR(walk.at(1.0).position.x, 0.0, 1e-9);
+  EXPECT_NEAR(walk.at(7.0).position.x, 2.5, 1e-9);
+  EXPECT_NEAR(walk.at(7.0).speed_m_s, 0.5, 1e-9);
+  EXPECT_NEAR(walk.at(12.0).position.x, 5.0, 1e-9);
+  EXPECT_NEAR(walk.at(20.0).position.x, 5.0, 1e-9);
+  EXPECT_NEAR(walk.length_m(), 5.0, 1e-9);
+}
+
+// Equal wheel commands of 0.5 / r rad/s without slip drive 0.5 m/s: after
+// the motor lag has settled, 10 s cover 5 m minus what the lag lost
+// (about tau * v = 0.08 * 0.5 = 0.04 m, plus the acceleration limit's share).
+TEST(Plant, straight_command_drives_straight_at_commanded_speed) {
+  RobotSimSpec spec;
+  spec.slip_noise = 0.0;
+  const core::RobotParams geo;
+  DiffDrivePlant plant(spec, geo, 1);
+  const double w = 0.5 / geo.wheel_radius_m;
+  plant.command({w, w});
+  for (int i = 0; i < 1000; ++i) plant.step(0.01);
+  EXPECT_NEAR(plant.pose().x_m, 5.0 - 0.04, 0.01);
+  EXPECT_NEAR(plant.pose().y_m, 0.0, 1e-9);
+  EXPECT_NEAR(plant.body_twist().linear_m_s, 0.5, 1e-6);
+}
+
+// Every shipped scenario file passes the validating loader.
+TEST(Scenarios, every_shipped_scenario_loads) {
+  const std::filesystem::path dir = std::filesystem::path(FOLLOWD_SOURCE_DIR) / "tools/sim/scenarios";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".toml") continue;
+    Scenario s;
+    EXPECT_NO_THROW(app::load_fields(e.path(), [&](core::FieldVisitor& f) { describe(f, s); }))
+        << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 9);
+}
+
+}  // namespace
+}  // namespace followd::sim
