@@ -7,15 +7,18 @@
 source "$(dirname "$0")/lib.sh"
 export KT_BIN=$1
 canlog="python3 $(dirname "$0")/canlog.py"
-left=$(canopen_setting left_node_id) right=$(canopen_setting right_node_id)
-master=$(canopen_setting master_node_id) hb_timeout=$(canopen_setting drive_heartbeat_timeout_ms)
+cfg=$(dirname "$0")/vcan0-emulated.toml   # timing scaled for qemu TCG (see there)
+followd=("$KT_BIN/followd" --config "$cfg")
+left=$(canopen_setting left_node_id --config "$cfg") right=$(canopen_setting right_node_id --config "$cfg")
+master=$(canopen_setting master_node_id --config "$cfg")
+hb_timeout=$(canopen_setting drive_heartbeat_timeout_ms --config "$cfg")
 echo "config: drives $left,$right, master $master, drives' heartbeat consumer time-out ${hb_timeout} ms"
 ids=(--nodes "$left,$right" --master "$master")
 
 check "ip link add vcan0 type vcan" vcan_up vcan0
 
 sim_start() {  # sim_start LOG: the drive simulator as its own process
-  "$KT_BIN/followd-drive-sim" --can vcan0 --nodes "$left,$right" >"$1" 2>&1 &
+  chrt -f 50 "$KT_BIN/followd-drive-sim" --can vcan0 --node "$left" --node "$right" >"$1" 2>&1 &
   sim_pid=$!
   sleep 0.5
   kill -0 "$sim_pid" 2>/dev/null || { cat "$1"; return 1; }
@@ -29,31 +32,32 @@ sim_stop() {
 candump_start vcan0 "$KT_OUT/bench.candump"
 check "followd-drive-sim started on vcan0" sim_start "$KT_OUT/drive-sim-bench.log"
 echo "--- followd bench"
-timeout 180 "$KT_BIN/followd" bench --drive canopen --can vcan0 --json "$KT_OUT/bench.json"
+timeout 180 "${followd[@]}" bench --drive canopen --can vcan0 --json "$KT_OUT/bench.json"
 rc=$?
 echo "--- followd bench exited $rc"
 check "followd bench exits 0 (every scenario passed)" test "$rc" -eq 0
 check "drive simulator survived the bench" sim_stop
 candump_stop
 echo "--- drive simulator log"; tail -n 30 "$KT_OUT/drive-sim-bench.log"
-echo "--- bench report"; cat "$KT_OUT/bench.json" 2>/dev/null; echo
-check "bench report: scenarios present and all passed" python3 - "$KT_OUT/bench.json" <<'PY'
+echo "--- bench report (first 6 kB)"; head -c 6000 "$KT_OUT/bench.json" 2>/dev/null; echo
+# Report layout (src/app/bench/bench_runner.cpp): {"pass", "scenarios": [{"name",
+# "pass", "skipped"?, "detail"?}]}. Against drives on a real bus the bench can
+# skip only what needs a hook inside a simulated drive (drive_fault); every
+# bus-side scenario must have run.
+check "bench report: every bus-side scenario ran and passed" python3 - "$KT_OUT/bench.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
-results = []
-def walk(x, path):
-    if isinstance(x, dict):
-        if isinstance(x.get('pass'), bool):
-            results.append((path + '/' + str(x.get('name', '')), x['pass']))
-        for k, v in x.items():
-            walk(v, path + '/' + k)
-    elif isinstance(x, list):
-        for i, v in enumerate(x):
-            walk(v, f'{path}[{i}]')
-walk(r, '')
-for p, ok in results:
-    print(('  pass ' if ok else '  FAIL ') + p)
-sys.exit(0 if results and all(ok for _, ok in results) else 1)
+got = {s.get('name'): s for s in r.get('scenarios', [])}
+for s in r.get('scenarios', []):
+    tag = 'skip' if s.get('skipped') else ('pass' if s.get('pass') else 'FAIL')
+    print(f"  {tag} {s.get('name')}: {s.get('detail', '')}")
+ok = r.get('pass') is True
+for name in ('bring_up', 'motion_profile', 'bus_silence', 'master_stopped', 'final_stop'):
+    s = got.get(name)
+    if s is None or s.get('skipped') or s.get('pass') is not True:
+        print(f'  missing, skipped or failed: {name}')
+        ok = False
+sys.exit(0 if ok else 1)
 PY
 echo "--- bus during the bench ($(wc -l <"$KT_OUT/bench.candump") frames)"
 check "bus: NMT, SDO, PDO and heartbeat frames as CANopen requires" \
@@ -62,7 +66,7 @@ check "bus: NMT, SDO, PDO and heartbeat frames as CANopen requires" \
 # --- 2. master killed mid-motion --------------------------------------------
 candump_start vcan0 "$KT_OUT/kill.candump"
 check "followd-drive-sim restarted" sim_start "$KT_OUT/drive-sim-kill.log"
-"$KT_BIN/followd" bench --drive canopen --can vcan0 --json "$KT_OUT/bench-killed.json" \
+"${followd[@]}" bench --drive canopen --can vcan0 --json "$KT_OUT/bench-killed.json" \
   >"$KT_OUT/bench-killed.log" 2>&1 &
 bench_pid=$!
 if wait_for 60 $canlog moving "$KT_OUT/kill.candump" "${ids[@]}"; then
