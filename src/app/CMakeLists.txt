@@ -11,5 +11,8 @@ followd_library(app
 
 followd_executable(followd SOURCES main.cpp
   cmd_bench.cpp bench/bench_runner.cpp bench/canopen_target.cpp bench/modbus_target.cpp
-  LIBS followd::app)
+  cmd_sim.cpp
+  LIBS followd::app followd::simworld)
 install(TARGETS followd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+target_compile_definitions(followd PRIVATE
+  FOLLOWD_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/tools/sim/scenarios")

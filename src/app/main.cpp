@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   CommandRunner run;
   add_run_command(app, g, run);
   add_replay_command(app, g, run);
+  add_sim_command(app, g, run);
   add_bench_command(app, g, run);
 
   try {
