@@ -21,9 +21,7 @@ void SocketCan::close() {
   fd_ = -1;
 }
 
-bool SocketCan::interface_exists(const std::string& ifname) {
-  return if_nametoindex(ifname.c_str()) != 0;
-}
+bool SocketCan::interface_exists(const std::string& ifname) { return if_nametoindex(ifname.c_str()) != 0; }
 
 Status SocketCan::open(const std::string& ifname, std::string& error) {
   close();
@@ -44,8 +42,8 @@ Status SocketCan::open(const std::string& ifname, std::string& error) {
   }
   // Controller errors (bus-off, error passive, lost arbitration...) arrive as
   // error frames so the master can stop the motors on a broken bus.
-  const can_err_mask_t err_mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_PROT |
-                                  CAN_ERR_TRX | CAN_ERR_ACK | CAN_ERR_BUSOFF | CAN_ERR_BUSERROR;
+  const can_err_mask_t err_mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_PROT | CAN_ERR_TRX |
+                                  CAN_ERR_ACK | CAN_ERR_BUSOFF | CAN_ERR_BUSERROR;
   if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) != 0) {
     error = std::string("setsockopt(CAN_RAW_ERR_FILTER): ") + std::strerror(errno);
     ::close(fd);
@@ -80,7 +78,8 @@ Status SocketCan::receive(Frame& out, core::Duration timeout) {
   if (fd_ < 0) return Status::kNotActive;
   if (timeout != rcv_timeout_) {
     // SO_RCVTIMEO of {0, 0} means "block forever": poll with 1 us instead.
-    const auto us = std::max<std::int64_t>(1, std::chrono::duration_cast<std::chrono::microseconds>(timeout).count());
+    const auto us =
+        std::max<std::int64_t>(1, std::chrono::duration_cast<std::chrono::microseconds>(timeout).count());
     timeval tv{static_cast<time_t>(us / 1'000'000), static_cast<suseconds_t>(us % 1'000'000)};
     if (::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) != 0) return Status::kBusError;
     rcv_timeout_ = timeout;

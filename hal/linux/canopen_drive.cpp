@@ -225,7 +225,9 @@ Status CanopenDrive::configure_node(const Node& n) {
   const Write writes[] = {
       {obj::kProducerHeartbeat, 0, static_cast<std::uint32_t>(p_.drive_heartbeat_ms), 2},
       {obj::kConsumerHeartbeat, 1,
-       (static_cast<std::uint32_t>(p_.master_node_id) << 16) | static_cast<std::uint32_t>(p_.drive_heartbeat_timeout_ms), 4},
+       (static_cast<std::uint32_t>(p_.master_node_id) << 16) |
+           static_cast<std::uint32_t>(p_.drive_heartbeat_timeout_ms),
+       4},
       {obj::kAbortConnectionOption, 0, static_cast<std::uint16_t>(loss_option(p_.heartbeat_loss_action)), 2},
       {obj::kModesOfOperation, 0, static_cast<std::uint8_t>(kProfileVelocityMode), 1},
       {obj::kProfileAcceleration, 0, accel, 4},
@@ -290,15 +292,17 @@ Status CanopenDrive::configure() {
   for (const Node& n : nodes_) (void)bus_.send(make_nmt(NmtCommand::kResetCommunication, n.id));
   const auto boot_wait = milliseconds(p_.state_change_timeout_ms);
   if (wait_both([](const Node& n) { return n.booted; }, boot_wait) != Status::kOk) {
-    set_error("configure: no boot-up from drive node(s) after NMT reset communication "
-              "(not powered, wrong node id or bus?)");
+    set_error(
+        "configure: no boot-up from drive node(s) after NMT reset communication "
+        "(not powered, wrong node id or bus?)");
     return Status::kUnavailable;
   }
   for (const Node& n : nodes_)
     if (const Status s = configure_node(n); s != Status::kOk) return s;
   for (const Node& n : nodes_) (void)bus_.send(make_nmt(NmtCommand::kStart, n.id));
-  const Status s = wait_both([](const Node& n) { return n.have_status && n.nmt == NmtState::kOperational; },
-                             milliseconds(p_.state_change_timeout_ms) + milliseconds(2 * p_.drive_heartbeat_ms));
+  const Status s =
+      wait_both([](const Node& n) { return n.have_status && n.nmt == NmtState::kOperational; },
+                milliseconds(p_.state_change_timeout_ms) + milliseconds(2 * p_.drive_heartbeat_ms));
   if (s != Status::kOk) {
     set_error("configure: drives did not become operational with feedback after NMT start");
     return s;
@@ -412,8 +416,9 @@ Status CanopenDrive::clear_faults() {
   for (const Node& n : nodes_) (void)bus_.send(make_nmt(NmtCommand::kStart, n.id));
   // Fault reset acts on the rising edge of controlword bit 7, and only in
   // Fault: let a running fault reaction (braking ramp) finish first.
-  (void)wait_both([](const Node& n) { return decode_statusword(n.statusword) != DriveState::kFaultReactionActive; },
-                  milliseconds(p_.state_change_timeout_ms));
+  (void)wait_both(
+      [](const Node& n) { return decode_statusword(n.statusword) != DriveState::kFaultReactionActive; },
+      milliseconds(p_.state_change_timeout_ms));
   for (const Node& n : nodes_) send_rpdo(n, cw::kDisableVoltage, 0);
   for (const Node& n : nodes_) send_rpdo(n, cw::kFaultReset, 0);
   const Status s = wait_both(

@@ -30,7 +30,11 @@ can::Frame make_nmt(NmtCommand cmd, std::uint8_t node) {
 std::optional<NmtRequest> parse_nmt(const can::Frame& f) {
   if (!is_plain(f) || f.id != kNmtCobId || f.len != 2 || f.data[1] > 127) return std::nullopt;
   switch (f.data[0]) {
-    case 0x01: case 0x02: case 0x80: case 0x81: case 0x82:
+    case 0x01:
+    case 0x02:
+    case 0x80:
+    case 0x81:
+    case 0x82:
       return NmtRequest{static_cast<NmtCommand>(f.data[0]), f.data[1]};
     default:
       return std::nullopt;
@@ -49,7 +53,10 @@ std::optional<Heartbeat> parse_heartbeat(const can::Frame& f) {
   const std::uint8_t node = node_of(f.id, kHeartbeatBase);
   if (!is_plain(f) || node == 0 || f.len != 1) return std::nullopt;
   switch (f.data[0] & 0x7F) {  // bit 7 is the node-guarding toggle bit
-    case 0x00: case 0x04: case 0x05: case 0x7F:
+    case 0x00:
+    case 0x04:
+    case 0x05:
+    case 0x7F:
       return Heartbeat{node, static_cast<NmtState>(f.data[0] & 0x7F)};
     default:
       return std::nullopt;
@@ -58,10 +65,14 @@ std::optional<Heartbeat> parse_heartbeat(const can::Frame& f) {
 
 std::string_view to_string(NmtState s) noexcept {
   switch (s) {
-    case NmtState::kBootUp: return "boot-up";
-    case NmtState::kStopped: return "stopped";
-    case NmtState::kOperational: return "operational";
-    case NmtState::kPreOperational: return "pre-operational";
+    case NmtState::kBootUp:
+      return "boot-up";
+    case NmtState::kStopped:
+      return "stopped";
+    case NmtState::kOperational:
+      return "operational";
+    case NmtState::kPreOperational:
+      return "pre-operational";
   }
   return "?";
 }
@@ -71,8 +82,7 @@ std::string_view to_string(NmtState s) noexcept {
 // expedited transfers bit 1 (e) set, bit 0 (s) "size indicated" and bits 3-2
 // the number of unused bytes n = 4 - size.
 namespace {
-constexpr std::uint8_t kCcsDownload = 1, kCcsUpload = 2, kCsAbort = 4, kScsDownload = 3,
-                       kScsUpload = 2;
+constexpr std::uint8_t kCcsDownload = 1, kCcsUpload = 2, kCsAbort = 4, kScsDownload = 3, kScsUpload = 2;
 constexpr std::uint8_t expedited_byte(std::uint8_t cs, std::uint8_t size) {
   if (size == 0) return static_cast<std::uint8_t>((cs << 5) | 0x02);
   return static_cast<std::uint8_t>((cs << 5) | ((4 - size) << 2) | 0x03);
@@ -82,18 +92,29 @@ constexpr std::uint8_t expedited_byte(std::uint8_t cs, std::uint8_t size) {
 can::Frame make_sdo(std::uint8_t node, const SdoMessage& m, bool from_server) {
   can::Frame f;
   f.len = 8;
-  const bool server_frame = m.kind == SdoKind::kUploadResponse ||
-                            m.kind == SdoKind::kDownloadResponse ||
+  const bool server_frame = m.kind == SdoKind::kUploadResponse || m.kind == SdoKind::kDownloadResponse ||
                             (m.kind == SdoKind::kAbort && from_server);
   f.id = (server_frame ? kSdoTxBase : kSdoRxBase) + node;
   const std::uint8_t size = m.size > 4 ? 4 : m.size;
   std::uint32_t payload = m.value;
   switch (m.kind) {
-    case SdoKind::kUploadRequest: f.data[0] = kCcsUpload << 5; payload = 0; break;
-    case SdoKind::kUploadResponse: f.data[0] = expedited_byte(kScsUpload, size); break;
-    case SdoKind::kDownloadRequest: f.data[0] = expedited_byte(kCcsDownload, size); break;
-    case SdoKind::kDownloadResponse: f.data[0] = kScsDownload << 5; payload = 0; break;
-    case SdoKind::kAbort: f.data[0] = kCsAbort << 5; break;
+    case SdoKind::kUploadRequest:
+      f.data[0] = kCcsUpload << 5;
+      payload = 0;
+      break;
+    case SdoKind::kUploadResponse:
+      f.data[0] = expedited_byte(kScsUpload, size);
+      break;
+    case SdoKind::kDownloadRequest:
+      f.data[0] = expedited_byte(kCcsDownload, size);
+      break;
+    case SdoKind::kDownloadResponse:
+      f.data[0] = kScsDownload << 5;
+      payload = 0;
+      break;
+    case SdoKind::kAbort:
+      f.data[0] = kCsAbort << 5;
+      break;
   }
   put_le(&f.data[1], 2, m.index);
   f.data[3] = m.subindex;
@@ -141,32 +162,58 @@ std::optional<SdoMessage> parse_sdo(const can::Frame& f, bool from_server) {
 
 std::string_view sdo_abort_text(std::uint32_t code) noexcept {
   switch (code) {
-    case kSdoToggleBit: return "toggle bit not alternated";
-    case kSdoTimeout: return "SDO protocol timed out";
-    case kSdoCommandInvalid: return "client/server command specifier not valid or unknown";
-    case 0x05040005: return "out of memory";
-    case kSdoUnsupportedAccess: return "unsupported access to an object";
-    case kSdoWriteOnly: return "attempt to read a write only object";
-    case kSdoReadOnly: return "attempt to write a read only object";
-    case kSdoNoObject: return "object does not exist in the object dictionary";
-    case kSdoNotMappable: return "object cannot be mapped to the PDO";
-    case kSdoPdoTooLong: return "number and length of objects to be mapped would exceed PDO length";
-    case 0x06040043: return "general parameter incompatibility";
-    case 0x06040047: return "general internal incompatibility in the device";
-    case kSdoHardwareError: return "access failed due to a hardware error";
-    case kSdoLengthMismatch: return "data type does not match, length of service parameter does not match";
-    case 0x06070012: return "data type does not match, length of service parameter too high";
-    case 0x06070013: return "data type does not match, length of service parameter too low";
-    case kSdoNoSubindex: return "sub-index does not exist";
-    case kSdoValueRange: return "invalid value for parameter (download only)";
-    case 0x06090031: return "value of parameter written too high";
-    case 0x06090032: return "value of parameter written too low";
-    case kSdoGeneralError: return "general error";
-    case kSdoCannotTransfer: return "data cannot be transferred or stored to the application";
-    case 0x08000021: return "data cannot be transferred because of local control";
-    case kSdoDeviceState: return "data cannot be transferred because of the present device state";
-    case 0x08000023: return "object dictionary dynamic generation fails or no object dictionary";
-    default: return "unknown abort code";
+    case kSdoToggleBit:
+      return "toggle bit not alternated";
+    case kSdoTimeout:
+      return "SDO protocol timed out";
+    case kSdoCommandInvalid:
+      return "client/server command specifier not valid or unknown";
+    case 0x05040005:
+      return "out of memory";
+    case kSdoUnsupportedAccess:
+      return "unsupported access to an object";
+    case kSdoWriteOnly:
+      return "attempt to read a write only object";
+    case kSdoReadOnly:
+      return "attempt to write a read only object";
+    case kSdoNoObject:
+      return "object does not exist in the object dictionary";
+    case kSdoNotMappable:
+      return "object cannot be mapped to the PDO";
+    case kSdoPdoTooLong:
+      return "number and length of objects to be mapped would exceed PDO length";
+    case 0x06040043:
+      return "general parameter incompatibility";
+    case 0x06040047:
+      return "general internal incompatibility in the device";
+    case kSdoHardwareError:
+      return "access failed due to a hardware error";
+    case kSdoLengthMismatch:
+      return "data type does not match, length of service parameter does not match";
+    case 0x06070012:
+      return "data type does not match, length of service parameter too high";
+    case 0x06070013:
+      return "data type does not match, length of service parameter too low";
+    case kSdoNoSubindex:
+      return "sub-index does not exist";
+    case kSdoValueRange:
+      return "invalid value for parameter (download only)";
+    case 0x06090031:
+      return "value of parameter written too high";
+    case 0x06090032:
+      return "value of parameter written too low";
+    case kSdoGeneralError:
+      return "general error";
+    case kSdoCannotTransfer:
+      return "data cannot be transferred or stored to the application";
+    case 0x08000021:
+      return "data cannot be transferred because of local control";
+    case kSdoDeviceState:
+      return "data cannot be transferred because of the present device state";
+    case 0x08000023:
+      return "object dictionary dynamic generation fails or no object dictionary";
+    default:
+      return "unknown abort code";
   }
 }
 
@@ -197,17 +244,28 @@ std::string_view emcy_text(std::uint16_t code) noexcept {
   if (code == kEmcyHeartbeat) return "heartbeat (life guard) error";
   if ((code & 0xFF00) == 0xFF00) return "device specific";
   switch (code >> 12) {
-    case 0x1: return "generic error";
-    case 0x2: return "current";
-    case 0x3: return "voltage";
-    case 0x4: return "temperature";
-    case 0x5: return "device hardware";
-    case 0x6: return "device software";
-    case 0x7: return "additional modules";
-    case 0x8: return "monitoring (communication, control)";
-    case 0x9: return "external error";
-    case 0xF: return "additional functions";
-    default: return "unknown error class";
+    case 0x1:
+      return "generic error";
+    case 0x2:
+      return "current";
+    case 0x3:
+      return "voltage";
+    case 0x4:
+      return "temperature";
+    case 0x5:
+      return "device hardware";
+    case 0x6:
+      return "device software";
+    case 0x7:
+      return "additional modules";
+    case 0x8:
+      return "monitoring (communication, control)";
+    case 0x9:
+      return "external error";
+    case 0xF:
+      return "additional functions";
+    default:
+      return "unknown error class";
   }
 }
 
@@ -216,47 +274,75 @@ std::string_view emcy_text(std::uint16_t code) noexcept {
 // quick-stop bit (5) is "don't care", 0x6F for the others.
 DriveState decode_statusword(std::uint16_t s) noexcept {
   switch (s & 0x4F) {
-    case 0x00: return DriveState::kNotReadyToSwitchOn;
-    case 0x40: return DriveState::kSwitchOnDisabled;
-    case 0x0F: return DriveState::kFaultReactionActive;
-    case 0x08: return DriveState::kFault;
-    default: break;
+    case 0x00:
+      return DriveState::kNotReadyToSwitchOn;
+    case 0x40:
+      return DriveState::kSwitchOnDisabled;
+    case 0x0F:
+      return DriveState::kFaultReactionActive;
+    case 0x08:
+      return DriveState::kFault;
+    default:
+      break;
   }
   switch (s & 0x6F) {
-    case 0x21: return DriveState::kReadyToSwitchOn;
-    case 0x23: return DriveState::kSwitchedOn;
-    case 0x27: return DriveState::kOperationEnabled;
-    case 0x07: return DriveState::kQuickStopActive;
-    default: return DriveState::kUnknown;
+    case 0x21:
+      return DriveState::kReadyToSwitchOn;
+    case 0x23:
+      return DriveState::kSwitchedOn;
+    case 0x27:
+      return DriveState::kOperationEnabled;
+    case 0x07:
+      return DriveState::kQuickStopActive;
+    default:
+      return DriveState::kUnknown;
   }
 }
 
 std::uint16_t statusword_bits(DriveState s) noexcept {
   switch (s) {
-    case DriveState::kNotReadyToSwitchOn: return 0x00;
-    case DriveState::kSwitchOnDisabled: return 0x40;
-    case DriveState::kReadyToSwitchOn: return 0x21;
-    case DriveState::kSwitchedOn: return 0x23;
-    case DriveState::kOperationEnabled: return 0x27;
-    case DriveState::kQuickStopActive: return 0x07;
-    case DriveState::kFaultReactionActive: return 0x0F;
-    case DriveState::kFault: return 0x08;
-    case DriveState::kUnknown: return 0x4F;
+    case DriveState::kNotReadyToSwitchOn:
+      return 0x00;
+    case DriveState::kSwitchOnDisabled:
+      return 0x40;
+    case DriveState::kReadyToSwitchOn:
+      return 0x21;
+    case DriveState::kSwitchedOn:
+      return 0x23;
+    case DriveState::kOperationEnabled:
+      return 0x27;
+    case DriveState::kQuickStopActive:
+      return 0x07;
+    case DriveState::kFaultReactionActive:
+      return 0x0F;
+    case DriveState::kFault:
+      return 0x08;
+    case DriveState::kUnknown:
+      return 0x4F;
   }
   return 0x4F;
 }
 
 std::string_view to_string(DriveState s) noexcept {
   switch (s) {
-    case DriveState::kNotReadyToSwitchOn: return "not ready to switch on";
-    case DriveState::kSwitchOnDisabled: return "switch on disabled";
-    case DriveState::kReadyToSwitchOn: return "ready to switch on";
-    case DriveState::kSwitchedOn: return "switched on";
-    case DriveState::kOperationEnabled: return "operation enabled";
-    case DriveState::kQuickStopActive: return "quick stop active";
-    case DriveState::kFaultReactionActive: return "fault reaction active";
-    case DriveState::kFault: return "fault";
-    case DriveState::kUnknown: return "unknown";
+    case DriveState::kNotReadyToSwitchOn:
+      return "not ready to switch on";
+    case DriveState::kSwitchOnDisabled:
+      return "switch on disabled";
+    case DriveState::kReadyToSwitchOn:
+      return "ready to switch on";
+    case DriveState::kSwitchedOn:
+      return "switched on";
+    case DriveState::kOperationEnabled:
+      return "operation enabled";
+    case DriveState::kQuickStopActive:
+      return "quick stop active";
+    case DriveState::kFaultReactionActive:
+      return "fault reaction active";
+    case DriveState::kFault:
+      return "fault";
+    case DriveState::kUnknown:
+      return "unknown";
   }
   return "?";
 }

@@ -51,7 +51,8 @@ Status SdoClient::transfer(std::uint8_t node, const SdoMessage& request, SdoMess
   if (!answered) {
     lock.unlock();
     // Tell the server we gave up, so a late reply is not taken for the next request.
-    (void)bus_.send(make_sdo(node, {SdoKind::kAbort, request.index, request.subindex, kSdoTimeout, 4}, false));
+    (void)bus_.send(
+        make_sdo(node, {SdoKind::kAbort, request.index, request.subindex, kSdoTimeout, 4}, false));
     return fail(Status::kTimeout, "no answer (SDO time-out)");
   }
   reply = *reply_;
@@ -66,8 +67,8 @@ Status SdoClient::transfer(std::uint8_t node, const SdoMessage& request, SdoMess
     }
     return fail(Status::kDeviceFault, buf);
   }
-  const SdoKind expected = request.kind == SdoKind::kUploadRequest ? SdoKind::kUploadResponse
-                                                                    : SdoKind::kDownloadResponse;
+  const SdoKind expected =
+      request.kind == SdoKind::kUploadRequest ? SdoKind::kUploadResponse : SdoKind::kDownloadResponse;
   if (reply.kind != expected || reply.index != request.index || reply.subindex != request.subindex)
     return fail(Status::kInvalid, "reply does not match the request");
   return Status::kOk;

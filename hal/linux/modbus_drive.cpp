@@ -21,7 +21,8 @@ TargetRegisters unpack(std::uint32_t v) {
 }
 
 void sleep_until_ns(std::int64_t deadline_ns) {
-  timespec ts{static_cast<time_t>(deadline_ns / 1'000'000'000), static_cast<long>(deadline_ns % 1'000'000'000)};
+  timespec ts{static_cast<time_t>(deadline_ns / 1'000'000'000),
+              static_cast<long>(deadline_ns % 1'000'000'000)};
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
   }
 }
@@ -108,7 +109,8 @@ ModbusDrive::Io ModbusDrive::write_targets(TargetRegisters t) {
 
 ModbusDrive::Io ModbusDrive::read_feedback() {
   FeedbackBlock regs{};
-  const int rc = modbus_read_registers(ctx_, params_.registers.feedback_block, kFeedbackRegisterCount, regs.data());
+  const int rc =
+      modbus_read_registers(ctx_, params_.registers.feedback_block, kFeedbackRegisterCount, regs.data());
   if (record(rc) != Io::kOk) return Io::kFailed;
   if (rc != static_cast<int>(kFeedbackRegisterCount)) {
     other_errors_.fetch_add(1, std::memory_order_relaxed);
@@ -141,10 +143,11 @@ Status ModbusDrive::configure() {
     modbus_close(ctx_);
     modbus_free(ctx_);
   }
-  ctx_ = modbus_new_rtu(params_.serial_port.c_str(), params_.baud, params_.parity.empty() ? 'N' : params_.parity[0],
-                        8, 1);
+  ctx_ = modbus_new_rtu(params_.serial_port.c_str(), params_.baud,
+                        params_.parity.empty() ? 'N' : params_.parity[0], 8, 1);
   if (ctx_ == nullptr) {
-    set_error("modbus: cannot create an RTU context for " + params_.serial_port + ": " + modbus_strerror(errno));
+    set_error("modbus: cannot create an RTU context for " + params_.serial_port + ": " +
+              modbus_strerror(errno));
     return Status::kInvalid;
   }
   modbus_set_slave(ctx_, params_.slave_id);
@@ -186,7 +189,9 @@ ModbusDrive::Io ModbusDrive::with_retries(Fn&& transaction) {
 Status ModbusDrive::enable_sequence() {
   const auto& r = params_.registers;
   if (with_retries([&] { return write_register(r.control_mode, r.mode_velocity); }) != Io::kOk ||
-      with_retries([&] { return write_targets({0, 0}); }) != Io::kOk ||
+      with_retries([&] {
+        return write_targets({0, 0});
+      }) != Io::kOk ||
       with_retries([&] { return write_register(r.control_word, r.cmd_enable); }) != Io::kOk) {
     set_error("modbus " + params_.serial_port + ": enable sequence failed: " + modbus_strerror(errno));
     return Status::kBusError;
@@ -198,7 +203,8 @@ Status ModbusDrive::activate() {
   if (ctx_ == nullptr) return Status::kNotActive;
   if (active_.load()) return Status::kOk;
   if (with_retries([&] { return read_feedback(); }) != Io::kOk) {
-    set_error("modbus " + params_.serial_port + ": feedback read before enabling failed: " + modbus_strerror(errno));
+    set_error("modbus " + params_.serial_port +
+              ": feedback read before enabling failed: " + modbus_strerror(errno));
     return Status::kBusError;
   }
   if (drive_fault_.load()) return Status::kDeviceFault;
@@ -294,8 +300,8 @@ void ModbusDrive::bus_cycle() {
     return;
   }
   const std::int64_t now_ns = core::to_ns(core::MonotonicClock::now());
-  const bool stale =
-      now_ns - command_stamp_ns_.load(std::memory_order_acquire) > std::int64_t{params_.command_timeout_ms} * 1'000'000;
+  const bool stale = now_ns - command_stamp_ns_.load(std::memory_order_acquire) >
+                     std::int64_t{params_.command_timeout_ms} * 1'000'000;
   (void)write_targets(stale ? TargetRegisters{} : unpack(targets_.load(std::memory_order_relaxed)));
   if (read_feedback() == Io::kOk && drive_fault_.load()) latch_stop();
 }

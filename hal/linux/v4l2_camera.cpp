@@ -28,12 +28,13 @@ std::string fourcc_name(std::uint32_t f) {
 }
 
 core::Timestamp from_timeval(const timeval& tv) {
-  return core::from_ns(static_cast<std::int64_t>(tv.tv_sec) * 1'000'000'000 + static_cast<std::int64_t>(tv.tv_usec) * 1000);
+  return core::from_ns(static_cast<std::int64_t>(tv.tv_sec) * 1'000'000'000 +
+                       static_cast<std::int64_t>(tv.tv_usec) * 1000);
 }
 
 int to_ms(core::Duration d) {
-  return static_cast<int>(std::clamp<std::int64_t>(std::chrono::duration_cast<std::chrono::milliseconds>(d).count(), 0,
-                                                   60'000));
+  return static_cast<int>(
+      std::clamp<std::int64_t>(std::chrono::duration_cast<std::chrono::milliseconds>(d).count(), 0, 60'000));
 }
 
 }  // namespace
@@ -65,7 +66,8 @@ Status V4l2Camera::open_and_negotiate() {
     teardown();
     return fail(std::string("VIDIOC_QUERYCAP failed (not a V4L2 device?): ") + std::strerror(err));
   }
-  const std::uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps : cap.capabilities;
+  const std::uint32_t caps =
+      (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps : cap.capabilities;
   if ((caps & V4L2_CAP_VIDEO_CAPTURE) == 0 || (caps & V4L2_CAP_STREAMING) == 0) {
     teardown();
     return fail("not a streaming video capture device");
@@ -149,7 +151,8 @@ Status V4l2Camera::start_streaming() {
     if (xioctl(VIDIOC_QBUF, &b) != 0) return fail(std::string("VIDIOC_QBUF failed: ") + std::strerror(errno));
   }
   int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  if (xioctl(VIDIOC_STREAMON, &type) != 0) return fail(std::string("VIDIOC_STREAMON failed: ") + std::strerror(errno));
+  if (xioctl(VIDIOC_STREAMON, &type) != 0)
+    return fail(std::string("VIDIOC_STREAMON failed: ") + std::strerror(errno));
   streaming_ = true;
   have_sequence_ = false;
   return Status::kOk;
@@ -246,7 +249,8 @@ bool V4l2Camera::convert(const Buffer& b, std::uint32_t bytes_used, cv::Mat& out
   const auto w = static_cast<int>(format_.width_px);
   const auto h = static_cast<int>(format_.height_px);
   if (format_.pixel_format == V4L2_PIX_FMT_YUYV) {
-    if (bytes_used < static_cast<std::size_t>(format_.bytes_per_line) * format_.height_px || b.length < bytes_used) {
+    if (bytes_used < static_cast<std::size_t>(format_.bytes_per_line) * format_.height_px ||
+        b.length < bytes_used) {
       return false;
     }
     const cv::Mat yuyv(h, w, CV_8UC2, b.start, format_.bytes_per_line);
@@ -315,7 +319,8 @@ std::optional<Frame> V4l2Camera::grab(core::Duration timeout) {
     frame.stamp = core::MonotonicClock::now();
   }
   frame.seq = newest.sequence;
-  const bool ok = (newest.flags & V4L2_BUF_FLAG_ERROR) == 0 && convert(buffers_[newest.index], newest.bytesused, frame.image);
+  const bool ok = (newest.flags & V4L2_BUF_FLAG_ERROR) == 0 &&
+                  convert(buffers_[newest.index], newest.bytesused, frame.image);
   if (xioctl(VIDIOC_QBUF, &newest) != 0) {
     mark_lost("VIDIOC_QBUF", errno);
     return std::nullopt;

@@ -26,6 +26,8 @@ void* SystemV4l2Device::mmap(std::size_t length, int fd, off_t offset) {
 }
 
 int SystemV4l2Device::munmap(void* addr, std::size_t length) { return ::munmap(addr, length); }
-int SystemV4l2Device::poll(pollfd* fds, nfds_t count, int timeout_ms) { return ::poll(fds, count, timeout_ms); }
+int SystemV4l2Device::poll(pollfd* fds, nfds_t count, int timeout_ms) {
+  return ::poll(fds, count, timeout_ms);
+}
 
 }  // namespace followd::hal::v4l2

@@ -23,8 +23,7 @@ std::int32_t sign_extend(std::uint32_t v, std::uint8_t size) {
 }
 }  // namespace
 
-Cia402DriveSim::Cia402DriveSim(can::Transport& bus, std::uint8_t node_id)
-    : bus_(bus), node_(node_id) {
+Cia402DriveSim::Cia402DriveSim(can::Transport& bus, std::uint8_t node_id) : bus_(bus), node_(node_id) {
   rpdos_ = {{obj::kRpdo1Comm, obj::kRpdo1Map, {}}};
   tpdos_ = {{obj::kTpdo1Comm, obj::kTpdo1Map, {}}, {obj::kTpdo2Comm, obj::kTpdo2Map, {}}};
   reset_dictionary(false);
@@ -206,9 +205,15 @@ void Cia402DriveSim::handle_nmt(NmtCommand c, core::Timestamp now) {
   if (leaving_operational && state_ == DriveState::kOperationEnabled)
     state_ = DriveState::kQuickStopActive;  // no more PDOs: stop rather than hold the last target
   switch (c) {
-    case NmtCommand::kStart: nmt_ = NmtState::kOperational; break;
-    case NmtCommand::kStop: nmt_ = NmtState::kStopped; break;
-    case NmtCommand::kEnterPreOperational: nmt_ = NmtState::kPreOperational; break;
+    case NmtCommand::kStart:
+      nmt_ = NmtState::kOperational;
+      break;
+    case NmtCommand::kStop:
+      nmt_ = NmtState::kStopped;
+      break;
+    case NmtCommand::kEnterPreOperational:
+      nmt_ = NmtState::kPreOperational;
+      break;
     case NmtCommand::kResetNode:
       reset_dictionary(false);
       state_ = DriveState::kSwitchOnDisabled;
@@ -329,7 +334,8 @@ void Cia402DriveSim::send_tpdo(const Pdo& p) {
     const std::uint32_t m = od(p.map, i);
     const std::size_t bytes = (m & 0xFF) / 8;
     if (offset + bytes > 8) break;
-    put_le(&f.data[offset], bytes, od(static_cast<std::uint16_t>(m >> 16), static_cast<std::uint8_t>((m >> 8) & 0xFF)));
+    put_le(&f.data[offset], bytes,
+           od(static_cast<std::uint16_t>(m >> 16), static_cast<std::uint8_t>((m >> 8) & 0xFF)));
     offset += bytes;
   }
   f.len = static_cast<std::uint8_t>(offset);
@@ -361,19 +367,28 @@ void Cia402DriveSim::apply_controlword(std::uint16_t cw) {
       if (shutdown) state_ = DriveState::kReadyToSwitchOn;  // 2
       break;
     case DriveState::kReadyToSwitchOn:
-      if (switch_on) state_ = DriveState::kSwitchedOn;  // 3
-      else if (disable_voltage || quick_stop) state_ = DriveState::kSwitchOnDisabled;  // 7
+      if (switch_on)
+        state_ = DriveState::kSwitchedOn;  // 3
+      else if (disable_voltage || quick_stop)
+        state_ = DriveState::kSwitchOnDisabled;  // 7
       break;
     case DriveState::kSwitchedOn:
-      if (enable) state_ = DriveState::kOperationEnabled;  // 4
-      else if (shutdown) state_ = DriveState::kReadyToSwitchOn;  // 6
-      else if (disable_voltage || quick_stop) state_ = DriveState::kSwitchOnDisabled;  // 10
+      if (enable)
+        state_ = DriveState::kOperationEnabled;  // 4
+      else if (shutdown)
+        state_ = DriveState::kReadyToSwitchOn;  // 6
+      else if (disable_voltage || quick_stop)
+        state_ = DriveState::kSwitchOnDisabled;  // 10
       break;
     case DriveState::kOperationEnabled:
-      if (quick_stop) state_ = DriveState::kQuickStopActive;  // 11
-      else if (disable_voltage) state_ = DriveState::kSwitchOnDisabled;  // 9: coasts
-      else if (shutdown) state_ = DriveState::kReadyToSwitchOn;  // 8
-      else if (switch_on) state_ = DriveState::kSwitchedOn;  // 5
+      if (quick_stop)
+        state_ = DriveState::kQuickStopActive;  // 11
+      else if (disable_voltage)
+        state_ = DriveState::kSwitchOnDisabled;  // 9: coasts
+      else if (shutdown)
+        state_ = DriveState::kReadyToSwitchOn;  // 8
+      else if (switch_on)
+        state_ = DriveState::kSwitchedOn;  // 5
       break;
     case DriveState::kQuickStopActive:
       if (disable_voltage) state_ = DriveState::kSwitchOnDisabled;  // 12
@@ -409,7 +424,8 @@ void Cia402DriveSim::advance(core::Timestamp now) {
     if (option == 1 && powered) {
       error_code_ = kEmcyHeartbeat;
       set_od(obj::kErrorCode, 0, kEmcyHeartbeat);
-      state_ = state_ == DriveState::kOperationEnabled ? DriveState::kFaultReactionActive : DriveState::kFault;
+      state_ =
+          state_ == DriveState::kOperationEnabled ? DriveState::kFaultReactionActive : DriveState::kFault;
     } else if (option == 2 && powered) {
       state_ = DriveState::kSwitchOnDisabled;
     } else if (option == 3 && state_ == DriveState::kOperationEnabled) {
@@ -435,7 +451,8 @@ void Cia402DriveSim::advance(core::Timestamp now) {
       break;  // unpowered: the wheel coasts down at the profile deceleration
   }
   const double step = rate * dt;
-  velocity_ = std::abs(target - velocity_) <= step ? target : velocity_ + std::copysign(step, target - velocity_);
+  velocity_ =
+      std::abs(target - velocity_) <= step ? target : velocity_ + std::copysign(step, target - velocity_);
   position_ += velocity_ * dt;
 
   if (velocity_ == 0.0 && state_ == DriveState::kQuickStopActive) state_ = DriveState::kSwitchOnDisabled;
@@ -453,7 +470,8 @@ void Cia402DriveSim::publish() {
   set_od(obj::kStatusword, 0, sw);
   set_od(obj::kVelocityActual, 0, from_i32(static_cast<std::int32_t>(std::lround(velocity_))));
   // Position wraps like a 32-bit encoder counter.
-  set_od(obj::kPositionActual, 0, static_cast<std::uint32_t>(static_cast<std::int64_t>(std::llround(position_))));
+  set_od(obj::kPositionActual, 0,
+         static_cast<std::uint32_t>(static_cast<std::int64_t>(std::llround(position_))));
 }
 
 Cia402SimThread::Cia402SimThread(std::vector<Cia402DriveSim*> sims, core::Duration period)

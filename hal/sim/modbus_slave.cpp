@@ -230,7 +230,8 @@ void ModbusSlaveSim::apply_control_word(int value) {
       m.target_rpm = 0.0;
     }
   } else if (value == r.cmd_enable) {
-    const bool ok = reg(r.control_mode) == r.mode_velocity && motors_[0].fault_code == 0 && motors_[1].fault_code == 0;
+    const bool ok =
+        reg(r.control_mode) == r.mode_velocity && motors_[0].fault_code == 0 && motors_[1].fault_code == 0;
     for (auto& m : motors_) m.enabled = ok;
   }
 }
@@ -239,7 +240,7 @@ void ModbusSlaveSim::apply_writes(const std::uint8_t* q) {
   const auto& r = opt_.bus.registers;
   const int function = q[kRtuHeaderLength];
   const int address = be16(q + kRtuHeaderLength + 1);
-  const int count = function == MODBUS_FC_WRITE_SINGLE_REGISTER     ? 1
+  const int count = function == MODBUS_FC_WRITE_SINGLE_REGISTER      ? 1
                     : function == MODBUS_FC_WRITE_MULTIPLE_REGISTERS ? be16(q + kRtuHeaderLength + 3)
                                                                      : 0;
   auto touched = [&](int a) { return a >= address && a < address + count; };
@@ -249,7 +250,8 @@ void ModbusSlaveSim::apply_writes(const std::uint8_t* q) {
       auto& m = motors_[static_cast<std::size_t>(i)];
       // A faulted drive ignores targets; a disabled one stores them but its
       // motors stay at rest until enabled (step_dynamics).
-      m.target_rpm = m.fault_code == 0 ? modbus::to_signed(static_cast<std::uint16_t>(reg(r.target_rpm_left + i))) : 0.0;
+      m.target_rpm =
+          m.fault_code == 0 ? modbus::to_signed(static_cast<std::uint16_t>(reg(r.target_rpm_left + i))) : 0.0;
       stats_.max_abs_target_rpm = std::max(stats_.max_abs_target_rpm, std::abs(m.target_rpm));
     }
   }
@@ -294,7 +296,8 @@ void ModbusSlaveSim::handle(const std::uint8_t* q, int length) {
     return;
   }
   last_request_ = core::MonotonicClock::now();
-  if (link_fault_ != LinkFault::kNone && std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < opt_.garbage_probability) {
+  if (link_fault_ != LinkFault::kNone &&
+      std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < opt_.garbage_probability) {
     send_corrupted(q);
     return;
   }

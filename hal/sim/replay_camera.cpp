@@ -89,14 +89,15 @@ Status ReplayCamera::configure() {
     if (!read_frame(0, first)) return Status::kUnavailable;
   } else {
     // FFmpeg directly: predictable frame counts and rates, no GStreamer pipeline noise.
-    if (!video_.open(path.string(), cv::CAP_FFMPEG)) return fail("replay camera: cannot open video " + path.string());
+    if (!video_.open(path.string(), cv::CAP_FFMPEG))
+      return fail("replay camera: cannot open video " + path.string());
     const double frames = video_.get(cv::CAP_PROP_FRAME_COUNT);
     const double recorded_fps = video_.get(cv::CAP_PROP_FPS);
     if (!(frames >= 1.0)) return fail("replay camera: " + path.string() + " reports no frames");
     frame_count_ = static_cast<std::size_t>(frames);
     fps_ = params_.replay_fps > 0.0 ? params_.replay_fps
-           : recorded_fps > 0.0    ? recorded_fps
-                                   : kImageFolderDefaultFps;
+           : recorded_fps > 0.0     ? recorded_fps
+                                    : kImageFolderDefaultFps;
     video_pos_ = 0;
     cv::Mat first;
     if (!read_frame(0, first)) return Status::kUnavailable;
@@ -153,9 +154,7 @@ bool ReplayCamera::read_frame(std::size_t index, cv::Mat& out) {
 
 std::optional<Frame> ReplayCamera::grab(core::Duration timeout) {
   if (!active_ || next_ >= frame_count_) return std::nullopt;
-  auto due = [&](std::size_t k) {
-    return start_ + core::from_seconds(static_cast<double>(k) / fps_);
-  };
+  auto due = [&](std::size_t k) { return start_ + core::from_seconds(static_cast<double>(k) / fps_); };
   std::size_t index = next_;
   core::Timestamp stamp{};
   if (params_.replay_paced) {

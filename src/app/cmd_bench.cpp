@@ -24,8 +24,9 @@ void add_bench_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run
   cmd->add_option("--can", o->target.can_interface, "SocketCAN interface (default: drive.canopen.interface)");
   cmd->add_option("--serial", o->target.serial_path,
                   "serial device of the Modbus driver (with --simulate: path of a symlink to the pty)");
-  cmd->add_flag("--simulate", o->target.simulate,
-                "start simulated drives (CAN: on --can when it exists, else the in-memory bus; Modbus: pty pair)");
+  cmd->add_flag(
+      "--simulate", o->target.simulate,
+      "start simulated drives (CAN: on --can when it exists, else the in-memory bus; Modbus: pty pair)");
   cmd->add_option("--json", o->json_path, "write the report as JSON to this file");
   cmd->callback([&run, &g, o] {
     run = [&g, o]() -> int {

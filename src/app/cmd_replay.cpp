@@ -7,10 +7,10 @@
 #include <map>
 #include <sstream>
 
+#include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-#include <spdlog/spdlog.h>
 
 #include "app/commands.hpp"
 #include "app/guider_parts.hpp"
@@ -24,7 +24,7 @@ namespace {
 
 struct ReplayOptions {
   std::string source;
-  std::string init;   ///< "x,y,w,h"
+  std::string init;  ///< "x,y,w,h"
   bool realtime = false;
   bool fast = false;
   bool deterministic = false;
@@ -72,8 +72,8 @@ std::string json_line(const FrameRecord& r, core::Timestamp t0) {
 
 void annotate(cv::Mat& img, const guider::VisionOutput& v) {
   const core::Measurement& m = v.measurement;
-  const cv::Scalar colour = v.state == guider::State::kFollow ? cv::Scalar(0, 220, 0)
-                                                              : cv::Scalar(0, 160, 255);
+  const cv::Scalar colour =
+      v.state == guider::State::kFollow ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 160, 255);
   if (m.state != core::TargetState::kNone)
     cv::rectangle(img, cv::Rect2d(m.box.x_px, m.box.y_px, m.box.w_px, m.box.h_px), colour, 2);
   cv::putText(img, fmt::format("{}  frame {}  peak {:.2f}", guider::to_string(v.state), m.frame_seq, m.peak),
@@ -142,9 +142,8 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
       if (s.frame && !o.video_path.empty()) {
         cv::Mat img = s.image.clone();
         annotate(img, s.vision);
-        if (!video.isOpened() &&
-            !video.open(o.video_path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfg.camera.rate_hz,
-                        img.size()))
+        if (!video.isOpened() && !video.open(o.video_path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                                             cfg.camera.rate_hz, img.size()))
           throw std::runtime_error("cannot write video " + o.video_path);
         video.write(img);
       }
@@ -183,7 +182,8 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
       {"frames_dropped", s.frames_dropped},
       {"lines", lines},
       {"states", states},
-      {"capture_to_command_ms", {{"p50", s.latency_p50_ms}, {"p99", s.latency_p99_ms}, {"max", s.latency_max_ms}}},
+      {"capture_to_command_ms",
+       {{"p50", s.latency_p50_ms}, {"p99", s.latency_p99_ms}, {"max", s.latency_max_ms}}},
       {"capture_to_measurement_ms", {{"p50", s.vision_p50_ms}, {"p99", s.vision_p99_ms}}},
       {"servo_jitter_ms", {{"p50", s.jitter_p50_ms}, {"p99", s.jitter_p99_ms}, {"max", s.jitter_max_ms}}},
       {"servo_cycles", s.servo_cycles},
@@ -198,14 +198,19 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
 
 void add_replay_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run) {
   auto o = std::make_shared<ReplayOptions>();
-  CLI::App* sub = app.add_subcommand("replay", "run the guider on a video file or OTB folder "
-                                               "with a simulated drive");
+  CLI::App* sub = app.add_subcommand("replay",
+                                     "run the guider on a video file or OTB folder "
+                                     "with a simulated drive");
   sub->fallthrough();
-  sub->add_option("source", o->source, "video file or OTB sequence folder")->required()->check(CLI::ExistingPath);
+  sub->add_option("source", o->source, "video file or OTB sequence folder")
+      ->required()
+      ->check(CLI::ExistingPath);
   sub->add_option("--init", o->init, "initial target box x,y,w,h (pixels, 0-based)")->required();
   auto* rt = sub->add_flag("--realtime", o->realtime, "pace frames at the recorded rate (default)");
-  sub->add_flag("--fast", o->fast, "deliver frames as fast as they are taken (threaded: newer frames "
-                                   "replace unprocessed ones)")->excludes(rt);
+  sub->add_flag("--fast", o->fast,
+                "deliver frames as fast as they are taken (threaded: newer frames "
+                "replace unprocessed ones)")
+      ->excludes(rt);
   sub->add_flag("--deterministic", o->deterministic,
                 "step all stages in one thread on simulated time: identical output on every run");
   sub->add_option("--fps", o->fps, "frame rate of an image folder (default: camera.source.replay_fps)");

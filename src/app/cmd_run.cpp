@@ -37,11 +37,13 @@ int block_termination_signals() {
 std::string describe_command(const guider::Command& c) {
   switch (c.kind) {
     case guider::CommandKind::kStart:
-      return c.has_box ? fmt::format("start box [{}, {}, {}, {}]", c.box.x_px, c.box.y_px, c.box.w_px,
-                                     c.box.h_px)
-                       : std::string("start (acquire)");
-    case guider::CommandKind::kStop: return "stop";
-    case guider::CommandKind::kClearEstop: return "clear-estop";
+      return c.has_box
+                 ? fmt::format("start box [{}, {}, {}, {}]", c.box.x_px, c.box.y_px, c.box.w_px, c.box.h_px)
+                 : std::string("start (acquire)");
+    case guider::CommandKind::kStop:
+      return "stop";
+    case guider::CommandKind::kClearEstop:
+      return "clear-estop";
   }
   return "?";
 }
@@ -75,8 +77,8 @@ class RateMeter {
 
 std::string status_line(const PipelineStatus& s, const Rates& r) {
   const guider::State st = s.have_vision ? s.vision.state : guider::State::kIdle;
-  return fmt::format("{} | {:.1f} fps, servo {:.0f} Hz, latency p99 {:.1f} ms{}{}",
-                     guider::to_string(st), r.frames_hz, r.servo_hz, s.latency_p99_ms,
+  return fmt::format("{} | {:.1f} fps, servo {:.0f} Hz, latency p99 {:.1f} ms{}{}", guider::to_string(st),
+                     r.frames_hz, r.servo_hz, s.latency_p99_ms,
                      s.servo.stop_reason != nullptr ? " | stop: " : "",
                      s.servo.stop_reason != nullptr ? s.servo.stop_reason : "");
 }
@@ -109,8 +111,8 @@ int run_daemon(const GlobalOptions& g) {
     spdlog::error("start-up failed: {}", error);
     return 1;
   }
-  spdlog::info("devices up: camera {}, drive {}, range {}", cfg.camera_source.backend,
-               cfg.drive.backend, cfg.range.backend);
+  spdlog::info("devices up: camera {}, drive {}, range {}", cfg.camera_source.backend, cfg.drive.backend,
+               cfg.range.backend);
   std::vector<core::RtReport> reports;
   pipeline.start_threads(d.threads, /*realtime=*/true, reports);
   for (const auto& r : reports) {

@@ -31,13 +31,13 @@ struct SimOptions {
 
 std::filesystem::path resolve_scenario(const std::string& name) {
   if (std::filesystem::exists(name)) return name;
-  for (const std::filesystem::path& dir : {std::filesystem::path(FOLLOWD_SCENARIO_DIR),
-                                          std::filesystem::path("tools/sim/scenarios")}) {
+  for (const std::filesystem::path& dir :
+       {std::filesystem::path(FOLLOWD_SCENARIO_DIR), std::filesystem::path("tools/sim/scenarios")}) {
     const auto p = dir / (name + ".toml");
     if (std::filesystem::exists(p)) return p;
   }
-  throw std::runtime_error(fmt::format("no scenario '{}' (looked for {}/{}.toml)", name,
-                                       FOLLOWD_SCENARIO_DIR, name));
+  throw std::runtime_error(
+      fmt::format("no scenario '{}' (looked for {}/{}.toml)", name, FOLLOWD_SCENARIO_DIR, name));
 }
 
 int run_sim(const GlobalOptions& g, const SimOptions& o) {
@@ -50,7 +50,9 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   run.plot_path = o.plot_path;
   if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
   spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
-  const auto factory = [&](sim::SimDevices& d) { return sim::make_stand_in_guider(d, config.camera, config.robot, config.servo); };
+  const auto factory = [&](sim::SimDevices& d) {
+    return sim::make_stand_in_guider(d, config.camera, config.robot, config.servo);
+  };
   const sim::SimConfig sc{config.camera, config.robot, config.range, config.servo.follow_distance_m,
                           config.servo.follow_band_m};
   const sim::RunResult r = sim::run_scenario(scenario, sc, factory, run);
@@ -69,9 +71,8 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
       scenario.name, m["sim_seconds"].get<double>(), m["wall_seconds"].get<double>(),
       m["speedup"].get<double>(), config.servo.follow_distance_m, config.servo.follow_band_m,
       100.0 * m["within_band"].get<double>(), m["distance_mean_m"].get<double>(),
-      m["distance_p95_m"].get<double>(), m["collisions"].get<int>(),
-      m["distractor_frames"].get<int>(), m["lost_events"].get<int>(),
-      m["recovered_events"].get<int>(), m["path_m"].get<double>());
+      m["distance_p95_m"].get<double>(), m["collisions"].get<int>(), m["distractor_frames"].get<int>(),
+      m["lost_events"].get<int>(), m["recovered_events"].get<int>(), m["path_m"].get<double>());
   return 0;
 }
 

@@ -20,12 +20,9 @@ void describe(core::FieldVisitor& f, Config& c) {
           [&](core::FieldVisitor& s) { redetect::describe(s, c.redetect); });
   f.table("servo", "IBVS PI control, limits and safety (method.md 3)",
           [&](core::FieldVisitor& s) { servo::describe(s, c.servo); });
-  f.table("guider", "follow state machine",
-          [&](core::FieldVisitor& s) { guider::describe(s, c.guider); });
-  f.table("drive", "motor controllers",
-          [&](core::FieldVisitor& s) { hal::describe(s, c.drive); });
-  f.table("range", "ultrasonic range sensors",
-          [&](core::FieldVisitor& s) { hal::describe(s, c.range); });
+  f.table("guider", "follow state machine", [&](core::FieldVisitor& s) { guider::describe(s, c.guider); });
+  f.table("drive", "motor controllers", [&](core::FieldVisitor& s) { hal::describe(s, c.drive); });
+  f.table("range", "ultrasonic range sensors", [&](core::FieldVisitor& s) { hal::describe(s, c.range); });
   f.table("daemon", "the followd process: logging, control socket, real time",
           [&](core::FieldVisitor& s) { describe(s, c.daemon); });
 }

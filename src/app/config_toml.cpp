@@ -48,8 +48,7 @@ class TomlLoader final : public core::FieldVisitor {
   /// Reports every key of this table that no field consumed.
   void finish() {
     for (auto&& [k, node] : table_) {
-      if (!seen_.contains(std::string(k.str())))
-        fail(node, join_key(prefix_, k.str()), "unknown key");
+      if (!seen_.contains(std::string(k.str()))) fail(node, join_key(prefix_, k.str()), "unknown key");
     }
   }
 
@@ -67,8 +66,8 @@ class TomlLoader final : public core::FieldVisitor {
     }
     if (!std::isfinite(v) || v < range.min || v > range.max)
       return fail(*n, key,
-                  fmt::format("value {} out of range [{}, {}] {}", format_real(v),
-                              format_real(range.min), format_real(range.max), unit));
+                  fmt::format("value {} out of range [{}, {}] {}", format_real(v), format_real(range.min),
+                              format_real(range.max), unit));
     value = v;
   }
 
@@ -101,8 +100,8 @@ class TomlLoader final : public core::FieldVisitor {
     value = s->get();
   }
 
-  void choice(std::string_view key, std::string& value,
-              std::initializer_list<std::string_view> choices, std::string_view) override {
+  void choice(std::string_view key, std::string& value, std::initializer_list<std::string_view> choices,
+              std::string_view) override {
     const toml::node* n = take(key);
     if (!n) return;
     auto s = n->as_string();
@@ -132,12 +131,16 @@ class TomlLoader final : public core::FieldVisitor {
     std::vector<double> out;
     for (auto&& el : *arr) {
       double v = 0.0;
-      if (auto f = el.as_floating_point()) v = f->get();
-      else if (auto i = el.as_integer()) v = static_cast<double>(i->get());
-      else return fail(el, key, fmt::format("array element is {}, expected a number", type_name(el)));
+      if (auto f = el.as_floating_point())
+        v = f->get();
+      else if (auto i = el.as_integer())
+        v = static_cast<double>(i->get());
+      else
+        return fail(el, key, fmt::format("array element is {}, expected a number", type_name(el)));
       if (!std::isfinite(v) || v < range.min || v > range.max)
-        return fail(el, key, fmt::format("element {} out of range [{}, {}] {}", format_real(v),
-                                         format_real(range.min), format_real(range.max), unit));
+        return fail(el, key,
+                    fmt::format("element {} out of range [{}, {}] {}", format_real(v), format_real(range.min),
+                                format_real(range.max), unit));
       out.push_back(v);
     }
     values = std::move(out);
@@ -173,8 +176,7 @@ class TomlLoader final : public core::FieldVisitor {
     for (std::size_t i = 0; i < arr->size(); ++i) {
       const toml::table* element = arr->get_as<toml::table>(i);
       if (element == nullptr) return fail(*n, key, "array element is not a table");
-      TomlLoader sub(*element, fmt::format("{}[{}]", join_key(prefix_, key), i),
-                     origin_, problems_);
+      TomlLoader sub(*element, fmt::format("{}[{}]", join_key(prefix_, key), i), origin_, problems_);
       body(i, sub);
       sub.finish();
     }
@@ -194,13 +196,20 @@ class TomlLoader final : public core::FieldVisitor {
 
   static std::string_view type_name(const toml::node& n) {
     switch (n.type()) {
-      case toml::node_type::string: return "a string";
-      case toml::node_type::integer: return "an integer";
-      case toml::node_type::floating_point: return "a float";
-      case toml::node_type::boolean: return "a boolean";
-      case toml::node_type::table: return "a table";
-      case toml::node_type::array: return "an array";
-      default: return "a date/time";
+      case toml::node_type::string:
+        return "a string";
+      case toml::node_type::integer:
+        return "an integer";
+      case toml::node_type::floating_point:
+        return "a float";
+      case toml::node_type::boolean:
+        return "a boolean";
+      case toml::node_type::table:
+        return "a table";
+      case toml::node_type::array:
+        return "an array";
+      default:
+        return "a date/time";
     }
   }
 
@@ -209,8 +218,8 @@ class TomlLoader final : public core::FieldVisitor {
     const std::string full = key.find('.') == std::string_view::npos && !key.starts_with(prefix_)
                                  ? join_key(prefix_, key)
                                  : std::string(key);
-    problems_.push_back(fmt::format("{}:{}:{}: key '{}': {}", origin_, src.begin.line,
-                                    src.begin.column, full, message));
+    problems_.push_back(
+        fmt::format("{}:{}:{}: key '{}': {}", origin_, src.begin.line, src.begin.column, full, message));
   }
 
   const toml::table& table_;
@@ -248,7 +257,8 @@ class ValueRecorder final : public core::FieldVisitor {
     ValueRecorder sub(out_, join_key(prefix_, k));
     body(sub);
   }
-  void table_list(std::string_view k, std::string_view, std::size_t n, const std::function<void(std::size_t)>&,
+  void table_list(std::string_view k, std::string_view, std::size_t n,
+                  const std::function<void(std::size_t)>&,
                   const std::function<void(std::size_t, FieldVisitor&)>& body) override {
     put(k, fmt::format("{} entries", n));
     for (std::size_t i = 0; i < n; ++i) {
@@ -286,7 +296,8 @@ class TomlPrinter final : public core::FieldVisitor {
 
   void real(std::string_view k, double& v, core::Range<double> r, std::string_view unit,
             std::string_view doc) override {
-    emit(k, format_real(v), doc, fmt::format("{}, range [{}, {}]", unit, format_real(r.min), format_real(r.max)));
+    emit(k, format_real(v), doc,
+         fmt::format("{}, range [{}, {}]", unit, format_real(r.min), format_real(r.max)));
   }
   void integer(std::string_view k, std::int64_t& v, core::Range<std::int64_t> r, std::string_view unit,
                std::string_view doc) override {
@@ -313,13 +324,15 @@ class TomlPrinter final : public core::FieldVisitor {
          fmt::format("{} to {} values in {}, range [{}, {}]", n.min, n.max, unit, format_real(r.min),
                      format_real(r.max)));
   }
-  void table(std::string_view k, std::string_view doc, const std::function<void(FieldVisitor&)>& body) override {
+  void table(std::string_view k, std::string_view doc,
+             const std::function<void(FieldVisitor&)>& body) override {
     const std::string path = join_key(prefix_, k);
     TomlPrinter sub(defaults_, fmt::format("# {}\n[{}]\n", doc, path), path);
     body(sub);
     children_.push_back(sub.render());
   }
-  void table_list(std::string_view k, std::string_view doc, std::size_t n, const std::function<void(std::size_t)>&,
+  void table_list(std::string_view k, std::string_view doc, std::size_t n,
+                  const std::function<void(std::size_t)>&,
                   const std::function<void(std::size_t, FieldVisitor&)>& body) override {
     const std::string path = join_key(prefix_, k);
     if (n == 0) children_.push_back(fmt::format("# {}\n# (no [[{}]] entries)\n", doc, path));

@@ -124,18 +124,13 @@ nlohmann::json status_json(const PipelineStatus& s, const Rates& rates) {
                      {"capture_to_command_max", ms(s.latency_max_ms)},
                      {"capture_to_measurement_p50", ms(s.vision_p50_ms)},
                      {"capture_to_measurement_p99", ms(s.vision_p99_ms)}};
-  j["servo_jitter_ms"] = {{"p50", ms(s.jitter_p50_ms)}, {"p99", ms(s.jitter_p99_ms)},
-                          {"max", ms(s.jitter_max_ms)}};
-  j["counters"] = {{"frames_captured", s.frames_captured},
-                   {"frames_processed", s.frames_processed},
-                   {"frames_dropped", s.frames_dropped},
-                   {"capture_timeouts", s.capture_timeouts},
-                   {"servo_cycles", s.servo_cycles},
-                   {"servo_overruns", s.servo_overruns},
-                   {"drive_errors", s.drive_errors},
-                   {"range_readings", s.range_readings},
-                   {"range_errors", s.range_errors},
-                   {"transitions_dropped", s.transitions_dropped},
+  j["servo_jitter_ms"] = {
+      {"p50", ms(s.jitter_p50_ms)}, {"p99", ms(s.jitter_p99_ms)}, {"max", ms(s.jitter_max_ms)}};
+  j["counters"] = {{"frames_captured", s.frames_captured}, {"frames_processed", s.frames_processed},
+                   {"frames_dropped", s.frames_dropped},   {"capture_timeouts", s.capture_timeouts},
+                   {"servo_cycles", s.servo_cycles},       {"servo_overruns", s.servo_overruns},
+                   {"drive_errors", s.drive_errors},       {"range_readings", s.range_readings},
+                   {"range_errors", s.range_errors},       {"transitions_dropped", s.transitions_dropped},
                    {"records_dropped", s.records_dropped}};
   return j;
 }
@@ -180,7 +175,8 @@ bool ControlServer::poll_once(int timeout_ms, const RequestHandler& handle, int 
       const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
       if (fd < 0) break;
       if (clients_.size() >= kMaxClients) {
-        write_all(fd, R"({"ok":false,"error":"too many clients"})" "\n");
+        write_all(fd, R"({"ok":false,"error":"too many clients"})"
+                      "\n");
         ::close(fd);
         continue;
       }
@@ -218,7 +214,8 @@ void ControlServer::serve(Client& c, const RequestHandler& handle) {
     write_all(c.fd, reply.dump() + "\n");
   }
   if (c.in.size() > kMaxLine) {
-    write_all(c.fd, R"({"ok":false,"error":"request line too long"})" "\n");
+    write_all(c.fd, R"({"ok":false,"error":"request line too long"})"
+                    "\n");
     ::close(c.fd);
     c.fd = -1;
   }

@@ -35,7 +35,7 @@ struct Request {
 
 /// The `status` reply body (state, box, confidence, rates, latencies, counters).
 struct Rates {
-  double frames_hz = 0.0;   ///< processed frames per second (last status interval)
+  double frames_hz = 0.0;  ///< processed frames per second (last status interval)
   double servo_hz = 0.0;
   double range_hz = 0.0;
 };

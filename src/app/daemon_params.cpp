@@ -6,13 +6,12 @@
 
 namespace followd::app {
 namespace {
-constexpr std::array<std::string_view, 4> kThreadNames{"fl-capture", "fl-vision", "fl-servo",
-                                                       "fl-range"};
+constexpr std::array<std::string_view, 4> kThreadNames{"fl-capture", "fl-vision", "fl-servo", "fl-range"};
 }  // namespace
 
 core::ThreadSpec ThreadTableEntry::spec() const {
-  return {name, policy == "fifo" ? core::SchedPolicy::kFifo : core::SchedPolicy::kOther, priority,
-          cpu, rate_hz};
+  return {name, policy == "fifo" ? core::SchedPolicy::kFifo : core::SchedPolicy::kOther, priority, cpu,
+          rate_hz};
 }
 
 const ThreadTableEntry* DaemonParams::thread(std::string_view name) const {
@@ -49,8 +48,9 @@ void describe(core::FieldVisitor& f, DaemonParams& p) {
   for (std::string_view name : kThreadNames) {
     const auto n = std::count_if(p.threads.begin(), p.threads.end(),
                                  [&](const ThreadTableEntry& t) { return t.name == name; });
-    f.check(n == 1, "threads", "every pipeline thread (fl-capture, fl-vision, fl-servo, fl-range) "
-                               "must appear exactly once");
+    f.check(n == 1, "threads",
+            "every pipeline thread (fl-capture, fl-vision, fl-servo, fl-range) "
+            "must appear exactly once");
     if (n != 1) break;
   }
   const ThreadTableEntry* servo = p.thread("fl-servo");

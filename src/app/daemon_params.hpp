@@ -22,7 +22,7 @@ struct ThreadTableEntry {
 };
 
 struct DaemonParams {
-  std::string log_level = "info";                      ///< trace|debug|info|warn|error
+  std::string log_level = "info";  ///< trace|debug|info|warn|error
   std::string control_socket = "/run/followd/control.sock";
   bool require_realtime = false;  ///< fail start-up when SCHED_FIFO/mlockall are refused
   bool lock_memory = true;        ///< mlockall(MCL_CURRENT | MCL_FUTURE) at start-up (run only)
@@ -34,10 +34,10 @@ struct DaemonParams {
       {"fl-servo", "fifo", 80, 1, 100.0},
       {"fl-range", "fifo", 50, 1, 20.0},
   };
-  int heartbeat_timeout_ms = 500;   ///< a thread not beating for this long stops WATCHDOG=1
-  int shutdown_timeout_ms = 1000;   ///< longest wait for the drives to confirm zero on exit
+  int heartbeat_timeout_ms = 500;     ///< a thread not beating for this long stops WATCHDOG=1
+  int shutdown_timeout_ms = 1000;     ///< longest wait for the drives to confirm zero on exit
   double rest_velocity_rad_s = 0.05;  ///< |wheel speed| below this counts as at rest
-  double status_interval_s = 1.0;   ///< sd_notify STATUS= and rate estimation period
+  double status_interval_s = 1.0;     ///< sd_notify STATUS= and rate estimation period
 
   /// The table row named `name` (nullptr when absent).
   [[nodiscard]] const ThreadTableEntry* thread(std::string_view name) const;

@@ -10,8 +10,7 @@
 namespace followd::app {
 namespace {
 
-constexpr std::array<std::string_view, 4> kThreadNames{"fl-capture", "fl-vision", "fl-servo",
-                                                       "fl-range"};
+constexpr std::array<std::string_view, 4> kThreadNames{"fl-capture", "fl-vision", "fl-servo", "fl-range"};
 constexpr auto kGrabTimeout = std::chrono::milliseconds(100);
 
 double ms(core::Duration d) { return core::to_seconds(d) * 1e3; }
@@ -22,8 +21,8 @@ std::string device_error(std::string_view what, std::string_view step, hal::Stat
 
 }  // namespace
 
-Pipeline::Pipeline(const DaemonParams& params, PipelineDevices devices,
-                   guider::VisionWorker& vision, guider::ServoStage& servo)
+Pipeline::Pipeline(const DaemonParams& params, PipelineDevices devices, guider::VisionWorker& vision,
+                   guider::ServoStage& servo)
     : params_(params), dev_(devices), vision_(vision), servo_(servo) {
   has_range_ = dev_.range != nullptr && dev_.range->sensor_count() > 0;
   const ThreadTableEntry* s = params_.thread("fl-servo");
@@ -51,16 +50,14 @@ bool Pipeline::bring_up(std::string& error) {
   const auto undo_range = [&] {
     if (has_range_) (void)dev_.range->deactivate();
   };
-  if ((s = dev_.camera.configure()) != hal::Status::kOk ||
-      (s = dev_.camera.activate()) != hal::Status::kOk) {
+  if ((s = dev_.camera.configure()) != hal::Status::kOk || (s = dev_.camera.activate()) != hal::Status::kOk) {
     const std::string detail = dev_.camera.last_error();
     error = device_error("camera", "start", s) + (detail.empty() ? "" : ": " + detail);
     (void)dev_.camera.deactivate();
     undo_range();
     return false;
   }
-  if ((s = dev_.drive.configure()) != hal::Status::kOk ||
-      (s = dev_.drive.activate()) != hal::Status::kOk) {
+  if ((s = dev_.drive.configure()) != hal::Status::kOk || (s = dev_.drive.activate()) != hal::Status::kOk) {
     error = device_error("drive", "start", s);
     (void)dev_.drive.deactivate();
     (void)dev_.camera.deactivate();
@@ -129,8 +126,8 @@ guider::ServoOutput Pipeline::servo_tick(core::Timestamp now) {
   if (out.new_measurement) {
     latency_.record(out.capture_to_command);
     (void)records_.push(FrameRecord{servo_vision_.measurement.capture_stamp, out.frame_seq,
-                                    servo_vision_.state, servo_vision_.measurement, out.twist,
-                                    out.wheels, out.stop_reason, now});
+                                    servo_vision_.state, servo_vision_.measurement, out.twist, out.wheels,
+                                    out.stop_reason, now});
   }
   counters_.servo_cycles.fetch_add(1, std::memory_order_relaxed);
   return out;

@@ -68,7 +68,7 @@ struct FrameRecord {
   core::Twist twist{};
   core::WheelCommand wheels{};
   const char* stop_reason = nullptr;
-  core::Timestamp command{};           ///< servo tick that first acted on the frame
+  core::Timestamp command{};  ///< servo tick that first acted on the frame
 };
 
 /// Monotonic counters (relaxed atomics: written by one thread each).
@@ -79,7 +79,7 @@ struct PipelineCounters {
   std::atomic<std::uint64_t> servo_cycles{0};
   std::atomic<std::uint64_t> servo_overruns{0};
   std::atomic<std::uint64_t> servo_skipped_periods{0};
-  std::atomic<std::uint64_t> drive_errors{0};      ///< failed command() or feedback()
+  std::atomic<std::uint64_t> drive_errors{0};  ///< failed command() or feedback()
   std::atomic<std::uint64_t> range_readings{0};
   std::atomic<std::uint64_t> range_errors{0};
   std::atomic<std::uint64_t> commands_refused{0};  ///< refused on the vision thread
@@ -102,9 +102,9 @@ struct PipelineStatus {
 };
 
 struct StepResult {
-  bool frame = false;                 ///< a frame was processed this step
-  cv::Mat image;                      ///< that frame (shared, not copied), for annotation
-  guider::VisionOutput vision{};      ///< latest (new when `frame`)
+  bool frame = false;             ///< a frame was processed this step
+  cv::Mat image;                  ///< that frame (shared, not copied), for annotation
+  guider::VisionOutput vision{};  ///< latest (new when `frame`)
   guider::ServoOutput servo{};
 };
 
@@ -198,14 +198,14 @@ class Pipeline {
   bool has_range_ = false;
 
   // Hand-offs.
-  core::SpscRing<hal::Frame, 4> frames_;                 // fl-capture -> fl-vision
-  core::SpscRing<guider::Command, 16> commands_;        // control -> fl-vision
-  core::Mailbox<guider::VisionOutput> to_servo_;        // fl-vision -> fl-servo
-  core::Mailbox<guider::VisionOutput> vision_status_;   // fl-vision -> control
-  core::Mailbox<guider::ServoReport> to_vision_;        // fl-servo -> fl-vision
-  core::Mailbox<guider::ServoOutput> servo_status_;     // fl-servo -> control
-  core::Mailbox<RangeSet> ranges_;                      // fl-range -> fl-servo
-  core::SpscRing<FrameRecord, 512> records_;            // fl-servo -> control
+  core::SpscRing<hal::Frame, 4> frames_;               // fl-capture -> fl-vision
+  core::SpscRing<guider::Command, 16> commands_;       // control -> fl-vision
+  core::Mailbox<guider::VisionOutput> to_servo_;       // fl-vision -> fl-servo
+  core::Mailbox<guider::VisionOutput> vision_status_;  // fl-vision -> control
+  core::Mailbox<guider::ServoReport> to_vision_;       // fl-servo -> fl-vision
+  core::Mailbox<guider::ServoOutput> servo_status_;    // fl-servo -> control
+  core::Mailbox<RangeSet> ranges_;                     // fl-range -> fl-servo
+  core::SpscRing<FrameRecord, 512> records_;           // fl-servo -> control
 
   // Servo-thread state (also used by step()).
   guider::VisionOutput servo_vision_{};
@@ -231,9 +231,9 @@ class Pipeline {
 
   // Status.
   PipelineCounters counters_;
-  core::LatencyHistogram latency_;        ///< capture -> first command acting on the frame
-  core::LatencyHistogram vision_latency_; ///< capture -> measurement published
-  core::LatencyHistogram jitter_;         ///< servo wake-up lateness
+  core::LatencyHistogram latency_;         ///< capture -> first command acting on the frame
+  core::LatencyHistogram vision_latency_;  ///< capture -> measurement published
+  core::LatencyHistogram jitter_;          ///< servo wake-up lateness
   PipelineStatus last_status_{};
   const char* last_stop_reason_ = nullptr;
 };

@@ -22,8 +22,8 @@ struct CameraParams {
 };
 
 struct RobotParams {
-  double track_width_m = 0.40;   ///< eq. 28 `b`: distance between the wheel contact points
-  double wheel_radius_m = 0.085; ///< eq. 28 `r`
+  double track_width_m = 0.40;    ///< eq. 28 `b`: distance between the wheel contact points
+  double wheel_radius_m = 0.085;  ///< eq. 28 `r`
 };
 
 void describe(FieldVisitor& f, CameraParams& p);

@@ -30,8 +30,8 @@ class FieldVisitor {
  public:
   virtual ~FieldVisitor() = default;
 
-  virtual void real(std::string_view key, double& value, Range<double> range,
-                    std::string_view unit, std::string_view doc) = 0;
+  virtual void real(std::string_view key, double& value, Range<double> range, std::string_view unit,
+                    std::string_view doc) = 0;
   virtual void integer(std::string_view key, std::int64_t& value, Range<std::int64_t> range,
                        std::string_view unit, std::string_view doc) = 0;
   virtual void boolean(std::string_view key, bool& value, std::string_view doc) = 0;
@@ -58,9 +58,10 @@ class FieldVisitor {
 
   // Typed conveniences so Params structs can use their natural types.
   template <class Int>
-    requires(std::is_integral_v<Int> && !std::is_same_v<Int, bool>)
-  void integer(std::string_view key, Int& value, Range<std::int64_t> range, std::string_view unit,
-               std::string_view doc) {
+  requires(std::is_integral_v<Int> &&
+           !std::is_same_v<Int, bool>) void integer(std::string_view key, Int& value,
+                                                    Range<std::int64_t> range, std::string_view unit,
+                                                    std::string_view doc) {
     auto wide = static_cast<std::int64_t>(value);
     integer(key, wide, range, unit, doc);
     value = static_cast<Int>(wide);

@@ -21,13 +21,11 @@ struct Box {
   [[nodiscard]] constexpr double right_px() const noexcept { return x_px + w_px; }
   [[nodiscard]] constexpr double bottom_px() const noexcept { return y_px + h_px; }
   [[nodiscard]] constexpr double area_px2() const noexcept { return w_px * h_px; }
-  [[nodiscard]] constexpr Point2 center() const noexcept {
-    return {x_px + 0.5 * w_px, y_px + 0.5 * h_px};
-  }
+  [[nodiscard]] constexpr Point2 center() const noexcept { return {x_px + 0.5 * w_px, y_px + 0.5 * h_px}; }
   /// Finite numbers and a positive size.
   [[nodiscard]] bool valid() const noexcept {
-    return std::isfinite(x_px) && std::isfinite(y_px) && std::isfinite(w_px) &&
-           std::isfinite(h_px) && w_px > 0.0 && h_px > 0.0;
+    return std::isfinite(x_px) && std::isfinite(y_px) && std::isfinite(w_px) && std::isfinite(h_px) &&
+           w_px > 0.0 && h_px > 0.0;
   }
   [[nodiscard]] static constexpr Box from_center(Point2 c, double w_px, double h_px) noexcept {
     return {c.x_px - 0.5 * w_px, c.y_px - 0.5 * h_px, w_px, h_px};

@@ -21,9 +21,9 @@ namespace followd::core {
 
 class LatencyHistogram {
  public:
-  static constexpr int kSubBits = 5;                   // 32 sub-buckets per octave
+  static constexpr int kSubBits = 5;                       // 32 sub-buckets per octave
   static constexpr std::uint64_t kExact = 2u << kSubBits;  // 64: values below are exact
-  static constexpr int kMaxBit = 40;                   // 2^40 ns ~ 18 min
+  static constexpr int kMaxBit = 40;                       // 2^40 ns ~ 18 min
   static constexpr std::size_t kBuckets =
       kExact + static_cast<std::size_t>(kMaxBit - kSubBits) * (1u << kSubBits);
 

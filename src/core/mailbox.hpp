@@ -28,7 +28,7 @@
 
 namespace followd::core {
 
-enum class [[nodiscard]] MailboxRead : std::uint8_t { kEmpty, kSame, kNew };
+enum class [[nodiscard]] MailboxRead : std::uint8_t{kEmpty, kSame, kNew};
 
 template <class T>
 class Mailbox {
@@ -43,8 +43,8 @@ class Mailbox {
   /// Writer only. Makes `value` the latest.
   void publish(const T& value) noexcept {
     buffers_[back_].value = value;
-    const std::uint8_t old = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh),
-                                              std::memory_order_acq_rel);
+    const std::uint8_t old =
+        middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
     back_ = static_cast<std::uint8_t>(old & kIndex);
     publications_.fetch_add(1, std::memory_order_relaxed);
   }

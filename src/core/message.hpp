@@ -13,15 +13,15 @@ namespace followd::core {
 template <class T>
 struct Sample {
   T value{};
-  Timestamp stamp{};     ///< when the underlying data was captured
-  std::uint64_t seq = 0; ///< sequence number of the capture it derives from
+  Timestamp stamp{};      ///< when the underlying data was captured
+  std::uint64_t seq = 0;  ///< sequence number of the capture it derives from
 };
 
 /// What the vision worker knows about the target.
 enum class TargetState : std::uint8_t {
-  kNone,       ///< no target selected (idle)
-  kTracking,   ///< box is a confident measurement of the target
-  kLost,       ///< target not visible; box is the last confident one
+  kNone,      ///< no target selected (idle)
+  kTracking,  ///< box is a confident measurement of the target
+  kLost,      ///< target not visible; box is the last confident one
 };
 
 /// Side of the image the target was last seen leaving towards.
@@ -29,9 +29,9 @@ enum class Side : std::int8_t { kUnknown = 0, kLeft = -1, kRight = 1 };
 
 struct Measurement {
   TargetState state = TargetState::kNone;
-  Box box{};                ///< target box in image pixels (valid when tracking)
-  double peak = 0.0;        ///< correlation peak value, [0, 1] nominal
-  double psr = 0.0;         ///< peak-to-sidelobe ratio
+  Box box{};                          ///< target box in image pixels (valid when tracking)
+  double peak = 0.0;                  ///< correlation peak value, [0, 1] nominal
+  double psr = 0.0;                   ///< peak-to-sidelobe ratio
   Side search_side = Side::kUnknown;  ///< where to look when lost
   Timestamp capture_stamp{};          ///< capture time of the frame measured
   std::uint64_t frame_seq = 0;
@@ -39,7 +39,7 @@ struct Measurement {
 
 struct RangeReading {
   double range_m = 0.0;
-  bool valid = false;       ///< false: no echo, sensor silent or out of range
+  bool valid = false;  ///< false: no echo, sensor silent or out of range
   Timestamp stamp{};
   std::uint8_t sensor = 0;  ///< index into the configured sensors
 };

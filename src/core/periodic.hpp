@@ -21,16 +21,15 @@
 namespace followd::core {
 
 struct Tick {
-  Timestamp deadline{};      ///< the deadline this wake-up serves
-  Duration lateness{};       ///< wake time minus deadline (>= 0 with a real clock)
-  std::uint64_t skipped = 0; ///< whole periods missed before this one (0 = on time)
+  Timestamp deadline{};       ///< the deadline this wake-up serves
+  Duration lateness{};        ///< wake time minus deadline (>= 0 with a real clock)
+  std::uint64_t skipped = 0;  ///< whole periods missed before this one (0 = on time)
 };
 
 class PeriodicSchedule {
  public:
   /// First deadline is `start + period`.
-  PeriodicSchedule(Duration period, Timestamp start) noexcept
-      : period_(period), next_(start + period) {}
+  PeriodicSchedule(Duration period, Timestamp start) noexcept : period_(period), next_(start + period) {}
 
   [[nodiscard]] Timestamp deadline() const noexcept { return next_; }
   [[nodiscard]] Duration period() const noexcept { return period_; }

@@ -16,18 +16,18 @@ namespace followd::core {
 enum class SchedPolicy { kOther, kFifo };
 
 struct ThreadSpec {
-  std::string name;              ///< <= 15 characters (kernel limit), "fl-*"
+  std::string name;  ///< <= 15 characters (kernel limit), "fl-*"
   SchedPolicy policy = SchedPolicy::kOther;
-  int priority = 0;              ///< SCHED_FIFO priority 1..99 (ignored for kOther)
-  int cpu = -1;                  ///< CPU to pin to, -1 = any
-  double rate_hz = 0.0;          ///< loop rate for periodic threads, 0 = event-driven
+  int priority = 0;      ///< SCHED_FIFO priority 1..99 (ignored for kOther)
+  int cpu = -1;          ///< CPU to pin to, -1 = any
+  double rate_hz = 0.0;  ///< loop rate for periodic threads, 0 = event-driven
 };
 
 struct RtReport {
   bool name_ok = true;
   bool affinity_ok = true;
   bool policy_ok = true;
-  std::string summary;           ///< one line: what was asked, granted, refused (errno text)
+  std::string summary;  ///< one line: what was asked, granted, refused (errno text)
   [[nodiscard]] bool ok() const noexcept { return name_ok && affinity_ok && policy_ok; }
 };
 

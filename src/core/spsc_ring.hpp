@@ -32,9 +32,9 @@ namespace followd::core {
 /// Size used to keep the two sides' indices on separate cache lines.
 inline constexpr std::size_t kCacheLine = 64;
 
-enum class [[nodiscard]] PushResult : std::uint8_t {
-  kStored,         ///< stored, nothing lost
-  kDroppedOldest,  ///< stored, and the oldest unread element was discarded
+enum class [[nodiscard]] PushResult : std::uint8_t{
+    kStored,         ///< stored, nothing lost
+    kDroppedOldest,  ///< stored, and the oldest unread element was discarded
 };
 
 template <class T, std::size_t Capacity>
@@ -89,8 +89,7 @@ class SpscRing {
       const std::size_t seq = slot->seq.load(std::memory_order_acquire);
       const auto diff = static_cast<std::ptrdiff_t>(seq - (pos + 1));
       if (diff == 0) {
-        if (head_.compare_exchange_weak(pos, pos + 1, std::memory_order_acq_rel,
-                                        std::memory_order_relaxed))
+        if (head_.compare_exchange_weak(pos, pos + 1, std::memory_order_acq_rel, std::memory_order_relaxed))
           break;
       } else if (diff < 0) {
         return false;  // slot not written yet: empty
@@ -111,9 +110,7 @@ class SpscRing {
   }
   [[nodiscard]] bool empty() const noexcept { return size() == 0; }
   /// Elements discarded by push() since construction.
-  [[nodiscard]] std::uint64_t dropped() const noexcept {
-    return dropped_.load(std::memory_order_relaxed);
-  }
+  [[nodiscard]] std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
 
  private:
   static constexpr std::size_t kMask = Capacity - 1;

@@ -22,9 +22,7 @@ using Timestamp = MonotonicClock::time_point;
 using Duration = MonotonicClock::duration;
 
 /// Seconds as a double, for maths and printing.
-constexpr double to_seconds(Duration d) noexcept {
-  return std::chrono::duration<double>(d).count();
-}
+constexpr double to_seconds(Duration d) noexcept { return std::chrono::duration<double>(d).count(); }
 constexpr Duration from_seconds(double s) noexcept {
   return std::chrono::duration_cast<Duration>(std::chrono::duration<double>(s));
 }

@@ -20,8 +20,7 @@ void describe(core::FieldVisitor& f, GuiderParams& p) {
          "horizontal box speed above which its sign, not its position, gives the search side (2.1)");
   f.integer("bus_error_limit", p.bus_error_limit, {1, 1000}, "cycles",
             "consecutive failed drive commands or feedback reads before a latched E-STOP");
-  f.check(p.lost_hold_s < p.search_timeout_s, "lost_hold_s",
-          "must be shorter than search_timeout_s");
+  f.check(p.lost_hold_s < p.search_timeout_s, "lost_hold_s", "must be shorter than search_timeout_s");
 }
 
 }  // namespace followd::guider

@@ -8,17 +8,17 @@ namespace followd::guider {
 struct GuiderParams {
   // Acquisition (`start` without a box): the detected person nearest the
   // image centre inside a frontal cone, the same person over N frames.
-  int acquire_confirm_frames = 5;  ///< frames a detected person must persist before FOLLOW
-  double acquire_cone_deg = 20.0;  ///< half-angle around the optical axis a candidate must lie in
-  double acquire_match_iou = 0.3;  ///< IoU between consecutive candidates to count as "same person"
-  double acquire_timeout_s = 10.0; ///< ACQUIRE longer than this -> STOPPED
+  int acquire_confirm_frames = 5;   ///< frames a detected person must persist before FOLLOW
+  double acquire_cone_deg = 20.0;   ///< half-angle around the optical axis a candidate must lie in
+  double acquire_match_iou = 0.3;   ///< IoU between consecutive candidates to count as "same person"
+  double acquire_timeout_s = 10.0;  ///< ACQUIRE longer than this -> STOPPED
   // Loss (method.md 2.1): LOST (brake, re-detect near the last position),
   // then SEARCH (active turn toward the side it left), then STOPPED.
-  double lost_hold_s = 0.5;        ///< LOST before the active search turn starts
-  double search_timeout_s = 8.0;   ///< LOST + SEARCH longer than this -> STOPPED, target reported lost
-  double side_velocity_px = 2.0;   ///< |horizontal box velocity| (px/frame) above which it decides the side
+  double lost_hold_s = 0.5;       ///< LOST before the active search turn starts
+  double search_timeout_s = 8.0;  ///< LOST + SEARCH longer than this -> STOPPED, target reported lost
+  double side_velocity_px = 2.0;  ///< |horizontal box velocity| (px/frame) above which it decides the side
   // Servo stage safety that belongs to the pipeline, not the control law.
-  int bus_error_limit = 3;         ///< consecutive drive errors before a latched E-STOP
+  int bus_error_limit = 3;  ///< consecutive drive errors before a latched E-STOP
 };
 
 void describe(core::FieldVisitor& f, GuiderParams& p);

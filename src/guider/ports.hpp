@@ -62,18 +62,18 @@ enum class MotionMode : std::uint8_t {
 struct MotionInput {
   core::Timestamp now{};
   MotionMode mode = MotionMode::kStop;
-  core::Measurement target{};        ///< the latest measurement (its stamps tell staleness)
+  core::Measurement target{};                  ///< the latest measurement (its stamps tell staleness)
   std::span<const core::RangeReading> ranges;  ///< latest reading of each ultrasonic sensor
   hal::DriveFeedback feedback{};
   bool feedback_valid = false;
-  bool clear_latch = false;          ///< operator cleared the E-STOP this tick
+  bool clear_latch = false;  ///< operator cleared the E-STOP this tick
 };
 
 struct MotionOutput {
   core::Twist twist{};
   core::WheelCommand wheels{};
-  const char* stop_reason = nullptr; ///< static text while the law holds the robot stopped
-  bool latched = false;              ///< the law holds a latched protective stop
+  const char* stop_reason = nullptr;  ///< static text while the law holds the robot stopped
+  bool latched = false;               ///< the law holds a latched protective stop
 };
 
 /// The visual-servo control law (servo::Controller behind an adapter).

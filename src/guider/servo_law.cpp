@@ -8,11 +8,15 @@ namespace {
 
 servo::Intent intent_for(MotionMode m) noexcept {
   switch (m) {
-    case MotionMode::kFollow: return servo::Intent::kFollow;
-    case MotionMode::kSearch: return servo::Intent::kSearch;
-    case MotionMode::kEstop: return servo::Intent::kEStop;
+    case MotionMode::kFollow:
+      return servo::Intent::kFollow;
+    case MotionMode::kSearch:
+      return servo::Intent::kSearch;
+    case MotionMode::kEstop:
+      return servo::Intent::kEStop;
     case MotionMode::kHold:  // just lost: brake at the normal rate, no turn yet
-    case MotionMode::kStop: return servo::Intent::kStop;
+    case MotionMode::kStop:
+      return servo::Intent::kStop;
   }
   return servo::Intent::kEStop;
 }
@@ -28,15 +32,16 @@ MotionOutput ServoControllerLaw::step(const MotionInput& in) noexcept {
   if (in.target.state != core::TargetState::kNone) s.measurement = in.target;
   s.ranges = in.ranges;
   if (in.feedback_valid)
-    s.drive_feedback = servo::twist_from_wheels(
-        {in.feedback.left.velocity_rad_s, in.feedback.right.velocity_rad_s}, robot_);
+    s.drive_feedback =
+        servo::twist_from_wheels({in.feedback.left.velocity_rad_s, in.feedback.right.velocity_rad_s}, robot_);
   last_ = controller_.step(s);
   MotionOutput out;
   out.twist = last_.twist;
   out.wheels = last_.wheels;
   out.latched = last_.protective_stop_latched;
   // servo::to_string returns views of string literals: NUL-terminated, static.
-  if (last_.stop_reason != servo::StopReason::kNone) out.stop_reason = servo::to_string(last_.stop_reason).data();
+  if (last_.stop_reason != servo::StopReason::kNone)
+    out.stop_reason = servo::to_string(last_.stop_reason).data();
   return out;
 }
 

@@ -28,10 +28,9 @@ ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
 
   // Drive health: a reported fault latches at once; bus errors after a run.
   const bool feedback_ok = in.feedback_status == hal::Status::kOk;
-  const bool io_failed = (in.feedback_status != hal::Status::kOk &&
-                          in.feedback_status != hal::Status::kNoData) ||
-                         (in.last_command_status != hal::Status::kOk &&
-                          in.last_command_status != hal::Status::kNotActive);
+  const bool io_failed =
+      (in.feedback_status != hal::Status::kOk && in.feedback_status != hal::Status::kNoData) ||
+      (in.last_command_status != hal::Status::kOk && in.last_command_status != hal::Status::kNotActive);
   if (io_failed) {
     ++bus_errors_;
     if (++consecutive_errors_ >= params_.bus_error_limit) latch("drive bus errors");

@@ -28,7 +28,7 @@ namespace followd::guider {
 
 struct ServoInput {
   core::Timestamp now{};
-  const VisionOutput* vision = nullptr;  ///< latest vision output, nullptr before the first
+  const VisionOutput* vision = nullptr;        ///< latest vision output, nullptr before the first
   std::span<const core::RangeReading> ranges;  ///< latest reading per sensor (may be empty)
   hal::Status feedback_status = hal::Status::kNoData;
   hal::DriveFeedback feedback{};
@@ -41,9 +41,9 @@ struct ServoOutput {
   const char* stop_reason = nullptr;  ///< static text while stopped for a reason
   MotionMode mode = MotionMode::kStop;
   bool estop_latched = false;
-  bool new_measurement = false;       ///< first tick that acts on this frame's output (any state)
-  std::uint64_t frame_seq = 0;        ///< the measurement's frame
-  core::Duration capture_to_command{}; ///< now - capture stamp (valid when new_measurement)
+  bool new_measurement = false;         ///< first tick that acts on this frame's output (any state)
+  std::uint64_t frame_seq = 0;          ///< the measurement's frame
+  core::Duration capture_to_command{};  ///< now - capture stamp (valid when new_measurement)
 };
 
 class ServoStage {
@@ -60,7 +60,7 @@ class ServoStage {
   GuiderParams params_;
   MotionLaw& law_;
   ServoReport report_{};
-  bool latched_ = false;               ///< stage-level latch (drive fault, bus errors)
+  bool latched_ = false;  ///< stage-level latch (drive fault, bus errors)
   const char* latch_reason_ = nullptr;
   int consecutive_errors_ = 0;
   std::uint64_t bus_errors_ = 0;
@@ -70,11 +70,16 @@ class ServoStage {
 
 [[nodiscard]] constexpr MotionMode mode_for(State s) noexcept {
   switch (s) {
-    case State::kFollow: return MotionMode::kFollow;
-    case State::kLost: return MotionMode::kHold;
-    case State::kSearch: return MotionMode::kSearch;
-    case State::kEstop: return MotionMode::kEstop;
-    default: return MotionMode::kStop;
+    case State::kFollow:
+      return MotionMode::kFollow;
+    case State::kLost:
+      return MotionMode::kHold;
+    case State::kSearch:
+      return MotionMode::kSearch;
+    case State::kEstop:
+      return MotionMode::kEstop;
+    default:
+      return MotionMode::kStop;
   }
 }
 

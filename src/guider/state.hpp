@@ -19,13 +19,20 @@ enum class State : std::uint8_t { kIdle, kAcquire, kFollow, kLost, kSearch, kSto
 
 [[nodiscard]] constexpr std::string_view to_string(State s) noexcept {
   switch (s) {
-    case State::kIdle: return "IDLE";
-    case State::kAcquire: return "ACQUIRE";
-    case State::kFollow: return "FOLLOW";
-    case State::kLost: return "LOST";
-    case State::kSearch: return "SEARCH";
-    case State::kStopped: return "STOPPED";
-    case State::kEstop: return "E-STOP";
+    case State::kIdle:
+      return "IDLE";
+    case State::kAcquire:
+      return "ACQUIRE";
+    case State::kFollow:
+      return "FOLLOW";
+    case State::kLost:
+      return "LOST";
+    case State::kSearch:
+      return "SEARCH";
+    case State::kStopped:
+      return "STOPPED";
+    case State::kEstop:
+      return "E-STOP";
   }
   return "?";
 }
@@ -44,11 +51,11 @@ struct Command {
 using Refusal = const char*;
 
 struct Transition {
-  core::Timestamp stamp{};     ///< capture time of the frame that caused it
+  core::Timestamp stamp{};  ///< capture time of the frame that caused it
   std::uint64_t frame_seq = 0;
   State from = State::kIdle;
   State to = State::kIdle;
-  const char* reason = "";     ///< static text, e.g. "search timeout: target not re-detected"
+  const char* reason = "";  ///< static text, e.g. "search timeout: target not re-detected"
 };
 
 }  // namespace followd::guider

@@ -14,8 +14,7 @@ bool inside_image(const core::Box& b, const cv::Size& image) {
 
 }  // namespace
 
-VisionWorker::VisionWorker(const GuiderParams& params, const core::CameraParams& camera,
-                           VisionParts parts)
+VisionWorker::VisionWorker(const GuiderParams& params, const core::CameraParams& camera, VisionParts parts)
     : params_(params), camera_(camera), parts_(parts) {
   people_.reserve(32);
 }
@@ -72,8 +71,7 @@ bool VisionWorker::start_tracking(const hal::Frame& frame, const core::Box& box,
   return true;
 }
 
-VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& servo,
-                                   core::Timestamp now) {
+VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& servo, core::Timestamp now) {
   frame_stamp_ = frame.stamp;
   frame_seq_ = frame.seq;
   if (!have_frame_) {
@@ -99,13 +97,20 @@ VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& s
     }
   } else {
     switch (state_) {
-      case State::kAcquire: acquire_step(frame); break;
-      case State::kFollow: follow_step(frame); break;
+      case State::kAcquire:
+        acquire_step(frame);
+        break;
+      case State::kFollow:
+        follow_step(frame);
+        break;
       case State::kLost:
-      case State::kSearch: lost_step(frame); break;
+      case State::kSearch:
+        lost_step(frame);
+        break;
       case State::kIdle:
       case State::kStopped:
-      case State::kEstop: break;
+      case State::kEstop:
+        break;
     }
   }
 
@@ -128,8 +133,8 @@ VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& s
       m.psr = last_result_.psr;
       break;
     default:
-      m = core::Measurement{core::TargetState::kNone, {}, 0.0, 0.0, core::Side::kUnknown,
-                            frame.stamp, frame.seq};
+      m = core::Measurement{core::TargetState::kNone, {},          0.0,      0.0,
+                            core::Side::kUnknown,     frame.stamp, frame.seq};
   }
   out_.state = state_;
   out_.processed = now;
@@ -217,8 +222,8 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
   if (lost_s > params_.search_timeout_s) {
     enter(State::kStopped, "search timeout: target not re-detected");
   } else if (state_ == State::kLost && lost_s > params_.lost_hold_s) {
-    enter(State::kSearch, side_ == core::Side::kLeft ? "active search: turning left"
-                                                     : "active search: turning right");
+    enter(State::kSearch,
+          side_ == core::Side::kLeft ? "active search: turning left" : "active search: turning right");
   }
 }
 

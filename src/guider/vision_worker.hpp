@@ -43,8 +43,8 @@ struct VisionParts {
 struct VisionOutput {
   core::Measurement measurement{};  ///< kTracking only in FOLLOW
   State state = State::kIdle;
-  std::uint32_t clear_seq = 0;      ///< bumps on every accepted clear-estop
-  core::Timestamp processed{};      ///< clock time when processing finished (latency)
+  std::uint32_t clear_seq = 0;  ///< bumps on every accepted clear-estop
+  core::Timestamp processed{};  ///< clock time when processing finished (latency)
 };
 
 /// What the servo stage reports back (fl-servo -> fl-vision mailbox).
@@ -93,17 +93,17 @@ class VisionWorker {
   core::SpscRing<Transition, 64> log_;
 
   // Per-state memory.
-  std::optional<Command> pending_;         ///< start/stop waiting for the next frame
-  core::Timestamp state_since_{};          ///< stamp of the frame that entered the state
-  core::Timestamp lost_since_{};           ///< stamp of the frame the target was lost on
-  core::Timestamp frame_stamp_{};          ///< stamp of the frame being processed
+  std::optional<Command> pending_;  ///< start/stop waiting for the next frame
+  core::Timestamp state_since_{};   ///< stamp of the frame that entered the state
+  core::Timestamp lost_since_{};    ///< stamp of the frame the target was lost on
+  core::Timestamp frame_stamp_{};   ///< stamp of the frame being processed
   std::uint64_t frame_seq_ = 0;
   bool have_frame_ = false;
-  std::vector<core::Box> people_;          ///< detector scratch
-  std::optional<core::Box> candidate_;     ///< acquisition candidate
+  std::vector<core::Box> people_;       ///< detector scratch
+  std::optional<core::Box> candidate_;  ///< acquisition candidate
   int confirmed_ = 0;
-  core::Box last_box_{};                   ///< last confident box
-  double last_dx_px_ = 0.0;                ///< its horizontal velocity, px/frame
+  core::Box last_box_{};     ///< last confident box
+  double last_dx_px_ = 0.0;  ///< its horizontal velocity, px/frame
   core::Side side_ = core::Side::kUnknown;
   track::TrackResult last_result_{};
 };

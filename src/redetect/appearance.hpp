@@ -14,9 +14,9 @@
 namespace followd::redetect {
 
 struct Probe {
-  double peak = 0.0;            ///< maximum of the response y_j (y*_j)
-  double psr = 0.0;             ///< peak-to-sidelobe ratio of that response
-  core::Point2 offset_px{};     ///< peak position minus the sample centre, image px
+  double peak = 0.0;         ///< maximum of the response y_j (y*_j)
+  double psr = 0.0;          ///< peak-to-sidelobe ratio of that response
+  core::Point2 offset_px{};  ///< peak position minus the sample centre, image px
 };
 
 class Appearance {
@@ -30,8 +30,7 @@ class Appearance {
   virtual void freeze(std::size_t slot) = 0;
   /// Response of the frozen memory to a sample centred on `center`, with the
   /// memorised sampling window scaled to a target `target_h_px` tall.
-  [[nodiscard]] virtual Probe probe(const cv::Mat& frame, core::Point2 center,
-                                    double target_h_px) const = 0;
+  [[nodiscard]] virtual Probe probe(const cv::Mat& frame, core::Point2 center, double target_h_px) const = 0;
   /// Restarts the tracker on `box` with its model restored from the memory.
   virtual bool resume(const cv::Mat& frame, const core::Box& box) = 0;
 };

@@ -22,8 +22,8 @@ struct Detection {
 /// Where and at which size to look. A region lets one full pass be split into
 /// several shorter ones across frames (the per-pass budget).
 struct SearchRegion {
-  cv::Rect roi;                ///< frame pixels; clipped to the frame
-  double person_h_px = 0.0;    ///< expected person height, 0 when unknown
+  cv::Rect roi;              ///< frame pixels; clipped to the frame
+  double person_h_px = 0.0;  ///< expected person height, 0 when unknown
 };
 
 class Detector {
@@ -31,8 +31,7 @@ class Detector {
   virtual ~Detector() = default;
   /// Replaces `out` with the people found in `region` of `frame` (BGR or gray).
   /// Boxes are in frame pixels. Allocates (OpenCV pyramid); never throws.
-  virtual void detect(const cv::Mat& frame, const SearchRegion& region,
-                      std::vector<Detection>& out) = 0;
+  virtual void detect(const cv::Mat& frame, const SearchRegion& region, std::vector<Detection>& out) = 0;
 };
 
 /// OpenCV's HOG + linear SVM people detector (getDefaultPeopleDetector, no
@@ -45,8 +44,7 @@ class Detector {
 class HogPeopleDetector final : public Detector {
  public:
   explicit HogPeopleDetector(const DetectorParams& params, double max_size_ratio = 1.6);
-  void detect(const cv::Mat& frame, const SearchRegion& region,
-              std::vector<Detection>& out) override;
+  void detect(const cv::Mat& frame, const SearchRegion& region, std::vector<Detection>& out) override;
 
   /// The magnification applied to a region and the pyramid levels used.
   struct Plan {

@@ -17,8 +17,7 @@ class KcfAppearance final : public Appearance {
   /// confident frames, not per frame).
   void store(std::size_t slot, const cv::Mat& frame, const core::Box& box) override;
   void freeze(std::size_t slot) override;
-  [[nodiscard]] Probe probe(const cv::Mat& frame, core::Point2 center,
-                            double target_h_px) const override;
+  [[nodiscard]] Probe probe(const cv::Mat& frame, core::Point2 center, double target_h_px) const override;
   bool resume(const cv::Mat& frame, const core::Box& box) override;
 
  private:

@@ -7,12 +7,18 @@ namespace followd::redetect {
 
 const char* to_string(LossCause c) noexcept {
   switch (c) {
-    case LossCause::kNone: return "none";
-    case LossCause::kWeakResponse: return "weak_response";
-    case LossCause::kLeftImage: return "left_image";
-    case LossCause::kScaleJump: return "scale_jump";
-    case LossCause::kPositionJump: return "position_jump";
-    case LossCause::kTrackerLost: return "tracker_lost";
+    case LossCause::kNone:
+      return "none";
+    case LossCause::kWeakResponse:
+      return "weak_response";
+    case LossCause::kLeftImage:
+      return "left_image";
+    case LossCause::kScaleJump:
+      return "scale_jump";
+    case LossCause::kPositionJump:
+      return "position_jump";
+    case LossCause::kTrackerLost:
+      return "tracker_lost";
   }
   return "unknown";
 }
@@ -41,8 +47,7 @@ LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_siz
     weak_run_ = 0;
     return v;
   };
-  if (!r.box.valid() || !std::isfinite(r.peak) || !std::isfinite(r.psr))
-    return lose(LossCause::kTrackerLost);
+  if (!r.box.valid() || !std::isfinite(r.peak) || !std::isfinite(r.psr)) return lose(LossCause::kTrackerLost);
   if (inside_fraction(r.box, frame_size) < params_.min_inside) return lose(LossCause::kLeftImage);
   if (has_previous_) {
     const double scale = r.box.h_px / previous_.h_px;
@@ -54,8 +59,8 @@ LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_siz
   has_previous_ = true;
   // The tracker's own per-frame "lost" is at most one weak frame: a single
   // bad response (motion blur, a passing occluder) must not end the track.
-  const bool weak = (params_.count_tracker_flag && r.lost) || r.peak < params_.min_peak ||
-                    r.psr < params_.min_psr;
+  const bool weak =
+      (params_.count_tracker_flag && r.lost) || r.peak < params_.min_peak || r.psr < params_.min_psr;
   weak_run_ = weak ? weak_run_ + 1 : 0;
   if (weak_run_ >= params_.weak_frames) return lose(LossCause::kWeakResponse);
   // A box touching the border is not confident either: part of the sample is

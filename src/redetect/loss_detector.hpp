@@ -15,11 +15,12 @@ namespace followd::redetect {
 
 enum class LossCause : std::uint8_t {
   kNone,
-  kWeakResponse,   ///< peak or PSR below threshold (or the tracker's per-frame lost flag) for `weak_frames` frames
-  kLeftImage,      ///< less than `min_inside` of the box inside the image
-  kScaleJump,      ///< box height changed by more than `max_scale_jump` in one frame
-  kPositionJump,   ///< centre moved more than `max_jump_heights` box heights in one frame
-  kTrackerLost,    ///< the tracker returned no usable box (invalid or non-finite)
+  kWeakResponse,  ///< peak or PSR below threshold (or the tracker's per-frame lost flag) for `weak_frames`
+                  ///< frames
+  kLeftImage,     ///< less than `min_inside` of the box inside the image
+  kScaleJump,     ///< box height changed by more than `max_scale_jump` in one frame
+  kPositionJump,  ///< centre moved more than `max_jump_heights` box heights in one frame
+  kTrackerLost,   ///< the tracker returned no usable box (invalid or non-finite)
 };
 
 [[nodiscard]] const char* to_string(LossCause c) noexcept;

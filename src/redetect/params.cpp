@@ -4,29 +4,27 @@
 namespace followd::redetect {
 
 void describe(core::FieldVisitor& f, RedetectParams& p) {
-  f.table("loss", "when the tracked box stops being the target (method.md 2.1)",
-          [&](core::FieldVisitor& s) {
-            auto& l = p.loss;
-            s.real("min_peak", l.min_peak, {0.0, 1.0}, "1", "a frame with a lower response peak is weak");
-            s.real("min_psr", l.min_psr, {0.0, 100.0}, "1", "a frame with a lower PSR is weak");
-            s.boolean("count_tracker_flag", l.count_tracker_flag,
-                      "count the tracker's own per-frame lost flag as a weak frame (it catches a drift "
-                      "onto the background; it also fires on fast camera pans)");
-            s.integer("weak_frames", l.weak_frames, {1, 100}, "frames",
-                      "consecutive weak frames that declare the target lost");
-            s.real("confident_peak", l.confident_peak, {0.0, 1.0}, "1",
-                   "peak at or above which a frame may enter the memory");
-            s.real("confident_psr", l.confident_psr, {0.0, 100.0}, "1",
-                   "PSR at or above which a frame may enter the memory");
-            s.real("min_inside", l.min_inside, {0.0, 1.0}, "1",
-                   "box area fraction inside the image below which the target has left");
-            s.real("max_scale_jump", l.max_scale_jump, {0.0, 10.0}, "1",
-                   "relative box-height change in one frame that declares a loss");
-            s.real("max_jump_heights", l.max_jump_heights, {0.0, 10.0}, "heights",
-                   "centre jump in one frame, in box heights, that declares a loss");
-            s.check(l.confident_peak >= l.min_peak, "confident_peak",
-                    "must not be below min_peak");
-          });
+  f.table("loss", "when the tracked box stops being the target (method.md 2.1)", [&](core::FieldVisitor& s) {
+    auto& l = p.loss;
+    s.real("min_peak", l.min_peak, {0.0, 1.0}, "1", "a frame with a lower response peak is weak");
+    s.real("min_psr", l.min_psr, {0.0, 100.0}, "1", "a frame with a lower PSR is weak");
+    s.boolean("count_tracker_flag", l.count_tracker_flag,
+              "count the tracker's own per-frame lost flag as a weak frame (it catches a drift "
+              "onto the background; it also fires on fast camera pans)");
+    s.integer("weak_frames", l.weak_frames, {1, 100}, "frames",
+              "consecutive weak frames that declare the target lost");
+    s.real("confident_peak", l.confident_peak, {0.0, 1.0}, "1",
+           "peak at or above which a frame may enter the memory");
+    s.real("confident_psr", l.confident_psr, {0.0, 100.0}, "1",
+           "PSR at or above which a frame may enter the memory");
+    s.real("min_inside", l.min_inside, {0.0, 1.0}, "1",
+           "box area fraction inside the image below which the target has left");
+    s.real("max_scale_jump", l.max_scale_jump, {0.0, 10.0}, "1",
+           "relative box-height change in one frame that declares a loss");
+    s.real("max_jump_heights", l.max_jump_heights, {0.0, 10.0}, "heights",
+           "centre jump in one frame, in box heights, that declares a loss");
+    s.check(l.confident_peak >= l.min_peak, "confident_peak", "must not be below min_peak");
+  });
   f.table("memory", "target memory: filter snapshots of confident frames (method.md 2.1)",
           [&](core::FieldVisitor& s) {
             auto& m = p.memory;
@@ -49,28 +47,27 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
     s.real("budget_ms", d.budget_ms, {1.0, 1000.0}, "ms",
            "longest one detection pass may hold the vision worker");
   });
-  f.table("rules", "candidate verification and re-location (method.md 2.2-2.3)",
-          [&](core::FieldVisitor& s) {
-            auto& r = p.rules;
-            s.real("accept_threshold", r.accept_threshold, {0.0, 1.0}, "1",
-                   "rule 3 epsilon_j: minimum memory response of the accepted candidate (eq. 25)");
-            s.real("gate_heights", r.gate_heights, {0.0, 20.0}, "heights",
-                   "rule 1: gate radius around the last centre at loss (eq. 23)");
-            s.real("gate_growth_heights_s", r.gate_growth_heights_s, {0.0, 20.0}, "heights/s",
-                   "rule 1: gate growth per second lost");
-            s.real("gate_ego_gain", r.gate_ego_gain, {0.0, 5.0}, "1",
-                   "rule 1: extra gate radius per pixel of the robot's own rotation");
-            s.real("max_size_ratio", r.max_size_ratio, {1.0, 10.0}, "1",
-                   "candidate height within [1/r, r] of the memorised height");
-            s.integer("confirm_passes", r.confirm_passes, {1, 10}, "passes",
-                      "consecutive agreeing passes before a candidate is accepted");
-            s.real("confirm_px", r.confirm_px, {0.0, 5.0}, "heights",
-                   "how close two passes' centres must be to agree");
-            s.integer("relocate_iterations", r.relocate_iterations, {1, 5}, "1",
-                      "eq. 26-27 refinements of the accepted centre");
-            s.real("search_timeout_s", r.search_timeout_s, {0.0, 3600.0}, "s",
-                   "after this long lost the target is reported gone and the robot stops");
-          });
+  f.table("rules", "candidate verification and re-location (method.md 2.2-2.3)", [&](core::FieldVisitor& s) {
+    auto& r = p.rules;
+    s.real("accept_threshold", r.accept_threshold, {0.0, 1.0}, "1",
+           "rule 3 epsilon_j: minimum memory response of the accepted candidate (eq. 25)");
+    s.real("gate_heights", r.gate_heights, {0.0, 20.0}, "heights",
+           "rule 1: gate radius around the last centre at loss (eq. 23)");
+    s.real("gate_growth_heights_s", r.gate_growth_heights_s, {0.0, 20.0}, "heights/s",
+           "rule 1: gate growth per second lost");
+    s.real("gate_ego_gain", r.gate_ego_gain, {0.0, 5.0}, "1",
+           "rule 1: extra gate radius per pixel of the robot's own rotation");
+    s.real("max_size_ratio", r.max_size_ratio, {1.0, 10.0}, "1",
+           "candidate height within [1/r, r] of the memorised height");
+    s.integer("confirm_passes", r.confirm_passes, {1, 10}, "passes",
+              "consecutive agreeing passes before a candidate is accepted");
+    s.real("confirm_px", r.confirm_px, {0.0, 5.0}, "heights",
+           "how close two passes' centres must be to agree");
+    s.integer("relocate_iterations", r.relocate_iterations, {1, 5}, "1",
+              "eq. 26-27 refinements of the accepted centre");
+    s.real("search_timeout_s", r.search_timeout_s, {0.0, 3600.0}, "s",
+           "after this long lost the target is reported gone and the robot stops");
+  });
 }
 
 }  // namespace followd::redetect

@@ -29,26 +29,26 @@ struct MemoryParams {
 
 /// HOG people detector (Dalal-Triggs, OpenCV's default 64x128 SVM).
 struct DetectorParams {
-  double hit_threshold = 0.0;    ///< SVM margin a window must exceed
-  double scale_step = 1.1;       ///< pyramid scale factor between levels (1.05-1.2)
-  std::int64_t max_levels = 12;  ///< pyramid levels at most (bounds the time)
-  std::int64_t stride_px = 8;    ///< window stride in (scaled) pixels
-  double upscale = 1.5;          ///< magnification of a region of unknown person size
+  double hit_threshold = 0.0;      ///< SVM margin a window must exceed
+  double scale_step = 1.1;         ///< pyramid scale factor between levels (1.05-1.2)
+  std::int64_t max_levels = 12;    ///< pyramid levels at most (bounds the time)
+  std::int64_t stride_px = 8;      ///< window stride in (scaled) pixels
+  double upscale = 1.5;            ///< magnification of a region of unknown person size
   double window_person_px = 96.0;  ///< person height the 128 px window holds (INRIA margin)
-  double budget_ms = 30.0;       ///< longest one detection pass may hold the vision worker
+  double budget_ms = 30.0;         ///< longest one detection pass may hold the vision worker
 };
 
 /// Verification rules 1-3 and re-location (method.md 2.2-2.3, paper eq. 23-27).
 struct RuleParams {
-  double accept_threshold = 0.40;   ///< rule 3 epsilon_j: minimum memory response (eq. 25)
-  double gate_heights = 1.0;        ///< rule 1: gate radius at loss, in target heights (eq. 23)
-  double gate_growth_heights_s = 1.0;  ///< rule 1: gate growth per second lost, in target heights
-  double gate_ego_gain = 0.5;       ///< rule 1: extra radius per pixel of ego-motion since loss
-  double max_size_ratio = 1.6;      ///< a candidate's height within [1/r, r] of the memory's
-  std::int64_t confirm_passes = 2;  ///< consecutive passes that must agree before acceptance
-  double confirm_px = 0.5;          ///< agreement radius of two passes, in target heights
+  double accept_threshold = 0.40;        ///< rule 3 epsilon_j: minimum memory response (eq. 25)
+  double gate_heights = 1.0;             ///< rule 1: gate radius at loss, in target heights (eq. 23)
+  double gate_growth_heights_s = 1.0;    ///< rule 1: gate growth per second lost, in target heights
+  double gate_ego_gain = 0.5;            ///< rule 1: extra radius per pixel of ego-motion since loss
+  double max_size_ratio = 1.6;           ///< a candidate's height within [1/r, r] of the memory's
+  std::int64_t confirm_passes = 2;       ///< consecutive passes that must agree before acceptance
+  double confirm_px = 0.5;               ///< agreement radius of two passes, in target heights
   std::int64_t relocate_iterations = 2;  ///< eq. 26-27 refinements of the accepted centre
-  double search_timeout_s = 30.0;   ///< after this the guider reports the target as gone
+  double search_timeout_s = 30.0;        ///< after this the guider reports the target as gone
 };
 
 struct RedetectParams {

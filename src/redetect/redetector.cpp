@@ -41,8 +41,7 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
     // The side is judged on where the target was heading and where it was
     // last seen, so a box that left the image counts too.
     if (v.cause == LossCause::kLeftImage && result.box.valid()) {
-      velocity_x_px_ = 0.7 * velocity_x_px_ +
-                       0.3 * (result.box.center().x_px - last_box_.center().x_px);
+      velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * (result.box.center().x_px - last_box_.center().x_px);
     }
     on_loss(frame.size());
     return v;
@@ -109,8 +108,7 @@ void Redetector::plan_strips(cv::Size frame, core::Point2 gate_center, double ra
   if (side_ == core::Side::kRight) std::reverse(strips_.begin(), strips_.end());
 }
 
-Redetector::Scored Redetector::relocate(const cv::Mat& frame, core::Point2 center,
-                                        double h_px) const {
+Redetector::Scored Redetector::relocate(const cv::Mat& frame, core::Point2 center, double h_px) const {
   // Eq. 26-27: the peak offset of the dense response over the (larger than
   // the box) sampling window moves the centre onto the target.
   Scored s{center, 0.0};
@@ -125,8 +123,7 @@ Redetector::Scored Redetector::relocate(const cv::Mat& frame, core::Point2 cente
   return s;
 }
 
-std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds_lost,
-                                            double ego_px) {
+std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds_lost, double ego_px) {
   const auto t0 = Clock::now();
   pass_ = {};
   if (!lost_ || frame.empty()) return std::nullopt;

@@ -45,12 +45,12 @@ namespace followd::redetect {
 
 /// What one search() call did, for metrics and logs.
 struct PassReport {
-  double ms = 0.0;               ///< wall time of the pass
-  int candidates = 0;            ///< detector boxes plus predicted centres probed
-  double best_peak = 0.0;        ///< highest memory response among them (rule 2)
-  bool best_in_gate = false;     ///< rule 1 held for the best
-  bool accepted = false;         ///< all rules held (possibly awaiting confirmation)
-  cv::Rect strip;                ///< the detection region of this pass
+  double ms = 0.0;            ///< wall time of the pass
+  int candidates = 0;         ///< detector boxes plus predicted centres probed
+  double best_peak = 0.0;     ///< highest memory response among them (rule 2)
+  bool best_in_gate = false;  ///< rule 1 held for the best
+  bool accepted = false;      ///< all rules held (possibly awaiting confirmation)
+  cv::Rect strip;             ///< the detection region of this pass
 };
 
 class Redetector {
@@ -99,12 +99,12 @@ class Redetector {
 
   bool lost_ = false;
   core::Side side_ = core::Side::kUnknown;
-  core::Box last_box_{};             ///< last box of a non-lost frame
-  core::Box memory_box_{};           ///< target size at the frozen snapshot
-  double velocity_x_px_ = 0.0;       ///< smoothed horizontal image velocity, px/frame
-  std::vector<cv::Rect> strips_;     ///< detection regions still to scan this round
+  core::Box last_box_{};          ///< last box of a non-lost frame
+  core::Box memory_box_{};        ///< target size at the frozen snapshot
+  double velocity_x_px_ = 0.0;    ///< smoothed horizontal image velocity, px/frame
+  std::vector<cv::Rect> strips_;  ///< detection regions still to scan this round
   std::size_t next_strip_ = 0;
-  double strip_width_px_ = 0.0;      ///< adapted to keep a pass within the budget
+  double strip_width_px_ = 0.0;          ///< adapted to keep a pass within the budget
   std::optional<core::Point2> pending_;  ///< accepted, awaiting confirmation
   int confirmations_ = 0;
   std::vector<Detection> detections_;

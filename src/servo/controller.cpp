@@ -10,37 +10,56 @@ namespace followd::servo {
 
 std::string_view to_string(StopReason r) noexcept {
   switch (r) {
-    case StopReason::kNone: return "none";
-    case StopReason::kEStop: return "e_stop";
-    case StopReason::kGuiderStop: return "guider_stop";
-    case StopReason::kProtectiveStop: return "protective_stop";
-    case StopReason::kNoMeasurement: return "no_measurement";
-    case StopReason::kStaleMeasurement: return "stale_measurement";
-    case StopReason::kTargetLost: return "target_lost";
-    case StopReason::kSearchTimeout: return "search_timeout";
-    case StopReason::kIllConditioned: return "ill_conditioned";
-    case StopReason::kInternalFault: return "internal_fault";
+    case StopReason::kNone:
+      return "none";
+    case StopReason::kEStop:
+      return "e_stop";
+    case StopReason::kGuiderStop:
+      return "guider_stop";
+    case StopReason::kProtectiveStop:
+      return "protective_stop";
+    case StopReason::kNoMeasurement:
+      return "no_measurement";
+    case StopReason::kStaleMeasurement:
+      return "stale_measurement";
+    case StopReason::kTargetLost:
+      return "target_lost";
+    case StopReason::kSearchTimeout:
+      return "search_timeout";
+    case StopReason::kIllConditioned:
+      return "ill_conditioned";
+    case StopReason::kInternalFault:
+      return "internal_fault";
   }
   return "unknown";
 }
 
 std::string_view to_string(Mode m) noexcept {
   switch (m) {
-    case Mode::kStopped: return "stopped";
-    case Mode::kFollowing: return "following";
-    case Mode::kCloseRange: return "close_range";
-    case Mode::kRotateInPlace: return "rotate_in_place";
-    case Mode::kSearching: return "searching";
+    case Mode::kStopped:
+      return "stopped";
+    case Mode::kFollowing:
+      return "following";
+    case Mode::kCloseRange:
+      return "close_range";
+    case Mode::kRotateInPlace:
+      return "rotate_in_place";
+    case Mode::kSearching:
+      return "searching";
   }
   return "unknown";
 }
 
 std::string_view to_string(DepthSource s) noexcept {
   switch (s) {
-    case DepthSource::kNone: return "none";
-    case DepthSource::kBoxHeight: return "box_height";
-    case DepthSource::kBoxWidth: return "box_width";
-    case DepthSource::kUltrasonic: return "ultrasonic";
+    case DepthSource::kNone:
+      return "none";
+    case DepthSource::kBoxHeight:
+      return "box_height";
+    case DepthSource::kBoxWidth:
+      return "box_width";
+    case DepthSource::kUltrasonic:
+      return "ultrasonic";
   }
   return "unknown";
 }
@@ -71,9 +90,8 @@ Controller::Controller(const ServoParams& servo, const core::CameraParams& camer
               Normalized{-half_w, bottom}};
   linear_limits_ = {p_.max_linear_m_s, p_.max_linear_accel_m_s2, p_.max_linear_decel_m_s2,
                     p_.max_linear_jerk_m_s3, p_.emergency_decel_m_s2};
-  angular_limits_ = {p_.max_angular_rad_s, p_.max_angular_accel_rad_s2,
-                     p_.max_angular_accel_rad_s2, p_.max_angular_jerk_rad_s3,
-                     p_.emergency_angular_decel_rad_s2};
+  angular_limits_ = {p_.max_angular_rad_s, p_.max_angular_accel_rad_s2, p_.max_angular_accel_rad_s2,
+                     p_.max_angular_jerk_rad_s3, p_.emergency_angular_decel_rad_s2};
 }
 
 void Controller::reset() noexcept {
@@ -135,8 +153,8 @@ void Controller::accept_inputs(const StepInput& in) noexcept {
       const core::Box& b = m.box;
       const core::Point2 ctr = b.center();
       // Absurd: larger than 4 images or centred more than an image off-frame.
-      ok = ok && b.valid() && b.w_px <= 4.0 * w && b.h_px <= 4.0 * h && ctr.x_px > -w &&
-           ctr.x_px < 2.0 * w && ctr.y_px > -h && ctr.y_px < 2.0 * h;
+      ok = ok && b.valid() && b.w_px <= 4.0 * w && b.h_px <= 4.0 * h && ctr.x_px > -w && ctr.x_px < 2.0 * w &&
+           ctr.y_px > -h && ctr.y_px < 2.0 * h;
     }
     if (ok) {
       measurement_ = m;
@@ -145,10 +163,9 @@ void Controller::accept_inputs(const StepInput& in) noexcept {
     }
   }
   for (const core::RangeReading& r : in.ranges) {
-    const bool ok = r.sensor < kMaxSensors &&
-                    core::to_seconds(r.stamp - in.now) <= future_tolerance_s &&
-                    (!r.valid || (std::isfinite(r.range_m) && r.range_m >= 0.0 &&
-                                  r.range_m <= p_.range_max_m));
+    const bool ok =
+        r.sensor < kMaxSensors && core::to_seconds(r.stamp - in.now) <= future_tolerance_s &&
+        (!r.valid || (std::isfinite(r.range_m) && r.range_m >= 0.0 && r.range_m <= p_.range_max_m));
     if (ok) {
       ranges_[r.sensor] = r;
     } else {
@@ -172,19 +189,18 @@ bool Controller::obstacle_inside_stop_distance(core::Timestamp now) const noexce
   // wheels report, so a lagging drive does not shorten the distance.
   double v = std::max(0.0, v_.value());
   if (feedback_) v = std::max(v, feedback_->linear_m_s);
-  const double stop_m = v * p_.obstacle_latency_s + v * v / (2.0 * p_.emergency_decel_m_s2) +
-                        p_.obstacle_margin_m;
+  const double stop_m =
+      v * p_.obstacle_latency_s + v * v / (2.0 * p_.emergency_decel_m_s2) + p_.obstacle_margin_m;
   for (const auto& r : ranges_) {
-    if (r && r->valid && core::to_seconds(now - r->stamp) <= p_.range_fresh_s &&
-        r->range_m < stop_m) {
+    if (r && r->valid && core::to_seconds(now - r->stamp) <= p_.range_fresh_s && r->range_m < stop_m) {
       return true;
     }
   }
   return false;
 }
 
-double Controller::estimate_depth(const Corners& c, bool close_range, core::Timestamp now,
-                                  double dt, DepthSource& source) noexcept {
+double Controller::estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
+                                  DepthSource& source) noexcept {
   // From the box size: Z = H / (y_bottom - y_top) in normalised units (the
   // paper's Z = fy*H/h_px), or from the width when head or feet are cut off.
   double z = 0.0;
@@ -222,8 +238,8 @@ double Controller::estimate_depth(const Corners& c, bool close_range, core::Time
 Controller::Command Controller::servo_law(const StepInput& in, double dt, StepOutput& out) noexcept {
   const core::Measurement& m = *measurement_;
   const core::CameraParams& cam = camera_.params();
-  const bool close_range = m.box.y_px <= p_.border_margin_px ||
-                           m.box.bottom_px() >= cam.height_px - p_.border_margin_px;
+  const bool close_range =
+      m.box.y_px <= p_.border_margin_px || m.box.bottom_px() >= cam.height_px - p_.border_margin_px;
   TrackingErrors& err = out.errors;
   Corners s = corners_of(camera_, m.box);  // undistorted, normalised, at capture time
   const double z_capture = estimate_depth(s, close_range, in.now, dt, err.depth_source);
@@ -350,9 +366,7 @@ Controller::Command Controller::servo_law(const StepInput& in, double dt, StepOu
   c.w = prop(1) + integral_part(1);
   if (rotating_in_place_) c.v = 0.0;
   if (!p_.allow_reverse) c.v = std::max(0.0, c.v);
-  out.mode = rotating_in_place_ ? Mode::kRotateInPlace
-             : close_range      ? Mode::kCloseRange
-                                : Mode::kFollowing;
+  out.mode = rotating_in_place_ ? Mode::kRotateInPlace : close_range ? Mode::kCloseRange : Mode::kFollowing;
   return c;
 }
 
@@ -365,8 +379,8 @@ void Controller::shape(const Command& c, double dt, StepOutput& out) noexcept {
     // curvature), so the rate limiters steer toward a reachable command.
     const core::Twist clamped{std::clamp(c.v, -p_.max_linear_m_s, p_.max_linear_m_s),
                               std::clamp(c.w, -p_.max_angular_rad_s, p_.max_angular_rad_s)};
-    const core::Twist target = twist_from_wheels(
-        saturate_wheels(wheels_from_twist(clamped, robot_), p_.max_wheel_rad_s), robot_);
+    const core::Twist target =
+        twist_from_wheels(saturate_wheels(wheels_from_twist(clamped, robot_), p_.max_wheel_rad_s), robot_);
     v_.step(target.linear_m_s, linear_limits_, dt, c.emergency);
     w_.step(target.angular_rad_s, angular_limits_, dt, c.emergency);
   }

@@ -48,15 +48,15 @@ enum class Intent : std::uint8_t {
 /// Why the command is (going to) zero. kNone: moving or holding under control.
 enum class StopReason : std::uint8_t {
   kNone,
-  kEStop,               ///< intent kEStop
-  kGuiderStop,          ///< intent kStop
-  kProtectiveStop,      ///< obstacle inside the stop distance; latched until clear_protective_stop()
-  kNoMeasurement,       ///< following but no valid measurement was ever received
-  kStaleMeasurement,    ///< measurement older than stale_timeout_s
-  kTargetLost,          ///< following but the measurement says lost / none
-  kSearchTimeout,       ///< search ran out of time
-  kIllConditioned,      ///< interaction matrix rank-deficient or condition too large
-  kInternalFault,       ///< a non-finite command was produced (never sent)
+  kEStop,             ///< intent kEStop
+  kGuiderStop,        ///< intent kStop
+  kProtectiveStop,    ///< obstacle inside the stop distance; latched until clear_protective_stop()
+  kNoMeasurement,     ///< following but no valid measurement was ever received
+  kStaleMeasurement,  ///< measurement older than stale_timeout_s
+  kTargetLost,        ///< following but the measurement says lost / none
+  kSearchTimeout,     ///< search ran out of time
+  kIllConditioned,    ///< interaction matrix rank-deficient or condition too large
+  kInternalFault,     ///< a non-finite command was produced (never sent)
 };
 [[nodiscard]] std::string_view to_string(StopReason r) noexcept;
 
@@ -69,15 +69,15 @@ enum class DepthSource : std::uint8_t { kNone, kBoxHeight, kBoxWidth, kUltrasoni
 [[nodiscard]] std::string_view to_string(DepthSource s) noexcept;
 
 struct StepInput {
-  core::Timestamp now{};                           ///< this step's time (dt from consecutive calls)
-  std::optional<core::Measurement> measurement;    ///< the latest one; may repeat, be stale or absent
-  std::span<const core::RangeReading> ranges;      ///< latest reading of each ultrasonic sensor
-  std::optional<core::Twist> drive_feedback;       ///< measured body twist (encoders)
+  core::Timestamp now{};                         ///< this step's time (dt from consecutive calls)
+  std::optional<core::Measurement> measurement;  ///< the latest one; may repeat, be stale or absent
+  std::span<const core::RangeReading> ranges;    ///< latest reading of each ultrasonic sensor
+  std::optional<core::Twist> drive_feedback;     ///< measured body twist (encoders)
   /// Robot twist since the measurement's capture (odometry/IMU): the corners
   /// are predicted forward by the measurement's age (latency compensation).
   std::optional<core::Twist> ego_motion;
   Intent intent = Intent::kStop;
-  core::Side search_side = core::Side::kUnknown;   ///< for kSearch (re-detector's side)
+  core::Side search_side = core::Side::kUnknown;  ///< for kSearch (re-detector's side)
 };
 
 struct TrackingErrors {
@@ -87,9 +87,9 @@ struct TrackingErrors {
   double bearing_rad = 0.0;               ///< atan of the box centre's x, positive right
   double center_error_px = 0.0;           ///< box centre x minus principal point
   DepthSource depth_source = DepthSource::kNone;
-  double condition = 0.0;                 ///< of the interaction matrix used
-  double integral_linear_m_s = 0.0;       ///< integral part of v (k2 * integral, eq. 35)
-  double integral_angular_rad_s = 0.0;    ///< integral part of w
+  double condition = 0.0;               ///< of the interaction matrix used
+  double integral_linear_m_s = 0.0;     ///< integral part of v (k2 * integral, eq. 35)
+  double integral_angular_rad_s = 0.0;  ///< integral part of w
 };
 
 struct Counters {
@@ -99,9 +99,9 @@ struct Counters {
   std::uint64_t ignored_feedback = 0;      ///< non-finite / absurd twist
   std::uint64_t clock_faults = 0;          ///< now not increasing, or a gap > 10 periods
   std::uint64_t ill_conditioned = 0;
-  std::uint64_t protective_stops = 0;      ///< latches
+  std::uint64_t protective_stops = 0;  ///< latches
   std::uint64_t internal_faults = 0;
-  std::uint64_t wheel_saturations = 0;     ///< output scaled after the rate limiters
+  std::uint64_t wheel_saturations = 0;  ///< output scaled after the rate limiters
 };
 
 struct StepOutput {
@@ -109,7 +109,7 @@ struct StepOutput {
   core::WheelCommand wheels{};  ///< eq. 28 of `twist`; always finite
   StopReason stop_reason = StopReason::kNone;
   Mode mode = Mode::kStopped;
-  bool emergency = false;             ///< this step braked at the emergency rate
+  bool emergency = false;  ///< this step braked at the emergency rate
   bool protective_stop_latched = false;
   TrackingErrors errors{};
   Counters counters{};
@@ -144,8 +144,8 @@ class Controller {
   void accept_inputs(const StepInput& in) noexcept;
   [[nodiscard]] bool obstacle_inside_stop_distance(core::Timestamp now) const noexcept;
   [[nodiscard]] Command servo_law(const StepInput& in, double dt, StepOutput& out) noexcept;
-  [[nodiscard]] double estimate_depth(const Corners& c, bool close_range, core::Timestamp now,
-                                      double dt, DepthSource& source) noexcept;
+  [[nodiscard]] double estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
+                                      DepthSource& source) noexcept;
   void reset_follow_state() noexcept;
   void shape(const Command& c, double dt, StepOutput& out) noexcept;
 
@@ -165,8 +165,8 @@ class Controller {
   AxisLimiter v_;
   AxisLimiter w_;
   Eigen::Vector2d integral_ = Eigen::Vector2d::Zero();  ///< of -J+ e, in (v, w) units * s
-  double depth_m_ = 0.0;          ///< filtered; 0 when unset
-  bool following_ = false;        ///< last step ran the servo law (re-acquisition detection)
+  double depth_m_ = 0.0;                                ///< filtered; 0 when unset
+  bool following_ = false;  ///< last step ran the servo law (re-acquisition detection)
   bool rotating_in_place_ = false;
   bool saturated_v_ = false;
   bool saturated_w_ = false;

@@ -23,8 +23,7 @@ Eigen::Matrix<double, 2, 2> robot_point_interaction(Normalized n, double depth_m
   return point_interaction(n, depth_m) * camera_from_robot;
 }
 
-Jacobian8 corner_interaction(const Corners& c, const CornerDepths& z,
-                             double mount_forward_m) noexcept {
+Jacobian8 corner_interaction(const Corners& c, const CornerDepths& z, double mount_forward_m) noexcept {
   Jacobian8 j;
   for (int i = 0; i < 4; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -33,8 +32,7 @@ Jacobian8 corner_interaction(const Corners& c, const CornerDepths& z,
   return j;
 }
 
-Jacobian4 corner_x_interaction(const Corners& c, const CornerDepths& z,
-                               double mount_forward_m) noexcept {
+Jacobian4 corner_x_interaction(const Corners& c, const CornerDepths& z, double mount_forward_m) noexcept {
   Jacobian4 j;
   for (int i = 0; i < 4; ++i) {
     const auto k = static_cast<std::size_t>(i);

@@ -29,8 +29,7 @@ double AxisLimiter::step(double target, const AxisLimits& lim, double dt_s, bool
   const double reach = std::abs(err) / dt_s;
   const double half = 0.5 * dt_s;
   const double jerk_plan = 0.8 * lim.jerk;
-  const double settle =
-      jerk_plan * (std::sqrt(half * half + 2.0 * std::abs(err) / jerk_plan) - half);
+  const double settle = jerk_plan * (std::sqrt(half * half + 2.0 * std::abs(err) / jerk_plan) - half);
   const double desired = std::copysign(std::min({reach, settle, rate_max}), err);
   rate_ = std::clamp(desired, rate_ - lim.jerk * dt_s, rate_ + lim.jerk * dt_s);
   rate_ = std::clamp(rate_, -std::max(lim.accel, lim.decel), std::max(lim.accel, lim.decel));

@@ -6,11 +6,11 @@
 namespace followd::servo {
 
 struct AxisLimits {
-  double max = 0.0;         ///< |value| limit
-  double accel = 0.0;       ///< |rate| limit while |value| grows
-  double decel = 0.0;       ///< |rate| limit while |value| shrinks
-  double jerk = 0.0;        ///< |d rate / dt| limit (normal mode)
-  double emergency = 0.0;   ///< |rate| limit in emergency mode (toward zero)
+  double max = 0.0;        ///< |value| limit
+  double accel = 0.0;      ///< |rate| limit while |value| grows
+  double decel = 0.0;      ///< |rate| limit while |value| shrinks
+  double jerk = 0.0;       ///< |d rate / dt| limit (normal mode)
+  double emergency = 0.0;  ///< |rate| limit in emergency mode (toward zero)
 };
 
 class AxisLimiter {

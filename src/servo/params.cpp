@@ -4,8 +4,7 @@
 namespace followd::servo {
 
 void describe(core::FieldVisitor& f, ServoParams& p) {
-  f.real("follow_distance_m", p.follow_distance_m, {0.5, 10.0}, "m",
-         "desired distance to the person");
+  f.real("follow_distance_m", p.follow_distance_m, {0.5, 10.0}, "m", "desired distance to the person");
   f.real("follow_band_m", p.follow_band_m, {0.0, 5.0}, "m", "tolerated distance error (paper: 0.5)");
   f.real("person_height_m", p.person_height_m, {0.5, 2.5}, "m",
          "assumed person height: desired box and depth Z = fy*H/h (method.md 3.2)");
@@ -43,12 +42,11 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
   f.real("max_linear_jerk_m_s3", p.max_linear_jerk_m_s3, {0.01, 500.0}, "m/s^3", "jerk limit");
   f.real("max_angular_accel_rad_s2", p.max_angular_accel_rad_s2, {0.01, 50.0}, "rad/s^2",
          "yaw acceleration limit");
-  f.real("max_angular_jerk_rad_s3", p.max_angular_jerk_rad_s3, {0.01, 1000.0}, "rad/s^3",
-         "yaw jerk limit");
+  f.real("max_angular_jerk_rad_s3", p.max_angular_jerk_rad_s3, {0.01, 1000.0}, "rad/s^3", "yaw jerk limit");
   f.real("emergency_decel_m_s2", p.emergency_decel_m_s2, {0.01, 50.0}, "m/s^2",
          "deceleration of fault stops (stale, obstacle); also the obstacle stop distance");
-  f.real("emergency_angular_decel_rad_s2", p.emergency_angular_decel_rad_s2, {0.01, 100.0},
-         "rad/s^2", "yaw deceleration of fault stops");
+  f.real("emergency_angular_decel_rad_s2", p.emergency_angular_decel_rad_s2, {0.01, 100.0}, "rad/s^2",
+         "yaw deceleration of fault stops");
   f.real("max_wheel_rad_s", p.max_wheel_rad_s, {0.1, 500.0}, "rad/s",
          "wheel speed limit; both wheels scale together (eq. 28, curvature kept)");
   f.boolean("allow_reverse", p.allow_reverse, "allow negative forward speed");

@@ -10,15 +10,21 @@ struct ServoParams {
   // --- Target and desired box (method.md 3.3) ---
   /// Desired camera-to-person depth; sets the desired box s* (method.md 3.3, paper: 2 m).
   double follow_distance_m = 2.0;
-  double follow_band_m = 0.5;      ///< tolerated distance error (paper: +-0.5 m)
-  double person_height_m = 1.7;    ///< assumed person height H: desired box and depth Z = fy*H/h
-  double person_width_m = 0.5;     ///< assumed person width: desired box and close-range depth
-  double deadband_distance_m = 0.03;  ///< |depth error| below this counts as on target
+  double follow_band_m = 0.5;            ///< tolerated distance error (paper: +-0.5 m)
+  double person_height_m = 1.7;          ///< assumed person height H: desired box and depth Z = fy*H/h
+  double person_width_m = 0.5;           ///< assumed person width: desired box and close-range depth
+  double deadband_distance_m = 0.03;     ///< |depth error| below this counts as on target
   double deadband_bearing_rad = 0.0015;  ///< |bearing| below this counts as centred (~0.8 px)
 
   // --- PI law (eq. 35) ---
-  double gain_p = 3.0;   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]
-  double gain_i = 2.5;  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]
+  double gain_p = 3.0;  ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///<
+                        ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///<
+                        ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///<
+                        ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]
+  double gain_i = 2.5;  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]
+                        ///< ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2
+                        ///< [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///<
+                        ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]
   /// Conditional integration: an axis integrates only while its error shrinks
   /// slower than this fraction of the robot's own speed on that axis (so the
   /// person's own motion opposes it). Approaching a standing person builds no
@@ -34,23 +40,23 @@ struct ServoParams {
   // --- Depth (method.md 3.2) ---
   double depth_min_m = 0.3;
   double depth_max_m = 15.0;
-  double depth_filter_s = 0.03;       ///< first-order filter time constant on Z
-  double range_fresh_s = 0.2;         ///< ultrasonic reading older than this is not used
-  double range_consistency = 0.25;    ///< ultrasonic used for Z when |range-Z_box| <= this * Z_box
+  double depth_filter_s = 0.03;         ///< first-order filter time constant on Z
+  double range_fresh_s = 0.2;           ///< ultrasonic reading older than this is not used
+  double range_consistency = 0.25;      ///< ultrasonic used for Z when |range-Z_box| <= this * Z_box
   double range_sensor_forward_m = 0.0;  ///< ultrasonic sensors ahead of the wheel axis
-  double range_max_m = 8.0;           ///< readings above this (or negative) are absurd: ignored
+  double range_max_m = 8.0;             ///< readings above this (or negative) are absurd: ignored
 
   // --- Command shaping ---
-  double max_linear_m_s = 1.5;        ///< |v| limit
-  double max_angular_rad_s = 1.5;     ///< |w| limit
+  double max_linear_m_s = 1.5;     ///< |v| limit
+  double max_angular_rad_s = 1.5;  ///< |w| limit
   double max_linear_accel_m_s2 = 1.0;
   double max_linear_decel_m_s2 = 1.5;
   double max_linear_jerk_m_s3 = 5.0;
   double max_angular_accel_rad_s2 = 3.0;
   double max_angular_jerk_rad_s3 = 20.0;
-  double emergency_decel_m_s2 = 3.0;        ///< stops with a fault reason (stale, obstacle)
+  double emergency_decel_m_s2 = 3.0;  ///< stops with a fault reason (stale, obstacle)
   double emergency_angular_decel_rad_s2 = 8.0;
-  double max_wheel_rad_s = 20.0;      ///< both wheels scaled together above this (keeps curvature)
+  double max_wheel_rad_s = 20.0;  ///< both wheels scaled together above this (keeps curvature)
   bool allow_reverse = false;
   double rotate_in_place_bearing_rad = 0.45;  ///< |bearing| above this: v target 0
 
@@ -58,12 +64,12 @@ struct ServoParams {
   double border_margin_px = 2.0;  ///< box within this of the top/bottom border counts as cut off
 
   // --- Safety in the loop ---
-  double rate_hz = 100.0;               ///< nominal loop rate (first-step dt)
-  double stale_timeout_s = 0.5;         ///< measurement older than this: brake
-  double obstacle_latency_s = 0.1;      ///< sensing + actuation latency in the stop distance
-  double obstacle_margin_m = 0.5;       ///< added to the stop distance
-  double search_rate_rad_s = 0.5;       ///< active search turn rate (method.md 2.1)
-  double search_timeout_s = 8.0;        ///< search time before stopping
+  double rate_hz = 100.0;           ///< nominal loop rate (first-step dt)
+  double stale_timeout_s = 0.5;     ///< measurement older than this: brake
+  double obstacle_latency_s = 0.1;  ///< sensing + actuation latency in the stop distance
+  double obstacle_margin_m = 0.5;   ///< added to the stop distance
+  double search_rate_rad_s = 0.5;   ///< active search turn rate (method.md 2.1)
+  double search_timeout_s = 8.0;    ///< search time before stopping
 };
 
 void describe(core::FieldVisitor& f, ServoParams& p);

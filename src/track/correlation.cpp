@@ -6,8 +6,8 @@
 
 namespace followd::track {
 
-void windowed_spectra(const std::vector<cv::Mat>& channels, const cv::Mat& window,
-                      std::vector<cv::Mat>& out, cv::Mat& scratch) {
+void windowed_spectra(const std::vector<cv::Mat>& channels, const cv::Mat& window, std::vector<cv::Mat>& out,
+                      cv::Mat& scratch) {
   out.resize(channels.size());
   for (std::size_t c = 0; c < channels.size(); ++c) {
     cv::multiply(channels[c], window, scratch);
@@ -25,8 +25,7 @@ double spectral_energy(const std::vector<cv::Mat>& spectra) {
 }
 
 void kernel_correlation(const Kernel& kernel, const std::vector<cv::Mat>& xf, double xx,
-                        const std::vector<cv::Mat>& zf, double zz, cv::Mat& kf,
-                        CorrelationScratch& s) {
+                        const std::vector<cv::Mat>& zf, double zz, cv::Mat& kf, CorrelationScratch& s) {
   const cv::Size size = zf.front().size();
   s.sum.create(size, CV_32FC2);
   s.sum.setTo(cv::Scalar::all(0));
@@ -74,8 +73,7 @@ void train_alpha(const cv::Mat& yf, const cv::Mat& kf, double lambda, cv::Mat& a
   }
 }
 
-void response_map(const cv::Mat& alphaf, const cv::Mat& kzf, cv::Mat& response,
-                  cv::Mat& scratch) {
+void response_map(const cv::Mat& alphaf, const cv::Mat& kzf, cv::Mat& response, cv::Mat& scratch) {
   cv::mulSpectrums(alphaf, kzf, scratch, 0, false);
   cv::dft(scratch, response, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
 }

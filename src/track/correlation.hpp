@@ -19,8 +19,8 @@ struct Kernel {
 };
 
 /// Windowed channels -> spectra: out[c] = DFT(window .* channels[c]).
-void windowed_spectra(const std::vector<cv::Mat>& channels, const cv::Mat& window,
-                      std::vector<cv::Mat>& out, cv::Mat& scratch);
+void windowed_spectra(const std::vector<cv::Mat>& channels, const cv::Mat& window, std::vector<cv::Mat>& out,
+                      cv::Mat& scratch);
 
 /// Sum over channels of |X|^2 / N: by Parseval the squared norm of the signal.
 [[nodiscard]] double spectral_energy(const std::vector<cv::Mat>& spectra);
@@ -34,15 +34,13 @@ struct CorrelationScratch {
 /// Kernel correlation of z against x, returned as its spectrum `kf`
 /// (k^{xz} of method.md 1.1). xx and zz are spectral_energy() of x and z.
 void kernel_correlation(const Kernel& kernel, const std::vector<cv::Mat>& xf, double xx,
-                        const std::vector<cv::Mat>& zf, double zz, cv::Mat& kf,
-                        CorrelationScratch& s);
+                        const std::vector<cv::Mat>& zf, double zz, cv::Mat& kf, CorrelationScratch& s);
 
 /// alpha^ = y^ / (k^ + lambda), element-wise complex.
 void train_alpha(const cv::Mat& yf, const cv::Mat& kf, double lambda, cv::Mat& alphaf);
 
 /// response = real(IDFT(alpha^ .* k^)).
-void response_map(const cv::Mat& alphaf, const cv::Mat& kzf, cv::Mat& response,
-                  cv::Mat& scratch);
+void response_map(const cv::Mat& alphaf, const cv::Mat& kzf, cv::Mat& response, cv::Mat& scratch);
 
 /// Gaussian regression target peaked at zero shift (wrapping), as its spectrum.
 [[nodiscard]] cv::Mat gaussian_label_spectrum(cv::Size grid, double sigma_cells);

@@ -21,9 +21,8 @@ std::unique_ptr<Tracker> make_tracker(const std::string& name, const TrackerPara
 }
 
 std::vector<std::string> tracker_names() {
-  return {"followd",     "followd-notcb",    "followd-noscale", "opencv-kcf",
-          "opencv-kcf0", "opencv-csrt",      "opencv-mosse",    "opencv-medianflow",
-          "opencv-mil",  "opencv-tld"};
+  return {"followd",     "followd-notcb", "followd-noscale",   "opencv-kcf", "opencv-kcf0",
+          "opencv-csrt", "opencv-mosse",  "opencv-medianflow", "opencv-mil", "opencv-tld"};
 }
 
 }  // namespace followd::track

@@ -13,8 +13,7 @@
 namespace followd::track {
 
 /// nullptr for an unknown name.
-[[nodiscard]] std::unique_ptr<Tracker> make_tracker(const std::string& name,
-                                                    const TrackerParams& params);
+[[nodiscard]] std::unique_ptr<Tracker> make_tracker(const std::string& name, const TrackerParams& params);
 /// Every name make_tracker() knows.
 [[nodiscard]] std::vector<std::string> tracker_names();
 

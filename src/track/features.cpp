@@ -9,9 +9,9 @@
 namespace followd::track {
 namespace {
 
-constexpr int kSensitiveBins = 18;   // 0..360 degrees, 20 degrees each
-constexpr int kInsensitiveBins = 9;  // 0..180 degrees
-constexpr float kTruncation = 0.2F;  // Felzenszwalb's clipping of normalised bins
+constexpr int kSensitiveBins = 18;        // 0..360 degrees, 20 degrees each
+constexpr int kInsensitiveBins = 9;       // 0..180 degrees
+constexpr float kTruncation = 0.2F;       // Felzenszwalb's clipping of normalised bins
 constexpr float kTextureScale = 0.2357F;  // 1/sqrt(18): texture channels in the same range
 
 // Gradient of the colour channel with the largest magnitude at (x, y).
@@ -111,8 +111,8 @@ void fhog_channels(cv::Size grid, const std::vector<float>& hist, std::vector<fl
       int k = 0;
       for (int dr = -1; dr <= 0; ++dr) {
         for (int dc = -1; dc <= 0; ++dc) {
-          const float s = energy(r + dr, c + dc) + energy(r + dr, c + dc + 1) +
-                          energy(r + dr + 1, c + dc) + energy(r + dr + 1, c + dc + 1);
+          const float s = energy(r + dr, c + dc) + energy(r + dr, c + dc + 1) + energy(r + dr + 1, c + dc) +
+                          energy(r + dr + 1, c + dc + 1);
           n[k++] = 1.0F / std::sqrt(s + kEps);
         }
       }
@@ -141,8 +141,8 @@ void fhog_channels(cv::Size grid, const std::vector<float>& hist, std::vector<fl
   }
 }
 
-void colour_channels(const cv::Mat& patch, cv::Size grid, int cell, float weight,
-                     std::vector<cv::Mat>& out, FhogScratch& s) {
+void colour_channels(const cv::Mat& patch, cv::Size grid, int cell, float weight, std::vector<cv::Mat>& out,
+                     FhogScratch& s) {
   const cv::Mat inner = patch(cv::Rect(1, 1, grid.width * cell, grid.height * cell));
   cv::cvtColor(inner, s.lab, cv::COLOR_BGR2Lab);
   cv::resize(s.lab, s.lab_cells, grid, 0.0, 0.0, cv::INTER_AREA);

@@ -17,15 +17,13 @@ struct FeatureConfig {
   int cell_px = 4;
   bool use_colour = true;
   float colour_weight = 0.5F;
-  [[nodiscard]] int channels() const noexcept {
-    return kFhogChannels + (use_colour ? kColourChannels : 0);
-  }
+  [[nodiscard]] int channels() const noexcept { return kFhogChannels + (use_colour ? kColourChannels : 0); }
 };
 
 /// Scratch space for fhog(); keep one per thread.
 struct FhogScratch {
-  std::vector<float> hist;   // cells x 18 orientation bins
-  std::vector<float> norm;   // cells: gradient energy
+  std::vector<float> hist;  // cells x 18 orientation bins
+  std::vector<float> norm;  // cells: gradient energy
   cv::Mat lab;
   cv::Mat lab_cells;
 };

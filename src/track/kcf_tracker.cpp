@@ -92,26 +92,30 @@ bool KcfTracker::accept_frame(const cv::Mat& frame, cv::Mat& bgr) const {
   if (frame.empty() || frame.depth() != CV_8U || frame.cols < 8 || frame.rows < 8) return false;
   if (has_target_ && frame.size() != frame_size_) return false;
   switch (frame.channels()) {
-    case 3: bgr = frame; return true;
-    case 1: cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR); return true;
-    case 4: cv::cvtColor(frame, bgr, cv::COLOR_BGRA2BGR); return true;
-    default: return false;
+    case 3:
+      bgr = frame;
+      return true;
+    case 1:
+      cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR);
+      return true;
+    case 4:
+      cv::cvtColor(frame, bgr, cv::COLOR_BGRA2BGR);
+      return true;
+    default:
+      return false;
   }
 }
 
 core::Box KcfTracker::current_box() const {
-  return core::Box::from_center(center_, base_target_px_.width * scale_,
-                                base_target_px_.height * scale_);
+  return core::Box::from_center(center_, base_target_px_.width * scale_, base_target_px_.height * scale_);
 }
 
 cv::Size2d KcfTracker::window_at(double scale) const {
-  return {base_target_px_.width * scale * params_.padding,
-          base_target_px_.height * scale * params_.padding};
+  return {base_target_px_.width * scale * params_.padding, base_target_px_.height * scale * params_.padding};
 }
 
 void KcfTracker::setup_geometry(const core::Box& box) {
-  base_target_px_ = {std::max(box.w_px, params_.min_target_px),
-                     std::max(box.h_px, params_.min_target_px)};
+  base_target_px_ = {std::max(box.w_px, params_.min_target_px), std::max(box.h_px, params_.min_target_px)};
   scale_ = 1.0;
   center_ = box.center();
   const cv::Size2d window = window_at(1.0);
@@ -128,8 +132,8 @@ void KcfTracker::setup_geometry(const core::Box& box) {
   yf_ = label_spectrum(params_, grid_);
 }
 
-void KcfTracker::sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px,
-                        cv::Size grid, Scratch& s) const {
+void KcfTracker::sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid,
+                        Scratch& s) const {
   const int cell = features_.cell_px;
   const cv::Size patch_size(grid.width * cell + 2, grid.height * cell + 2);
   const double sx = window_px.width / (grid.width * cell);
@@ -142,8 +146,7 @@ void KcfTracker::sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d wind
     // avoid aliasing in the gradients.
     const cv::Size src(std::max(1, static_cast<int>(std::lround(patch_size.width * sx))),
                        std::max(1, static_cast<int>(std::lround(patch_size.height * sy))));
-    cv::getRectSubPix(bgr, src, cv::Point2f(static_cast<float>(cx), static_cast<float>(cy)),
-                      s.resized);
+    cv::getRectSubPix(bgr, src, cv::Point2f(static_cast<float>(cx), static_cast<float>(cy)), s.resized);
     cv::resize(s.resized, s.patch, patch_size, 0.0, 0.0, cv::INTER_AREA);
   } else {
     const cv::Matx23d m(sx, 0.0, cx - sx * 0.5 * (patch_size.width - 1), 0.0, sy,
@@ -154,9 +157,8 @@ void KcfTracker::sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d wind
   extract_features(s.patch, grid, features_, s.feats, s.fhog);
 }
 
-KcfTracker::Detection KcfTracker::detect_at(const FilterModel& m, const cv::Mat& bgr,
-                                            core::Point2 center, cv::Size2d window_px,
-                                            Scratch& s) const {
+KcfTracker::Detection KcfTracker::detect_at(const FilterModel& m, const cv::Mat& bgr, core::Point2 center,
+                                            cv::Size2d window_px, Scratch& s) const {
   sample(bgr, center, window_px, m.grid, s);
   windowed_spectra(s.feats, m.window, s.zf, s.tmp);
   const double zz = spectral_energy(s.zf);
@@ -237,11 +239,9 @@ bool KcfTracker::init(const cv::Mat& frame, const core::Box& box) {
   try {
     cv::Mat& bgr = scratch_->bgr;
     if (!accept_frame(frame, bgr) || !box.valid()) return false;
-    const core::Box image{0.0, 0.0, static_cast<double>(frame.cols),
-                          static_cast<double>(frame.rows)};
+    const core::Box image{0.0, 0.0, static_cast<double>(frame.cols), static_cast<double>(frame.rows)};
     // The box must overlap the image; it may cross the border.
-    if (box.right_px() <= 0.0 || box.bottom_px() <= 0.0 || box.x_px >= image.w_px ||
-        box.y_px >= image.h_px) {
+    if (box.right_px() <= 0.0 || box.bottom_px() <= 0.0 || box.x_px >= image.w_px || box.y_px >= image.h_px) {
       return false;
     }
     frame_size_ = frame.size();
@@ -321,16 +321,14 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
     // mean of confident peaks catches a sudden drop (occlusion) on targets
     // whose peaks are low anyway.
     const double ratio = p.value / std::max(peak_mean_, 1e-6);
-    r.lost = p.psr < params_.psr_lost || p.value < params_.peak_lost ||
-             ratio < params_.peak_ratio_lost;
+    r.lost = p.psr < params_.psr_lost || p.value < params_.peak_lost || ratio < params_.peak_ratio_lost;
     // Adaptive learning rate: no update on low confidence, the full rate when
     // both PSR and peak ratio are high, linear in between.
     const auto ramp = [](double v, double lo, double hi) {
       return hi > lo ? std::clamp((v - lo) / (hi - lo), 0.0, 1.0) : (v >= lo ? 1.0 : 0.0);
     };
-    const double trust =
-        std::min(ramp(p.psr, params_.psr_update_min, params_.psr_full_update),
-                 ramp(ratio, params_.peak_ratio_update_min, params_.peak_ratio_full_update));
+    const double trust = std::min(ramp(p.psr, params_.psr_update_min, params_.psr_full_update),
+                                  ramp(ratio, params_.peak_ratio_update_min, params_.peak_ratio_full_update));
     if (trust > 0.0 && !r.lost) {
       train(s.bgr, params_.learning_rate * trust);
       peak_mean_ += params_.peak_mean_rate * (p.value - peak_mean_);
@@ -346,13 +344,13 @@ FilterModel KcfTracker::model() const { return model_.clone(); }
 
 cv::Mat KcfTracker::mask() const { return model_.mask.clone(); }
 
-KcfTracker::Probe KcfTracker::probe(const FilterModel& m, const cv::Mat& frame,
-                                    core::Point2 center, double target_h_px) const {
+KcfTracker::Probe KcfTracker::probe(const FilterModel& m, const cv::Mat& frame, core::Point2 center,
+                                    double target_h_px) const {
   Probe out;
   try {
-    if (!m.valid() || static_cast<int>(m.x_hat.size()) != features_.channels() ||
-        !(target_h_px > 0.0) || !std::isfinite(target_h_px) || m.target_px.height <= 0.0 ||
-        !std::isfinite(center.x_px) || !std::isfinite(center.y_px)) {
+    if (!m.valid() || static_cast<int>(m.x_hat.size()) != features_.channels() || !(target_h_px > 0.0) ||
+        !std::isfinite(target_h_px) || m.target_px.height <= 0.0 || !std::isfinite(center.x_px) ||
+        !std::isfinite(center.y_px)) {
       return out;
     }
     Scratch s;
@@ -365,8 +363,7 @@ KcfTracker::Probe KcfTracker::probe(const FilterModel& m, const cv::Mat& frame,
       return out;
     }
     const double f = target_h_px / m.target_px.height;
-    const Detection d =
-        detect_at(m, s.bgr, center, {m.window_px.width * f, m.window_px.height * f}, s);
+    const Detection d = detect_at(m, s.bgr, center, {m.window_px.width * f, m.window_px.height * f}, s);
     out.peak = d.peak.value;
     out.psr = d.peak.psr;
     out.offset_px = {d.peak.dx_cells, d.peak.dy_cells};

@@ -75,10 +75,9 @@ class KcfTracker final : public Tracker {
   [[nodiscard]] bool accept_frame(const cv::Mat& frame, cv::Mat& bgr) const;
   [[nodiscard]] core::Box current_box() const;
   [[nodiscard]] cv::Size2d window_at(double scale) const;
-  Detection detect_at(const FilterModel& m, const cv::Mat& bgr, core::Point2 center,
-                      cv::Size2d window_px, Scratch& s) const;
-  void sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid,
-              Scratch& s) const;
+  Detection detect_at(const FilterModel& m, const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px,
+                      Scratch& s) const;
+  void sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid, Scratch& s) const;
   void train(const cv::Mat& bgr, double rate);
   void setup_geometry(const core::Box& box);
   void reset_mask();

@@ -40,8 +40,8 @@ class PeerBase : public Tracker {
     if (!ready_ || frame.empty() || frame.size() != size_) return r;
     try {
       cv::Rect2d out;
-      if (do_update(frame, out) && out.width > 0.0 && out.height > 0.0 &&
-          std::isfinite(out.x) && std::isfinite(out.y)) {
+      if (do_update(frame, out) && out.width > 0.0 && out.height > 0.0 && std::isfinite(out.x) &&
+          std::isfinite(out.y)) {
         r.box = to_box(out);
         r.peak = 1.0;
         r.lost = false;
@@ -97,9 +97,7 @@ class LegacyPeer final : public PeerBase {
     tracker_ = create_();
     return tracker_->init(frame, box);
   }
-  bool do_update(const cv::Mat& frame, cv::Rect2d& box) override {
-    return tracker_->update(frame, box);
-  }
+  bool do_update(const cv::Mat& frame, cv::Rect2d& box) override { return tracker_->update(frame, box); }
   std::function<cv::Ptr<cv::legacy::Tracker>()> create_;
   cv::Ptr<cv::legacy::Tracker> tracker_;
 };
@@ -127,8 +125,7 @@ std::unique_ptr<Tracker> make_opencv_peer(const std::string& name) {
     return std::make_unique<LegacyPeer>(name, [] { return cv::legacy::TrackerMOSSE::create(); });
   }
   if (name == "opencv-medianflow") {
-    return std::make_unique<LegacyPeer>(name,
-                                        [] { return cv::legacy::TrackerMedianFlow::create(); });
+    return std::make_unique<LegacyPeer>(name, [] { return cv::legacy::TrackerMedianFlow::create(); });
   }
   if (name == "opencv-tld") {
     return std::make_unique<LegacyPeer>(name, [] { return cv::legacy::TrackerTLD::create(); });

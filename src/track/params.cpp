@@ -20,8 +20,7 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
   std::string kernel = p.kernel == KernelType::polynomial ? "polynomial"
                        : p.kernel == KernelType::linear   ? "linear"
                                                           : "gaussian";
-  f.choice("kernel", kernel, {"gaussian", "polynomial", "linear"},
-           "correlation kernel (paper eq. 20)");
+  f.choice("kernel", kernel, {"gaussian", "polynomial", "linear"}, "correlation kernel (paper eq. 20)");
   p.kernel = kernel == "polynomial" ? KernelType::polynomial
              : kernel == "linear"   ? KernelType::linear
                                     : KernelType::gaussian;
@@ -34,10 +33,8 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
   f.real("learning_rate", p.learning_rate, {0.0, 1.0}, "1", "model interpolation factor (1.1)");
   f.real("psr_update_min", p.psr_update_min, {0.0, 100.0}, "1",
          "no model update below this PSR (occlusion guard)");
-  f.real("psr_full_update", p.psr_full_update, {0.0, 100.0}, "1",
-         "full learning rate from this PSR up");
-  f.check(p.psr_update_min <= p.psr_full_update, "psr_update_min",
-          "must not exceed psr_full_update");
+  f.real("psr_full_update", p.psr_full_update, {0.0, 100.0}, "1", "full learning rate from this PSR up");
+  f.check(p.psr_update_min <= p.psr_full_update, "psr_update_min", "must not exceed psr_full_update");
   f.real("psr_lost", p.psr_lost, {0.0, 100.0}, "1", "PSR below this: target lost (2.1)");
   f.real("peak_lost", p.peak_lost, {0.0, 1.0}, "1", "response peak below this: target lost (2.1)");
   f.real("peak_ratio_lost", p.peak_ratio_lost, {0.0, 1.0}, "1",

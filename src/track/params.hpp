@@ -14,41 +14,44 @@ enum class KernelType { gaussian, polynomial, linear };
 
 struct TrackerParams {
   // --- KCF (method.md 1.1, paper eq. 8-21) ---
-  double padding = 2.5;                ///< sample window side / target side (1.1)
-  std::int64_t cell_px = 4;            ///< fHOG cell side (1.1)
-  std::int64_t max_template_cells = 1600;  ///< cap on the feature grid area; bigger windows are resampled down
-  std::int64_t min_template_cells = 300;   ///< floor on the feature grid area; smaller windows are resampled up
-  bool use_colour = true;              ///< add Lab colour channels to the 31 fHOG channels (1.1)
-  double colour_weight = 0.5;          ///< scale of the colour channels relative to fHOG
+  double padding = 2.5;      ///< sample window side / target side (1.1)
+  std::int64_t cell_px = 4;  ///< fHOG cell side (1.1)
+  std::int64_t max_template_cells =
+      1600;  ///< cap on the feature grid area; bigger windows are resampled down
+  std::int64_t min_template_cells =
+      300;                     ///< floor on the feature grid area; smaller windows are resampled up
+  bool use_colour = true;      ///< add Lab colour channels to the 31 fHOG channels (1.1)
+  double colour_weight = 0.5;  ///< scale of the colour channels relative to fHOG
   KernelType kernel = KernelType::gaussian;  ///< config words "gaussian", "polynomial", "linear"
-  double kernel_sigma = 0.5;           ///< Gaussian kernel width sigma_k (1.1)
-  double poly_a = 1.0;                 ///< polynomial kernel (x.z/N + a)^b
+  double kernel_sigma = 0.5;                 ///< Gaussian kernel width sigma_k (1.1)
+  double poly_a = 1.0;                       ///< polynomial kernel (x.z/N + a)^b
   double poly_b = 2.0;
-  double output_sigma_factor = 0.1;    ///< label sigma = sqrt(w h) * factor / cell (1.1)
-  double lambda = 1e-4;                ///< ridge regulariser (1.1)
-  double learning_rate = 0.02;         ///< model interpolation factor (1.1)
+  double output_sigma_factor = 0.1;  ///< label sigma = sqrt(w h) * factor / cell (1.1)
+  double lambda = 1e-4;              ///< ridge regulariser (1.1)
+  double learning_rate = 0.02;       ///< model interpolation factor (1.1)
   // --- confidence (1.1, 2.1) ---
-  double psr_update_min = 4.0;         ///< below this PSR the model is not updated (occlusion guard)
-  double psr_full_update = 6.0;        ///< at or above this PSR the full learning rate applies
-  double psr_lost = 4.0;               ///< PSR below this: lost
-  double peak_lost = 0.1;              ///< response peak below this: lost
-  double peak_ratio_lost = 0.5;        ///< peak below this fraction of its running mean: lost
-  double peak_ratio_update_min = 0.5;  ///< no model update below this peak ratio
+  double psr_update_min = 4.0;           ///< below this PSR the model is not updated (occlusion guard)
+  double psr_full_update = 6.0;          ///< at or above this PSR the full learning rate applies
+  double psr_lost = 4.0;                 ///< PSR below this: lost
+  double peak_lost = 0.1;                ///< response peak below this: lost
+  double peak_ratio_lost = 0.5;          ///< peak below this fraction of its running mean: lost
+  double peak_ratio_update_min = 0.5;    ///< no model update below this peak ratio
   double peak_ratio_full_update = 0.75;  ///< full learning rate from this peak ratio up
-  double peak_mean_rate = 0.05;        ///< running mean of confident peaks: interpolation factor
+  double peak_mean_rate = 0.05;          ///< running mean of confident peaks: interpolation factor
   std::int64_t psr_exclusion_cells = 2;  ///< sidelobe excludes a (2r+1)^2 window around the peak
   // --- screening mask (1.2, 1.3) ---
-  bool use_tcb_mask = true;            ///< multiply the window by the TCB screening mask m_p (1.3)
-  double mask_floor = 0.5;             ///< mask weight outside the band (1.3 step 6); 0.25 measured worse
-  bool tcb_extract = false;            ///< extract the TCB from D_F; false: the person-shaped prior only (extraction measured worse, see README)
-  TcbParams tcb;                       ///< [tracker.tcb]: stability map and TCB (1.2, 1.3)
+  bool use_tcb_mask = true;  ///< multiply the window by the TCB screening mask m_p (1.3)
+  double mask_floor = 0.5;   ///< mask weight outside the band (1.3 step 6); 0.25 measured worse
+  bool tcb_extract = false;  ///< extract the TCB from D_F; false: the person-shaped prior only (extraction
+                             ///< measured worse, see README)
+  TcbParams tcb;             ///< [tracker.tcb]: stability map and TCB (1.2, 1.3)
   // --- scale (1.4, paper eq. 22) ---
-  bool use_scale = true;               ///< quadratic-fit scale estimate (1.4)
-  std::int64_t num_scales = 3;         ///< responses evaluated per frame, odd, >= 3 (eq. 22)
-  double scale_step = 1.04;            ///< ratio between neighbouring scales
-  double scale_guard = 0.2;            ///< fitted scale more than this fraction off: use the best sample (1.4)
-  double scale_learning = 0.6;         ///< smoothing of the scale estimate (1 = take the fit)
-  double min_target_px = 6.0;          ///< boxes thinner than this are widened for sampling
+  bool use_scale = true;        ///< quadratic-fit scale estimate (1.4)
+  std::int64_t num_scales = 3;  ///< responses evaluated per frame, odd, >= 3 (eq. 22)
+  double scale_step = 1.04;     ///< ratio between neighbouring scales
+  double scale_guard = 0.2;     ///< fitted scale more than this fraction off: use the best sample (1.4)
+  double scale_learning = 0.6;  ///< smoothing of the scale estimate (1 = take the fit)
+  double min_target_px = 6.0;   ///< boxes thinner than this are widened for sampling
 };
 
 void describe(core::FieldVisitor& f, TrackerParams& p);

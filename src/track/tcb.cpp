@@ -12,7 +12,8 @@ namespace followd::track {
 void describe(core::FieldVisitor& f, TcbParams& p) {
   f.integer("history_frames", p.history_frames, {0, 10}, "frames", "frames of the time term (eq. 1, 3)");
   f.real("time_weight", p.time_weight, {0.0, 10.0}, "1", "time term weight against the scale term (eq. 3)");
-  f.real("ridge_quantile", p.ridge_quantile, {0.0, 1.0}, "1", "ridge points lie above this quantile of D_F (1.3)");
+  f.real("ridge_quantile", p.ridge_quantile, {0.0, 1.0}, "1",
+         "ridge points lie above this quantile of D_F (1.3)");
   f.real("sector_radius_factor", p.sector_radius_factor, {1.0, 5.0}, "1",
          "r_phi = factor * distance to the nearest ridge point (1.3, paper 3r/2)");
   f.integer("length_levels", p.length_levels, {1, 10}, "1", "chain length levels (eq. 5)");
@@ -24,8 +25,7 @@ void describe(core::FieldVisitor& f, TcbParams& p) {
          "per-frame update: search range along normals (1.3 step 5)");
   f.real("min_area_fraction", p.min_area_fraction, {0.0, 1.0}, "1",
          "an extracted region covers at least this fraction of the box");
-  f.real("max_area_fraction", p.max_area_fraction, {1.0, 10.0}, "1",
-         "and at most this multiple of the box");
+  f.real("max_area_fraction", p.max_area_fraction, {1.0, 10.0}, "1", "and at most this multiple of the box");
   f.real("smooth_units", p.smooth_units, {0.0, 10.0}, "half cells", "mask smoothing sigma (1.3 step 6)");
 }
 
@@ -106,9 +106,8 @@ std::vector<cv::Point2f> ridge_points(const cv::Mat& df, double quantile) {
 }
 
 // Step 2: a chain from `start` turning around `centre` in direction `dir`.
-std::vector<cv::Point2f> grow_chain(const cv::Mat& df, const std::vector<cv::Point2f>& pts,
-                                    std::size_t start, float dir, cv::Point2f centre,
-                                    double radius_factor) {
+std::vector<cv::Point2f> grow_chain(const cv::Mat& df, const std::vector<cv::Point2f>& pts, std::size_t start,
+                                    float dir, cv::Point2f centre, double radius_factor) {
   std::vector<char> used(pts.size(), 0);
   std::vector<cv::Point2f> chain{pts[start]};
   used[start] = 1;
@@ -305,8 +304,8 @@ void update_band(const cv::Mat& df, const TcbParams& p, ContourBand& band) {
     const cv::Point2f n = normal_at(band.curve, i);
     float best_v = at_clamped(df, q.x, q.y);
     float best_t = 0.0F;
-    for (float t = -static_cast<float>(p.normal_search_units);
-         t <= static_cast<float>(p.normal_search_units); t += 0.5F) {
+    for (float t = -static_cast<float>(p.normal_search_units); t <= static_cast<float>(p.normal_search_units);
+         t += 0.5F) {
       const float v = at_clamped(df, q.x + t * n.x, q.y + t * n.y);
       if (v > best_v) {
         best_v = v;

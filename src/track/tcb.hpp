@@ -18,13 +18,15 @@ struct TcbParams {
   double ridge_quantile = 0.7;        ///< ridge points: local maxima of D_F above this quantile (1.3 step 1)
   double sector_radius_factor = 1.5;  ///< r_phi = factor * r, r the nearest ridge distance (1.3 step 2)
   std::int64_t length_levels = 3;     ///< length levels between L_min and L_max (eq. 5)
-  double band_level = 0.5;            ///< epsilon_D: band grows along normals while D_F >= level * ridge value (1.3 step 4)
-  double min_band_units = 1.0;        ///< epsilon_w: band width floor, work units (half cells)
-  std::int64_t reextract_frames = 10; ///< full extraction every k frames, normal update in between (1.3 step 5)
-  double normal_search_units = 2.0;   ///< update: search range along normals (1.3 step 5)
-  double min_area_fraction = 0.3;     ///< an extracted region must cover this fraction of the target box
-  double max_area_fraction = 2.0;     ///< ... and at most this multiple
-  double smooth_units = 1.0;          ///< Gaussian smoothing of the mask (1.3 step 6)
+  double band_level =
+      0.5;  ///< epsilon_D: band grows along normals while D_F >= level * ridge value (1.3 step 4)
+  double min_band_units = 1.0;  ///< epsilon_w: band width floor, work units (half cells)
+  std::int64_t reextract_frames =
+      10;  ///< full extraction every k frames, normal update in between (1.3 step 5)
+  double normal_search_units = 2.0;  ///< update: search range along normals (1.3 step 5)
+  double min_area_fraction = 0.3;    ///< an extracted region must cover this fraction of the target box
+  double max_area_fraction = 2.0;    ///< ... and at most this multiple
+  double smooth_units = 1.0;         ///< Gaussian smoothing of the mask (1.3 step 6)
 };
 
 void describe(core::FieldVisitor& f, TcbParams& p);
@@ -56,15 +58,14 @@ struct ContourBand {
 [[nodiscard]] ContourBand prior_band(cv::Size work, cv::Size2d target);
 
 /// Full extraction (1.3 steps 1-4); false when no chain passes the rules.
-[[nodiscard]] bool extract_band(const cv::Mat& df, cv::Size2d target, const TcbParams& p,
-                                ContourBand& out);
+[[nodiscard]] bool extract_band(const cv::Mat& df, cv::Size2d target, const TcbParams& p, ContourBand& out);
 
 /// Per-frame update (1.3 step 5): each curve point moves to the strongest
 /// D_F along its normal within the search range.
 void update_band(const cv::Mat& df, const TcbParams& p, ContourBand& band);
 
 /// m_p on the feature grid: 1 inside, falling across the band to `floor`.
-[[nodiscard]] cv::Mat render_mask(const ContourBand& band, cv::Size work, cv::Size grid,
-                                  double floor, double smooth_units);
+[[nodiscard]] cv::Mat render_mask(const ContourBand& band, cv::Size work, cv::Size grid, double floor,
+                                  double smooth_units);
 
 }  // namespace followd::track

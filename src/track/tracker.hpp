@@ -13,10 +13,10 @@
 namespace followd::track {
 
 struct TrackResult {
-  core::Box box{};     ///< best estimate (last good box when lost)
-  double peak = 0.0;   ///< correlation peak value (method.md 1.1)
-  double psr = 0.0;    ///< peak-to-sidelobe ratio
-  bool lost = false;   ///< the tracker itself considers the target lost
+  core::Box box{};    ///< best estimate (last good box when lost)
+  double peak = 0.0;  ///< correlation peak value (method.md 1.1)
+  double psr = 0.0;   ///< peak-to-sidelobe ratio
+  bool lost = false;  ///< the tracker itself considers the target lost
 };
 
 class Tracker {

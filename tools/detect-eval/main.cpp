@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -102,8 +102,8 @@ double percentile(std::vector<double> v, double q) {
 int main(int argc, char** argv) {
   CLI::App app{"followd-detect-eval: people detector precision/recall and timing"};
   std::string video = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
-  std::string gt_path = std::string(FOLLOWD_DATA_DIR_DEFAULT) +
-                        "/_pedestrian_videos/MOT15-PETS09-S2L1/gt.txt";
+  std::string gt_path =
+      std::string(FOLLOWD_DATA_DIR_DEFAULT) + "/_pedestrian_videos/MOT15-PETS09-S2L1/gt.txt";
   std::string mode = "full";
   std::string json_path;
   int every = 5;
@@ -124,8 +124,7 @@ int main(int argc, char** argv) {
   app.add_option("--hit-threshold", dp.hit_threshold, "SVM margin threshold");
   app.add_option("--stride", dp.stride_px, "window stride px (multiple of 4)");
   app.add_option("--max-size-ratio", max_size_ratio, "region mode: size range around the known height");
-  app.add_option("--region-heights", region_heights,
-                 "region mode: region side = this many person heights");
+  app.add_option("--region-heights", region_heights, "region mode: region side = this many person heights");
   app.add_option("--json", json_path, "write the figures as JSON");
   CLI11_PARSE(app, argc, argv);
 
@@ -168,8 +167,7 @@ int main(int argc, char** argv) {
     if (mode == "full") {
       const auto t0 = std::chrono::steady_clock::now();
       detector.detect(resized, {cv::Rect(0, 0, resized.cols, resized.rows), 0.0}, dets);
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                       .count());
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       score(dets, all, counts);
       continue;
     }
@@ -184,8 +182,7 @@ int main(int argc, char** argv) {
       const cv::Rect clipped = roi & cv::Rect(0, 0, resized.cols, resized.rows);
       const auto t0 = std::chrono::steady_clock::now();
       detector.detect(resized, {roi, target.box.h_px}, dets);
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                       .count());
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       std::vector<const GtBox*> inside;
       for (const auto* g : all) {
         const auto gc = g->box.center();
@@ -215,25 +212,25 @@ int main(int argc, char** argv) {
                             ? static_cast<double>(counts.tp) / static_cast<double>(counts.tp + counts.fn)
                             : 0.0;
   const auto plan = detector.plan({cv::Rect(), 0.0});
-  nlohmann::json j = {{"mode", mode},
-                      {"frames", frames_used},
-                      {"frame_size", {static_cast<int>(native_w * sx), static_cast<int>(native_h * sy)}},
-                      {"passes", ms.size()},
-                      {"upscale", plan.resize},
-                      {"scale_step", dp.scale_step},
-                      {"max_levels", dp.max_levels},
-                      {"hit_threshold", dp.hit_threshold},
-                      {"stride_px", dp.stride_px},
-                      {"tp", counts.tp},
-                      {"fp", counts.fp},
-                      {"fn", counts.fn},
-                      {"precision", precision},
-                      {"recall", recall},
-                      {"target_recall", targets > 0 ? static_cast<double>(targets_found) /
-                                                        static_cast<double>(targets)
-                                                  : recall},
-                      {"ms_per_pass_p50", percentile(ms, 0.5)},
-                      {"ms_per_pass_p95", percentile(ms, 0.95)}};
+  nlohmann::json j = {
+      {"mode", mode},
+      {"frames", frames_used},
+      {"frame_size", {static_cast<int>(native_w * sx), static_cast<int>(native_h * sy)}},
+      {"passes", ms.size()},
+      {"upscale", plan.resize},
+      {"scale_step", dp.scale_step},
+      {"max_levels", dp.max_levels},
+      {"hit_threshold", dp.hit_threshold},
+      {"stride_px", dp.stride_px},
+      {"tp", counts.tp},
+      {"fp", counts.fp},
+      {"fn", counts.fn},
+      {"precision", precision},
+      {"recall", recall},
+      {"target_recall",
+       targets > 0 ? static_cast<double>(targets_found) / static_cast<double>(targets) : recall},
+      {"ms_per_pass_p50", percentile(ms, 0.5)},
+      {"ms_per_pass_p95", percentile(ms, 0.95)}};
   std::printf("%s\n", j.dump(2).c_str());
   if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << '\n';
   return 0;

@@ -12,9 +12,9 @@ namespace followd::eval {
 struct EvalOptions {
   std::vector<std::string> trackers;
   std::vector<std::string> sequence_dirs;
-  std::string json_path;   ///< empty: no JSON
-  std::string plots_dir;   ///< empty: no plots
-  std::string boxes_dir;   ///< empty: no per-frame boxes
+  std::string json_path;  ///< empty: no JSON
+  std::string plots_dir;  ///< empty: no plots
+  std::string boxes_dir;  ///< empty: no per-frame boxes
   track::TrackerParams params;
 };
 

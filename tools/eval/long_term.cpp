@@ -31,9 +31,7 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-core::Box in_crop(const core::Box& b, int offset) {
-  return {b.x_px - offset, b.y_px, b.w_px, b.h_px};
-}
+core::Box in_crop(const core::Box& b, int offset) { return {b.x_px - offset, b.y_px, b.w_px, b.h_px}; }
 
 bool fully_outside(const core::Box& b, int offset, int crop_w) {
   return b.right_px() <= offset || b.x_px >= offset + crop_w;
@@ -45,8 +43,8 @@ bool fully_inside(const core::Box& b, int offset, int crop_w) {
 
 }  // namespace
 
-CameraPlan plan_camera(const std::vector<core::Box>& truth, cv::Size frame,
-                       const LongTermOptions& opt, std::uint64_t seed) {
+CameraPlan plan_camera(const std::vector<core::Box>& truth, cv::Size frame, const LongTermOptions& opt,
+                       std::uint64_t seed) {
   CameraPlan plan;
   const int n = static_cast<int>(truth.size());
   const int w = frame.width;
@@ -54,9 +52,9 @@ CameraPlan plan_camera(const std::vector<core::Box>& truth, cv::Size frame,
   const int max_offset = w - plan.crop_w;
   const double speed = std::max(2.0, opt.pan_fraction_per_frame * w);
   const auto follow = [&](int t) {
-    return std::clamp(static_cast<int>(std::lround(truth[static_cast<std::size_t>(t)].center().x_px -
-                                                   0.5 * plan.crop_w)),
-                      0, max_offset);
+    return std::clamp(
+        static_cast<int>(std::lround(truth[static_cast<std::size_t>(t)].center().x_px - 0.5 * plan.crop_w)),
+        0, max_offset);
   };
   // Where the camera must be to keep the target outside with a margin.
   const auto hold = [&](int t, bool right) {
@@ -173,7 +171,7 @@ class Entry {
   struct Output {
     std::optional<core::Box> box;  ///< nullopt: reports the target lost
     double ms = 0.0;
-    bool redetecting = false;      ///< this frame was spent searching for a lost target
+    bool redetecting = false;  ///< this frame was spent searching for a lost target
   };
   virtual ~Entry() = default;
   virtual bool init(const cv::Mat& frame, const core::Box& box) = 0;
@@ -208,8 +206,8 @@ class PeerEntry final : public Entry {
 /// guider runs them.
 class FollowdEntry final : public Entry {
  public:
-  FollowdEntry(std::unique_ptr<track::Tracker> t, track::KcfTracker& kcf,
-               const LongTermOptions& opt, bool use_ego)
+  FollowdEntry(std::unique_ptr<track::Tracker> t, track::KcfTracker& kcf, const LongTermOptions& opt,
+               bool use_ego)
       : owner_(std::move(t)),
         kcf_(kcf),
         appearance_(kcf),
@@ -311,8 +309,9 @@ Tally run_one(Entry& entry, const Sequence& seq, const CameraPlan& plan, const L
   const int n = static_cast<int>(seq.frames.size());
   const int crop_h = seq.frames[0].rows;
   const auto crop = [&](int i) {
-    return seq.frames[static_cast<std::size_t>(i)](
-                      cv::Rect(plan.offset_px[static_cast<std::size_t>(i)], 0, plan.crop_w, crop_h))
+    return seq
+        .frames[static_cast<std::size_t>(i)](
+            cv::Rect(plan.offset_px[static_cast<std::size_t>(i)], 0, plan.crop_w, crop_h))
         .clone();
   };
   std::vector<std::optional<core::Box>> reported(static_cast<std::size_t>(n));
@@ -374,8 +373,7 @@ int run_long_term_eval(const EvalOptions& opt, const LongTermOptions& lt) {
   for (const auto& name : opt.trackers) {
     names.push_back(name);
     auto probe_tracker = track::make_tracker(name, opt.params);
-    if (dynamic_cast<track::KcfTracker*>(probe_tracker.get()) != nullptr)
-      names.push_back(name + "-noego");
+    if (dynamic_cast<track::KcfTracker*>(probe_tracker.get()) != nullptr) names.push_back(name + "-noego");
   }
   std::map<std::string, Tally> totals;
   nlohmann::json per_sequence = nlohmann::json::object();
@@ -406,9 +404,9 @@ int run_long_term_eval(const EvalOptions& opt, const LongTermOptions& lt) {
     ej = nlohmann::json::array();
     per_sequence[seq->name]["crop_w"] = plan.crop_w;
     for (const auto& ev : plan.events) {
-      fmt::print("  {}: seed {} event pan {} from frame {}, absent {}-{}, back in view {}\n",
-                 seq->name, seed, ev.pan_right ? "right" : "left", ev.pan_start + 1,
-                 ev.absent_begin + 1, ev.absent_end, ev.back_in_view + 1);
+      fmt::print("  {}: seed {} event pan {} from frame {}, absent {}-{}, back in view {}\n", seq->name, seed,
+                 ev.pan_right ? "right" : "left", ev.pan_start + 1, ev.absent_begin + 1, ev.absent_end,
+                 ev.back_in_view + 1);
       ej.push_back({{"pan", ev.pan_right ? "right" : "left"},
                     {"pan_start", ev.pan_start + 1},
                     {"absent_first", ev.absent_begin + 1},
@@ -438,8 +436,8 @@ int run_long_term_eval(const EvalOptions& opt, const LongTermOptions& lt) {
   }
   nlohmann::json out;
   out["trackers"] = nlohmann::json::object();
-  fmt::print("\n{:<20} {:>10} {:>9} {:>8} {:>9} {:>8} {:>8} {:>8}\n", "tracker", "absent_tnr",
-             "recovery", "rec_fr", "false_acq", "prec20", "ms_p50", "ms_p95");
+  fmt::print("\n{:<20} {:>10} {:>9} {:>8} {:>9} {:>8} {:>8} {:>8}\n", "tracker", "absent_tnr", "recovery",
+             "rec_fr", "false_acq", "prec20", "ms_p50", "ms_p95");
   for (const auto& name : names) {
     const auto m = metrics(totals[name]);
     out["trackers"][name] = m;

@@ -21,11 +21,11 @@ namespace followd::eval {
 struct LongTermOptions {
   redetect::RedetectParams redetect;
   std::uint64_t seed = 1;
-  double crop_fraction = 0.6;    ///< crop width / frame width
-  std::int64_t absent_frames = 20;  ///< K: frames the target is kept fully outside
+  double crop_fraction = 0.6;            ///< crop width / frame width
+  std::int64_t absent_frames = 20;       ///< K: frames the target is kept fully outside
   double pan_fraction_per_frame = 0.03;  ///< pan speed, fraction of the frame width per frame
-  double fps = 30.0;             ///< frame rate assumed for "seconds lost"
-  int recovery_window = 15;      ///< frames after full return allowed for re-acquisition
+  double fps = 30.0;                     ///< frame rate assumed for "seconds lost"
+  int recovery_window = 15;              ///< frames after full return allowed for re-acquisition
 };
 
 struct OutOfViewEvent {
@@ -38,7 +38,7 @@ struct OutOfViewEvent {
 
 struct CameraPlan {
   int crop_w = 0;
-  std::vector<int> offset_px;         ///< crop left edge per frame
+  std::vector<int> offset_px;  ///< crop left edge per frame
   std::vector<OutOfViewEvent> events;
 };
 

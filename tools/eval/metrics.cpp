@@ -53,8 +53,8 @@ Scores score(const std::vector<core::Box>& boxes, const std::vector<core::Box>& 
   const std::size_t n = std::min(b.size(), truth.size());
   std::size_t ok = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    if (b[k].valid() && std::max(std::abs(b[k].w_px - truth[k].w_px),
-                                 std::abs(b[k].h_px - truth[k].h_px)) <= 25.0) {
+    if (b[k].valid() &&
+        std::max(std::abs(b[k].w_px - truth[k].w_px), std::abs(b[k].h_px - truth[k].h_px)) <= 25.0) {
       ++ok;
     }
   }

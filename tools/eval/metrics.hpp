@@ -23,10 +23,8 @@ struct Curves {
 
 /// Invalid output boxes count as the previous frame's box (README).
 [[nodiscard]] std::vector<core::Box> sanitize(const std::vector<core::Box>& boxes);
-[[nodiscard]] Curves curves(const std::vector<core::Box>& boxes,
-                            const std::vector<core::Box>& truth);
-[[nodiscard]] Scores score(const std::vector<core::Box>& boxes,
-                           const std::vector<core::Box>& truth);
+[[nodiscard]] Curves curves(const std::vector<core::Box>& boxes, const std::vector<core::Box>& truth);
+[[nodiscard]] Scores score(const std::vector<core::Box>& boxes, const std::vector<core::Box>& truth);
 /// Mean of the curves, sequence by sequence.
 [[nodiscard]] Curves mean_curves(const std::vector<Curves>& all);
 

@@ -32,8 +32,8 @@ int run_one_pass_eval(const EvalOptions& opt) {
       t.sequences[seq->name] = rec.scores(seq->truth);
       t.curves[seq->name] = curves(rec.boxes(), seq->truth);
       const Scores& s = t.sequences[seq->name];
-      fmt::print(stderr, "{:>18} {:>20}: prec20 {:.3f} auc {:.3f} scale25 {:.3f} fps {:.0f}\n",
-                 seq->name, name, s.prec20, s.auc, s.scale25, s.fps);
+      fmt::print(stderr, "{:>18} {:>20}: prec20 {:.3f} auc {:.3f} scale25 {:.3f} fps {:.0f}\n", seq->name,
+                 name, s.prec20, s.auc, s.scale25, s.fps);
       if (!opt.boxes_dir.empty() && !write_boxes(opt.boxes_dir, name, seq->name, rec)) {
         fmt::print(stderr, "cannot write boxes under {}\n", opt.boxes_dir);
         outputs_ok = false;

@@ -38,16 +38,16 @@ std::string markdown_table(const Results& r) {
       const auto it = t.sequences.find(seq);
       if (it == t.sequences.end()) continue;
       const Scores& s = it->second;
-      out += fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.0f} |\n", seq, name, s.prec20,
-                         s.auc, s.scale25, s.fps);
+      out += fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.0f} |\n", seq, name, s.prec20, s.auc,
+                         s.scale25, s.fps);
     }
   }
   out += fmt::format("\nMean over {} sequences:\n\n", r.sequence_order.size());
   out += "| tracker | prec@20 | AUC | scale@25 | FPS |\n|---|---|---|---|---|\n";
   for (const auto& name : r.tracker_order) {
     const Scores m = r.trackers.at(name).mean();
-    out += fmt::format("| {} | {:.3f} | {:.3f} | {:.3f} | {:.0f} |\n", name, m.prec20, m.auc,
-                       m.scale25, m.fps);
+    out +=
+        fmt::format("| {} | {:.3f} | {:.3f} | {:.3f} | {:.0f} |\n", name, m.prec20, m.auc, m.scale25, m.fps);
   }
   return out;
 }
@@ -75,8 +75,8 @@ bool write_json(const Results& r, const std::string& path) {
 namespace {
 
 // One OTB-style plot: a curve per tracker over x in [0, x_max].
-bool plot(const Results& r, const std::string& file, const std::string& title,
-          const std::string& x_label, double x_max, bool precision) {
+bool plot(const Results& r, const std::string& file, const std::string& title, const std::string& x_label,
+          double x_max, bool precision) {
   constexpr int kW = 720;
   constexpr int kH = 540;
   constexpr int kLeft = 60;
@@ -94,21 +94,20 @@ bool plot(const Results& r, const std::string& file, const std::string& title,
   for (int i = 0; i <= 10; ++i) {
     const double y = 0.1 * i;
     cv::line(img, px(0, y), px(x_max, y), cv::Scalar(220, 220, 220), 1);
-    cv::putText(img, fmt::format("{:.1f}", y), px(0, y) + cv::Point(-40, 5),
-                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, fmt::format("{:.1f}", y), px(0, y) + cv::Point(-40, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     const double x = x_max * 0.1 * i;
     cv::putText(img, precision ? fmt::format("{:.0f}", x) : fmt::format("{:.1f}", x),
-                px(x, 0) + cv::Point(-10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+                px(x, 0) + cv::Point(-10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
   }
-  cv::putText(img, title, cv::Point(kLeft, 25), cv::FONT_HERSHEY_SIMPLEX, 0.6,
+  cv::putText(img, title, cv::Point(kLeft, 25), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  cv::putText(img, x_label, cv::Point(kLeft + pw / 2 - 60, kH - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, x_label, cv::Point(kLeft + pw / 2 - 60, kH - 12), cv::FONT_HERSHEY_SIMPLEX,
-              0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  static const cv::Scalar kColours[] = {{0, 0, 255},   {255, 0, 0},   {0, 160, 0},
-                                        {0, 140, 255}, {160, 0, 160}, {128, 128, 0},
-                                        {0, 0, 0},     {90, 90, 200}, {200, 90, 90},
-                                        {90, 200, 90}};
+  static const cv::Scalar kColours[] = {{0, 0, 255},   {255, 0, 0},   {0, 160, 0}, {0, 140, 255},
+                                        {160, 0, 160}, {128, 128, 0}, {0, 0, 0},   {90, 90, 200},
+                                        {200, 90, 90}, {90, 200, 90}};
   int k = 0;
   for (const auto& name : r.tracker_order) {
     const auto& t = r.trackers.at(name);
@@ -127,8 +126,8 @@ bool plot(const Results& r, const std::string& file, const std::string& title,
         precision ? fmt::format("{} [{:.3f}]", name, s.prec20) : fmt::format("{} [{:.3f}]", name, s.auc);
     const cv::Point at(kW - kRight + 10, kTop + 20 + 22 * k);
     cv::line(img, at, at + cv::Point(20, 0), colour, 2);
-    cv::putText(img, label, at + cv::Point(26, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, label, at + cv::Point(26, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
     ++k;
   }
   return cv::imwrite(file, img);
@@ -139,12 +138,11 @@ bool plot(const Results& r, const std::string& file, const std::string& title,
 bool write_plots(const Results& r, const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const bool a = plot(r, (fs::path(dir) / "precision.png").string(),
-                      "Precision plot (one-pass, mean over sequences)",
-                      "location error threshold (px)", 50.0, true);
+  const bool a =
+      plot(r, (fs::path(dir) / "precision.png").string(), "Precision plot (one-pass, mean over sequences)",
+           "location error threshold (px)", 50.0, true);
   const bool b = plot(r, (fs::path(dir) / "success.png").string(),
-                      "Success plot (one-pass, mean over sequences)", "overlap threshold", 1.0,
-                      false);
+                      "Success plot (one-pass, mean over sequences)", "overlap threshold", 1.0, false);
   return a && b;
 }
 
@@ -155,8 +153,8 @@ bool write_boxes(const std::string& dir, const std::string& tracker, const std::
   fs::create_directories(folder, ec);
   std::ofstream out(folder / (sequence + ".txt"));
   for (const auto& r : rec.results) {
-    out << fmt::format("{:.2f},{:.2f},{:.2f},{:.2f},{:.4f},{:.2f},{}\n", r.box.x_px + 1.0,
-                       r.box.y_px + 1.0, r.box.w_px, r.box.h_px, r.peak, r.psr, r.lost ? 1 : 0);
+    out << fmt::format("{:.2f},{:.2f},{:.2f},{:.2f},{:.4f},{:.2f},{}\n", r.box.x_px + 1.0, r.box.y_px + 1.0,
+                       r.box.w_px, r.box.h_px, r.peak, r.psr, r.lost ? 1 : 0);
   }
   return static_cast<bool>(out);
 }

@@ -25,8 +25,8 @@ std::optional<core::Box> parse_truth_line(const std::string& line) {
   std::string rest;
   if (in >> rest) return std::nullopt;
   core::Box b{v[0] - 1.0, v[1] - 1.0, v[2], v[3]};
-  if (!std::isfinite(b.x_px) || !std::isfinite(b.y_px) || !std::isfinite(b.w_px) ||
-      !std::isfinite(b.h_px) || b.w_px < 0.0 || b.h_px < 0.0) {
+  if (!std::isfinite(b.x_px) || !std::isfinite(b.y_px) || !std::isfinite(b.w_px) || !std::isfinite(b.h_px) ||
+      b.w_px < 0.0 || b.h_px < 0.0) {
     return std::nullopt;
   }
   return b;

@@ -14,8 +14,8 @@ namespace followd::eval {
 
 struct Sequence {
   std::string name;
-  std::vector<cv::Mat> frames;     ///< decoded BGR, all the same size
-  std::vector<core::Box> truth;    ///< 0-based boxes, one per frame
+  std::vector<cv::Mat> frames;   ///< decoded BGR, all the same size
+  std::vector<core::Box> truth;  ///< 0-based boxes, one per frame
 };
 
 /// Parses one ground-truth line ("x,y,w,h", commas or white space, 1-based)

@@ -54,8 +54,8 @@ hal::Status PlantDrive::feedback(hal::DriveFeedback& out) {
   return hal::Status::kOk;
 }
 
-std::optional<double> ultrasonic_truth(const World& world, const DiffDrivePlant& plant,
-                                       std::size_t index, double t_s) {
+std::optional<double> ultrasonic_truth(const World& world, const DiffDrivePlant& plant, std::size_t index,
+                                       double t_s) {
   const auto& mounts = world.scenario().robot.ultrasonic;
   if (index >= mounts.size()) return std::nullopt;
   const UltrasonicMount& m = mounts[index];

@@ -9,7 +9,9 @@ namespace followd::sim {
 
 DiffDrivePlant::DiffDrivePlant(const RobotSimSpec& spec, const core::RobotParams& geometry,
                                std::uint32_t seed)
-    : spec_(spec), geo_(geometry), pose_{spec.x_m, spec.y_m, spec.yaw_deg * std::numbers::pi / 180.0},
+    : spec_(spec),
+      geo_(geometry),
+      pose_{spec.x_m, spec.y_m, spec.yaw_deg * std::numbers::pi / 180.0},
       rng_(seed) {}
 
 void DiffDrivePlant::step(double dt_s) {

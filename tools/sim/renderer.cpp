@@ -15,8 +15,8 @@
 namespace followd::sim {
 namespace {
 
-constexpr double kNear_m = 0.15;      // near clipping plane
-constexpr double kWallTile_m = 1.0;   // walls are split so painter's order stays right
+constexpr double kNear_m = 0.15;     // near clipping plane
+constexpr double kWallTile_m = 1.0;  // walls are split so painter's order stays right
 constexpr double kHazeStart_m = 25.0;
 constexpr double kHazeFull_m = 90.0;
 const cv::Vec3b kHaze(200, 190, 180);
@@ -80,8 +80,8 @@ std::optional<core::Box> person_box(const core::CameraParams& cam, const CameraP
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
   for (double side : {-1.0, 1.0})
     for (double z : {0.0, spec.height_m}) {
-      const Vec3 w{state.position.x + side * half_w * a.right.x,
-                   state.position.y + side * half_w * a.right.y, z};
+      const Vec3 w{state.position.x + side * half_w * a.right.x, state.position.y + side * half_w * a.right.y,
+                   z};
       const auto p = project(cam, pose, w);
       if (!p || depth_m(pose, w) < kNear_m) return std::nullopt;
       x0 = std::min(x0, p->x_px), x1 = std::max(x1, p->x_px);
@@ -105,8 +105,7 @@ double person_visibility(const core::CameraParams& cam, const CameraPose& pose, 
       const Vec3 w{s.position.x + lateral * a.right.x, s.position.y + lateral * a.right.y,
                    zf * spec.height_m};
       const auto p = project(cam, pose, w);
-      if (!p || p->x_px < 0 || p->y_px < 0 || p->x_px >= cam.width_px || p->y_px >= cam.height_px)
-        continue;
+      if (!p || p->x_px < 0 || p->y_px < 0 || p->x_px >= cam.width_px || p->y_px >= cam.height_px) continue;
       if (world.line_of_sight(pose.position, w, person, t_s)) ++visible;
     }
   return static_cast<double>(visible) / total;
@@ -169,7 +168,8 @@ void Renderer::build_static() {
   auto texture = [&](std::string_view kind, double w_m, double h_m, Vec2 normal) {
     const cv::Size size(std::clamp(static_cast<int>(w_m * 64), 16, 256),
                         std::clamp(static_cast<int>(h_m * 64), 16, 256));
-    textures_.push_back(shaded(make_surface(kind, size, rng_), kShade[static_cast<std::size_t>(shade_level(normal))]));
+    textures_.push_back(
+        shaded(make_surface(kind, size, rng_), kShade[static_cast<std::size_t>(shade_level(normal))]));
     return &textures_.back();
   };
   for (const auto& w : sc.walls) {
@@ -182,8 +182,11 @@ void Renderer::build_static() {
       const Vec2 q{w.x0_m + b * (w.x1_m - w.x0_m), w.y0_m + b * (w.y1_m - w.y0_m)};
       // Posters are a whole picture per tile; other surfaces repeat per tile.
       const cv::Mat* tex = texture(w.texture, len / tiles, w.height_m - w.bottom_m, normal);
-      static_quads_.push_back({{{p.x, p.y, w.bottom_m}, {q.x, q.y, w.bottom_m}, {q.x, q.y, w.height_m},
-                                {p.x, p.y, w.height_m}}, tex, true, true});
+      static_quads_.push_back(
+          {{{p.x, p.y, w.bottom_m}, {q.x, q.y, w.bottom_m}, {q.x, q.y, w.height_m}, {p.x, p.y, w.height_m}},
+           tex,
+           true,
+           true});
     }
   }
   auto box_with_textures = [&](const BoxSpec& b, std::string_view kind, double z0, bool two_sided) {
@@ -193,16 +196,21 @@ void Renderer::build_static() {
       const double len = std::hypot(q.x - p.x, q.y - p.y);
       const Vec2 normal{(q.y - p.y) / len, -(q.x - p.x) / len};
       const cv::Mat* tex = texture(kind, len, b.height_m - z0, normal);
-      static_quads_.push_back({{{p.x, p.y, z0}, {q.x, q.y, z0}, {q.x, q.y, b.height_m}, {p.x, p.y, b.height_m}},
-                               tex, true, two_sided});
+      static_quads_.push_back(
+          {{{p.x, p.y, z0}, {q.x, q.y, z0}, {q.x, q.y, b.height_m}, {p.x, p.y, b.height_m}},
+           tex,
+           true,
+           two_sided});
     }
   };
   for (const auto& b : sc.boxes) box_with_textures(b, b.texture, 0.0, false);
   for (const auto& t : sc.trees) {
-    box_with_textures({t.x_m, t.y_m, t.trunk_m, t.trunk_m, 0.45 * t.height_m + 0.2, 0.0, "bark"}, "bark", 0.0, false);
+    box_with_textures({t.x_m, t.y_m, t.trunk_m, t.trunk_m, 0.45 * t.height_m + 0.2, 0.0, "bark"}, "bark", 0.0,
+                      false);
     const double crown = 0.45 * t.height_m;
     // Two-sided: the inner back faces close the canopy's underside seen from below.
-    box_with_textures({t.x_m, t.y_m, crown, crown, t.height_m, 30.0, "leaves"}, "leaves", 0.45 * t.height_m, true);
+    box_with_textures({t.x_m, t.y_m, crown, crown, t.height_m, 30.0, "leaves"}, "leaves", 0.45 * t.height_m,
+                      true);
   }
 }
 
@@ -223,31 +231,40 @@ void Renderer::add_person(std::vector<Quad>& out, std::size_t i, const PersonSta
   // A box from `bottom` to `top` (centres), half sizes `a` (lateral) and `b` (forward).
   enum Part { kShirt, kTrousers, kHead };
   auto add_part = [&](Vec3 bottom, Vec3 top, double a, double b, Part part) {
-    const Vec2 off[4] = {{b * f.x - a * l.x, b * f.y - a * l.y}, {b * f.x + a * l.x, b * f.y + a * l.y},
-                         {-b * f.x + a * l.x, -b * f.y + a * l.y}, {-b * f.x - a * l.x, -b * f.y - a * l.y}};
+    const Vec2 off[4] = {{b * f.x - a * l.x, b * f.y - a * l.y},
+                         {b * f.x + a * l.x, b * f.y + a * l.y},
+                         {-b * f.x + a * l.x, -b * f.y + a * l.y},
+                         {-b * f.x - a * l.x, -b * f.y - a * l.y}};
     for (std::size_t e = 0; e < 4; ++e) {
       const Vec2 o0 = off[e], o1 = off[(e + 1) % 4];
       const Vec2 normal{(o1.y - o0.y), -(o1.x - o0.x)};
       const double nl = std::hypot(normal.x, normal.y);
       const Vec2 n{normal.x / nl, normal.y / nl};
-      const Vec2 mid{0.5 * (bottom.x + top.x) + 0.5 * (o0.x + o1.x), 0.5 * (bottom.y + top.y) + 0.5 * (o0.y + o1.y)};
+      const Vec2 mid{0.5 * (bottom.x + top.x) + 0.5 * (o0.x + o1.x),
+                     0.5 * (bottom.y + top.y) + 0.5 * (o0.y + o1.y)};
       // Back-face culling here already saves building quads that draw_quad would drop.
       if (n.x * (pose.position.x - mid.x) + n.y * (pose.position.y - mid.y) <= 0.0) continue;
       const auto lvl = static_cast<std::size_t>(shade_level(n));
       const cv::Mat* tex = part == kShirt      ? &cl.shirt[lvl]
                            : part == kTrousers ? &cl.trousers[lvl]
-                           : (e == 0 ? &cl.head_front[lvl] : &cl.head_back[lvl]);
-      out.push_back({{{bottom.x + o0.x, bottom.y + o0.y, bottom.z}, {bottom.x + o1.x, bottom.y + o1.y, bottom.z},
-                      {top.x + o1.x, top.y + o1.y, top.z}, {top.x + o0.x, top.y + o0.y, top.z}},
-                     tex, false, false});
+                                               : (e == 0 ? &cl.head_front[lvl] : &cl.head_back[lvl]);
+      out.push_back({{{bottom.x + o0.x, bottom.y + o0.y, bottom.z},
+                      {bottom.x + o1.x, bottom.y + o1.y, bottom.z},
+                      {top.x + o1.x, top.y + o1.y, top.z},
+                      {top.x + o0.x, top.y + o0.y, top.z}},
+                     tex,
+                     false,
+                     false});
     }
   };
   const double hip = 0.49 * spec.height_m, shoulder = 0.81 * spec.height_m;
   add_part(at(0.09 * k, swing, 0.0), at(0.09 * k, 0.0, hip), 0.065 * k, 0.07 * k, kTrousers);
   add_part(at(-0.09 * k, -swing, 0.0), at(-0.09 * k, 0.0, hip), 0.065 * k, 0.07 * k, kTrousers);
   add_part(at(0.0, 0.0, hip - 0.04 * k), at(0.0, 0.0, shoulder), 0.18 * k, 0.11 * k, kShirt);
-  add_part(at(0.23 * k, -0.6 * swing, 0.46 * spec.height_m), at(0.23 * k, 0.0, shoulder), 0.045 * k, 0.05 * k, kShirt);
-  add_part(at(-0.23 * k, 0.6 * swing, 0.46 * spec.height_m), at(-0.23 * k, 0.0, shoulder), 0.045 * k, 0.05 * k, kShirt);
+  add_part(at(0.23 * k, -0.6 * swing, 0.46 * spec.height_m), at(0.23 * k, 0.0, shoulder), 0.045 * k, 0.05 * k,
+           kShirt);
+  add_part(at(-0.23 * k, 0.6 * swing, 0.46 * spec.height_m), at(-0.23 * k, 0.0, shoulder), 0.045 * k,
+           0.05 * k, kShirt);
   add_part(at(0.0, 0.01, shoulder), at(0.0, 0.01, spec.height_m), 0.08 * k, 0.1 * k, kHead);
 }
 
@@ -264,7 +281,8 @@ void Renderer::draw_ground(const CameraPose& pose, cv::Mat& img) {
     }
     // Mip level from the pixel's ground footprint (lateral x longitudinal).
     const double footprint_px = std::sqrt((z / cam_.fx_px) * (z * z / (h * cam_.fy_px))) * ground_px_per_m_;
-    const int level = std::clamp(static_cast<int>(std::lround(std::log2(std::max(footprint_px, 1.0)))), 0, max_level);
+    const int level =
+        std::clamp(static_cast<int>(std::lround(std::log2(std::max(footprint_px, 1.0)))), 0, max_level);
     const cv::Mat& tex = ground_mips_[static_cast<std::size_t>(level)];
     const auto mask = static_cast<std::int64_t>(tex.cols - 1);
     const double scale = ground_px_per_m_ / static_cast<double>(1 << level);
@@ -274,7 +292,8 @@ void Renderer::draw_ground(const CameraPose& pose, cv::Mat& img) {
     double gy = (pose.position.y + z * a.fwd.y + lat0 * a.right.y) * scale;
     const double dx = dlat * a.right.x * scale, dy = dlat * a.right.y * scale;
     constexpr double kOffset = 1 << 26;  // keeps coordinates positive for the bit mask
-    const int haze = static_cast<int>(256.0 * std::clamp((z - kHazeStart_m) / (kHazeFull_m - kHazeStart_m), 0.0, 1.0));
+    const int haze =
+        static_cast<int>(256.0 * std::clamp((z - kHazeStart_m) / (kHazeFull_m - kHazeStart_m), 0.0, 1.0));
     auto* row = img.ptr<cv::Vec3b>(v);
     for (int u = 0; u < img.cols; ++u, gx += dx, gy += dy) {
       const auto ix = static_cast<std::int64_t>(gx + kOffset) & mask;
@@ -331,7 +350,8 @@ void Renderer::draw_quad(const Quad& q, const CameraPose& pose, cv::Mat& img) {
   // Texture corners (pixel-edge coordinates) of the kept columns, in the quad's corner order.
   const auto fw = static_cast<float>(s1 * tex.cols - col0), fs = static_cast<float>(s0 * tex.cols - col0);
   const auto fh = static_cast<float>(tex.rows);
-  const cv::Point2f from[4] = {{fs - 0.5f, fh - 0.5f}, {fw - 0.5f, fh - 0.5f}, {fw - 0.5f, -0.5f}, {fs - 0.5f, -0.5f}};
+  const cv::Point2f from[4] = {
+      {fs - 0.5f, fh - 0.5f}, {fw - 0.5f, fh - 0.5f}, {fw - 0.5f, -0.5f}, {fs - 0.5f, -0.5f}};
   for (auto& d : dst) d -= cv::Point2f(static_cast<float>(roi.x), static_cast<float>(roi.y));
   const cv::Mat h = cv::getPerspectiveTransform(from, dst);
   cv::Mat view = img(roi);
@@ -379,7 +399,8 @@ void Renderer::render(const Pose2& robot, double t_s, cv::Mat& out) {
   };
   const std::size_t n_static = static_quads_.size();
   for (std::size_t i = 0; i < n_static; ++i) order_.emplace_back(key(static_quads_[i]), i);
-  for (std::size_t i = 0; i < frame_quads_.size(); ++i) order_.emplace_back(key(frame_quads_[i]), n_static + i);
+  for (std::size_t i = 0; i < frame_quads_.size(); ++i)
+    order_.emplace_back(key(frame_quads_[i]), n_static + i);
   std::sort(order_.begin(), order_.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   for (const auto& [d, i] : order_) {
     if (d > kHazeFull_m) continue;

@@ -19,20 +19,20 @@ namespace followd::sim {
 namespace {
 
 // Ground-truth thresholds (documented in the README's Simulator section).
-constexpr double kOnTargetIou = 0.3;       // tracking box counts as the target
-constexpr double kOffTargetIou = 0.1;      // below this it is not the target
-constexpr double kInView = 0.3;            // visible body fraction counted as "in view"
-constexpr double kOutOfView = 0.15;        // below this an out-of-view event starts
-constexpr double kBackInView = 0.5;        // above this the person is back
-constexpr double kReturnWindow_s = 5.0;    // goal: comebacks within 5 s must be recovered
-constexpr double kRecoverWindow_s = 5.0;   // after coming back, tracking on target within this
-constexpr double kCollision_m = 0.3;       // clearance from the robot centre under this = contact
+constexpr double kOnTargetIou = 0.3;      // tracking box counts as the target
+constexpr double kOffTargetIou = 0.1;     // below this it is not the target
+constexpr double kInView = 0.3;           // visible body fraction counted as "in view"
+constexpr double kOutOfView = 0.15;       // below this an out-of-view event starts
+constexpr double kBackInView = 0.5;       // above this the person is back
+constexpr double kReturnWindow_s = 5.0;   // goal: comebacks within 5 s must be recovered
+constexpr double kRecoverWindow_s = 5.0;  // after coming back, tracking on target within this
+constexpr double kCollision_m = 0.3;      // clearance from the robot centre under this = contact
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::clamp(p * static_cast<double>(v.size() - 1), 0.0,
-                                                     static_cast<double>(v.size() - 1)));
+  const auto i = static_cast<std::size_t>(
+      std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
   return v[i];
 }
 
@@ -110,8 +110,7 @@ class Recorder {
       if (e.back_s < 0.0 && visibility >= kBackInView) e.back_s = t;
       if (e.back_s >= 0.0 && e.recovered_s < 0.0 && on_target) e.recovered_s = t;
       // The event closes once recovered, or when the recovery window has passed.
-      if (e.back_s >= 0.0 && (e.recovered_s >= 0.0 || t - e.back_s > kRecoverWindow_s))
-        out_of_view_ = false;
+      if (e.back_s >= 0.0 && (e.recovered_s >= 0.0 || t - e.back_s > kRecoverWindow_s)) out_of_view_ = false;
     }
   }
 
@@ -211,17 +210,19 @@ void write_plot(const std::string& path, const World& world, const Trajectories&
   for (const auto& o : paths.others) polyline(o, cv::Scalar(180, 180, 180), 1);
   polyline(paths.target, cv::Scalar(200, 80, 0), 2);
   polyline(paths.robot, cv::Scalar(0, 0, 220), 1);
-  for (const auto& p : paths.lost_at) cv::drawMarker(img, px(p), cv::Scalar(0, 160, 255), cv::MARKER_TILTED_CROSS, 10, 2);
-  cv::putText(img, fmt::format("{}: target (blue), robot (red), others (grey), lost (orange x); 10 m bar",
-                               world.scenario().name),
+  for (const auto& p : paths.lost_at)
+    cv::drawMarker(img, px(p), cv::Scalar(0, 160, 255), cv::MARKER_TILTED_CROSS, 10, 2);
+  cv::putText(img,
+              fmt::format("{}: target (blue), robot (red), others (grey), lost (orange x); 10 m bar",
+                          world.scenario().name),
               {10, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
   const int bar = static_cast<int>(10.0 * scale);
   cv::line(img, {w - bar - 10, 30}, {w - 10, 30}, cv::Scalar(0, 0, 0), 3);
   cv::imwrite(path, img);
 }
 
-RunResult run_scenario(const Scenario& scenario, const SimConfig& config,
-                       const GuiderFactory& make_guider, const RunOptions& options) {
+RunResult run_scenario(const Scenario& scenario, const SimConfig& config, const GuiderFactory& make_guider,
+                       const RunOptions& options) {
   const core::CameraParams& camera = config.camera;
   const core::RobotParams& robot = config.robot;
   const World world(scenario);
@@ -240,8 +241,8 @@ RunResult run_scenario(const Scenario& scenario, const SimConfig& config,
   // Start the follow the way the control interface does: with the target's
   // box in the first frame (its known position projected into the camera).
   const std::size_t target = world.target_index();
-  const auto first_box = person_box(camera, camera_pose(camera, plant.pose()),
-                                    scenario.people[target], world.person(target, 0.0));
+  const auto first_box = person_box(camera, camera_pose(camera, plant.pose()), scenario.people[target],
+                                    world.person(target, 0.0));
   if (!first_box || !guider->start(*first_box))
     throw std::runtime_error("scenario '" + scenario.name + "': the target is not in the first frame");
 
@@ -286,16 +287,20 @@ RunResult run_scenario(const Scenario& scenario, const SimConfig& config,
         for (const auto& b : others)
           if (b) draw_box(img, *b, cv::Scalar(0, 200, 255), 1);
         if (m.state != core::TargetState::kNone)
-          draw_box(img, m.box, m.state == core::TargetState::kTracking ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255), 2);
-        cv::putText(img, fmt::format("t {:.1f} s  {}  d {:.2f} m", t, guider->state_name(),
-                                     std::hypot(ts.position.x - cam_xy.x, ts.position.y - cam_xy.y)),
+          draw_box(img, m.box,
+                   m.state == core::TargetState::kTracking ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255),
+                   2);
+        cv::putText(img,
+                    fmt::format("t {:.1f} s  {}  d {:.2f} m", t, guider->state_name(),
+                                std::hypot(ts.position.x - cam_xy.x, ts.position.y - cam_xy.y)),
                     {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 2);
         video.write(img);
       }
     }
     const core::WheelCommand w = plant.wheel_speed();
     rec.tick(t, plant.pose(), cam_xy, ts.position, world.obstacle_clearance_m(robot_xy),
-             world.people_clearance_m(robot_xy, t), 0.5 * robot.wheel_radius_m * (w.left_rad_s + w.right_rad_s), dt);
+             world.people_clearance_m(robot_xy, t),
+             0.5 * robot.wheel_radius_m * (w.left_rad_s + w.right_rad_s), dt);
     if (k % 10 == 0) {  // 10 Hz trajectory samples for the plot
       result.paths.robot.push_back(robot_xy);
       result.paths.target.push_back(ts.position);
@@ -307,8 +312,9 @@ RunResult run_scenario(const Scenario& scenario, const SimConfig& config,
     clock.advance(core::from_seconds(dt));
     plant.step(dt);
     if (options.speed > 0.0) {
-      const auto due = wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                        std::chrono::duration<double>(static_cast<double>(k + 1) * dt / options.speed));
+      const auto due =
+          wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(static_cast<double>(k + 1) * dt / options.speed));
       std::this_thread::sleep_until(due);
     }
     if (options.progress && k > 0 && k % 1000 == 0)

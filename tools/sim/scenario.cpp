@@ -27,8 +27,7 @@ void describe(core::FieldVisitor& f, PersonSpec& p) {
   f.real("height_m", p.height_m, {1.0, 2.2}, "m", "body height");
   f.real("start_s", p.start_s, {0.0, 1e5}, "s", "stands at the first waypoint until then");
   f.integer("laps", p.laps, {0, 1000}, "1", "times the waypoints are walked (0: forever)");
-  f.list("waypoints", "the walk", p.waypoints,
-         [](core::FieldVisitor& s, Waypoint& w) { describe(s, w); });
+  f.list("waypoints", "the walk", p.waypoints, [](core::FieldVisitor& s, Waypoint& w) { describe(s, w); });
   f.check(!p.waypoints.empty(), "waypoints", "a person needs at least one waypoint");
 }
 
@@ -92,8 +91,8 @@ void describe(core::FieldVisitor& f, RobotSimSpec& r) {
   f.real("max_wheel_accel_rad_s2", r.max_wheel_accel_rad_s2, {0.1, 1000.0}, "rad/s^2",
          "motor acceleration limit");
   f.real("slip_noise", r.slip_noise, {0.0, 0.5}, "1", "relative wheel slip, standard deviation");
-  f.list("ultrasonic", "simulated ultrasonic sensors, in the order of [range] sensors",
-         r.ultrasonic, [](core::FieldVisitor& s, UltrasonicMount& u) { describe(s, u); });
+  f.list("ultrasonic", "simulated ultrasonic sensors, in the order of [range] sensors", r.ultrasonic,
+         [](core::FieldVisitor& s, UltrasonicMount& u) { describe(s, u); });
 }
 
 }  // namespace
@@ -120,8 +119,7 @@ void describe(core::FieldVisitor& f, Scenario& s) {
   f.list("trees", "trees", s.trees, [](core::FieldVisitor& t, TreeSpec& tr) { describe(t, tr); });
   f.list("lighting", "brightness changes over time", s.lighting,
          [](core::FieldVisitor& t, LightingEvent& e) { describe(t, e); });
-  f.list("shade", "shaded regions", s.shade,
-         [](core::FieldVisitor& t, ShadeRegion& r) { describe(t, r); });
+  f.list("shade", "shaded regions", s.shade, [](core::FieldVisitor& t, ShadeRegion& r) { describe(t, r); });
   int targets = 0;
   for (const auto& p : s.people) targets += p.role == "target" ? 1 : 0;
   f.check(targets == 1, "people", "a scenario needs exactly one person with role = \"target\"");

@@ -62,7 +62,8 @@ class StandInGuider final : public SteppedGuider {
     m_.frame_seq = f.seq;
     if (pending_) {
       tracker_ = cv::TrackerKCF::create();
-      tracker_->init(f.image, cv::Rect(cv::Rect2d(pending_->x_px, pending_->y_px, pending_->w_px, pending_->h_px)));
+      tracker_->init(f.image,
+                     cv::Rect(cv::Rect2d(pending_->x_px, pending_->y_px, pending_->w_px, pending_->h_px)));
       m_.box = *pending_;
       m_.state = core::TargetState::kTracking;
       pending_.reset();
@@ -71,8 +72,8 @@ class StandInGuider final : public SteppedGuider {
     if (!tracker_) return;
     cv::Rect r;
     if (tracker_->update(f.image, r)) {
-      const core::Box b{static_cast<double>(r.x), static_cast<double>(r.y),
-                        static_cast<double>(r.width), static_cast<double>(r.height)};
+      const core::Box b{static_cast<double>(r.x), static_cast<double>(r.y), static_cast<double>(r.width),
+                        static_cast<double>(r.height)};
       const double c = b.center().x_px;
       m_.search_side = c < cam_.cx_px ? core::Side::kLeft : core::Side::kRight;
       m_.box = b;
@@ -95,8 +96,7 @@ class StandInGuider final : public SteppedGuider {
 
 }  // namespace
 
-std::unique_ptr<SteppedGuider> make_stand_in_guider(SimDevices& devices,
-                                                    const core::CameraParams& camera,
+std::unique_ptr<SteppedGuider> make_stand_in_guider(SimDevices& devices, const core::CameraParams& camera,
                                                     const core::RobotParams& robot,
                                                     const servo::ServoParams& servo) {
   return std::make_unique<StandInGuider>(devices, camera, robot, servo);

@@ -12,13 +12,10 @@ double uniform(std::mt19937& rng, double a, double b) {
   return std::uniform_real_distribution<double>(a, b)(rng);
 }
 
-int uniform_int(std::mt19937& rng, int a, int b) {
-  return std::uniform_int_distribution<int>(a, b)(rng);
-}
+int uniform_int(std::mt19937& rng, int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng); }
 
 /// Adds smooth (blurred) and fine noise so flat colours get texture.
-void add_noise(cv::Mat& img, double fine_sigma, double blotch_sigma, int blotch_px,
-               std::mt19937& rng) {
+void add_noise(cv::Mat& img, double fine_sigma, double blotch_sigma, int blotch_px, std::mt19937& rng) {
   cv::theRNG().state = rng();
   cv::Mat fine(img.size(), CV_16SC3);
   cv::randn(fine, 0, fine_sigma);
@@ -41,8 +38,8 @@ void draw_figure(cv::Mat& img, cv::Point base, int height, std::mt19937& rng) {
                 cv::FILLED);
   cv::rectangle(img, {base.x + w / 8, base.y - height / 2}, {base.x + w / 4 + w / 8, base.y}, legs,
                 cv::FILLED);
-  cv::rectangle(img, {base.x - w / 2, base.y - height + head}, {base.x + w / 2, base.y - height / 2},
-                shirt, cv::FILLED);
+  cv::rectangle(img, {base.x - w / 2, base.y - height + head}, {base.x + w / 2, base.y - height / 2}, shirt,
+                cv::FILLED);
   cv::circle(img, {base.x, base.y - height + head / 2}, head / 2, skin, cv::FILLED);
 }
 
@@ -109,8 +106,7 @@ cv::Mat make_surface(std::string_view kind, cv::Size size, std::mt19937& rng) {
   } else {  // poster: a bright sheet with painted people and text blocks
     img.setTo(cv::Scalar(uniform(rng, 150, 250), uniform(rng, 150, 250), uniform(rng, 150, 250)));
     const int n = uniform_int(rng, 1, 3);
-    for (int i = 0; i < n; ++i)
-      draw_figure(img, {w * (2 * i + 1) / (2 * n), h * 9 / 10}, h * 6 / 10, rng);
+    for (int i = 0; i < n; ++i) draw_figure(img, {w * (2 * i + 1) / (2 * n), h * 9 / 10}, h * 6 / 10, rng);
     for (int i = 0; i < 3; ++i)
       cv::rectangle(img, {w / 8, h / 12 + i * h / 20}, {w * 7 / 8, h / 12 + i * h / 20 + h / 40},
                     cv::Scalar(30, 30, 30), cv::FILLED);
@@ -127,8 +123,8 @@ cv::Mat make_ground(std::string_view kind, int side_px, std::mt19937& rng) {
     for (int y = 0; y < side_px; y += slab)
       for (int x = 0; x < side_px; x += slab) {
         const double g = uniform(rng, 130, 175);
-        cv::rectangle(img, {x + 1, y + 1}, {x + slab - 2, y + slab - 2},
-                      cv::Scalar(g - 5, g, g + 8), cv::FILLED);
+        cv::rectangle(img, {x + 1, y + 1}, {x + slab - 2, y + slab - 2}, cv::Scalar(g - 5, g, g + 8),
+                      cv::FILLED);
       }
     add_noise(img, 7, 6, 5, rng);
   } else if (kind == "grass") {

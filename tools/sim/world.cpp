@@ -75,8 +75,7 @@ PersonWalk::PersonWalk(const PersonSpec& spec) : start_s_(spec.start_s), laps_(s
   double t = pts.front().pause_s;
   double dist = 0.0;
   double heading = 0.0;
-  if (pts.size() > 1)
-    heading = std::atan2(pts[1].y_m - pts[0].y_m, pts[1].x_m - pts[0].x_m);
+  if (pts.size() > 1) heading = std::atan2(pts[1].y_m - pts[0].y_m, pts[1].x_m - pts[0].x_m);
   const Vec2 first{pts.front().x_m, pts.front().y_m};
   legs_.push_back({0.0, t, first, first, 0.0, heading});
   for (std::size_t i = 1; i < pts.size(); ++i) {
@@ -118,8 +117,8 @@ PersonState PersonWalk::at(double t_s) const {
     tau = std::min(tau, lap_s_);
   }
   // Legs are sorted by start time; find the one containing tau.
-  auto it = std::upper_bound(legs_.begin(), legs_.end(), tau,
-                             [](double v, const Leg& l) { return v < l.t0; });
+  auto it =
+      std::upper_bound(legs_.begin(), legs_.end(), tau, [](double v, const Leg& l) { return v < l.t0; });
   const Leg& leg = *std::prev(it == legs_.begin() ? std::next(it) : it);
   const double span = leg.t1 - leg.t0;
   const double a = span > 0.0 ? std::clamp((tau - leg.t0) / span, 0.0, 1.0) : 1.0;
@@ -144,7 +143,8 @@ World::World(Scenario scenario) : scenario_(std::move(scenario)) {
     for (std::size_t i = 0; i < 4; ++i) segments_.push_back({c[i], c[(i + 1) % 4], 0.0, b.height_m});
   };
   for (const auto& b : scenario_.boxes) add_box(b);
-  for (const auto& t : scenario_.trees) add_box({t.x_m, t.y_m, t.trunk_m, t.trunk_m, t.height_m, 0.0, "bark"});
+  for (const auto& t : scenario_.trees)
+    add_box({t.x_m, t.y_m, t.trunk_m, t.trunk_m, t.height_m, 0.0, "bark"});
   for (std::size_t i = 0; i < scenario_.people.size(); ++i) {
     walks_.emplace_back(scenario_.people[i]);
     if (scenario_.people[i].role == "target") target_ = i;
@@ -219,8 +219,8 @@ double World::lighting_gain(double t_s, Vec2 where) const {
   double gain = 1.0;
   for (const auto& e : scenario_.lighting) {
     // Each event moves the brightness from the current value to e.gain.
-    const double a = e.ramp_s > 0.0 ? smoothstep01((t_s - e.start_s) / e.ramp_s)
-                                    : (t_s >= e.start_s ? 1.0 : 0.0);
+    const double a =
+        e.ramp_s > 0.0 ? smoothstep01((t_s - e.start_s) / e.ramp_s) : (t_s >= e.start_s ? 1.0 : 0.0);
     gain = gain + a * (e.gain - gain);
   }
   for (const auto& r : scenario_.shade) {

@@ -36,18 +36,26 @@ int main(int argc, char** argv) {
   bool quiet = false;
   bool strict_stamps = false;
   app.add_option("--device", p.device, "V4L2 device node")->capture_default_str();
-  app.add_option("--format", p.pixel_format, "pixel format")->check(CLI::IsMember({"YUYV", "MJPG"}))->capture_default_str();
+  app.add_option("--format", p.pixel_format, "pixel format")
+      ->check(CLI::IsMember({"YUYV", "MJPG"}))
+      ->capture_default_str();
   app.add_option("--size", size, "WIDTHxHEIGHT")->capture_default_str();
-  app.add_option("--fps", p.fps, "requested frame rate")->check(CLI::Range(1.0, 240.0))->capture_default_str();
+  app.add_option("--fps", p.fps, "requested frame rate")
+      ->check(CLI::Range(1.0, 240.0))
+      ->capture_default_str();
   app.add_option("--buffers", p.buffers, "mmap buffers")->check(CLI::Range(3, 32))->capture_default_str();
-  app.add_option("--frames", frames, "frames to capture")->check(CLI::Range(1, 1'000'000))->capture_default_str();
-  app.add_option("--deadline-s", deadline_s, "give up after this long (device losses included)")->capture_default_str();
+  app.add_option("--frames", frames, "frames to capture")
+      ->check(CLI::Range(1, 1'000'000))
+      ->capture_default_str();
+  app.add_option("--deadline-s", deadline_s, "give up after this long (device losses included)")
+      ->capture_default_str();
   app.add_option("--retry-ms", p.retry_initial_ms, "first re-open delay after a loss")->capture_default_str();
   app.add_option("--json", json_path, "write the report as JSON to this file ('-' for stdout)");
   app.add_flag("--quiet", quiet, "no per-frame lines");
   app.add_flag("--strict-stamps", strict_stamps, "fail when a kernel stamp lies after its dequeue time");
   CLI11_PARSE(app, argc, argv);
-  if (std::sscanf(size.c_str(), "%dx%d", &p.width_px, &p.height_px) != 2 || p.width_px < 16 || p.height_px < 16) {
+  if (std::sscanf(size.c_str(), "%dx%d", &p.width_px, &p.height_px) != 2 || p.width_px < 16 ||
+      p.height_px < 16) {
     std::fprintf(stderr, "followd-v4l2-probe: --size must be WIDTHxHEIGHT, got '%s'\n", size.c_str());
     return 2;
   }
@@ -56,11 +64,13 @@ int main(int argc, char** argv) {
   followd::hal::v4l2::V4l2Camera cam(p);
   nlohmann::json report;
   report["device"] = p.device;
-  report["requested"] = {{"format", p.pixel_format}, {"width", p.width_px}, {"height", p.height_px}, {"fps", p.fps}};
+  report["requested"] = {
+      {"format", p.pixel_format}, {"width", p.width_px}, {"height", p.height_px}, {"fps", p.fps}};
   auto finish = [&](int code) {
     const auto& s = cam.stats();
-    report["stats"] = {{"frames", s.frames},         {"dropped", s.dropped},       {"corrupt", s.corrupt},
-                       {"losses", s.losses},         {"reconnects", s.reconnects}, {"non_monotonic_stamps", s.non_monotonic_stamps}};
+    report["stats"] = {{"frames", s.frames},         {"dropped", s.dropped},
+                       {"corrupt", s.corrupt},       {"losses", s.losses},
+                       {"reconnects", s.reconnects}, {"non_monotonic_stamps", s.non_monotonic_stamps}};
     report["last_error"] = cam.last_error();
     report["exit_code"] = code;
     if (!json_path.empty()) {
@@ -86,7 +96,10 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(p.retry_initial_ms));
   }
   const auto& f = cam.format();
-  report["negotiated"] = {{"width", f.width_px}, {"height", f.height_px}, {"fps", f.fps}, {"buffers", f.buffers},
+  report["negotiated"] = {{"width", f.width_px},
+                          {"height", f.height_px},
+                          {"fps", f.fps},
+                          {"buffers", f.buffers},
                           {"bytes_per_line", f.bytes_per_line}};
   std::printf("%s: %ux%u %s, %.2f fps, %u buffers\n", p.device.c_str(), f.width_px, f.height_px,
               p.pixel_format.c_str(), f.fps, f.buffers);
@@ -140,12 +153,13 @@ int main(int argc, char** argv) {
     report["measured_fps"] = static_cast<double>(stamps.size() - 1) / span_s;
   }
   const auto& s = cam.stats();
-  std::printf("captured %zu/%d frames, dropped %llu, corrupt %llu, losses %llu, reconnects %llu, stamps %s%s, "
-              "max stamp ahead of dequeue %.3f ms\n",
-              stamps.size(), frames, static_cast<unsigned long long>(s.dropped),
-              static_cast<unsigned long long>(s.corrupt), static_cast<unsigned long long>(s.losses),
-              static_cast<unsigned long long>(s.reconnects), increasing ? "increasing" : "NOT increasing",
-              s.non_monotonic_stamps ? " (driver clock not monotonic)" : "", static_cast<double>(max_ahead_ns) / 1e6);
+  std::printf(
+      "captured %zu/%d frames, dropped %llu, corrupt %llu, losses %llu, reconnects %llu, stamps %s%s, "
+      "max stamp ahead of dequeue %.3f ms\n",
+      stamps.size(), frames, static_cast<unsigned long long>(s.dropped),
+      static_cast<unsigned long long>(s.corrupt), static_cast<unsigned long long>(s.losses),
+      static_cast<unsigned long long>(s.reconnects), increasing ? "increasing" : "NOT increasing",
+      s.non_monotonic_stamps ? " (driver clock not monotonic)" : "", static_cast<double>(max_ahead_ns) / 1e6);
   (void)cam.deactivate();
   return finish(ok ? 0 : 1);
 }

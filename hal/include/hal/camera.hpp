@@ -12,9 +12,9 @@
 namespace followd::hal {
 
 struct Frame {
-  cv::Mat image;                  ///< BGR8
-  core::Timestamp stamp{};        ///< capture time (kernel timestamp where available)
-  std::uint64_t seq = 0;          ///< capture sequence number
+  cv::Mat image;            ///< BGR8
+  core::Timestamp stamp{};  ///< capture time (kernel timestamp where available)
+  std::uint64_t seq = 0;    ///< capture sequence number
 };
 
 class Camera : public Lifecycle {

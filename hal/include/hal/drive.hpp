@@ -18,7 +18,7 @@ struct WheelState {
 struct DriveFeedback {
   WheelState left{};
   WheelState right{};
-  core::Timestamp stamp{};       ///< when the feedback was sampled / received
+  core::Timestamp stamp{};  ///< when the feedback was sampled / received
 };
 
 /// Two-wheel differential drive. command() is real-time safe.

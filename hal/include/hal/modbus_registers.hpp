@@ -25,7 +25,7 @@ enum FeedbackRegister : std::size_t {
   kPositionLeftLow = 3,
   kPositionRightHigh = 4,
   kPositionRightLow = 5,
-  kSpeedLeft = 6,   ///< signed, actual_rpm_per_count rpm per count
+  kSpeedLeft = 6,  ///< signed, actual_rpm_per_count rpm per count
   kSpeedRight = 7,
   kFeedbackRegisterCount = 8,
 };
@@ -33,12 +33,16 @@ enum FeedbackRegister : std::size_t {
 using FeedbackBlock = std::array<std::uint16_t, kFeedbackRegisterCount>;
 
 struct TargetRegisters {
-  std::uint16_t left = 0;   ///< signed rpm as two's complement
+  std::uint16_t left = 0;  ///< signed rpm as two's complement
   std::uint16_t right = 0;
 };
 
-[[nodiscard]] constexpr double rad_s_to_rpm(double w) noexcept { return w * 60.0 / (2.0 * 3.14159265358979323846); }
-[[nodiscard]] constexpr double rpm_to_rad_s(double rpm) noexcept { return rpm * 2.0 * 3.14159265358979323846 / 60.0; }
+[[nodiscard]] constexpr double rad_s_to_rpm(double w) noexcept {
+  return w * 60.0 / (2.0 * 3.14159265358979323846);
+}
+[[nodiscard]] constexpr double rpm_to_rad_s(double rpm) noexcept {
+  return rpm * 2.0 * 3.14159265358979323846 / 60.0;
+}
 
 /// Wheel command (rad/s, positive forward) to target registers in motor
 /// direction: clamped to +-max_rpm, rounded to whole rpm, inverted per side.
@@ -51,8 +55,12 @@ void decode_feedback(std::span<const std::uint16_t, kFeedbackRegisterCount> regs
                      DriveFeedback& out) noexcept;
 
 /// Two's complement helpers for 16- and 32-bit register values.
-[[nodiscard]] constexpr std::int16_t to_signed(std::uint16_t r) noexcept { return static_cast<std::int16_t>(r); }
-[[nodiscard]] constexpr std::uint16_t to_register(std::int16_t v) noexcept { return static_cast<std::uint16_t>(v); }
+[[nodiscard]] constexpr std::int16_t to_signed(std::uint16_t r) noexcept {
+  return static_cast<std::int16_t>(r);
+}
+[[nodiscard]] constexpr std::uint16_t to_register(std::int16_t v) noexcept {
+  return static_cast<std::uint16_t>(v);
+}
 [[nodiscard]] constexpr std::int32_t join_counts(std::uint16_t high, std::uint16_t low) noexcept {
   return static_cast<std::int32_t>((static_cast<std::uint32_t>(high) << 16U) | low);
 }

@@ -28,9 +28,9 @@ namespace followd::hal {
 }
 
 enum class PingKind : std::uint8_t {
-  kRange,       ///< an echo inside [min_range_m, max_range_m]
-  kNoEcho,      ///< pulse reached the no-echo time-out or lies outside the range limits
-  kSilent,      ///< no ECHO pulse started, or it never ended
+  kRange,   ///< an echo inside [min_range_m, max_range_m]
+  kNoEcho,  ///< pulse reached the no-echo time-out or lies outside the range limits
+  kSilent,  ///< no ECHO pulse started, or it never ended
 };
 
 struct Ping {
@@ -42,8 +42,7 @@ struct Ping {
 /// within the wait). A pulse as long as the no-echo time-out is "nothing in
 /// range", not a distance.
 [[nodiscard]] inline Ping classify_ping(std::optional<core::Timestamp> rise,
-                                        std::optional<core::Timestamp> fall,
-                                        const RangeParams& p) noexcept {
+                                        std::optional<core::Timestamp> fall, const RangeParams& p) noexcept {
   if (!rise || !fall || *fall < *rise) return {PingKind::kSilent, 0.0};
   const core::Duration pulse = *fall - *rise;
   if (pulse >= std::chrono::milliseconds(p.no_echo_timeout_ms)) return {PingKind::kNoEcho, 0.0};
@@ -74,7 +73,8 @@ class EchoEdges {
   [[nodiscard]] Ping classify(const RangeParams& p) const noexcept {
     // Flags instead of std::optional members: GCC 12 warns (falsely) about
     // maybe-uninitialised optionals here under -O3.
-    return classify_ping(rose_ ? std::optional(rise_) : std::nullopt, fell_ ? std::optional(fall_) : std::nullopt, p);
+    return classify_ping(rose_ ? std::optional(rise_) : std::nullopt,
+                         fell_ ? std::optional(fall_) : std::nullopt, p);
   }
 
  private:

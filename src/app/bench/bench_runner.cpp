@@ -19,8 +19,8 @@ using std::chrono::milliseconds;
 using Clock = core::MonotonicClock;
 
 constexpr auto kCommandPeriod = milliseconds(10);  // 100 Hz, the servo loop's rate
-constexpr double kStoppedRadS = 0.05;               // |wheel speed| below this is "stopped"
-constexpr double kMovedRadS = 0.02;                 // first visible reaction to a step
+constexpr double kStoppedRadS = 0.05;              // |wheel speed| below this is "stopped"
+constexpr double kMovedRadS = 0.02;                // first visible reaction to a step
 
 double ms(core::Duration d) { return core::to_seconds(d) * 1e3; }
 
@@ -51,8 +51,8 @@ class Runner {
     bool all = true;
     auto add = [&](json s) {
       all = all && s.value("pass", false);
-      spdlog::info("bench: {:<15} {}  {}", s["name"].get<std::string>(), s["pass"].get<bool>() ? "PASS" : "FAIL",
-                   s.value("detail", std::string{}));
+      spdlog::info("bench: {:<15} {}  {}", s["name"].get<std::string>(),
+                   s["pass"].get<bool>() ? "PASS" : "FAIL", s.value("detail", std::string{}));
       scenarios.push_back(std::move(s));
     };
     json up = bring_up();
@@ -62,13 +62,16 @@ class Runner {
     if (up_ok) {
       profile = motion_profile();
       add(profile["scenario"]);
-      add(fault_scenario("drive_fault", [&] { return t_.inject_drive_fault(); }, [] { return Hook{}; }, true));
+      add(fault_scenario(
+          "drive_fault", [&] { return t_.inject_drive_fault(); }, [] { return Hook{}; }, true));
       add(bus_silence());
       add(master_stopped());
       add(final_stop());
     }
     stop_motors();
-    return json{{"backend", t_.backend()}, {"pass", all}, {"scenarios", scenarios},
+    return json{{"backend", t_.backend()},
+                {"pass", all},
+                {"scenarios", scenarios},
                 {"profile", profile.value("figures", json::object())}};
   }
 
@@ -92,7 +95,8 @@ class Runner {
   }
 
   /// Waits (commanding `cmd`) until `pred` or `limit`; returns the time taken.
-  std::optional<core::Duration> until(core::WheelCommand cmd, core::Duration limit, const std::function<bool()>& pred) {
+  std::optional<core::Duration> until(core::WheelCommand cmd, core::Duration limit,
+                                      const std::function<bool()>& pred) {
     hal::MonotonicSystemClock clock;
     const auto start = clock.now();
     auto next = start;
@@ -140,9 +144,8 @@ class Runner {
 
   json motion_profile() {
     const Segment profile[] = {
-        {"ramp_up", 4.0, 4.0, 1.0, 1.0},   {"reversal", -3.0, -3.0, 0.0, 1.5},
-        {"step", 2.0, 2.0, 0.0, 1.0},      {"turn", 1.0, 3.0, 0.0, 1.0},
-        {"stop", 0.0, 0.0, 0.0, 1.0},
+        {"ramp_up", 4.0, 4.0, 1.0, 1.0}, {"reversal", -3.0, -3.0, 0.0, 1.5}, {"step", 2.0, 2.0, 0.0, 1.0},
+        {"turn", 1.0, 3.0, 0.0, 1.0},    {"stop", 0.0, 0.0, 0.0, 1.0},
     };
     std::vector<Sample> samples;
     samples.reserve(8000);
@@ -171,7 +174,10 @@ class Runner {
         (void)t_.drive().command(cmd);
         hal::DriveFeedback fb;
         const bool ok = t_.drive().feedback(fb) == hal::Status::kOk;
-        samples.push_back({core::to_seconds(sent - start), cmd, ok, {fb.left.velocity_rad_s, fb.right.velocity_rad_s},
+        samples.push_back({core::to_seconds(sent - start),
+                           cmd,
+                           ok,
+                           {fb.left.velocity_rad_s, fb.right.velocity_rad_s},
                            fb.stamp});
         if (ok && !have_pre) {
           pre_left = fb.left.velocity_rad_s;
@@ -183,7 +189,8 @@ class Runner {
             std::abs(fb.left.velocity_rad_s - pre_left) > kMovedRadS)
           latency = ms(fb.stamp - seg_start);
         if (ok) {
-          sq_sum += std::pow(cmd.left_rad_s - fb.left.velocity_rad_s, 2) + std::pow(cmd.right_rad_s - fb.right.velocity_rad_s, 2);
+          sq_sum += std::pow(cmd.left_rad_s - fb.left.velocity_rad_s, 2) +
+                    std::pow(cmd.right_rad_s - fb.right.velocity_rad_s, 2);
           sq_n += 2;
         }
         next += kCommandPeriod;
@@ -196,16 +203,20 @@ class Runner {
       for (std::size_t i = first; i < samples.size(); ++i) {
         const Sample& s = samples[i];
         if (!s.have_fb || s.t_s - samples[first].t_s < settle_from) continue;
-        err_sum += std::abs(s.cmd.left_rad_s - s.fb.left_rad_s) + std::abs(s.cmd.right_rad_s - s.fb.right_rad_s);
+        err_sum +=
+            std::abs(s.cmd.left_rad_s - s.fb.left_rad_s) + std::abs(s.cmd.right_rad_s - s.fb.right_rad_s);
         n += 2;
       }
       const double steady_err = n > 0 ? err_sum / static_cast<double>(n) : INFINITY;
       const double limit = 0.02 * std::max(std::abs(to.left_rad_s), std::abs(to.right_rad_s)) + 0.05;
       const bool seg_pass = n > 0 && steady_err <= limit;
       pass = pass && seg_pass;
-      json js{{"name", seg.name}, {"left_rad_s", to.left_rad_s}, {"right_rad_s", to.right_rad_s},
+      json js{{"name", seg.name},
+              {"left_rad_s", to.left_rad_s},
+              {"right_rad_s", to.right_rad_s},
               {"steady_state_error_rad_s", n > 0 ? json(steady_err) : json(nullptr)},
-              {"limit_rad_s", limit}, {"pass", seg_pass}};
+              {"limit_rad_s", limit},
+              {"pass", seg_pass}};
       if (latency) {
         js["latency_ms"] = *latency;
         latencies_ms.push_back(*latency);
@@ -215,22 +226,26 @@ class Runner {
     }
     const double rms = sq_n > 0 ? std::sqrt(sq_sum / static_cast<double>(sq_n)) : INFINITY;
     std::sort(latencies_ms.begin(), latencies_ms.end());
-    json figures{{"segments", segments},
-                 {"samples", samples.size()},
-                 {"tracking_rms_rad_s", rms},
-                 {"latency_ms", {{"count", latencies_ms.size()},
-                                 {"median", latencies_ms.empty() ? json(nullptr) : json(latencies_ms[latencies_ms.size() / 2])},
-                                 {"max", latencies_ms.empty() ? json(nullptr) : json(latencies_ms.back())}}}};
+    json figures{
+        {"segments", segments},
+        {"samples", samples.size()},
+        {"tracking_rms_rad_s", rms},
+        {"latency_ms",
+         {{"count", latencies_ms.size()},
+          {"median", latencies_ms.empty() ? json(nullptr) : json(latencies_ms[latencies_ms.size() / 2])},
+          {"max", latencies_ms.empty() ? json(nullptr) : json(latencies_ms.back())}}}};
     char detail[160];
-    std::snprintf(detail, sizeof detail, "tracking RMS %.3f rad/s, latency median %.1f ms max %.1f ms (%zu steps)",
-                  rms, latencies_ms.empty() ? NAN : latencies_ms[latencies_ms.size() / 2],
+    std::snprintf(detail, sizeof detail,
+                  "tracking RMS %.3f rad/s, latency median %.1f ms max %.1f ms (%zu steps)", rms,
+                  latencies_ms.empty() ? NAN : latencies_ms[latencies_ms.size() / 2],
                   latencies_ms.empty() ? NAN : latencies_ms.back(), latencies_ms.size());
     std::string text = detail;
     if (!pass) {
       text += " (" + t_.last_error() + ")";
       stop_motors();
     }
-    return json{{"scenario", {{"name", "motion_profile"}, {"pass", pass}, {"detail", text}}}, {"figures", figures}};
+    return json{{"scenario", {{"name", "motion_profile"}, {"pass", pass}, {"detail", text}}},
+                {"figures", figures}};
   }
 
   /// Recovers after a fault scenario: restores the hook, clears, re-enables.
@@ -248,8 +263,8 @@ class Runner {
 
   /// Runs at `speed`, applies `inject`, then checks the master reports the
   /// fault (when `master_must_see`) and the wheels stop within the bounds.
-  json fault_scenario(const char* name, const std::function<Hook()>& inject, const std::function<Hook()>& restore,
-                      bool master_must_see) {
+  json fault_scenario(const char* name, const std::function<Hook()>& inject,
+                      const std::function<Hook()>& restore, bool master_must_see) {
     constexpr double speed = 3.0;
     json s{{"name", name}};
     const auto spun = until({speed, speed}, milliseconds(3000), [&] {
@@ -272,15 +287,19 @@ class Runner {
     }
     const auto stop_bound = t_.fault_stop_bound(speed);
     const auto detect_bound = t_.silence_detect_bound() + stop_bound;
-    const auto detected = master_must_see ? until({speed, speed}, detect_bound, [&] { return master_reports_fault(); })
-                                          : std::optional<core::Duration>{};
+    const auto detected = master_must_see
+                              ? until({speed, speed}, detect_bound, [&] { return master_reports_fault(); })
+                              : std::optional<core::Duration>{};
     const auto halted = until({speed, speed}, stop_bound + detect_bound, [&] { return stopped(); });
     bool pass = halted.has_value() && (!master_must_see || detected.has_value());
     s["master_detect_ms"] = detected ? json(ms(*detected)) : json(nullptr);
     s["stopped_ms"] = halted ? json(ms(*halted)) : json(nullptr);
     s["bound_ms"] = ms(stop_bound + detect_bound);
-    std::string detail = std::string(detected ? "master reported the fault" : master_must_see ? "master did NOT report" : "") +
-                         (halted ? ", wheels stopped" : ", wheels did NOT stop") + " (" + t_.last_error() + ")";
+    std::string detail = std::string(detected          ? "master reported the fault"
+                                     : master_must_see ? "master did NOT report"
+                                                       : "") +
+                         (halted ? ", wheels stopped" : ", wheels did NOT stop") + " (" + t_.last_error() +
+                         ")";
     if (!halted) stop_motors();
     pass = recover(restore, detail) && pass;
     s["pass"] = pass;
@@ -289,8 +308,9 @@ class Runner {
   }
 
   json bus_silence() {
-    json s = fault_scenario("bus_silence", [&] { return t_.set_bus_silence(true); },
-                            [&] { return t_.set_bus_silence(false); }, true);
+    json s = fault_scenario(
+        "bus_silence", [&] { return t_.set_bus_silence(true); }, [&] { return t_.set_bus_silence(false); },
+        true);
     return s;
   }
 

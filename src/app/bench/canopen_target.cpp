@@ -19,9 +19,11 @@ using std::chrono::milliseconds;
 class CanopenTarget final : public BenchTarget {
  public:
   CanopenTarget(const hal::CanopenParams& p, const TargetOptions& o) : p_(p) {
-    const bool real_iface = !o.can_interface.empty() && hal::can::SocketCan::interface_exists(o.can_interface);
+    const bool real_iface =
+        !o.can_interface.empty() && hal::can::SocketCan::interface_exists(o.can_interface);
     if (!o.simulate && !real_iface)
-      throw std::runtime_error("CAN interface '" + o.can_interface + "' does not exist (use --simulate "
+      throw std::runtime_error("CAN interface '" + o.can_interface +
+                               "' does not exist (use --simulate "
                                "for simulated drives on the in-memory bus)");
     if (real_iface) {
       master_transport_ = open_socket(o.can_interface);
@@ -37,9 +39,9 @@ class CanopenTarget final : public BenchTarget {
     }
     if (o.simulate) {
       left_sim_ = std::make_unique<hal::sim::Cia402DriveSim>(*sim_transports_[0],
-                                                               static_cast<std::uint8_t>(p.left_node_id));
+                                                             static_cast<std::uint8_t>(p.left_node_id));
       right_sim_ = std::make_unique<hal::sim::Cia402DriveSim>(*sim_transports_[1],
-                                                                static_cast<std::uint8_t>(p.right_node_id));
+                                                              static_cast<std::uint8_t>(p.right_node_id));
       sim_thread_ = std::make_unique<hal::sim::Cia402SimThread>(
           std::vector<hal::sim::Cia402DriveSim*>{left_sim_.get(), right_sim_.get()}, milliseconds(1));
     }
@@ -52,7 +54,9 @@ class CanopenTarget final : public BenchTarget {
   }
 
   hal::Drive& drive() override { return *drive_; }
-  std::string backend() const override { return "canopen (" + where_ + (left_sim_ ? ", simulated drives)" : ")"); }
+  std::string backend() const override {
+    return "canopen (" + where_ + (left_sim_ ? ", simulated drives)" : ")");
+  }
   std::string last_error() const override { return drive_->last_error(); }
 
   Hook inject_drive_fault() override {
@@ -78,9 +82,7 @@ class CanopenTarget final : public BenchTarget {
     return milliseconds(p_.drive_heartbeat_timeout_ms + p_.master_heartbeat_ms + 200) +
            core::from_seconds(std::abs(speed) / p_.quick_stop_deceleration_rad_s2);
   }
-  core::Duration silence_detect_bound() const override {
-    return milliseconds(p_.feedback_stale_ms + 200);
-  }
+  core::Duration silence_detect_bound() const override { return milliseconds(p_.feedback_stale_ms + 200); }
   core::Duration fault_stop_bound(double speed) const override {
     return milliseconds(2 * p_.tpdo_period_ms + 200) +
            core::from_seconds(std::abs(speed) / p_.quick_stop_deceleration_rad_s2);

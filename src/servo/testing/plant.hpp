@@ -46,8 +46,7 @@ inline Eigen::Vector3d to_camera(const Pose2& robot, const core::CameraParams& c
 
 /// The person's four corners (top-left, top-right, bottom-right, bottom-left as
 /// the camera sees them) in the world frame: a rectangle facing the camera.
-inline std::array<Eigen::Vector3d, 4> person_corners(const Pose2& robot,
-                                                     const core::CameraParams& cam,
+inline std::array<Eigen::Vector3d, 4> person_corners(const Pose2& robot, const core::CameraParams& cam,
                                                      const Person& p) {
   const Eigen::Vector3d c = camera_position(robot, cam);
   Eigen::Vector2d d(p.x_m - c.x(), p.y_m - c.y());

@@ -18,8 +18,10 @@ namespace {
 nlohmann::json run_bench(const std::string& drive, const std::string& name) {
   const auto path = std::filesystem::temp_directory_path() / ("followd_bench_" + name + ".json");
   std::filesystem::remove(path);
-  const std::string cmd = std::string(FOLLOWD_BIN) + " --log-level warn -c " FOLLOWD_SOURCE_DIR "/tests/integration/bench/bench_ci.toml bench --drive " + drive +
-                          " --simulate --json " + path.string();
+  const std::string cmd = std::string(FOLLOWD_BIN) +
+                          " --log-level warn -c " FOLLOWD_SOURCE_DIR
+                          "/tests/integration/bench/bench_ci.toml bench --drive " +
+                          drive + " --simulate --json " + path.string();
   const int rc = std::system(cmd.c_str());
   std::ifstream in(path);
   EXPECT_TRUE(in.good()) << "no report from: " << cmd;
@@ -38,8 +40,8 @@ void check_report(const nlohmann::json& r) {
     EXPECT_TRUE(s["pass"].get<bool>()) << s.dump();
     EXPECT_FALSE(s.value("skipped", false)) << "simulated drives support every fault: " << s.dump();
   }
-  const std::set<std::string> expected = {"bring_up", "motion_profile", "drive_fault", "bus_silence",
-                                          "master_stopped", "final_stop"};
+  const std::set<std::string> expected = {"bring_up",    "motion_profile", "drive_fault",
+                                          "bus_silence", "master_stopped", "final_stop"};
   EXPECT_EQ(names, expected);
   EXPECT_TRUE(r["pass"].get<bool>());
   // The profile has five segments; four are steps with a measured latency.

@@ -89,11 +89,14 @@ TEST_F(ModbusPty, wheels_follow_commanded_rad_s_in_one_target_write) {
   // 1.0472 rad/s = 10.000 rpm. Right -1.0472 rad/s = -10 rpm, and the right
   // motor is mounted mirrored (invert_right), so its register gets +10.
   const WheelCommand cmd{rpm_to_rad_s(10.0), rpm_to_rad_s(-10.0)};
-  ASSERT_TRUE(command_until(cmd, [&] {
-    DriveFeedback fb;
-    return drive_->feedback(fb) == Status::kOk && std::abs(fb.left.velocity_rad_s - cmd.left_rad_s) < 0.01 &&
-           std::abs(fb.right.velocity_rad_s - cmd.right_rad_s) < 0.01;
-  })) << "timeouts " << drive_->stats().timeouts << " crc " << drive_->stats().crc_errors << ": "
+  ASSERT_TRUE(command_until(cmd,
+                            [&] {
+                              DriveFeedback fb;
+                              return drive_->feedback(fb) == Status::kOk &&
+                                     std::abs(fb.left.velocity_rad_s - cmd.left_rad_s) < 0.01 &&
+                                     std::abs(fb.right.velocity_rad_s - cmd.right_rad_s) < 0.01;
+                            }))
+      << "timeouts " << drive_->stats().timeouts << " crc " << drive_->stats().crc_errors << ": "
       << drive_->last_error() << "; sim actual " << sim_->motor(0).actual_rpm;
   EXPECT_DOUBLE_EQ(sim_->motor(0).target_rpm, 10.0);
   EXPECT_DOUBLE_EQ(sim_->motor(1).target_rpm, 10.0);
@@ -109,11 +112,13 @@ TEST_F(ModbusPty, wheels_follow_commanded_rad_s_in_one_target_write) {
 TEST_F(ModbusPty, silent_slave_times_out_into_a_latched_bus_fault) {
   bring_up();
   sim_->set_link_fault(LinkFault::kSilent);
-  ASSERT_TRUE(eventually([&] { return drive_->stats().bus_fault; })) << "timeouts: " << drive_->stats().timeouts;
+  ASSERT_TRUE(eventually([&] { return drive_->stats().bus_fault; }))
+      << "timeouts: " << drive_->stats().timeouts;
   const auto s = drive_->stats();
   EXPECT_GE(s.timeouts, 5U);  // max_consecutive_failures = 5, all of them time-outs
   EXPECT_EQ(drive_->command({1.0, 1.0}), Status::kBusError);
-  EXPECT_NE(drive_->last_error().find("failed transactions in a row"), std::string::npos) << drive_->last_error();
+  EXPECT_NE(drive_->last_error().find("failed transactions in a row"), std::string::npos)
+      << drive_->last_error();
   // The link returns: the fault stays latched and the stop word goes out
   // before anything else.
   sim_->set_link_fault(LinkFault::kNone);
@@ -179,7 +184,8 @@ TEST_F(ModbusPty, stalled_commander_gets_zero_rpm_after_command_timeout) {
 
 TEST_F(ModbusPty, deactivate_leaves_the_motors_stopped_and_refuses_commands) {
   bring_up();
-  ASSERT_TRUE(command_until({rpm_to_rad_s(10.0), rpm_to_rad_s(10.0)}, [&] { return sim_->motor(0).target_rpm == 10.0; }));
+  ASSERT_TRUE(command_until({rpm_to_rad_s(10.0), rpm_to_rad_s(10.0)},
+                            [&] { return sim_->motor(0).target_rpm == 10.0; }));
   EXPECT_EQ(drive_->deactivate(), Status::kOk);
   EXPECT_EQ(sim_->motor(0).target_rpm, 0.0);
   EXPECT_FALSE(sim_->motor(0).enabled);

@@ -69,17 +69,19 @@ TEST_P(RendererProjection, rendered_panel_centre_matches_servo_camera_model) {
   const double dx = c.panel_center.x - ox, dy = c.panel_center.y - oy;
   const Vec2 across{sh * 0.3, -ch * 0.3};  // half width 0.3 m
   Scenario with = empty_scenario();
-  with.walls.push_back({c.panel_center.x - across.x, c.panel_center.y - across.y,
-                        c.panel_center.x + across.x, c.panel_center.y + across.y, 1.0, 1.6, "concrete"});
+  with.walls.push_back({c.panel_center.x - across.x, c.panel_center.y - across.y, c.panel_center.x + across.x,
+                        c.panel_center.y + across.y, 1.0, 1.6, "concrete"});
   const Scenario without = empty_scenario();
   // Measured at 4x resolution so pixel quantisation (up to 0.5 px of the
   // mask's bounds) shrinks to 0.125 px: K scaled by 4, with the principal
   // point moved so that pixel centres line up: u4 = 4 u + 1.5.
   constexpr double kSuper = 4.0;
   core::CameraParams fine = cam;
-  fine.width_px = static_cast<int>(cam.width_px * kSuper), fine.height_px = static_cast<int>(cam.height_px * kSuper);
+  fine.width_px = static_cast<int>(cam.width_px * kSuper),
+  fine.height_px = static_cast<int>(cam.height_px * kSuper);
   fine.fx_px *= kSuper, fine.fy_px *= kSuper;
-  fine.cx_px = kSuper * cam.cx_px + 0.5 * (kSuper - 1.0), fine.cy_px = kSuper * cam.cy_px + 0.5 * (kSuper - 1.0);
+  fine.cx_px = kSuper * cam.cx_px + 0.5 * (kSuper - 1.0),
+  fine.cy_px = kSuper * cam.cy_px + 0.5 * (kSuper - 1.0);
   const World w_with(with), w_without(without);
   Renderer r_with(w_with, fine), r_without(w_without, fine);
   cv::Mat a, b;
@@ -164,8 +166,7 @@ TEST(Scenarios, every_shipped_scenario_loads) {
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     if (e.path().extension() != ".toml") continue;
     Scenario s;
-    EXPECT_NO_THROW(app::load_fields(e.path(), [&](core::FieldVisitor& f) { describe(f, s); }))
-        << e.path();
+    EXPECT_NO_THROW(app::load_fields(e.path(), [&](core::FieldVisitor& f) { describe(f, s); })) << e.path();
     ++n;
   }
   EXPECT_GE(n, 9);

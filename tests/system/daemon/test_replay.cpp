@@ -45,9 +45,10 @@ std::vector<std::string> lines_of(const fs::path& p) {
 }
 
 int replay(const fs::path& clip, const fs::path& out, const std::string& extra) {
-  const std::string cmd = fmt::format("{} replay {} --init 100,80,40,80 --deterministic --out {} {} "
-                                      "--log-level warn 2>{}.err",
-                                      FOLLOWD_BINARY, clip.string(), out.string(), extra, out.string());
+  const std::string cmd = fmt::format(
+      "{} replay {} --init 100,80,40,80 --deterministic --out {} {} "
+      "--log-level warn 2>{}.err",
+      FOLLOWD_BINARY, clip.string(), out.string(), extra, out.string());
   const int rc = std::system(cmd.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
@@ -78,8 +79,8 @@ TEST_F(Replay, each_line_has_stamp_state_box_confidence_twist_wheels_and_stop_re
   std::uint64_t previous_frame = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const auto j = nlohmann::json::parse(lines[i]);
-    for (const char* key : {"stamp_ns", "t_s", "frame", "state", "box", "confidence", "v", "w",
-                            "wheels", "stop_reason", "latency_ms"}) {
+    for (const char* key : {"stamp_ns", "t_s", "frame", "state", "box", "confidence", "v", "w", "wheels",
+                            "stop_reason", "latency_ms"}) {
       ASSERT_TRUE(j.contains(key)) << key << " missing in line " << i << ": " << lines[i];
     }
     if (i > 0) {

@@ -114,8 +114,8 @@ TEST(FollowdRun, sim_service_starts_follows_reports_and_stops_cleanly_on_sigterm
 
   // vtest.avi frame 0: a pedestrian around (350, 180) -- any valid box will
   // do, the state machine only needs the tracker to accept it.
-  reply = nlohmann::json::parse(
-      followd::app::control_request(sock, R"({"cmd":"start","box":[350,180,40,110]})"));
+  reply =
+      nlohmann::json::parse(followd::app::control_request(sock, R"({"cmd":"start","box":[350,180,40,110]})"));
   EXPECT_TRUE(reply["ok"].get<bool>()) << reply.dump();
 
   // Wait until the worker has acted on it (next frame: at 10 FPS within ~0.1 s).
@@ -163,8 +163,8 @@ TEST(FollowdRun, unknown_backend_fails_at_start_up_naming_the_key) {
   std::ofstream(cfg) << "[camera.source]\nbackend = \"sim\"\n[drive]\nbackend = \"sim\"\n"
                         "[range]\nbackend = \"none\"\n[daemon]\ncontrol_socket = \""
                      << (dir / "c.sock").string() << "\"\nlock_memory = false\n";
-  const std::string cmd = std::string(kFollowd) + " run --config " + cfg.string() + " > " +
-                          (dir / "out.log").string() + " 2>&1";
+  const std::string cmd =
+      std::string(kFollowd) + " run --config " + cfg.string() + " > " + (dir / "out.log").string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
   const std::string text = read_file(dir / "out.log");
   ASSERT_TRUE(WIFEXITED(rc));

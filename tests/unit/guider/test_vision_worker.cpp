@@ -75,7 +75,7 @@ TEST(VisionWorker, bad_requests_are_refused_and_change_nothing) {
   Rig rig;
   VisionWorker w = rig.make(/*with_detector=*/false);
   EXPECT_NE(w.command({CommandKind::kStart, true, {10, 10, -5, 20}}), nullptr);  // negative width
-  EXPECT_NE(w.command({CommandKind::kStart, false, {}}), nullptr);  // no detector to acquire with
+  EXPECT_NE(w.command({CommandKind::kStart, false, {}}), nullptr);       // no detector to acquire with
   EXPECT_NE(w.command({CommandKind::kClearEstop, false, {}}), nullptr);  // nothing latched
   EXPECT_EQ(rig.next(w).state, State::kIdle);
   EXPECT_TRUE(drain(w).empty());
@@ -126,9 +126,9 @@ TEST(VisionWorker, acquisition_restarts_counting_when_the_candidate_jumps) {
   ASSERT_EQ(w.command({CommandKind::kStart, false, {}}), nullptr);
   rig.next(w);
   rig.detector.people = {{300, 180, 40, 120}};
-  rig.next(w);  // 1
-  rig.next(w);  // 2
-  rig.detector.people = {{250, 100, 40, 120}};  // IoU 0 with the previous: a different person
+  rig.next(w);                                    // 1
+  rig.next(w);                                    // 2
+  rig.detector.people = {{250, 100, 40, 120}};    // IoU 0 with the previous: a different person
   EXPECT_EQ(rig.next(w).state, State::kAcquire);  // 1 again
   EXPECT_EQ(rig.next(w).state, State::kAcquire);  // 2
   EXPECT_EQ(rig.next(w).state, State::kFollow);   // 3

@@ -47,7 +47,7 @@ can::Frame malformed_for(std::mt19937& rng, std::uint8_t node) {
     if (f.id == kSdoRxBase + node) {
       if (f.len != 8) return f;
       const std::uint8_t cs = f.data[0] >> 5;
-      if (cs == 0 || cs >= 5) return f;  // segment / block / reserved specifiers
+      if (cs == 0 || cs >= 5) return f;                  // segment / block / reserved specifiers
       if (cs == 1 && (f.data[0] & 0x02) == 0) return f;  // segmented download initiate
       continue;
     }
@@ -151,7 +151,8 @@ TEST(CanFuzz, malformed_feedback_frames_are_ignored_by_the_master) {
     can::Frame f = random_frame(rng, ids[rng() % 4]);
     f.error = false;
     const bool wrong_len = (f.id == kTpdo1Base + 1 && f.len != 6) || (f.id == kTpdo2Base + 2 && f.len != 4) ||
-                           (f.id == kEmcyBase + 1 && f.len != 8) || (f.id == kHeartbeatBase + 2 && f.len != 1);
+                           (f.id == kEmcyBase + 1 && f.len != 8) ||
+                           (f.id == kHeartbeatBase + 2 && f.len != 1);
     if (!wrong_len && !f.rtr && !f.extended) f.rtr = true;
     (void)noise_end->send(f);
     if (i % 16 == 0) std::this_thread::sleep_for(milliseconds(1));

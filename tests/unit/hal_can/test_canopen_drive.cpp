@@ -70,11 +70,13 @@ TEST(CanopenDrive, brings_up_both_drives_and_follows_commands) {
   // so its motor must turn at -2 rad/s * 651.9 counts/(rad/s) = -1303.8 counts/s.
   ASSERT_EQ(drive.command({2.0, 2.0}), Status::kOk);
   DriveFeedback fb;
-  EXPECT_TRUE(eventually([&] {
-    (void)drive.command({2.0, 2.0});
-    return drive.feedback(fb) == Status::kOk && std::abs(fb.left.velocity_rad_s - 2.0) < 0.01 &&
-           std::abs(fb.right.velocity_rad_s - 2.0) < 0.01;
-  }, milliseconds(3000)));
+  EXPECT_TRUE(eventually(
+      [&] {
+        (void)drive.command({2.0, 2.0});
+        return drive.feedback(fb) == Status::kOk && std::abs(fb.left.velocity_rad_s - 2.0) < 0.01 &&
+               std::abs(fb.right.velocity_rad_s - 2.0) < 0.01;
+      },
+      milliseconds(3000)));
   EXPECT_NEAR(rig.right.snapshot().velocity_counts_s, -1304.0, 1.0);
   EXPECT_GT(fb.left.position_rad, 0.0);
   ASSERT_EQ(drive.deactivate(), Status::kOk) << drive.last_error();
@@ -88,9 +90,12 @@ TEST(CanopenDrive, drive_fault_latches_and_stops_the_other_wheel) {
   CanopenDrive drive(rig.gate, rig.params);
   ASSERT_EQ(drive.configure(), Status::kOk) << drive.last_error();
   ASSERT_EQ(drive.activate(), Status::kOk) << drive.last_error();
-  ASSERT_TRUE(eventually([&] { (void)drive.command({3.0, 3.0});
-                               return std::abs(rig.right.snapshot().velocity_counts_s) > 1000.0; },
-                         milliseconds(3000)));
+  ASSERT_TRUE(eventually(
+      [&] {
+        (void)drive.command({3.0, 3.0});
+        return std::abs(rig.right.snapshot().velocity_counts_s) > 1000.0;
+      },
+      milliseconds(3000)));
   rig.left.inject_fault(kEmcyOverCurrent);
   ASSERT_TRUE(eventually([&] { return drive.fault_latched(); }, milliseconds(2000)));
   EXPECT_EQ(drive.command({3.0, 3.0}), Status::kDeviceFault);
@@ -112,14 +117,21 @@ TEST(CanopenDrive, heartbeat_loss_stops_drives_on_their_own) {
   CanopenDrive drive(rig.gate, rig.params);
   ASSERT_EQ(drive.configure(), Status::kOk) << drive.last_error();
   ASSERT_EQ(drive.activate(), Status::kOk) << drive.last_error();
-  ASSERT_TRUE(eventually([&] { (void)drive.command({3.0, 3.0});
-                               return std::abs(rig.left.snapshot().velocity_counts_s) > 1900.0; },
-                         milliseconds(3000)));
+  ASSERT_TRUE(eventually(
+      [&] {
+        (void)drive.command({3.0, 3.0});
+        return std::abs(rig.left.snapshot().velocity_counts_s) > 1900.0;
+      },
+      milliseconds(3000)));
   rig.gate.cut_transmit(true);  // the master "dies": no heartbeat, no commands
-  EXPECT_TRUE(eventually([&] { return rig.left.snapshot().heartbeat_losses > 0 &&
-                                      rig.right.snapshot().heartbeat_losses > 0; }, milliseconds(3000)));
-  EXPECT_TRUE(eventually([&] { return rig.left.snapshot().velocity_counts_s == 0.0 &&
-                                      rig.right.snapshot().velocity_counts_s == 0.0; }, milliseconds(3000)));
+  EXPECT_TRUE(eventually(
+      [&] { return rig.left.snapshot().heartbeat_losses > 0 && rig.right.snapshot().heartbeat_losses > 0; },
+      milliseconds(3000)));
+  EXPECT_TRUE(eventually(
+      [&] {
+        return rig.left.snapshot().velocity_counts_s == 0.0 && rig.right.snapshot().velocity_counts_s == 0.0;
+      },
+      milliseconds(3000)));
   EXPECT_EQ(rig.left.snapshot().state, DriveState::kSwitchOnDisabled);
   // The master hears the drives' EMCY 0x8130 and latches a fault too.
   EXPECT_TRUE(eventually([&] { return drive.fault_latched(); }, milliseconds(2000)));

@@ -80,7 +80,7 @@ TEST(Sdo, download_request_round_trips) {
 TEST(Sdo, segmented_and_short_frames_are_rejected) {
   // 0x41: segmented upload response (e = 0) is not expedited: the client does not accept it.
   EXPECT_FALSE(parse_sdo(frame(0x581, {0x41, 0x00, 0x10, 0x00, 0x10, 0, 0, 0}), true));
-  EXPECT_FALSE(parse_sdo(frame(0x581, {0x43, 0x00, 0x10, 0x00}), true));  // 4 bytes, not 8
+  EXPECT_FALSE(parse_sdo(frame(0x581, {0x43, 0x00, 0x10, 0x00}), true));     // 4 bytes, not 8
   EXPECT_FALSE(parse_sdo(frame(0x501, {0x43, 0, 0, 0, 0, 0, 0, 0}), true));  // not an SDO COB-ID
 }
 

@@ -24,7 +24,10 @@ class SimFixture : public ::testing::Test {
   sim::Cia402DriveSim drive{*drive_end, kNode};
   core::Timestamp t = core::from_ns(1'000'000'000);
 
-  void SetUp() override { run_for(milliseconds(1)); drain(); }
+  void SetUp() override {
+    run_for(milliseconds(1));
+    drain();
+  }
   void run_for(core::Duration d) {
     for (auto end = t + d; t < end; t += milliseconds(1)) drive.poll(t);
   }
@@ -93,7 +96,7 @@ TEST_F(SimFixture, sdo_errors_are_answered_with_the_right_abort_codes) {
   EXPECT_EQ(write(0x2000, 0, 1, 4), kSdoNoObject);
   EXPECT_EQ(write(obj::kConsumerHeartbeat, 9, 1, 4), kSdoNoSubindex);
   EXPECT_EQ(write(obj::kStatusword, 0, 1, 2), kSdoReadOnly);
-  EXPECT_EQ(write(obj::kControlword, 0, 1, 4), kSdoLengthMismatch);  // controlword is 2 bytes
+  EXPECT_EQ(write(obj::kControlword, 0, 1, 4), kSdoLengthMismatch);   // controlword is 2 bytes
   EXPECT_EQ(write(obj::kModesOfOperation, 0, 1, 1), kSdoValueRange);  // only mode 3 is simulated
   // Mapping while the PDO is valid violates CiA 301's procedure.
   EXPECT_EQ(write(obj::kTpdo1Map, 0, 0, 1), kSdoDeviceState);

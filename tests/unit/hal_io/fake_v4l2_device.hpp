@@ -29,7 +29,10 @@ class FakeV4l2Device final : public hal::v4l2::V4l2Device {
   int open_calls = 0;
 
   void fail_next(unsigned long request, int err) { fail_[request] = err; }
-  void vanish() { present_ = false; ++generation_; }
+  void vanish() {
+    present_ = false;
+    ++generation_;
+  }
   void reappear() { present_ = true; }
   /// The kernel captures a frame of grey `level` into the oldest queued
   /// buffer (or drops it when none is queued, leaving a sequence gap).
@@ -42,13 +45,16 @@ class FakeV4l2Device final : public hal::v4l2::V4l2Device {
     std::uint32_t used = 0;
     if (fourcc_ == V4L2_PIX_FMT_YUYV) {
       for (std::size_t i = 0; i + 1 < mem.size(); i += 2) {
-        mem[i] = level;      // Y
-        mem[i + 1] = 128;    // U / V: no colour
+        mem[i] = level;    // Y
+        mem[i + 1] = 128;  // U / V: no colour
       }
       used = 2 * width_ * height_;
     } else {
       std::vector<std::uint8_t> jpeg;
-      cv::imencode(".jpg", cv::Mat(static_cast<int>(height_), static_cast<int>(width_), CV_8UC3, cv::Scalar::all(level)), jpeg);
+      cv::imencode(
+          ".jpg",
+          cv::Mat(static_cast<int>(height_), static_cast<int>(width_), CV_8UC3, cv::Scalar::all(level)),
+          jpeg);
       std::memcpy(mem.data(), jpeg.data(), std::min(jpeg.size(), mem.size()));
       used = static_cast<std::uint32_t>(std::min(jpeg.size(), mem.size()));
     }
@@ -106,7 +112,8 @@ class FakeV4l2Device final : public hal::v4l2::V4l2Device {
       }
       case VIDIOC_S_FMT: {
         auto* f = static_cast<v4l2_format*>(arg);
-        if (f->fmt.pix.pixelformat != V4L2_PIX_FMT_YUYV && !(offers_mjpeg && f->fmt.pix.pixelformat == V4L2_PIX_FMT_MJPEG)) {
+        if (f->fmt.pix.pixelformat != V4L2_PIX_FMT_YUYV &&
+            !(offers_mjpeg && f->fmt.pix.pixelformat == V4L2_PIX_FMT_MJPEG)) {
           f->fmt.pix.pixelformat = V4L2_PIX_FMT_YUYV;  // what real drivers do: substitute
         }
         fourcc_ = f->fmt.pix.pixelformat;
@@ -116,7 +123,8 @@ class FakeV4l2Device final : public hal::v4l2::V4l2Device {
         f->fmt.pix.sizeimage = 2 * width_ * height_ + 4096;
         return 0;
       }
-      case VIDIOC_S_PARM: return 0;  // keeps the requested timeperframe
+      case VIDIOC_S_PARM:
+        return 0;  // keeps the requested timeperframe
       case VIDIOC_REQBUFS: {
         auto* r = static_cast<v4l2_requestbuffers*>(arg);
         r->count = std::min(r->count, max_buffers);
@@ -132,16 +140,25 @@ class FakeV4l2Device final : public hal::v4l2::V4l2Device {
         b->m.offset = static_cast<std::uint32_t>(b->index * kPage);
         return 0;
       }
-      case VIDIOC_QBUF: queued_.push_back(static_cast<v4l2_buffer*>(arg)->index); return 0;
+      case VIDIOC_QBUF:
+        queued_.push_back(static_cast<v4l2_buffer*>(arg)->index);
+        return 0;
       case VIDIOC_DQBUF: {
         if (done_.empty()) return errno = EAGAIN, -1;
         *static_cast<v4l2_buffer*>(arg) = done_.front();
         done_.pop_front();
         return 0;
       }
-      case VIDIOC_STREAMON: streaming_ = true; return 0;
-      case VIDIOC_STREAMOFF: streaming_ = false; queued_.clear(); done_.clear(); return 0;
-      default: return errno = ENOTTY, -1;
+      case VIDIOC_STREAMON:
+        streaming_ = true;
+        return 0;
+      case VIDIOC_STREAMOFF:
+        streaming_ = false;
+        queued_.clear();
+        done_.clear();
+        return 0;
+      default:
+        return errno = ENOTTY, -1;
     }
   }
 

@@ -45,9 +45,9 @@ TEST(ModbusCodec, feedback_decodes_speed_position_and_faults) {
   r[kSpeedLeft] = to_register(100);    // 10.0 rpm = 1.0472 rad/s
   r[kSpeedRight] = to_register(-100);  // motor -10 rpm = robot +10 rpm
   r[kPositionLeftHigh] = 0x0000;
-  r[kPositionLeftLow] = 4096;          // one revolution = 2 pi rad
+  r[kPositionLeftLow] = 4096;  // one revolution = 2 pi rad
   r[kPositionRightHigh] = 0xFFFF;
-  r[kPositionRightLow] = 0xF000;       // -4096 counts, inverted: +2 pi
+  r[kPositionRightLow] = 0xF000;  // -4096 counts, inverted: +2 pi
   r[kFaultRight] = 0x0004;
   DriveFeedback fb;
   decode_feedback(r, p, fb);

@@ -22,9 +22,8 @@ namespace {
 class TempDir {
  public:
   TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("followd-replay-" + std::to_string(::getpid()) + "-" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    path_ = fs::temp_directory_path() / ("followd-replay-" + std::to_string(::getpid()) + "-" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -37,9 +36,7 @@ class TempDir {
 
 /// Frame k is a uniform grey of level 20 * (k + 1), so a decoded frame tells
 /// which file it came from (JPEG keeps a flat image's level within +-2).
-cv::Mat synthetic_frame(int k) {
-  return cv::Mat(24, 32, CV_8UC3, cv::Scalar::all(20.0 * (k + 1)));
-}
+cv::Mat synthetic_frame(int k) { return cv::Mat(24, 32, CV_8UC3, cv::Scalar::all(20.0 * (k + 1))); }
 
 void write_otb_sequence(const fs::path& seq, int frames) {
   fs::create_directories(seq / "img");

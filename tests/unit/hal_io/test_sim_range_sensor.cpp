@@ -16,7 +16,8 @@ namespace {
 RangeParams two_sensors() {
   RangeParams p;
   p.backend = "sim";
-  p.sensors = {UltrasonicSensorParams{"left", "gpiochip0", 1, 2}, UltrasonicSensorParams{"right", "gpiochip0", 3, 4}};
+  p.sensors = {UltrasonicSensorParams{"left", "gpiochip0", 1, 2},
+               UltrasonicSensorParams{"right", "gpiochip0", 3, 4}};
   p.sim_noise_std_m = 0.0;
   return p;
 }
@@ -59,7 +60,8 @@ TEST(SimRangeSensor, nothing_in_range_is_a_valid_no_echo) {
 
 TEST(SimRangeSensor, silent_sensor_is_reported_unavailable) {
   SteppedClock clock;
-  SimRangeSensor s(two_sensors(), clock, [](std::size_t, followd::core::Timestamp) { return std::optional<double>(1.0); });
+  SimRangeSensor s(two_sensors(), clock,
+                   [](std::size_t, followd::core::Timestamp) { return std::optional<double>(1.0); });
   ASSERT_EQ(s.configure(), Status::kOk);
   ASSERT_EQ(s.activate(), Status::kOk);
   s.set_silent(1, true);
@@ -100,7 +102,8 @@ TEST(SimRangeSensor, certain_echo_loss_gives_no_valid_reading) {
   SteppedClock clock;
   auto p = two_sensors();
   p.sim_no_echo_probability = 1.0;
-  SimRangeSensor s(p, clock, [](std::size_t, followd::core::Timestamp) { return std::optional<double>(1.0); });
+  SimRangeSensor s(p, clock,
+                   [](std::size_t, followd::core::Timestamp) { return std::optional<double>(1.0); });
   ASSERT_EQ(s.configure(), Status::kOk);
   ASSERT_EQ(s.activate(), Status::kOk);
   RangeReading r;

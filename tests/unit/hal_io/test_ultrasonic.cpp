@@ -71,7 +71,8 @@ TEST(Ultrasonic, median_rejects_an_outlier) {
 
 TEST(Ultrasonic, majority_without_echo_is_an_invalid_reading) {
   // 1 range out of 3 pings is not a majority: report "nothing in range".
-  const std::array<Ping, 3> pings{{{PingKind::kRange, 0.5}, {PingKind::kNoEcho, 0.0}, {PingKind::kNoEcho, 0.0}}};
+  const std::array<Ping, 3> pings{
+      {{PingKind::kRange, 0.5}, {PingKind::kNoEcho, 0.0}, {PingKind::kNoEcho, 0.0}}};
   std::vector<double> scratch(3);
   RangeReading r;
   r.valid = true;
@@ -88,8 +89,8 @@ TEST(Ultrasonic, all_pings_silent_reports_the_sensor_unavailable) {
 }
 
 TEST(Ultrasonic, even_count_takes_lower_middle) {
-  const std::array<Ping, 4> pings{{{PingKind::kRange, 2.0}, {PingKind::kRange, 1.0},
-                                   {PingKind::kRange, 4.0}, {PingKind::kRange, 3.0}}};
+  const std::array<Ping, 4> pings{
+      {{PingKind::kRange, 2.0}, {PingKind::kRange, 1.0}, {PingKind::kRange, 4.0}, {PingKind::kRange, 3.0}}};
   std::vector<double> scratch(4);
   RangeReading r;
   EXPECT_EQ(combine_pings(pings, scratch, r), Status::kOk);

@@ -104,7 +104,8 @@ TEST(V4l2Camera, kernel_sequence_gaps_count_as_dropped) {
   V4l2Camera cam(small("YUYV"), dev);
   ASSERT_EQ(cam.configure(), Status::kOk);
   ASSERT_EQ(cam.activate(), Status::kOk);
-  for (int i = 0; i < 6; ++i) dev.produce(60, 1'000'000'000 + i);  // 4 buffers: frames 4 and 5 lost in the kernel
+  for (int i = 0; i < 6; ++i)
+    dev.produce(60, 1'000'000'000 + i);  // 4 buffers: frames 4 and 5 lost in the kernel
   ASSERT_TRUE(cam.grab(10ms).has_value());
   dev.produce(60, 2'000'000'000);  // sequence 6 after 3: a gap of 2
   auto f = cam.grab(10ms);
@@ -131,7 +132,8 @@ TEST(V4l2Camera, refused_pixel_format_is_a_clear_configure_error) {
   dev.offers_mjpeg = false;
   V4l2Camera cam(small("MJPG"), dev);
   EXPECT_EQ(cam.configure(), Status::kUnavailable);
-  EXPECT_NE(cam.last_error().find("MJPG not offered (driver chose YUYV)"), std::string::npos) << cam.last_error();
+  EXPECT_NE(cam.last_error().find("MJPG not offered (driver chose YUYV)"), std::string::npos)
+      << cam.last_error();
   EXPECT_EQ(cam.activate(), Status::kNotActive);
 }
 
@@ -245,7 +247,8 @@ TEST(JpegDecode, seeded_garbage_and_truncated_jpegs_fail_cleanly) {
     std::vector<std::uint8_t> bad = jpeg;
     bad.resize(std::uniform_int_distribution<std::size_t>(0, jpeg.size())(rng));
     for (int k = 0; k < 8 && !bad.empty(); ++k) {
-      bad[std::uniform_int_distribution<std::size_t>(0, bad.size() - 1)(rng)] = static_cast<std::uint8_t>(byte(rng));
+      bad[std::uniform_int_distribution<std::size_t>(0, bad.size() - 1)(rng)] =
+          static_cast<std::uint8_t>(byte(rng));
     }
     cv::Mat m;
     if (decode_jpeg(bad.data(), bad.size(), m)) {

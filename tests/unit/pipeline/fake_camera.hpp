@@ -27,7 +27,8 @@ class FakeCamera final : public hal::Camera {
   }
   std::optional<hal::Frame> grab(core::Duration timeout) override {
     if (!active_ || next_ >= count_) {
-      if (timeout.count() > 0) clock_.sleep_until(clock_.now() + std::min(timeout, core::Duration(std::chrono::milliseconds(5))));
+      if (timeout.count() > 0)
+        clock_.sleep_until(clock_.now() + std::min(timeout, core::Duration(std::chrono::milliseconds(5))));
       return std::nullopt;
     }
     const core::Timestamp due = start_ + period_ * static_cast<std::int64_t>(next_);

@@ -50,9 +50,7 @@ struct Coupled {
   std::uint64_t seq = 0;
   std::uint64_t twice = 0;
   double as_double = 0.0;
-  [[nodiscard]] bool consistent() const {
-    return twice == 2 * seq && as_double == static_cast<double>(seq);
-  }
+  [[nodiscard]] bool consistent() const { return twice == 2 * seq && as_double == static_cast<double>(seq); }
 };
 
 // Under TSan (tsan preset) this also proves the hand-off is race-free.
@@ -61,8 +59,7 @@ TEST(MailboxThreads, concurrent_reads_are_never_torn_and_never_go_back) {
   Mailbox<Coupled> box;
   std::atomic<bool> done{false};
   std::thread writer([&] {
-    for (std::uint64_t i = 1; i <= kWrites; ++i)
-      box.publish(Coupled{i, 2 * i, static_cast<double>(i)});
+    for (std::uint64_t i = 1; i <= kWrites; ++i) box.publish(Coupled{i, 2 * i, static_cast<double>(i)});
     done.store(true, std::memory_order_release);
   });
   std::uint64_t last = 0;

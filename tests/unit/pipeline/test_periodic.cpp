@@ -9,8 +9,8 @@
 namespace followd::core {
 namespace {
 
-using std::chrono::milliseconds;
 using std::chrono::microseconds;
+using std::chrono::milliseconds;
 
 TEST(PeriodicSchedule, deadlines_are_absolute_so_lateness_does_not_accumulate) {
   const Timestamp t0 = from_ns(1'000'000'000);
@@ -49,8 +49,8 @@ TEST(PeriodicSchedule, waking_exactly_on_the_next_deadline_is_an_overrun) {
 }
 
 TEST(LatencyHistogram, bucket_bounds_are_monotonic_and_contain_their_values) {
-  for (std::uint64_t ns : {0ull, 1ull, 63ull, 64ull, 65ull, 127ull, 128ull, 1000ull, 123456ull,
-                           10'000'000ull, 999'999'999'999ull}) {
+  for (std::uint64_t ns : {0ull, 1ull, 63ull, 64ull, 65ull, 127ull, 128ull, 1000ull, 123456ull, 10'000'000ull,
+                           999'999'999'999ull}) {
     const std::size_t i = LatencyHistogram::index_of(ns);
     EXPECT_LE(LatencyHistogram::lower_bound(i), ns) << ns;
     if (i + 1 < LatencyHistogram::kBuckets) {

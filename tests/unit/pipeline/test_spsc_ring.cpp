@@ -89,7 +89,8 @@ TEST(SpscRing, wraps_around_many_times) {
   // Bursts of 0..8 pushes (never more than the capacity), then drain: the
   // indices wrap thousands of times and nothing is dropped or reordered.
   for (std::uint64_t round = 0; round < 3000; ++round) {
-    for (std::uint64_t k = 0; k < round % 9; ++k) ASSERT_EQ(ring.push(std::uint64_t{next_in++}), PushResult::kStored);
+    for (std::uint64_t k = 0; k < round % 9; ++k)
+      ASSERT_EQ(ring.push(std::uint64_t{next_in++}), PushResult::kStored);
     while (ring.try_pop(v)) ASSERT_EQ(v, next_out++);
   }
   EXPECT_EQ(next_out, next_in);

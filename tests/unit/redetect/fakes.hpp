@@ -31,9 +31,7 @@ inline cv::Mat textured_figure(int w, int h, unsigned seed) {
 struct Figure {
   cv::Mat texture;
   core::Point2 center;  ///< may lie outside the frame
-  [[nodiscard]] core::Box box() const {
-    return core::Box::from_center(center, texture.cols, texture.rows);
-  }
+  [[nodiscard]] core::Box box() const { return core::Box::from_center(center, texture.cols, texture.rows); }
 };
 
 /// A static noise background with figures pasted on (clipped at the borders).
@@ -106,8 +104,7 @@ class NccTracker final : public track::Tracker, public Appearance {
     frozen_h_ = slot_h_.at(slot);
     frozen_slot = slot;
   }
-  [[nodiscard]] Probe probe(const cv::Mat& frame, core::Point2 center,
-                            double target_h_px) const override {
+  [[nodiscard]] Probe probe(const cv::Mat& frame, core::Point2 center, double target_h_px) const override {
     return probe_model(frozen_, frozen_h_, frame, center, target_h_px);
   }
   bool resume(const cv::Mat&, const core::Box& box) override {
@@ -136,15 +133,15 @@ class NccTracker final : public track::Tracker, public Appearance {
     cv::Mat padded;
     cv::copyMakeBorder(gray, padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
     const cv::Rect r(static_cast<int>(std::lround(c.x_px - w / 2)) + pad,
-                     static_cast<int>(std::lround(c.y_px - h / 2)) + pad,
-                     static_cast<int>(std::lround(w)), static_cast<int>(std::lround(h)));
+                     static_cast<int>(std::lround(c.y_px - h / 2)) + pad, static_cast<int>(std::lround(w)),
+                     static_cast<int>(std::lround(h)));
     const cv::Rect clipped = r & cv::Rect(0, 0, padded.cols, padded.rows);
     cv::Mat out(r.size(), CV_8U, cv::Scalar(0));
     if (!clipped.empty()) padded(clipped).copyTo(out(clipped - r.tl()));
     return out;
   }
-  static Probe probe_model(const cv::Mat& model, double model_h, const cv::Mat& frame,
-                           core::Point2 center, double target_h) {
+  static Probe probe_model(const cv::Mat& model, double model_h, const cv::Mat& frame, core::Point2 center,
+                           double target_h) {
     if (model.empty()) return {};
     const double s = target_h / model_h;
     cv::Mat tmpl;

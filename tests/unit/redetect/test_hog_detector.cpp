@@ -53,9 +53,10 @@ TEST(HogPeopleDetector, finds_most_pets_walkers_in_a_region_of_known_size) {
   for (const auto& p : people) {
     const auto c = p.center();
     const double side = 3.0 * p.h_px;  // the re-detector's gate at loss
-    hog.detect(frame, {cv::Rect(static_cast<int>(c.x_px - side / 2), static_cast<int>(c.y_px - side / 2),
-                                static_cast<int>(side), static_cast<int>(side)),
-                       p.h_px},
+    hog.detect(frame,
+               {cv::Rect(static_cast<int>(c.x_px - side / 2), static_cast<int>(c.y_px - side / 2),
+                         static_cast<int>(side), static_cast<int>(side)),
+                p.h_px},
                found);
     for (const auto& d : found)
       if (core::iou(d.box, p) >= 0.5) {

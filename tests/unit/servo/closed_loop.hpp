@@ -11,9 +11,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <string>
 #include <deque>
 #include <functional>
+#include <string>
 
 #include "servo/controller.hpp"
 #include "servo/diff_drive.hpp"
@@ -45,10 +45,9 @@ class LimitChecker {
     if (!p_.allow_reverse) {
       ASSERT_GE(v, -tol);
     }
-    SCOPED_TRACE(::testing::Message() << "step " << checked_ << " v " << v << " w " << w
-                                      << " mode " << to_string(o.mode) << " reason "
-                                      << to_string(o.stop_reason) << " wheel_saturations "
-                                      << o.counters.wheel_saturations);
+    SCOPED_TRACE(::testing::Message() << "step " << checked_ << " v " << v << " w " << w << " mode "
+                                      << to_string(o.mode) << " reason " << to_string(o.stop_reason)
+                                      << " wheel_saturations " << o.counters.wheel_saturations);
     const double av = (v - v_) / dt;
     const double aw = (w - w_) / dt;
     // The one permitted exception: v and w, limited separately, crossed the
@@ -122,9 +121,8 @@ class ClosedLoop {
         pending_.push_back(capture(t));
         next_frame_s_ += frame_dt;
       }
-      while (!pending_.empty() &&
-             t + 1e-9 >= core::to_seconds(pending_.front().capture_stamp - stamp(0.0)) +
-                             s_.vision_latency_s) {
+      while (!pending_.empty() && t + 1e-9 >= core::to_seconds(pending_.front().capture_stamp - stamp(0.0)) +
+                                                  s_.vision_latency_s) {
         delivered_ = pending_.front();
         pending_.pop_front();
       }
@@ -152,10 +150,9 @@ class ClosedLoop {
       tr.final_distance_m = d;
       if (std::getenv("SERVO_TRACE") && step_ % 10 == 0) {
         std::printf("t %.2f d %.3f v %.3f w %.3f mode %s Z %.3f src %s bearing %.3f I %.3f\n", t, d,
-                    out.twist.linear_m_s, out.twist.angular_rad_s,
-                    std::string(to_string(out.mode)).c_str(), out.errors.depth_m,
-                    std::string(to_string(out.errors.depth_source)).c_str(), out.errors.bearing_rad,
-                    out.errors.integral_linear_m_s);
+                    out.twist.linear_m_s, out.twist.angular_rad_s, std::string(to_string(out.mode)).c_str(),
+                    out.errors.depth_m, std::string(to_string(out.errors.depth_source)).c_str(),
+                    out.errors.bearing_rad, out.errors.integral_linear_m_s);
       }
       last_out_ = out;
     }

@@ -12,8 +12,8 @@ using namespace followd::servo::test;
 
 namespace {
 void print(const char* name, const LoopTrace& t) {
-  std::printf("%s: final %.3f m, min %.3f m, max %.3f m, centre %.2f px, max bearing %.3f rad\n",
-              name, t.final_distance_m, t.min_distance_m, t.max_distance_m, t.final_center_px,
+  std::printf("%s: final %.3f m, min %.3f m, max %.3f m, centre %.2f px, max bearing %.3f rad\n", name,
+              t.final_distance_m, t.min_distance_m, t.max_distance_m, t.final_center_px,
               t.max_abs_bearing_rad);
 }
 }  // namespace
@@ -91,7 +91,8 @@ TEST(ClosedLoop, gain_sweep_stays_stable) {
         // k1 = 0.5): a property of the law, not instability; the band is
         // asserted with an integral.
         if (!walking || ratio > 0.0) {
-          EXPECT_LE(tail.max_distance_m, 2.5) << "k1 " << k1 << " k2 " << ratio * k1 << " walking " << walking;
+          EXPECT_LE(tail.max_distance_m, 2.5)
+              << "k1 " << k1 << " k2 " << ratio * k1 << " walking " << walking;
         }
         EXPECT_LT(tail.max_distance_m - tail.min_distance_m, 0.05)
             << "k1 " << k1 << " k2 " << ratio * k1 << " walking " << walking;

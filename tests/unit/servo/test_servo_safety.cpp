@@ -187,8 +187,8 @@ TEST(ServoSafety, search_turns_toward_the_given_side_then_stops_after_timeout) {
     EXPECT_EQ(out.mode, Mode::kSearching);
     EXPECT_EQ(out.twist.linear_m_s, 0.0);
     // Left is counter-clockwise: w > 0, at the bounded search rate.
-    const double expected_w = side == core::Side::kLeft ? rig.params.search_rate_rad_s
-                                                        : -rig.params.search_rate_rad_s;
+    const double expected_w =
+        side == core::Side::kLeft ? rig.params.search_rate_rad_s : -rig.params.search_rate_rad_s;
     EXPECT_NEAR(out.twist.angular_rad_s, expected_w, 1e-9);
     EXPECT_LT(out.wheels.left_rad_s * out.wheels.right_rad_s, 0.0);  // in place
     while (rig.t < rig.params.search_timeout_s + 0.01) {
@@ -225,11 +225,9 @@ TEST(ServoSafety, every_stop_has_a_reason) {
   lost.state = core::TargetState::kLost;
   EXPECT_EQ(rig.step(lost).stop_reason, StopReason::kTargetLost);
   EXPECT_EQ(rig.step(std::nullopt, Intent::kStop).stop_reason, StopReason::kGuiderStop);
-  for (auto r : {StopReason::kNone, StopReason::kEStop, StopReason::kGuiderStop,
-                 StopReason::kProtectiveStop, StopReason::kNoMeasurement,
-                 StopReason::kStaleMeasurement, StopReason::kTargetLost,
-                 StopReason::kSearchTimeout, StopReason::kIllConditioned,
-                 StopReason::kInternalFault}) {
+  for (auto r : {StopReason::kNone, StopReason::kEStop, StopReason::kGuiderStop, StopReason::kProtectiveStop,
+                 StopReason::kNoMeasurement, StopReason::kStaleMeasurement, StopReason::kTargetLost,
+                 StopReason::kSearchTimeout, StopReason::kIllConditioned, StopReason::kInternalFault}) {
     EXPECT_NE(to_string(r), "unknown");
   }
 }

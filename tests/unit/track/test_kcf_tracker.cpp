@@ -150,8 +150,7 @@ TEST(KcfTracker, probe_finds_the_memorised_target_offset) {
   ASSERT_TRUE(tracker.init(compose(bg, target, box), box));
   const FilterModel m = tracker.model();
   const cv::Mat elsewhere = texture(kFrame, 14, 2.0);
-  const cv::Mat moved =
-      compose(elsewhere, target, core::Box::from_center({112.0, 114.0}, 40.0, 60.0));
+  const cv::Mat moved = compose(elsewhere, target, core::Box::from_center({112.0, 114.0}, 40.0, 60.0));
   const KcfTracker::Probe p = tracker.probe(m, moved, {100.0, 120.0}, 60.0);
   EXPECT_NEAR(p.offset_px.x_px, 12.0, 2.0);
   EXPECT_NEAR(p.offset_px.y_px, -6.0, 2.0);

@@ -54,8 +54,10 @@ TEST(Tcb, DISABLED_triangle_target_is_followed_and_mask_weight_concentrates_insi
   cv::Mat in = cv::Mat::zeros(mask.size(), CV_8U);
   cv::fillPoly(in, std::vector<std::vector<cv::Point>>{tri}, 255);
   cv::Mat boxm = cv::Mat::zeros(mask.size(), CV_8U);
-  cv::rectangle(boxm, cv::Rect(static_cast<int>(g0.x - 0.5 * gw), static_cast<int>(g0.y - 0.5 * gh),
-                               static_cast<int>(gw), static_cast<int>(gh)), 255, cv::FILLED);
+  cv::rectangle(boxm,
+                cv::Rect(static_cast<int>(g0.x - 0.5 * gw), static_cast<int>(g0.y - 0.5 * gh),
+                         static_cast<int>(gw), static_cast<int>(gh)),
+                255, cv::FILLED);
   cv::Mat out = boxm & ~in;
   const double inside = cv::mean(mask, in)[0];
   const double rest = cv::mean(mask, out)[0];

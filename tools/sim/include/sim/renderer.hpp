@@ -32,17 +32,16 @@ struct CameraPose {
 
 /// Pinhole projection of a world point (no distortion). nullopt when the
 /// point is behind the camera (depth under 1 cm).
-[[nodiscard]] std::optional<core::Point2> project(const core::CameraParams& cam,
-                                                  const CameraPose& pose, const Vec3& world);
+[[nodiscard]] std::optional<core::Point2> project(const core::CameraParams& cam, const CameraPose& pose,
+                                                  const Vec3& world);
 /// Depth of a world point along the optical axis.
 [[nodiscard]] double depth_m(const CameraPose& pose, const Vec3& world);
 
 /// The image box a person occupies (feet to head, shoulder to shoulder),
 /// ignoring occlusion and clipped to the image. nullopt when behind or
 /// entirely outside the image.
-[[nodiscard]] std::optional<core::Box> person_box(const core::CameraParams& cam,
-                                                  const CameraPose& pose, const PersonSpec& spec,
-                                                  const PersonState& state);
+[[nodiscard]] std::optional<core::Box> person_box(const core::CameraParams& cam, const CameraPose& pose,
+                                                  const PersonSpec& spec, const PersonState& state);
 
 /// Fraction (0..1) of sample points on the person's body that are inside
 /// the image and not hidden by an obstacle or another person.
@@ -70,25 +69,24 @@ class Renderer {
   };
 
   void build_static();
-  void add_person(std::vector<Quad>& out, std::size_t i, const PersonState& s,
-                  const CameraPose& pose);
+  void add_person(std::vector<Quad>& out, std::size_t i, const PersonState& s, const CameraPose& pose);
   void draw_ground(const CameraPose& pose, cv::Mat& img);
   void draw_quad(const Quad& q, const CameraPose& pose, cv::Mat& img);
   void apply_effects(const Pose2& robot, double t_s, cv::Mat& img);
 
   const World& world_;
   core::CameraParams cam_;
-  cv::Mat sky_;                          ///< background, sky gradient
-  std::vector<cv::Mat> ground_mips_;     ///< tileable ground texture pyramid
+  cv::Mat sky_;                       ///< background, sky gradient
+  std::vector<cv::Mat> ground_mips_;  ///< tileable ground texture pyramid
   double ground_px_per_m_ = 64.0;
-  std::vector<cv::Mat> textures_;        ///< owns static textures (stable addresses: reserved)
+  std::vector<cv::Mat> textures_;  ///< owns static textures (stable addresses: reserved)
   std::vector<Quad> static_quads_;
-  std::vector<Clothes> clothes_;         ///< per person
-  std::vector<Quad> frame_quads_;        ///< scratch
+  std::vector<Clothes> clothes_;                       ///< per person
+  std::vector<Quad> frame_quads_;                      ///< scratch
   std::vector<std::pair<double, std::size_t>> order_;  ///< scratch: depth, index
   std::vector<cv::Mat> noise_pos_, noise_neg_;
   std::mt19937 rng_;
-  double shake_[3] = {0.0, 0.0, 0.0};    ///< pitch, yaw, roll (rad), a slow random walk
+  double shake_[3] = {0.0, 0.0, 0.0};  ///< pitch, yaw, roll (rad), a slow random walk
   std::size_t frame_count_ = 0;
 };
 

@@ -74,9 +74,9 @@ struct RunResult {
 
 /// The parts of the daemon configuration the simulator itself needs.
 struct SimConfig {
-  core::CameraParams camera;  ///< the renderer uses the same intrinsics and mounting
-  core::RobotParams robot;    ///< the plant uses the same wheel geometry
-  hal::RangeParams range;     ///< noise, median, limits of the simulated sensors
+  core::CameraParams camera;       ///< the renderer uses the same intrinsics and mounting
+  core::RobotParams robot;         ///< the plant uses the same wheel geometry
+  hal::RangeParams range;          ///< noise, median, limits of the simulated sensors
   double follow_distance_m = 2.0;  ///< the band the metrics score against
   double follow_band_m = 0.5;
 };

@@ -23,13 +23,13 @@ struct Waypoint {
 
 struct PersonSpec {
   std::string name = "person";
-  std::string role = "distractor";           ///< target | distractor
+  std::string role = "distractor";  ///< target | distractor
   std::vector<double> shirt_rgb{200, 40, 40};
   std::vector<double> trousers_rgb{40, 40, 70};
-  std::string pattern = "plain";             ///< plain | stripes | checks
+  std::string pattern = "plain";  ///< plain | stripes | checks
   double height_m = 1.75;
-  double start_s = 0.0;   ///< stands at the first waypoint until then
-  int laps = 1;           ///< walks the waypoints this many times (0: forever); closes the loop
+  double start_s = 0.0;  ///< stands at the first waypoint until then
+  int laps = 1;          ///< walks the waypoints this many times (0: forever); closes the loop
   std::vector<Waypoint> waypoints;
 };
 
@@ -38,7 +38,7 @@ struct PersonSpec {
 struct WallSpec {
   double x0_m = 0.0, y0_m = 0.0, x1_m = 1.0, y1_m = 0.0;
   double bottom_m = 0.0;
-  double height_m = 3.0;  ///< top edge above ground
+  double height_m = 3.0;          ///< top edge above ground
   std::string texture = "brick";  ///< brick | concrete | hedge | poster | glass
 };
 
@@ -52,7 +52,7 @@ struct BoxSpec {
 
 struct TreeSpec {
   double x_m = 0.0, y_m = 0.0;
-  double trunk_m = 0.3;   ///< trunk width
+  double trunk_m = 0.3;  ///< trunk width
   double height_m = 5.0;
 };
 
@@ -70,26 +70,26 @@ struct ShadeRegion {
 };
 
 struct UltrasonicMount {
-  double forward_m = 0.0;   ///< ahead of the wheel axis (servo.range_sensor_forward_m must match)
+  double forward_m = 0.0;  ///< ahead of the wheel axis (servo.range_sensor_forward_m must match)
   double left_m = 0.0;
   double yaw_deg = 0.0;
-  double cone_deg = 30.0;   ///< full beam width
+  double cone_deg = 30.0;  ///< full beam width
   double max_range_m = 4.0;
 };
 
 struct RobotSimSpec {
   double x_m = 0.0, y_m = 0.0, yaw_deg = 0.0;  ///< start pose
-  double body_radius_m = 0.3;        ///< footprint for clearance and ray casts
-  double motor_lag_s = 0.08;         ///< first-order wheel speed lag
-  double max_wheel_rad_s = 20.0;     ///< motor speed limit
+  double body_radius_m = 0.3;                  ///< footprint for clearance and ray casts
+  double motor_lag_s = 0.08;                   ///< first-order wheel speed lag
+  double max_wheel_rad_s = 20.0;               ///< motor speed limit
   double max_wheel_accel_rad_s2 = 40.0;
-  double slip_noise = 0.03;          ///< relative wheel slip (std dev)
+  double slip_noise = 0.03;  ///< relative wheel slip (std dev)
   std::vector<UltrasonicMount> ultrasonic{UltrasonicMount{}};
 };
 
 struct CameraEffects {
-  double shake_deg = 0.0;      ///< RMS camera pitch/roll/yaw jitter
-  double noise_sigma = 2.0;    ///< image noise, grey levels
+  double shake_deg = 0.0;    ///< RMS camera pitch/roll/yaw jitter
+  double noise_sigma = 2.0;  ///< image noise, grey levels
 };
 
 struct Scenario {

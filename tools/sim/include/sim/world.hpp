@@ -38,8 +38,8 @@ struct Segment {
 
 struct PersonState {
   Vec2 position;
-  double heading_rad = 0.0;   ///< walking direction
-  double walk_phase_rad = 0.0; ///< gait phase (one cycle = two steps)
+  double heading_rad = 0.0;     ///< walking direction
+  double walk_phase_rad = 0.0;  ///< gait phase (one cycle = two steps)
   double speed_m_s = 0.0;
 };
 
@@ -57,10 +57,10 @@ class PersonWalk {
   struct Leg {
     double t0 = 0.0, t1 = 0.0;  ///< seconds from the start of the lap
     Vec2 from, to;
-    double dist0 = 0.0;         ///< distance walked before this leg (in the lap)
+    double dist0 = 0.0;  ///< distance walked before this leg (in the lap)
     double heading = 0.0;
   };
-  std::vector<Leg> legs_;       ///< legs of one lap, pauses as zero-length legs
+  std::vector<Leg> legs_;  ///< legs of one lap, pauses as zero-length legs
   double start_s_ = 0.0;
   double lap_s_ = 0.0;
   double lap_m_ = 0.0;
@@ -86,16 +86,15 @@ class World {
 
   /// Distance along the horizontal ray from `origin` at height `z_m` to the
   /// first obstacle or person, or nullopt beyond `max_m`.
-  [[nodiscard]] std::optional<double> ray_cast(Vec2 origin, double yaw_rad, double z_m,
-                                               double max_m, double t_s) const;
+  [[nodiscard]] std::optional<double> ray_cast(Vec2 origin, double yaw_rad, double z_m, double max_m,
+                                               double t_s) const;
   /// Shortest distance from `p` to an obstacle surface.
   [[nodiscard]] double obstacle_clearance_m(Vec2 p) const;
   /// Shortest distance from `p` to a person's body surface.
   [[nodiscard]] double people_clearance_m(Vec2 p, double t_s) const;
   /// Whether the straight line from `eye` to `point` is free of obstacles and
   /// of people other than `self`.
-  [[nodiscard]] bool line_of_sight(const Vec3& eye, const Vec3& point, std::size_t self,
-                                   double t_s) const;
+  [[nodiscard]] bool line_of_sight(const Vec3& eye, const Vec3& point, std::size_t self, double t_s) const;
   /// Brightness factor at time t for a camera at `where` (events x shade).
   [[nodiscard]] double lighting_gain(double t_s, Vec2 where) const;
 

@@ -13,13 +13,13 @@ namespace followd::hal::can {
 
 /// One classic CAN 2.0 frame (11-bit ids are all CANopen needs).
 struct Frame {
-  std::uint32_t id = 0;          ///< 11-bit identifier (29-bit when `extended`)
-  std::uint8_t len = 0;          ///< data length 0..8
+  std::uint32_t id = 0;  ///< 11-bit identifier (29-bit when `extended`)
+  std::uint8_t len = 0;  ///< data length 0..8
   std::array<std::uint8_t, 8> data{};
   bool extended = false;
-  bool rtr = false;              ///< remote transmission request
-  bool error = false;            ///< controller error frame (id holds CAN_ERR_* class bits)
-  core::Timestamp stamp{};       ///< receive time (CLOCK_MONOTONIC), set by the transport
+  bool rtr = false;         ///< remote transmission request
+  bool error = false;       ///< controller error frame (id holds CAN_ERR_* class bits)
+  core::Timestamp stamp{};  ///< receive time (CLOCK_MONOTONIC), set by the transport
 };
 
 class Transport {

@@ -51,9 +51,9 @@ class CanopenDrive final : public Drive {
   /// Why the last call failed or why the fault was latched (not real-time).
   [[nodiscard]] std::string last_error() const;
   struct Counters {
-    std::uint64_t frames = 0;       ///< frames received
-    std::uint64_t ignored = 0;      ///< malformed or unexpected frames addressed to us
-    std::uint64_t error_frames = 0; ///< CAN controller error frames
+    std::uint64_t frames = 0;        ///< frames received
+    std::uint64_t ignored = 0;       ///< malformed or unexpected frames addressed to us
+    std::uint64_t error_frames = 0;  ///< CAN controller error frames
     std::uint64_t emcy = 0;
   };
   [[nodiscard]] Counters counters() const;
@@ -67,11 +67,11 @@ class CanopenDrive final : public Drive {
     bool have_status = false;
     std::int32_t velocity_counts = 0;
     std::int32_t position_counts = 0;
-    core::Timestamp feedback_stamp{};      // last TPDO1
+    core::Timestamp feedback_stamp{};  // last TPDO1
     core::Timestamp heartbeat_stamp{};
     NmtState nmt = NmtState::kBootUp;
-    bool booted = false;                   // boot-up seen since the last reset
-    std::uint16_t emcy_code = 0;           // latest EMCY (0 after an error reset)
+    bool booted = false;          // boot-up seen since the last reset
+    std::uint16_t emcy_code = 0;  // latest EMCY (0 after an error reset)
   };
   void run();
   void dispatch(const can::Frame& f);
@@ -96,9 +96,9 @@ class CanopenDrive final : public Drive {
   std::atomic<bool> configured_{false};
   std::atomic<bool> fault_{false};
   std::atomic<bool> stopping_{false};  // deactivation in progress: the supervisor may not fault it
-  mutable std::mutex mutex_;            // guards the nodes, counters and texts
+  mutable std::mutex mutex_;           // guards the nodes, counters and texts
   std::condition_variable changed_;
-  Node nodes_[2];                        // [0] left, [1] right
+  Node nodes_[2];  // [0] left, [1] right
   core::Timestamp activated_at_{};
   Counters counters_;
   std::string error_;

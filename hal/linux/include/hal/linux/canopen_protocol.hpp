@@ -103,8 +103,8 @@ inline constexpr std::uint32_t kSdoDeviceState = 0x08000022;
 // --- EMCY -------------------------------------------------------------------
 struct Emergency {
   std::uint8_t node = 0;
-  std::uint16_t error_code = 0;      ///< 0x0000 = error reset / no error
-  std::uint8_t error_register = 0;   ///< object 0x1001
+  std::uint16_t error_code = 0;     ///< 0x0000 = error reset / no error
+  std::uint8_t error_register = 0;  ///< object 0x1001
   std::uint8_t vendor[5]{};
 };
 [[nodiscard]] can::Frame make_emcy(const Emergency& e);
@@ -142,7 +142,7 @@ inline constexpr std::uint16_t kTargetVelocity = 0x60FF;
 }  // namespace obj
 
 inline constexpr std::int8_t kProfileVelocityMode = 3;
-inline constexpr std::uint16_t kDeviceProfile402 = 402;  ///< low word of 0x1000
+inline constexpr std::uint16_t kDeviceProfile402 = 402;        ///< low word of 0x1000
 inline constexpr std::uint32_t kPdoCobIdInvalid = 0x80000000;  ///< bit 31 of 0x14xx/0x18xx:1
 
 /// A PDO mapping entry (0x16xx / 0x1Axx sub 1..8): index, subindex, bit length.

@@ -54,7 +54,7 @@ class GpioUltrasonic final : public RangeSensor {
 
   RangeParams params_;
   std::vector<Sensor> sensors_;
-  std::vector<Ping> pings_;       ///< sized once in configure()
+  std::vector<Ping> pings_;  ///< sized once in configure()
   std::vector<double> scratch_;
   core::Timestamp quiet_until_{};  ///< no trigger before this (echoes die out)
   bool configured_ = false;

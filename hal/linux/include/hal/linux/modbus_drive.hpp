@@ -27,14 +27,14 @@ struct _modbus;  // libmodbus context (modbus_t), kept out of this header
 namespace followd::hal::modbus {
 
 struct ModbusDriveStats {
-  std::uint64_t transactions = 0;   ///< successful requests
-  std::uint64_t timeouts = 0;       ///< no (complete) reply within response_timeout_ms
+  std::uint64_t transactions = 0;  ///< successful requests
+  std::uint64_t timeouts = 0;      ///< no (complete) reply within response_timeout_ms
   std::uint64_t crc_errors = 0;
-  std::uint64_t exceptions = 0;     ///< Modbus exception replies
-  std::uint64_t other_errors = 0;   ///< malformed reply, wrong slave, I/O error
+  std::uint64_t exceptions = 0;    ///< Modbus exception replies
+  std::uint64_t other_errors = 0;  ///< malformed reply, wrong slave, I/O error
   std::uint32_t consecutive_failures = 0;
-  bool bus_fault = false;           ///< latched: too many failures in a row
-  bool drive_fault = false;         ///< latched: a fault word was non-zero
+  bool bus_fault = false;    ///< latched: too many failures in a row
+  bool drive_fault = false;  ///< latched: a fault word was non-zero
 };
 
 class ModbusDrive final : public Drive {

@@ -18,21 +18,22 @@
 namespace followd::hal::v4l2 {
 
 struct V4l2Stats {
-  std::uint64_t frames = 0;           ///< delivered by grab()
-  std::uint64_t dropped = 0;          ///< drained (newer one present) or missing from the kernel's sequence
-  std::uint64_t corrupt = 0;          ///< V4L2_BUF_FLAG_ERROR, short or undecodable buffers
-  std::uint64_t losses = 0;           ///< times the device vanished or failed mid-stream
-  std::uint64_t reconnects = 0;       ///< successful re-opens after a loss
-  std::uint64_t non_monotonic_stamps = 0;  ///< frames stamped at dequeue: the driver's clock was not monotonic
+  std::uint64_t frames = 0;      ///< delivered by grab()
+  std::uint64_t dropped = 0;     ///< drained (newer one present) or missing from the kernel's sequence
+  std::uint64_t corrupt = 0;     ///< V4L2_BUF_FLAG_ERROR, short or undecodable buffers
+  std::uint64_t losses = 0;      ///< times the device vanished or failed mid-stream
+  std::uint64_t reconnects = 0;  ///< successful re-opens after a loss
+  std::uint64_t non_monotonic_stamps =
+      0;  ///< frames stamped at dequeue: the driver's clock was not monotonic
 };
 
 /// What was actually negotiated (the driver may adjust the request).
 struct V4l2Format {
   std::uint32_t width_px = 0;
   std::uint32_t height_px = 0;
-  std::uint32_t pixel_format = 0;     ///< fourcc
+  std::uint32_t pixel_format = 0;  ///< fourcc
   std::uint32_t bytes_per_line = 0;
-  double fps = 0.0;                   ///< 0 when the driver does not report it
+  double fps = 0.0;  ///< 0 when the driver does not report it
   std::uint32_t buffers = 0;
 };
 

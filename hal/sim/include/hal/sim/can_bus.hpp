@@ -48,7 +48,7 @@ class CanBus::Endpoint final : public can::Transport {
   CanBus& bus_;
   std::condition_variable cv_;
   std::array<can::Frame, kQueue> ring_{};
-  std::size_t head_ = 0;   // next to read (guarded by bus_.mutex_)
+  std::size_t head_ = 0;  // next to read (guarded by bus_.mutex_)
   std::size_t count_ = 0;
 };
 

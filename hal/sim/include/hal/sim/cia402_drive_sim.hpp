@@ -38,10 +38,10 @@ class Cia402DriveSim {
     canopen::NmtState nmt = canopen::NmtState::kBootUp;
     double velocity_counts_s = 0.0;
     double position_counts = 0.0;
-    std::uint16_t error_code = 0;       ///< 0x603F
-    std::uint32_t heartbeat_losses = 0; ///< consumer time-outs seen
+    std::uint16_t error_code = 0;        ///< 0x603F
+    std::uint32_t heartbeat_losses = 0;  ///< consumer time-outs seen
     std::uint32_t emcy_sent = 0;
-    std::uint32_t malformed_frames = 0; ///< ignored frames addressed to us
+    std::uint32_t malformed_frames = 0;  ///< ignored frames addressed to us
   };
   [[nodiscard]] Snapshot snapshot() const;
   [[nodiscard]] std::uint8_t node_id() const noexcept { return node_; }
@@ -50,7 +50,7 @@ class Cia402DriveSim {
   struct Entry {
     std::uint16_t index;
     std::uint8_t sub;
-    std::uint8_t size;   // bytes
+    std::uint8_t size;  // bytes
     bool writable;
     bool mappable;
     std::uint32_t value;

@@ -44,7 +44,7 @@ enum class LinkFault : std::uint8_t {
 };
 
 struct SimMotorState {
-  double target_rpm = 0.0;   ///< last target written (motor direction)
+  double target_rpm = 0.0;  ///< last target written (motor direction)
   double actual_rpm = 0.0;
   double position_counts = 0.0;
   std::uint16_t fault_code = 0;
@@ -52,12 +52,12 @@ struct SimMotorState {
 };
 
 struct ModbusSlaveSimStats {
-  std::uint64_t requests = 0;        ///< valid requests for our slave id
-  std::uint64_t replies = 0;         ///< correct replies sent
-  std::uint64_t corrupted = 0;       ///< garbage / bad-CRC replies sent
-  std::uint64_t ignored = 0;         ///< requests dropped while silent
+  std::uint64_t requests = 0;   ///< valid requests for our slave id
+  std::uint64_t replies = 0;    ///< correct replies sent
+  std::uint64_t corrupted = 0;  ///< garbage / bad-CRC replies sent
+  std::uint64_t ignored = 0;    ///< requests dropped while silent
   std::uint64_t comm_loss_stops = 0;
-  double max_abs_target_rpm = 0.0;   ///< largest |target| ever written: "did anything move?"
+  double max_abs_target_rpm = 0.0;  ///< largest |target| ever written: "did anything move?"
 };
 
 class ModbusSlaveSim {

@@ -50,13 +50,13 @@ class ReplayCamera final : public Camera {
   Clock& clock_;
   std::vector<std::string> files_;  ///< image sequence; empty for a video
   cv::VideoCapture video_;
-  std::size_t video_pos_ = 0;       ///< index of the next frame VideoCapture returns
+  std::size_t video_pos_ = 0;  ///< index of the next frame VideoCapture returns
   std::size_t frame_count_ = 0;
   double fps_ = 30.0;
   bool configured_ = false;
   bool active_ = false;
   core::Timestamp start_{};
-  std::size_t next_ = 0;            ///< index of the next frame to deliver
+  std::size_t next_ = 0;  ///< index of the next frame to deliver
   std::uint64_t dropped_ = 0;
   std::string error_;
 };

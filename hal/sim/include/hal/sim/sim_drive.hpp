@@ -19,9 +19,9 @@
 namespace followd::hal::sim {
 
 struct SimDriveParams {
-  double tau_s = 0.05;               ///< wheel velocity time constant
-  double command_timeout_s = 0.2;    ///< no command for this long: target zero
-  double max_wheel_rad_s = 30.0;     ///< commands are clamped to this
+  double tau_s = 0.05;             ///< wheel velocity time constant
+  double command_timeout_s = 0.2;  ///< no command for this long: target zero
+  double max_wheel_rad_s = 30.0;   ///< commands are clamped to this
 };
 
 class SimDrive final : public Drive {
