@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "redetect/loss_detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace followd::redetect {
@@ -34,7 +35,14 @@ double inside_fraction(const core::Box& box, cv::Size frame_size) noexcept {
 }
 
 void LossDetector::reset() noexcept {
+  restart();
+  level_updates_ = 0;
+  peak_level_ = psr_level_ = 0.0;
+}
+
+void LossDetector::restart() noexcept {
   weak_run_ = 0;
+  frames_ = 0;
   has_previous_ = false;
 }
 
@@ -59,10 +67,27 @@ LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_siz
   has_previous_ = true;
   // The tracker's own per-frame "lost" is at most one weak frame: a single
   // bad response (motion blur, a passing occluder) must not end the track.
-  const bool weak =
-      (params_.count_tracker_flag && r.lost) || r.peak < params_.min_peak || r.psr < params_.min_psr;
-  weak_run_ = weak ? weak_run_ + 1 : 0;
+  const bool learnt = level_updates_ > 0;
+  const double rw = learnt ? params_.relative_weak : 0.0;
+  const bool weak = (params_.count_tracker_flag && r.lost) || r.peak < params_.min_peak ||
+                    r.psr < params_.min_psr || r.peak < rw * peak_level_ || r.psr < rw * psr_level_;
+  const bool recovered = !weak && (!learnt || (r.peak >= params_.relative_recover * peak_level_ &&
+                                               r.psr >= params_.relative_recover * psr_level_));
+  if (weak) {
+    ++weak_run_;
+  } else if (recovered) {
+    weak_run_ = 0;
+  }
   if (weak_run_ >= params_.weak_frames) return lose(LossCause::kWeakResponse);
+  // Levels: a running mean (cumulative first, then exponential) of frames
+  // that are not weak, after the warm-up (the first frames of a fresh model
+  // answer far above its steady level).
+  if (++frames_ > params_.warmup_frames && !weak && weak_run_ == 0) {
+    ++level_updates_;
+    const double rate = std::max(params_.level_rate, 1.0 / static_cast<double>(level_updates_));
+    peak_level_ += rate * (r.peak - peak_level_);
+    psr_level_ += rate * (r.psr - psr_level_);
+  }
   // A box touching the border is not confident either: part of the sample is
   // outside the image and would teach the memory the image edge.
   v.confident = r.peak >= params_.confident_peak && r.psr >= params_.confident_psr &&

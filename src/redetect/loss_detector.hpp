@@ -3,6 +3,12 @@
 // Decides, frame by frame, whether the tracker still holds the target
 // (method.md 2.1): a weak response (peak or PSR) for a few frames in a row,
 // the box leaving the image, or a sudden jump of scale or position.
+// "Weak" is absolute (min_peak, min_psr) and relative to the running levels
+// of peak and PSR learnt on this target: a filter that slid onto the
+// background usually still answers with a peak well above any absolute
+// floor, but clearly below what it gave on the target. A weak run is ended
+// only by a frame that is back near the levels, so a drift that alternates
+// weak and middling frames is still declared.
 #include <cstdint>
 
 #include <opencv2/core.hpp>
@@ -36,12 +42,21 @@ class LossDetector {
  public:
   explicit LossDetector(const LossParams& params) : params_(params) {}
   void reset() noexcept;
+  /// Tracking resumes on the same target (after re-detection): the run and
+  /// the jump history restart, the learnt levels are kept.
+  void restart() noexcept;
+  [[nodiscard]] double peak_level() const noexcept { return peak_level_; }
+  [[nodiscard]] double psr_level() const noexcept { return psr_level_; }
   /// Judges one tracker result on a frame of `frame_size`.
   [[nodiscard]] LossVerdict update(const track::TrackResult& result, cv::Size frame_size) noexcept;
 
  private:
   LossParams params_;
   std::int64_t weak_run_ = 0;
+  std::int64_t frames_ = 0;  ///< since the last reset/restart
+  std::int64_t level_updates_ = 0;
+  double peak_level_ = 0.0;
+  double psr_level_ = 0.0;
   core::Box previous_{};
   bool has_previous_ = false;
 };

@@ -23,6 +23,16 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "relative box-height change in one frame that declares a loss");
     s.real("max_jump_heights", l.max_jump_heights, {0.0, 10.0}, "heights",
            "centre jump in one frame, in box heights, that declares a loss");
+    s.real("relative_weak", l.relative_weak, {0.0, 1.0}, "1",
+           "a frame is also weak when its peak or PSR falls below this fraction of the running level "
+           "learnt on this target (0: absolute thresholds only)");
+    s.real("relative_recover", l.relative_recover, {0.0, 2.0}, "1",
+           "a run of weak frames ends only on a frame whose peak and PSR reach this fraction of the "
+           "levels; frames in between neither end nor extend it");
+    s.real("level_rate", l.level_rate, {0.001, 1.0}, "1",
+           "update rate of the running peak and PSR levels (frames that are not weak)");
+    s.integer("warmup_frames", l.warmup_frames, {0, 1000}, "frames",
+              "frames after a start before the levels are learnt (a fresh model overshoots)");
     s.check(l.confident_peak >= l.min_peak, "confident_peak", "must not be below min_peak");
   });
   f.table("memory", "target memory: filter snapshots of confident frames (method.md 2.1)",
@@ -46,11 +56,23 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "person height inside the 128 px detection window");
     s.real("budget_ms", d.budget_ms, {1.0, 1000.0}, "ms",
            "longest one detection pass may hold the vision worker");
+    s.integer("every_passes", d.every_passes, {1, 100}, "passes",
+              "the people detector runs on one search pass in this many (the others only probe "
+              "the memorised filter along the gate)");
   });
   f.table("rules", "candidate verification and re-location (method.md 2.2-2.3)", [&](core::FieldVisitor& s) {
     auto& r = p.rules;
     s.real("accept_threshold", r.accept_threshold, {0.0, 1.0}, "1",
            "rule 3 epsilon_j: minimum memory response of the accepted candidate (eq. 25)");
+    s.real("accept_relative", r.accept_relative, {0.0, 2.0}, "1",
+           "rule 3 also: minimum response as a fraction of the tracker's peak level on confident "
+           "frames before the loss (0: off)");
+    s.real("unique_ratio", r.unique_ratio, {1.0, 5.0}, "1",
+           "rule 2 margin: the best response must reach this multiple of the best response found "
+           "more than a target width away in the same pass (two look-alikes: adopt neither)");
+    s.real("probe_step_widths", r.probe_step_widths, {0.1, 5.0}, "widths",
+           "spacing of the memorised filter's probes along the gate (each probe's response covers "
+           "the offsets around it, eq. 26-27), in target widths");
     s.real("gate_heights", r.gate_heights, {0.0, 20.0}, "heights",
            "rule 1: gate radius around the last centre at loss (eq. 23)");
     s.real("gate_growth_heights_s", r.gate_growth_heights_s, {0.0, 20.0}, "heights/s",
@@ -64,7 +86,7 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
     s.real("confirm_px", r.confirm_px, {0.0, 5.0}, "heights",
            "how close two passes' centres must be to agree");
     s.integer("relocate_iterations", r.relocate_iterations, {1, 5}, "1",
-              "eq. 26-27 refinements of the accepted centre");
+              "eq. 26-27 probes of a candidate's centre, the first one included");
     s.real("search_timeout_s", r.search_timeout_s, {0.0, 3600.0}, "s",
            "after this long lost the target is reported gone and the robot stops");
   });

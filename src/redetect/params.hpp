@@ -19,6 +19,10 @@ struct LossParams {
   double min_inside = 0.5;         ///< box area fraction inside the image below this: lost
   double max_scale_jump = 0.3;     ///< |h/h_prev - 1| above this in one frame: lost
   double max_jump_heights = 1.0;   ///< centre moving more than this many box heights in one frame: lost
+  double relative_weak = 0.6;       ///< also weak: peak or PSR below this x its running level on this target
+  double relative_recover = 0.8;    ///< a weak run ends only on a frame reaching this x both levels
+  double level_rate = 0.05;         ///< running-level update rate per accepted frame
+  std::int64_t warmup_frames = 10;  ///< frames after a (re)start before the levels are learnt
 };
 
 /// Ring of snapshots from confident frames (method.md 2.1 "memory").
@@ -36,18 +40,22 @@ struct DetectorParams {
   double upscale = 1.5;            ///< magnification of a region of unknown person size
   double window_person_px = 96.0;  ///< person height the 128 px window holds (INRIA margin)
   double budget_ms = 30.0;         ///< longest one detection pass may hold the vision worker
+  std::int64_t every_passes = 2;   ///< the detector runs on one search pass in this many
 };
 
 /// Verification rules 1-3 and re-location (method.md 2.2-2.3, paper eq. 23-27).
 struct RuleParams {
-  double accept_threshold = 0.40;        ///< rule 3 epsilon_j: minimum memory response (eq. 25)
+  double accept_threshold = 0.30;        ///< rule 3 epsilon_j: minimum memory response (eq. 25)
+  double accept_relative = 0.85;        ///< rule 3 also: response >= this x the tracker's confident peak level
+  double unique_ratio = 1.2;             ///< rule 2 margin: best >= this x the best response elsewhere this pass
+  double probe_step_widths = 0.75;       ///< spacing of the verifier's probe row across the gate, target widths
   double gate_heights = 1.0;             ///< rule 1: gate radius at loss, in target heights (eq. 23)
   double gate_growth_heights_s = 1.0;    ///< rule 1: gate growth per second lost, in target heights
   double gate_ego_gain = 0.5;            ///< rule 1: extra radius per pixel of ego-motion since loss
   double max_size_ratio = 1.6;           ///< a candidate's height within [1/r, r] of the memory's
   std::int64_t confirm_passes = 2;       ///< consecutive passes that must agree before acceptance
   double confirm_px = 0.5;               ///< agreement radius of two passes, in target heights
-  std::int64_t relocate_iterations = 2;  ///< eq. 26-27 refinements of the accepted centre
+  std::int64_t relocate_iterations = 2;  ///< eq. 26-27 probes of a candidate's centre, the first included
   double search_timeout_s = 30.0;        ///< after this the guider reports the target as gone
 };
 

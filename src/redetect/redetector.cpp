@@ -29,7 +29,9 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   last_box_ = memory_box_ = box;
   velocity_x_px_ = 0.0;
   strips_.clear();
+  probe_x_.clear();
   pending_.reset();
+  memory_peak_ = memory_psr_ = 0.0;
   // The initial box is the user's (or the detector's) choice: trusted.
   memory_.observe(frame, box, true);
 }
@@ -71,9 +73,14 @@ void Redetector::on_loss(cv::Size frame_size) {
   } else {
     side_ = x < 0.5 * w ? core::Side::kLeft : core::Side::kRight;
   }
+  memory_peak_ = loss_.peak_level();
+  memory_psr_ = loss_.psr_level();
   strips_.clear();
   next_strip_ = 0;
   strip_width_px_ = 0.0;
+  probe_x_.clear();
+  next_probe_ = 0;
+  passes_ = 0;
   pending_.reset();
   confirmations_ = 0;
 }
@@ -108,62 +115,128 @@ void Redetector::plan_strips(cv::Size frame, core::Point2 gate_center, double ra
   if (side_ == core::Side::kRight) std::reverse(strips_.begin(), strips_.end());
 }
 
-Redetector::Scored Redetector::relocate(const cv::Mat& frame, core::Point2 center, double h_px) const {
-  // Eq. 26-27: the peak offset of the dense response over the (larger than
-  // the box) sampling window moves the centre onto the target.
-  Scored s{center, 0.0};
-  for (std::int64_t i = 0; i < params_.rules.relocate_iterations; ++i) {
-    const Probe p = appearance_.probe(frame, s.center, h_px);
-    s.peak = p.peak;
-    if (i + 1 < params_.rules.relocate_iterations) {
-      s.center.x_px += p.offset_px.x_px;
-      s.center.y_px += p.offset_px.y_px;
+void Redetector::plan_probes(cv::Size frame, core::Point2 gate_center, double radius) {
+  probe_x_.clear();
+  next_probe_ = 0;
+  const double step = std::max(2.0, params_.rules.probe_step_widths * memory_box_.w_px);
+  // The row spans the gate, clipped to the image (a centre outside cannot be
+  // a whole target); each probe covers +-step/2 around it.
+  const double lo = std::max(gate_center.x_px - radius, 0.0);
+  const double hi = std::min(gate_center.x_px + radius, static_cast<double>(frame.width));
+  if (hi < lo) return;
+  const double c = std::clamp(gate_center.x_px, lo, hi);
+  probe_x_.push_back(c);
+  for (double d = step; c - d >= lo - 0.5 * step || c + d <= hi + 0.5 * step; d += step) {
+    // Outward, the loss side first at each distance.
+    const double first = side_ == core::Side::kRight ? c + d : c - d;
+    const double second = side_ == core::Side::kRight ? c - d : c + d;
+    for (double x : {first, second}) {
+      if (x >= lo - 0.5 * step && x <= hi + 0.5 * step) probe_x_.push_back(std::clamp(x, lo, hi));
     }
   }
+}
+
+Redetector::Scored Redetector::probe_once(const cv::Mat& frame, core::Point2 c, double h_px) const {
+  const Probe p = appearance_.probe(frame, c, h_px);
+  return {{c.x_px + p.offset_px.x_px, c.y_px + p.offset_px.y_px}, p.peak, p.psr};
+}
+
+Redetector::Scored Redetector::relocate(const cv::Mat& frame, const Scored& first, double h_px) const {
+  // Eq. 26-27: the peak of the dense response over the (larger than the box)
+  // sampling window is the value at the peak's offset, so a probe's centre
+  // plus offset and its peak belong together; probing again there centres
+  // the sample (the cosine window no longer damps it) and refines the offset.
+  Scored s = first;
+  for (std::int64_t i = 1; i < params_.rules.relocate_iterations; ++i) s = probe_once(frame, s.center, h_px);
   return s;
 }
 
 std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds_lost, double ego_px) {
   const auto t0 = Clock::now();
+  const auto elapsed_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
   pass_ = {};
+  pass_.detections = -1;
   if (!lost_ || frame.empty()) return std::nullopt;
   const double h = memory_box_.h_px;
   const core::Point2 last = last_box_.center();
   const core::Point2 predicted{last.x_px + ego_px, last.y_px};
   const double radius = gate_radius_px(h, seconds_lost, ego_px);
+  const double budget = params_.detector.budget_ms;
 
-  if (next_strip_ >= strips_.size()) plan_strips(frame.size(), predicted, radius, h);
-  if (next_strip_ < strips_.size()) {
-    pass_.strip = strips_[next_strip_++];
-    detector_.detect(frame, {pass_.strip, h}, detections_);
-  } else {
-    detections_.clear();  // the gate is entirely outside the image
+  // Candidates: the one awaiting confirmation first, then the people
+  // detector's boxes of a plausible size (on its passes), then the probe row.
+  scored_.clear();
+  if (pending_) scored_.push_back(probe_once(frame, *pending_, h));
+  const bool detector_pass = passes_++ % std::max<std::int64_t>(1, params_.detector.every_passes) == 0;
+  if (detector_pass) {
+    if (next_strip_ >= strips_.size()) plan_strips(frame.size(), predicted, radius, h);
+    detections_.clear();
+    if (next_strip_ < strips_.size()) {
+      pass_.strip = strips_[next_strip_++];
+      const double before = elapsed_ms();
+      detector_.detect(frame, {pass_.strip, h}, detections_);
+      // Keep the detector's share within the budget: narrower strips when
+      // too slow, wider again when there is room.
+      const double ms = elapsed_ms() - before;
+      if (ms > 0.7 * budget && strip_width_px_ > 1.5 * h) {
+        strip_width_px_ = std::max(1.5 * h, strip_width_px_ * 0.6 * budget / ms);
+      } else if (ms < 0.3 * budget) {
+        strip_width_px_ *= 1.25;
+      }
+    }
+    pass_.detections = static_cast<int>(detections_.size());
+    const double ratio = params_.rules.max_size_ratio;
+    for (const auto& d : detections_) {
+      const double r = d.box.h_px / h;
+      if (r > ratio || r < 1.0 / ratio) continue;
+      scored_.push_back(probe_once(frame, d.box.center(), h));
+    }
   }
+  // The probe row: as many probes as the rest of the budget holds (at least
+  // one, so the row always advances).
+  if (next_probe_ >= probe_x_.size()) plan_probes(frame.size(), predicted, radius);
+  for (int n = 0; next_probe_ < probe_x_.size(); ++n) {
+    if (n > 0 && elapsed_ms() + probe_ms_ > budget) break;
+    const double before = elapsed_ms();
+    scored_.push_back(probe_once(frame, {probe_x_[next_probe_++], predicted.y_px}, h));
+    const double ms = elapsed_ms() - before;
+    probe_ms_ = probe_ms_ > 0.0 ? 0.8 * probe_ms_ + 0.2 * ms : ms;
+  }
+  pass_.candidates = static_cast<int>(scored_.size());
 
-  // Candidates: the detector's people of a plausible size, the predicted
-  // centre itself (a target the detector misses, e.g. partly occluded or not
-  // a whole person) and the candidate awaiting confirmation.
+  // Rule 2 on the re-located responses (eq. 26-27): the two strongest raw
+  // responses are refined, the best of them is the candidate j*.
+  const auto stronger = [](const Scored& a, const Scored& b) { return a.peak > b.peak; };
+  const std::size_t refine = std::min<std::size_t>(2, scored_.size());
+  std::partial_sort(scored_.begin(), scored_.begin() + static_cast<std::ptrdiff_t>(refine), scored_.end(),
+                    stronger);
   Scored best{};
-  bool any = false;
-  const auto consider = [&](core::Point2 c) {
-    const Scored s = relocate(frame, c, h);
-    ++pass_.candidates;
-    if (!any || s.peak > best.peak) best = s;
-    any = true;
-  };
-  const double ratio = params_.rules.max_size_ratio;
-  for (const auto& d : detections_) {
-    const double r = d.box.h_px / h;
-    if (r > ratio || r < 1.0 / ratio) continue;
-    consider(d.box.center());
+  for (std::size_t i = 0; i < refine; ++i) {
+    const Scored s = relocate(frame, scored_[i], h);
+    if (i == 0 || s.peak > best.peak) best = s;
   }
-  consider(predicted);
-  if (pending_) consider(*pending_);
+  if (refine == 0) best.center = predicted;
+  // The target is unique: the best must stand out from every response found
+  // elsewhere in this pass (another person or a look-alike background).
+  double elsewhere = 0.0;
+  for (const auto& s : scored_) {
+    if (std::abs(s.center.x_px - best.center.x_px) > memory_box_.w_px ||
+        std::abs(s.center.y_px - best.center.y_px) > 0.5 * h) {
+      elsewhere = std::max(elsewhere, s.peak);
+    }
+  }
+  pass_.runner_up = elsewhere;
 
-  // Rule 2 picks the best; rule 1 (eq. 23) and rule 3 (eq. 25) must hold for it.
+  // Rule 1 (eq. 23) and rule 3 (eq. 25) must hold for it.
   pass_.best_peak = best.peak;
-  pass_.best_in_gate = distance_px(best.center, predicted) <= radius;
-  pass_.accepted = pass_.best_in_gate && best.peak >= params_.rules.accept_threshold;
+  pass_.best_center = best.center;
+  pass_.best_psr = best.psr;
+  pass_.threshold = std::max(params_.rules.accept_threshold, params_.rules.accept_relative * memory_peak_);
+  pass_.psr_threshold = params_.rules.accept_relative * memory_psr_;
+  pass_.best_in_gate = std::abs(best.center.x_px - predicted.x_px) <= radius + 0.5 * memory_box_.w_px &&
+                       std::abs(best.center.y_px - predicted.y_px) <= 0.75 * h + 0.25 * radius;
+  pass_.accepted = refine > 0 && pass_.best_in_gate && best.peak >= pass_.threshold &&
+                   best.psr >= pass_.psr_threshold && best.peak >= params_.rules.unique_ratio * elsewhere;
   std::optional<core::Box> found;
   if (pass_.accepted) {
     if (pending_ && distance_px(*pending_, best.center) <= params_.rules.confirm_px * h) {
@@ -176,7 +249,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       const core::Box box = core::Box::from_center(best.center, memory_box_.w_px, h);
       if (appearance_.resume(frame, box)) {
         lost_ = false;
-        loss_.reset();
+        loss_.restart();
         last_box_ = box;
         velocity_x_px_ = 0.0;
         pending_.reset();
@@ -187,16 +260,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     pending_.reset();
     confirmations_ = 0;
   }
-
-  pass_.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  // Keep the next passes within the budget: narrower strips when too slow,
-  // wider again when there is room.
-  const double budget = params_.detector.budget_ms;
-  if (pass_.ms > budget && strip_width_px_ > 1.5 * h) {
-    strip_width_px_ = std::max(1.5 * h, strip_width_px_ * 0.9 * budget / pass_.ms);
-  } else if (pass_.ms < 0.5 * budget) {
-    strip_width_px_ *= 1.25;
-  }
+  pass_.ms = elapsed_ms();
   return found;
 }
 

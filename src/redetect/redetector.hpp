@@ -15,15 +15,22 @@
 //       else if (seconds_lost > params.rules.search_timeout_s) -> stop, target gone
 //     }
 //
-// search() runs one time-bounded detection pass per call: the rule-1 gate
-// (a disc around the last centre shifted by the ego-motion, widening with
-// the time lost and the ego-motion) is cut into strips, loss side first,
-// each strip small enough for `detector.budget_ms`; every candidate in the
-// strip plus the predicted centre itself is probed against the frozen memory;
-// the best response (rule 2) must lie in the gate (rule 1) and reach
-// `accept_threshold` (rule 3); it is re-located (eq. 26-27) and must be found
-// again in `confirm_passes` consecutive frames before tracking is resumed.
-// Otherwise nothing is adopted: the target is unique.
+// search() runs one time-bounded pass per call. The rule-1 gate (a band
+// around the last centre shifted by the ego-motion, widening with the time
+// lost and the ego-motion) is covered by a row of probe centres spaced
+// `probe_step_widths` target widths apart, nearest the predicted centre first:
+// each probe evaluates the frozen filter once, and its dense response covers
+// every offset around the probe (the KCF response holds all cyclic shifts),
+// so the filter itself is a sliding verifier that finds a target the people
+// detector misses (small, partly visible, a head). Probes go on until the
+// pass reaches `detector.budget_ms`; the next pass continues the row. On one
+// pass in `detector.every_passes` the people detector also scans a strip of
+// the gate (loss side first) and its boxes become candidates too. Rule 2
+// takes the highest response (after re-location, eq. 26-27), rule 1 keeps it
+// inside the gate, rule 3 wants it at `accept_threshold` and at
+// `accept_relative` x the tracker's peak level on confident frames; it must
+// be found again in `confirm_passes` consecutive passes before tracking is
+// resumed. Otherwise nothing is adopted: the target is unique.
 //
 // Not thread safe; runs in the vision worker. Allocation: the HOG pyramid.
 #include <chrono>
@@ -46,8 +53,14 @@ namespace followd::redetect {
 /// What one search() call did, for metrics and logs.
 struct PassReport {
   double ms = 0.0;            ///< wall time of the pass
-  int candidates = 0;         ///< detector boxes plus predicted centres probed
+  int candidates = 0;         ///< detector boxes, probe-row centres and the pending one probed
+  int detections = 0;         ///< people detector boxes this pass (-1: detector not run)
   double best_peak = 0.0;     ///< highest memory response among them (rule 2)
+  double best_psr = 0.0;      ///< its peak-to-sidelobe ratio
+  core::Point2 best_center{}; ///< where it is (after re-location)
+  double threshold = 0.0;     ///< the rule 3 peak threshold applied
+  double psr_threshold = 0.0; ///< and the PSR threshold
+  double runner_up = 0.0;     ///< best response more than a target width away from the best
   bool best_in_gate = false;  ///< rule 1 held for the best
   bool accepted = false;      ///< all rules held (possibly awaiting confirmation)
   cv::Rect strip;             ///< the detection region of this pass
@@ -86,10 +99,14 @@ class Redetector {
   struct Scored {
     core::Point2 center;
     double peak = 0.0;
+    double psr = 0.0;
   };
   void on_loss(cv::Size frame_size);
   void plan_strips(cv::Size frame, core::Point2 gate_center, double radius, double h_px);
-  [[nodiscard]] Scored relocate(const cv::Mat& frame, core::Point2 center, double h_px) const;
+  void plan_probes(cv::Size frame, core::Point2 gate_center, double radius);
+  /// One probe at `c`; the centre moved onto the response peak.
+  [[nodiscard]] Scored probe_once(const cv::Mat& frame, core::Point2 c, double h_px) const;
+  [[nodiscard]] Scored relocate(const cv::Mat& frame, const Scored& first, double h_px) const;
 
   RedetectParams params_;
   Detector& detector_;
@@ -102,8 +119,15 @@ class Redetector {
   core::Box last_box_{};          ///< last box of a non-lost frame
   core::Box memory_box_{};        ///< target size at the frozen snapshot
   double velocity_x_px_ = 0.0;    ///< smoothed horizontal image velocity, px/frame
+  double memory_peak_ = 0.0;      ///< the loss detector's peak level at the loss (rule 3 reference)
+  double memory_psr_ = 0.0;       ///< and its PSR level
   std::vector<cv::Rect> strips_;  ///< detection regions still to scan this round
   std::size_t next_strip_ = 0;
+  std::vector<double> probe_x_;  ///< probe row (x, nearest the predicted centre first) still to probe
+  std::size_t next_probe_ = 0;
+  double probe_ms_ = 0.0;  ///< running mean of one probe's time (plans how many fit a pass)
+  std::int64_t passes_ = 0;
+  std::vector<Scored> scored_;
   double strip_width_px_ = 0.0;          ///< adapted to keep a pass within the budget
   std::optional<core::Point2> pending_;  ///< accepted, awaiting confirmation
   int confirmations_ = 0;

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <cstdlib>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -177,6 +178,7 @@ class Entry {
   virtual bool init(const cv::Mat& frame, const core::Box& box) = 0;
   /// `pan_px`: camera offset change since the previous frame (right positive).
   virtual Output step(const cv::Mat& frame, int pan_px) = 0;
+  [[nodiscard]] virtual std::string trace() const { return {}; }
 };
 
 class PeerEntry final : public Entry {
@@ -225,6 +227,7 @@ class FollowdEntry final : public Entry {
     if (!redetector_.lost()) {
       const auto t0 = Clock::now();
       const auto r = kcf_.update(frame);
+      last_r_ = r;
       const auto v = redetector_.on_tracking(frame, r);
       out.ms = ms_since(t0);
       if (!v.lost) {
@@ -245,6 +248,16 @@ class FollowdEntry final : public Entry {
     return out;
   }
 
+ public:
+  std::string trace() const override {
+    const auto& p = redetector_.last_pass();
+    return fmt::format("pk {:.2f} psr {:.1f} tl {} | lost {} fl {} ego {:.0f} cand {} det {} best {:.3f}@{:.0f},{:.0f} psr {:.1f} thr {:.2f} {:.1f} ms {:.1f} gate {} acc {} strip {},{} {}x{} last {:.0f},{:.0f} h {:.0f}",
+                       last_r_.peak, last_r_.psr, last_r_.lost, redetector_.lost(), frames_lost_, ego_px_, p.candidates, p.detections, p.best_peak, p.best_center.x_px, p.best_center.y_px, p.best_psr, p.threshold, p.psr_threshold, p.ms, p.best_in_gate,
+                       p.accepted, p.strip.x, p.strip.y, p.strip.width, p.strip.height,
+                       redetector_.last_box().center().x_px, redetector_.last_box().center().y_px,
+                       redetector_.last_box().h_px);
+  }
+
  private:
   std::unique_ptr<track::Tracker> owner_;
   track::KcfTracker& kcf_;
@@ -255,6 +268,7 @@ class FollowdEntry final : public Entry {
   bool use_ego_;
   int frames_lost_ = 0;
   double ego_px_ = 0.0;
+  track::TrackResult last_r_{};
 };
 
 struct Tally {
@@ -333,6 +347,13 @@ Tally run_one(Entry& entry, const Sequence& seq, const CameraPlan& plan, const L
     const core::Box visible{x0, truth_crop.y_px, x1 - x0, truth_crop.h_px};
     ++t.frames;
     const auto& box = reported[ui];
+    if (const char* tr = std::getenv("FOLLOWD_LT_TRACE"); tr != nullptr && seq.name == tr) {
+      fmt::print(stderr, "{} f{} o{} truth {:.0f},{:.0f} out {} box {} {}\n", seq.name, i + 1, o,
+                 truth_crop.center().x_px, truth_crop.center().y_px, fully_outside(truth, o, plan.crop_w),
+                 box ? fmt::format("{:.0f},{:.0f} h{:.0f}", box->center().x_px, box->center().y_px, box->h_px)
+                     : std::string("-"),
+                 entry.trace());
+    }
     if (fully_outside(truth, o, plan.crop_w)) {
       ++t.absent;
       if (!box) ++t.absent_lost;

@@ -6,6 +6,9 @@
 // pan_speed until the target is fully outside, keeps it outside for
 // absent_frames frames, and pans back: the way a robot's camera loses a
 // person. The pan is the ego-motion the re-detector may use.
+// Diagnostics: FOLLOWD_LT_TRACE=<sequence name> prints one line per frame
+// of that sequence to stderr (truth, reported box, tracker response, the
+// re-detector's pass: candidates, best response, thresholds, time).
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -99,5 +99,59 @@ TEST(LossDetector, unusable_box_or_numbers_are_lost_at_once) {
   EXPECT_EQ(d.update(r, kFrame).cause, LossCause::kTrackerLost);
 }
 
+/// Feeds `n` frames of peak 0.6 / PSR 12: after the warm-up the levels
+/// converge to exactly these values (every frame is the same).
+void learn_levels(LossDetector& d, int n) {
+  for (int i = 0; i < n; ++i) ASSERT_FALSE(d.update(kStrong, kFrame).lost);
+}
+
+TEST(LossDetector, response_far_below_the_learnt_level_is_weak_though_above_the_floors) {
+  LossDetector d(LossParams{});
+  learn_levels(d, 40);
+  EXPECT_NEAR(d.peak_level(), 0.6, 1e-9);
+  // A filter that slid onto the background: peak 0.3, PSR 6 is above the
+  // absolute floors (0.1, 5) but below relative_weak 0.6 x the levels
+  // (0.36, 7.2): three such frames declare the loss.
+  const track::TrackResult drift{{100, 60, 40, 100}, 0.3, 6.0, false};
+  EXPECT_FALSE(d.update(drift, kFrame).lost);
+  EXPECT_FALSE(d.update(drift, kFrame).lost);
+  const auto v = d.update(drift, kFrame);
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, LossCause::kWeakResponse);
+}
+
+TEST(LossDetector, middling_frames_between_weak_ones_do_not_end_the_weak_run) {
+  LossDetector d(LossParams{});
+  learn_levels(d, 40);
+  // 0.42 / 8.4 is not weak (>= 0.6 x levels) but below relative_recover 0.8
+  // x levels (0.48, 9.6): it neither ends nor extends the run.
+  const track::TrackResult middling{{100, 60, 40, 100}, 0.42, 8.4, false};
+  EXPECT_FALSE(d.update(weak(), kFrame).lost);
+  EXPECT_FALSE(d.update(middling, kFrame).lost);
+  EXPECT_FALSE(d.update(weak(), kFrame).lost);
+  EXPECT_FALSE(d.update(middling, kFrame).lost);
+  EXPECT_TRUE(d.update(weak(), kFrame).lost);  // the third weak frame of the run
+}
+
+TEST(LossDetector, restart_keeps_the_learnt_levels_reset_forgets_them) {
+  LossDetector d(LossParams{});
+  learn_levels(d, 40);
+  d.restart();
+  EXPECT_NEAR(d.peak_level(), 0.6, 1e-9);
+  d.reset();
+  EXPECT_EQ(d.peak_level(), 0.0);
+}
+
+TEST(LossDetector, no_relative_weakness_during_the_warm_up) {
+  LossDetector d(LossParams{});
+  // A fresh model's first answers overshoot: 5 frames at 0.9, then 0.3.
+  // Levels are not learnt in the first warmup_frames (10) frames, so the
+  // drop from 0.9 to 0.3 is not judged against 0.9.
+  const track::TrackResult fresh{{100, 60, 40, 100}, 0.9, 30.0, false};
+  const track::TrackResult steady{{100, 60, 40, 100}, 0.3, 10.0, false};
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(d.update(fresh, kFrame).lost);
+  for (int i = 0; i < 20; ++i) EXPECT_FALSE(d.update(steady, kFrame).lost) << "frame " << i;
+}
+
 }  // namespace
 }  // namespace followd::redetect

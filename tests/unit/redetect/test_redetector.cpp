@@ -140,5 +140,32 @@ TEST_F(RedetectorScenario, rule1_gate_follows_the_ego_motion) {
   EXPECT_LE(core::center_distance_px(*found, target.box()), 20.0);
 }
 
+TEST_F(RedetectorScenario, returning_target_the_detector_misses_is_found_by_the_probe_row) {
+  ASSERT_GT(walk_out_left(), 0);
+  // Back in view 60 px right of where it left, the people detector blind
+  // (a small or partly visible person): only the memorised filter, probed
+  // along the gate, can find it.
+  target.center = {rd.last_box().center().x_px + 60.0, 120.0};
+  detector.visible = {};
+  const cv::Mat frame = scene.render({target});
+  std::optional<core::Box> found;
+  for (int i = 0; i < 10 && !found; ++i) found = rd.search(frame, 0.3 + i / kFps);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_LE(core::center_distance_px(*found, target.box()), 20.0);
+}
+
+TEST_F(RedetectorScenario, two_look_alikes_are_not_adopted) {
+  ASSERT_GT(walk_out_left(), 0);
+  // Two figures with the target's own texture: each alone would pass rule 3,
+  // but the target is unique, so neither may be adopted.
+  Figure twin{textured_figure(40, 100, 11), {150.0, 120.0}};
+  target.center = {60.0, 120.0};
+  detector.visible = {target, twin};
+  const cv::Mat frame = scene.render({target, twin});
+  for (int i = 0; i < 30; ++i) EXPECT_FALSE(rd.search(frame, 0.2 + i / kFps).has_value()) << "pass " << i;
+  EXPECT_TRUE(rd.lost());
+  EXPECT_GE(rd.last_pass().best_peak, params.rules.accept_threshold);  // rejected on the margin, not the response
+}
+
 }  // namespace
 }  // namespace followd::redetect
