@@ -13,10 +13,9 @@
 #include <opencv2/videoio.hpp>
 
 #include "app/commands.hpp"
-#include "app/guider_parts.hpp"
+#include "app/guider_stack.hpp"
 #include "app/hardware.hpp"
 #include "app/pipeline.hpp"
-#include "guider/servo_law.hpp"
 #include "hal/sim/stepped_clock.hpp"
 
 namespace followd::app {
@@ -96,11 +95,8 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
   hal::MonotonicSystemClock wall;
   hal::Clock& clock = o.deterministic ? static_cast<hal::Clock&>(stepped) : wall;
   Hardware hw = make_hardware(cfg, clock);
-  GuiderParts parts = make_guider_parts(cfg);
-  guider::VisionWorker vision(cfg.guider, cfg.camera, parts.vision());
-  guider::ServoControllerLaw law(cfg.servo, cfg.camera, cfg.robot);
-  guider::ServoStage stage(cfg.guider, law);
-  Pipeline pipeline(cfg.daemon, {*hw.camera, *hw.drive, hw.range.get(), clock}, vision, stage);
+  GuiderStack guider(cfg, {*hw.camera, *hw.drive, hw.range.get(), clock});
+  Pipeline& pipeline = guider.pipeline();
   std::string error;
   if (!pipeline.bring_up(error)) {
     spdlog::error("replay: {}", error);

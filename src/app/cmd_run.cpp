@@ -11,11 +11,10 @@
 
 #include "app/commands.hpp"
 #include "app/control.hpp"
-#include "app/guider_parts.hpp"
+#include "app/guider_stack.hpp"
 #include "app/hardware.hpp"
 #include "app/notify.hpp"
 #include "app/pipeline.hpp"
-#include "guider/servo_law.hpp"
 #include "hal/clock.hpp"
 
 namespace followd::app {
@@ -94,11 +93,8 @@ int run_daemon(const GlobalOptions& g) {
   ControlServer server(d.control_socket);
   hal::MonotonicSystemClock clock;
   Hardware hw = make_hardware(cfg, clock);
-  GuiderParts parts = make_guider_parts(cfg);
-  guider::VisionWorker vision(cfg.guider, cfg.camera, parts.vision());
-  guider::ServoControllerLaw law(cfg.servo, cfg.camera, cfg.robot);
-  guider::ServoStage stage(cfg.guider, law);
-  Pipeline pipeline(d, {*hw.camera, *hw.drive, hw.range.get(), clock}, vision, stage);
+  GuiderStack guider(cfg, {*hw.camera, *hw.drive, hw.range.get(), clock});
+  Pipeline& pipeline = guider.pipeline();
 
   bool realtime_ok = true;
   if (d.lock_memory) {

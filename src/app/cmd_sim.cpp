@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // `followd sim`: the closed-loop simulator (tools/sim). Renders the robot's
-// camera view of a scenario, runs the guider against it through simulated
-// camera, drive and ultrasonic devices, and reports metrics.
+// camera view of a scenario, runs the daemon's pipeline (the same guider as
+// `followd run`) against it through simulated camera, drive and ultrasonic
+// devices, and reports metrics.
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -11,7 +12,6 @@
 
 #include "app/commands.hpp"
 #include "sim/runner.hpp"
-#include "sim/stand_in_guider.hpp"
 
 #ifndef FOLLOWD_SCENARIO_DIR
 #define FOLLOWD_SCENARIO_DIR "tools/sim/scenarios"
@@ -50,12 +50,7 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   run.plot_path = o.plot_path;
   if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
   spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
-  const auto factory = [&](sim::SimDevices& d) {
-    return sim::make_stand_in_guider(d, config.camera, config.robot, config.servo);
-  };
-  const sim::SimConfig sc{config.camera, config.robot, config.range, config.servo.follow_distance_m,
-                          config.servo.follow_band_m};
-  const sim::RunResult r = sim::run_scenario(scenario, sc, factory, run);
+  const sim::RunResult r = sim::run_scenario(scenario, config, run);
   const std::string text = r.metrics.dump(2);
   if (!o.json_path.empty()) {
     std::ofstream out(o.json_path);
@@ -67,12 +62,13 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   std::cout << fmt::format(
       "sim {}: {:.0f} s simulated in {:.1f} s wall ({:.1f}x); within {:.1f}+-{:.1f} m {:.1f} % of the "
       "time; distance mean {:.2f} m, p95 {:.2f} m; collisions {}; distractor frames {}; lost {} "
-      "recovered {}; path {:.1f} m\n",
+      "recovered {}; path {:.1f} m; final state {}\n",
       scenario.name, m["sim_seconds"].get<double>(), m["wall_seconds"].get<double>(),
       m["speedup"].get<double>(), config.servo.follow_distance_m, config.servo.follow_band_m,
       100.0 * m["within_band"].get<double>(), m["distance_mean_m"].get<double>(),
       m["distance_p95_m"].get<double>(), m["collisions"].get<int>(), m["distractor_frames"].get<int>(),
-      m["lost_events"].get<int>(), m["recovered_events"].get<int>(), m["path_m"].get<double>());
+      m["lost_events"].get<int>(), m["recovered_events"].get<int>(), m["path_m"].get<double>(),
+      m["final_state"].get<std::string>());
   return 0;
 }
 

@@ -4,9 +4,8 @@
 # tests/integration/sim).
 followd_library(simworld
   SOURCES scenario.cpp world.cpp textures.cpp renderer.cpp plant.cpp devices.cpp runner.cpp
-          stand_in_guider.cpp
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/include
   PUBLIC_LIBS followd::app followd::core followd::hal followd::hal_sim followd::servo opencv_core opencv_imgproc
               nlohmann_json::nlohmann_json
-  PRIVATE_LIBS fmt::fmt opencv_imgcodecs opencv_videoio opencv_calib3d opencv_tracking)
+  PRIVATE_LIBS fmt::fmt opencv_imgcodecs opencv_videoio opencv_calib3d)
 target_include_directories(followd_simworld PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

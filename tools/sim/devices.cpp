@@ -8,6 +8,8 @@ namespace followd::sim {
 
 hal::Status WorldCamera::activate() {
   active_ = true;
+  first_due_ = time_.clock.now();
+  next_slot_ = 0;
   return hal::Status::kOk;
 }
 
@@ -18,6 +20,13 @@ hal::Status WorldCamera::deactivate() {
 
 std::optional<hal::Frame> WorldCamera::grab(core::Duration /*timeout*/) {
   if (!active_) return std::nullopt;
+  // Frame slot k (0-based) is due at first_due_ + k / rate_hz; a late poll
+  // takes the newest due slot (a real camera drops the older ones).
+  const double elapsed_s = core::to_seconds(time_.clock.now() - first_due_);
+  const auto slot = static_cast<std::uint64_t>(std::floor(elapsed_s * rate_hz_ + 1e-9));
+  if (elapsed_s < 0.0 || slot < next_slot_) return std::nullopt;
+  next_slot_ = slot + 1;
+  plant_.advance_to(time_.now_s());
   hal::Frame f;
   renderer_.render(plant_.pose(), time_.now_s(), f.image);
   f.stamp = time_.clock.now();
@@ -40,6 +49,7 @@ hal::Status PlantDrive::deactivate() {
 hal::Status PlantDrive::command(const core::WheelCommand& cmd) {
   if (!active_) return hal::Status::kNotActive;
   if (!std::isfinite(cmd.left_rad_s) || !std::isfinite(cmd.right_rad_s)) return hal::Status::kInvalid;
+  plant_.advance_to(time_.now_s());  // the previous command acted until now
   plant_.command(cmd);
   ++commands_;
   return hal::Status::kOk;
@@ -47,17 +57,19 @@ hal::Status PlantDrive::command(const core::WheelCommand& cmd) {
 
 hal::Status PlantDrive::feedback(hal::DriveFeedback& out) {
   if (!active_) return hal::Status::kNotActive;
+  plant_.advance_to(time_.now_s());
   const core::WheelCommand w = plant_.wheel_speed();
   out.left = {w.left_rad_s, plant_.left_angle_rad(), false, 0};
   out.right = {w.right_rad_s, plant_.right_angle_rad(), false, 0};
-  out.stamp = clock_.now();
+  out.stamp = time_.clock.now();
   return hal::Status::kOk;
 }
 
-std::optional<double> ultrasonic_truth(const World& world, const DiffDrivePlant& plant, std::size_t index,
+std::optional<double> ultrasonic_truth(const World& world, DiffDrivePlant& plant, std::size_t index,
                                        double t_s) {
   const auto& mounts = world.scenario().robot.ultrasonic;
   if (index >= mounts.size()) return std::nullopt;
+  plant.advance_to(t_s);
   const UltrasonicMount& m = mounts[index];
   const Pose2& p = plant.pose();
   const double c = std::cos(p.yaw_rad), s = std::sin(p.yaw_rad);

@@ -44,6 +44,7 @@ void DiffDrivePlant::step(double dt_s) {
     pose_.yaw_rad += twist_.angular_rad_s * h;
   }
   pose_.yaw_rad = std::remainder(pose_.yaw_rad, 2.0 * std::numbers::pi);
+  time_s_ += dt_s;
 }
 
 }  // namespace followd::sim

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <ctime>
 #include <limits>
+#include <map>
 #include <thread>
 
 #include <fmt/format.h>
@@ -13,7 +14,9 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "app/guider_stack.hpp"
 #include "hal/sim/range_sensor.hpp"
+#include "hal/sim/stepped_clock.hpp"
 
 namespace followd::sim {
 namespace {
@@ -27,6 +30,7 @@ constexpr double kBackInView = 0.5;       // above this the person is back
 constexpr double kReturnWindow_s = 5.0;   // goal: comebacks within 5 s must be recovered
 constexpr double kRecoverWindow_s = 5.0;  // after coming back, tracking on target within this
 constexpr double kCollision_m = 0.3;      // clearance from the robot centre under this = contact
+constexpr double kRest_m_s = 0.02;        // body speed under this counts as standing still
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -72,12 +76,15 @@ class Recorder {
     (void)t;
   }
 
-  /// One camera frame: ground truth against the guider's measurement.
-  void frame(double t, const core::Measurement& m, const std::optional<core::Box>& target_box,
+  /// One camera frame: ground truth against what the guider concluded.
+  void frame(double t, const guider::VisionOutput& v, const std::optional<core::Box>& target_box,
              const std::vector<std::optional<core::Box>>& other_boxes, double visibility) {
     ++frames_;
+    ++state_frames_[std::string(guider::to_string(v.state))];
     if (visibility >= kInView) ++in_view_frames_;
-    const bool tracking = m.state == core::TargetState::kTracking;
+    const core::Measurement& m = v.measurement;
+    // Following = FOLLOW with a tracking measurement: what the servo steers by.
+    const bool tracking = v.state == guider::State::kFollow && m.state == core::TargetState::kTracking;
     const double iou_target = target_box ? core::iou(m.box, *target_box) : 0.0;
     double iou_other = 0.0;
     for (const auto& b : other_boxes)
@@ -91,8 +98,8 @@ class Recorder {
         if (iou_other >= kOnTargetIou) ++distractor_frames_;
       }
     }
-    // Lost / recovered transitions of the guider's own state.
-    if (prev_tracking_ && m.state == core::TargetState::kLost) {
+    // Lost / recovered: the guider leaving FOLLOW for anything but a stop by the operator.
+    if (prev_tracking_ && !tracking) {
       ++lost_events_;
       awaiting_recovery_ = true;
     }
@@ -112,6 +119,12 @@ class Recorder {
       // The event closes once recovered, or when the recovery window has passed.
       if (e.back_s >= 0.0 && (e.recovered_s >= 0.0 || t - e.back_s > kRecoverWindow_s)) out_of_view_ = false;
     }
+  }
+
+  /// The robot's body speed at the end and how long it has been at rest.
+  void still(double t, double body_speed) {
+    final_speed_ = body_speed;
+    if (std::abs(body_speed) > kRest_m_s) moving_until_ = t;
   }
 
   [[nodiscard]] nlohmann::json json(double sim_s, double wall_s) const {
@@ -156,6 +169,9 @@ class Recorder {
         {"peak_accel_m_s2", peak_accel_},
         {"peak_jerk_m_s3", peak_jerk_},
         {"path_m", path_m_},
+        {"frames_by_state", state_frames_},
+        {"final_speed_m_s", final_speed_},
+        {"at_rest_for_s", sim_s - moving_until_},
         {"sim_seconds", sim_s},
         {"wall_seconds", wall_s},
         {"speedup", wall_s > 0.0 ? sim_s / wall_s : 0.0},
@@ -173,6 +189,8 @@ class Recorder {
   int lost_events_ = 0, recovered_events_ = 0, collisions_ = 0;
   bool prev_tracking_ = false, awaiting_recovery_ = false, in_contact_ = false, out_of_view_ = false;
   std::vector<OutOfViewEvent> events_;
+  std::map<std::string, std::size_t> state_frames_;
+  double final_speed_ = 0.0, moving_until_ = 0.0;
   double min_obstacle_ = std::numeric_limits<double>::infinity();
   double min_people_ = std::numeric_limits<double>::infinity();
   double peak_accel_ = 0.0, peak_jerk_ = 0.0, path_m_ = 0.0;
@@ -221,8 +239,7 @@ void write_plot(const std::string& path, const World& world, const Trajectories&
   cv::imwrite(path, img);
 }
 
-RunResult run_scenario(const Scenario& scenario, const SimConfig& config, const GuiderFactory& make_guider,
-                       const RunOptions& options) {
+RunResult run_scenario(const Scenario& scenario, const app::Config& config, const RunOptions& options) {
   const core::CameraParams& camera = config.camera;
   const core::RobotParams& robot = config.robot;
   const World world(scenario);
@@ -230,21 +247,28 @@ RunResult run_scenario(const Scenario& scenario, const SimConfig& config, const 
   DiffDrivePlant plant(scenario.robot, robot, static_cast<std::uint32_t>(scenario.seed) + 7u);
   hal::sim::SteppedClock clock;
   const SimTime time{clock, clock.now()};
-  WorldCamera cam(renderer, plant, time);
-  PlantDrive drive(plant, clock);
+  WorldCamera cam(renderer, plant, time, camera.rate_hz);
+  PlantDrive drive(plant, time);
   hal::sim::SimRangeSensor range(config.range, clock, [&](std::size_t i, core::Timestamp) {
     return ultrasonic_truth(world, plant, i, time.now_s());
   });
-  SimDevices devices{clock, cam, drive, range, world, plant, time};
-  std::unique_ptr<SteppedGuider> guider = make_guider(devices);
+  // The daemon's guider, built exactly as `followd run` builds it.
+  app::GuiderStack guider(config, {cam, drive, &range, clock});
+  app::Pipeline& pipeline = guider.pipeline();
+  std::string error;
+  if (!pipeline.bring_up(error)) throw std::runtime_error("sim: " + error);
 
   // Start the follow the way the control interface does: with the target's
   // box in the first frame (its known position projected into the camera).
+  // The first frame is grabbed on the first step, one servo period from now;
+  // the person moves under 2 cm in that time.
   const std::size_t target = world.target_index();
   const auto first_box = person_box(camera, camera_pose(camera, plant.pose()), scenario.people[target],
                                     world.person(target, 0.0));
-  if (!first_box || !guider->start(*first_box))
+  if (!first_box)
     throw std::runtime_error("scenario '" + scenario.name + "': the target is not in the first frame");
+  if (guider::Refusal r = pipeline.command({guider::CommandKind::kStart, true, *first_box}))
+    throw std::runtime_error("scenario '" + scenario.name + "': start refused: " + r);
 
   cv::VideoWriter video;
   if (!options.video_path.empty()) {
@@ -253,79 +277,93 @@ RunResult run_scenario(const Scenario& scenario, const SimConfig& config, const 
     if (!video.isOpened()) throw std::runtime_error("cannot write video " + options.video_path);
   }
 
-  Recorder rec(config.follow_distance_m, config.follow_band_m);
+  Recorder rec(config.servo.follow_distance_m, config.servo.follow_band_m);
   RunResult result;
   result.paths.others.resize(world.person_count() - 1);
+  nlohmann::json transitions = nlohmann::json::array();
   const auto wall_start = std::chrono::steady_clock::now();
   const std::clock_t cpu_start = std::clock();
-  const double dt = options.servo_period_s;
-  const auto steps = static_cast<std::int64_t>(std::ceil(world.duration_s() / dt));
-  std::uint64_t last_seq = 0;
   int last_lost = 0;
-  for (std::int64_t k = 0; k < steps; ++k) {
-    guider->step();  // at time k*dt: frame if due, servo tick
+  double prev_t = 0.0, next_sample = 0.0, next_progress = 10.0;
+  std::string state = "IDLE";
+  while (time.now_s() < world.duration_s()) {
+    const app::StepResult step = pipeline.step();  // advances the clock one servo period
     const double t = time.now_s();
-    const core::Measurement m = guider->measurement();
+    plant.advance_to(t);  // the pose the metrics see is the pose at the clock
+    state = std::string(guider::to_string(step.vision.state));
+    guider::Transition tr;
+    while (pipeline.pop_transition(tr))
+      transitions.push_back({{"t_s", core::to_seconds(tr.stamp - time.start)},
+                             {"frame", tr.frame_seq},
+                             {"from", std::string(guider::to_string(tr.from))},
+                             {"to", std::string(guider::to_string(tr.to))},
+                             {"reason", tr.reason}});
+    app::FrameRecord record;  // per-frame replay lines: not used here, drained so none pile up
+    while (pipeline.pop_record(record)) continue;
     const CameraPose pose = camera_pose(camera, plant.pose());
     const Vec2 cam_xy{pose.position.x, pose.position.y};
     const Vec2 robot_xy{plant.pose().x_m, plant.pose().y_m};
     const PersonState ts = world.person(target, t);
-    if (cam.last_frame().seq != last_seq) {  // a frame was captured in this step
-      last_seq = cam.last_frame().seq;
+    const double distance = std::hypot(ts.position.x - cam_xy.x, ts.position.y - cam_xy.y);
+    if (step.frame) {
       std::vector<std::optional<core::Box>> others;
       for (std::size_t i = 0; i < world.person_count(); ++i)
         if (i != target) others.push_back(person_box(camera, pose, scenario.people[i], world.person(i, t)));
       const auto tbox = person_box(camera, pose, scenario.people[target], ts);
-      rec.frame(t, m, tbox, others, person_visibility(camera, pose, world, target, t));
+      rec.frame(t, step.vision, tbox, others, person_visibility(camera, pose, world, target, t));
       if (rec.lost_events() != last_lost) {
         last_lost = rec.lost_events();
         result.paths.lost_at.push_back(robot_xy);
       }
       if (video.isOpened()) {
-        cv::Mat img = cam.last_frame().image.clone();
+        cv::Mat img = step.image.clone();
         if (tbox) draw_box(img, *tbox, cv::Scalar(255, 128, 0), 1);
         for (const auto& b : others)
           if (b) draw_box(img, *b, cv::Scalar(0, 200, 255), 1);
+        const core::Measurement& m = step.vision.measurement;
         if (m.state != core::TargetState::kNone)
           draw_box(img, m.box,
                    m.state == core::TargetState::kTracking ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255),
                    2);
         cv::putText(img,
-                    fmt::format("t {:.1f} s  {}  d {:.2f} m", t, guider->state_name(),
-                                std::hypot(ts.position.x - cam_xy.x, ts.position.y - cam_xy.y)),
-                    {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 2);
+                    fmt::format("t {:.1f} s  {}  {}  d {:.2f} m", t, state,
+                                step.servo.stop_reason != nullptr ? step.servo.stop_reason : "", distance),
+                    {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 2);
         video.write(img);
       }
     }
     const core::WheelCommand w = plant.wheel_speed();
+    const double body_speed = 0.5 * robot.wheel_radius_m * (w.left_rad_s + w.right_rad_s);
     rec.tick(t, plant.pose(), cam_xy, ts.position, world.obstacle_clearance_m(robot_xy),
-             world.people_clearance_m(robot_xy, t),
-             0.5 * robot.wheel_radius_m * (w.left_rad_s + w.right_rad_s), dt);
-    if (k % 10 == 0) {  // 10 Hz trajectory samples for the plot
+             world.people_clearance_m(robot_xy, t), body_speed, std::max(t - prev_t, 1e-6));
+    rec.still(t, body_speed);
+    prev_t = t;
+    if (t >= next_sample) {  // 10 Hz trajectory samples for the plot
+      next_sample += 0.1;
       result.paths.robot.push_back(robot_xy);
       result.paths.target.push_back(ts.position);
       std::size_t j = 0;
       for (std::size_t i = 0; i < world.person_count(); ++i)
         if (i != target) result.paths.others[j++].push_back(world.person(i, t).position);
     }
-    // Advance the world one servo period; the plant moves under the last command.
-    clock.advance(core::from_seconds(dt));
-    plant.step(dt);
-    if (options.speed > 0.0) {
-      const auto due =
-          wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                           std::chrono::duration<double>(static_cast<double>(k + 1) * dt / options.speed));
-      std::this_thread::sleep_until(due);
+    if (options.speed > 0.0)
+      std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                     std::chrono::duration<double>(t / options.speed)));
+    if (options.progress && t >= next_progress) {
+      next_progress += 10.0;
+      options.progress(fmt::format("t {:6.0f} s  {}  distance {:.2f} m", t, state, distance));
     }
-    if (options.progress && k > 0 && k % 1000 == 0)
-      options.progress(fmt::format("t {:6.0f} s  {}  distance {:.2f} m", t, guider->state_name(),
-                                   std::hypot(ts.position.x - cam_xy.x, ts.position.y - cam_xy.y)));
   }
+  const double sim_s = time.now_s();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  result.metrics = rec.json(static_cast<double>(steps) * dt, wall_s);
+  const double cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  (void)pipeline.shut_down();
+  result.metrics = rec.json(sim_s, wall_s);
   result.metrics["scenario"] = scenario.name;
+  result.metrics["final_state"] = state;
+  result.metrics["transitions"] = transitions;
   // Process CPU time (all threads): the machine is shared, so wall time alone misleads.
-  result.metrics["cpu_seconds"] = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  result.metrics["cpu_seconds"] = cpu_s;
   if (!options.plot_path.empty()) write_plot(options.plot_path, world, result.paths);
   return result;
 }

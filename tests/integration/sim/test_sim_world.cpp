@@ -119,13 +119,13 @@ TEST(Ultrasonic, ray_cast_finds_wall_ahead_at_its_distance) {
   s.walls.push_back({3.0, -2.0, 3.0, 2.0, 0.0, 2.0, "brick"});
   s.robot.ultrasonic = {{0.2, 0.0, 0.0, 30.0, 4.0}};
   const World w(s);
-  const DiffDrivePlant plant(s.robot, core::RobotParams{}, 1);
+  DiffDrivePlant plant(s.robot, core::RobotParams{}, 1);
   const auto r = ultrasonic_truth(w, plant, 0, 0.0);
   ASSERT_TRUE(r);
   EXPECT_NEAR(*r, 2.8, 1e-9);
   s.robot.yaw_deg = 180.0;  // facing away: nothing within 4 m
   const World w2(s);
-  const DiffDrivePlant away(s.robot, core::RobotParams{}, 1);
+  DiffDrivePlant away(s.robot, core::RobotParams{}, 1);
   EXPECT_FALSE(ultrasonic_truth(w2, away, 0, 0.0));
 }
 

@@ -24,12 +24,15 @@ struct SimTime {
   [[nodiscard]] double now_s() const { return core::to_seconds(clock.now() - start); }
 };
 
-/// Renders the view of the plant's current pose at the clock's time.
-/// grab() never blocks: in a stepped simulation the frame is "captured" now.
+/// Renders the view of the plant's pose at the clock's time, at the camera
+/// rate: grab() never blocks (in a stepped simulation the frame is "captured"
+/// now) and returns a frame only when one is due, the first at activation,
+/// then every 1/rate_hz on average (slot k is due k / rate_hz after activation;
+/// a poll on a 10 ms servo step takes it at the first step at or after that).
 class WorldCamera final : public hal::Camera {
  public:
-  WorldCamera(Renderer& renderer, const DiffDrivePlant& plant, SimTime time)
-      : renderer_(renderer), plant_(plant), time_(time) {}
+  WorldCamera(Renderer& renderer, DiffDrivePlant& plant, SimTime time, double rate_hz)
+      : renderer_(renderer), plant_(plant), time_(time), rate_hz_(rate_hz) {}
   hal::Status configure() override { return hal::Status::kOk; }
   hal::Status activate() override;
   hal::Status deactivate() override;
@@ -40,8 +43,11 @@ class WorldCamera final : public hal::Camera {
 
  private:
   Renderer& renderer_;
-  const DiffDrivePlant& plant_;
+  DiffDrivePlant& plant_;
   SimTime time_;
+  double rate_hz_;
+  core::Timestamp first_due_{};
+  std::uint64_t next_slot_ = 0;  ///< the next frame slot not yet delivered
   hal::Frame last_;
   std::uint64_t seq_ = 0;
   bool active_ = false;
@@ -50,7 +56,7 @@ class WorldCamera final : public hal::Camera {
 /// The plant's wheels behind the hal::Drive lifecycle.
 class PlantDrive final : public hal::Drive {
  public:
-  PlantDrive(DiffDrivePlant& plant, const hal::Clock& clock) : plant_(plant), clock_(clock) {}
+  PlantDrive(DiffDrivePlant& plant, SimTime time) : plant_(plant), time_(time) {}
   hal::Status configure() override { return hal::Status::kOk; }
   hal::Status activate() override;
   hal::Status deactivate() override;
@@ -62,14 +68,15 @@ class PlantDrive final : public hal::Drive {
 
  private:
   DiffDrivePlant& plant_;
-  const hal::Clock& clock_;
+  SimTime time_;
   bool active_ = false;
   std::uint64_t commands_ = 0;
 };
 
 /// True range from ultrasonic mount `index` of the plant: the nearest hit of
-/// seven rays across the beam, or nullopt beyond max range.
-[[nodiscard]] std::optional<double> ultrasonic_truth(const World& world, const DiffDrivePlant& plant,
+/// seven rays across the beam, or nullopt beyond max range. Integrates the
+/// plant to `t_s` first.
+[[nodiscard]] std::optional<double> ultrasonic_truth(const World& world, DiffDrivePlant& plant,
                                                      std::size_t index, double t_s);
 
 }  // namespace followd::sim

@@ -23,6 +23,15 @@ class DiffDrivePlant {
   void disable() noexcept { cmd_ = {}; }
   /// Integrates `dt_s` seconds (internally in 1 ms steps).
   void step(double dt_s);
+  /// Integrates up to scenario time `t_s` (no-op if already there). The
+  /// devices call this before every grab, range ping, feedback and command,
+  /// so the pipeline, which advances the clock itself, always sees the robot
+  /// where it is now and each command acts from the moment it was given.
+  void advance_to(double t_s) {
+    if (t_s > time_s_) step(t_s - time_s_);
+  }
+  /// Scenario time the plant has been integrated to.
+  [[nodiscard]] double time_s() const noexcept { return time_s_; }
 
   [[nodiscard]] const Pose2& pose() const noexcept { return pose_; }
   /// Actual wheel speeds (rad/s) and encoder angles (rad).
@@ -41,6 +50,7 @@ class DiffDrivePlant {
   double left_angle_ = 0.0, right_angle_ = 0.0;
   double slip_l_ = 0.0, slip_r_ = 0.0;
   core::Twist twist_{};
+  double time_s_ = 0.0;
   std::mt19937 rng_;
   std::normal_distribution<double> unit_{0.0, 1.0};
 };

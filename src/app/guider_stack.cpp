@@ -1,0 +1,13 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "app/guider_stack.hpp"
+
+namespace followd::app {
+
+GuiderStack::GuiderStack(const Config& cfg, PipelineDevices devices)
+    : parts_(make_guider_parts(cfg)),
+      vision_(cfg.guider, cfg.camera, parts_.vision()),
+      law_(cfg.servo, cfg.camera, cfg.robot),
+      stage_(cfg.guider, law_),
+      pipeline_(cfg.daemon, devices, vision_, stage_) {}
+
+}  // namespace followd::app
