@@ -10,15 +10,15 @@ namespace followd::redetect {
 
 /// When the tracker's output stops being the target (method.md 2.1).
 struct LossParams {
-  double min_peak = 0.10;          ///< response peak below this is a weak frame
-  double min_psr = 5.0;            ///< PSR below this is a weak frame
-  bool count_tracker_flag = true;  ///< also count the tracker's own per-frame "lost" as weak
-  std::int64_t weak_frames = 3;    ///< consecutive weak frames that declare the loss
-  double confident_peak = 0.30;    ///< peak at or above this (and PSR) is a confident frame
-  double confident_psr = 7.0;      ///< PSR at or above this (and peak) is a confident frame
-  double min_inside = 0.5;         ///< box area fraction inside the image below this: lost
-  double max_scale_jump = 0.3;     ///< |h/h_prev - 1| above this in one frame: lost
-  double max_jump_heights = 1.0;   ///< centre moving more than this many box heights in one frame: lost
+  double min_peak = 0.10;           ///< response peak below this is a weak frame
+  double min_psr = 5.0;             ///< PSR below this is a weak frame
+  bool count_tracker_flag = true;   ///< also count the tracker's own per-frame "lost" as weak
+  std::int64_t weak_frames = 3;     ///< consecutive weak frames that declare the loss
+  double confident_peak = 0.30;     ///< peak at or above this (and PSR) is a confident frame
+  double confident_psr = 7.0;       ///< PSR at or above this (and peak) is a confident frame
+  double min_inside = 0.5;          ///< box area fraction inside the image below this: lost
+  double max_scale_jump = 0.3;      ///< |h/h_prev - 1| above this in one frame: lost
+  double max_jump_heights = 1.0;    ///< centre moving more than this many box heights in one frame: lost
   double relative_weak = 0.6;       ///< also weak: peak or PSR below this x its running level on this target
   double relative_recover = 0.8;    ///< a weak run ends only on a frame reaching this x both levels
   double level_rate = 0.05;         ///< running-level update rate per accepted frame
@@ -45,11 +45,11 @@ struct DetectorParams {
 
 /// Verification rules 1-3 and re-location (method.md 2.2-2.3, paper eq. 23-27).
 struct RuleParams {
-  double accept_threshold = 0.30;        ///< rule 3 epsilon_j: minimum memory response (eq. 25)
-  double accept_relative = 0.85;        ///< rule 3 also: response >= this x the tracker's confident peak level
-  double unique_ratio = 1.2;             ///< rule 2 margin: best >= this x the best response elsewhere this pass
-  double probe_step_widths = 0.75;       ///< spacing of the verifier's probe row across the gate, target widths
-  double gate_heights = 1.0;             ///< rule 1: gate radius at loss, in target heights (eq. 23)
+  double accept_threshold = 0.30;   ///< rule 3 epsilon_j: minimum memory response (eq. 25)
+  double accept_relative = 0.85;    ///< rule 3 also: response >= this x the tracker's confident peak level
+  double unique_ratio = 1.2;        ///< rule 2 margin: best >= this x the best response elsewhere this pass
+  double probe_step_widths = 0.75;  ///< spacing of the verifier's probe row across the gate, target widths
+  double gate_heights = 1.0;        ///< rule 1: gate radius at loss, in target heights (eq. 23)
   double gate_growth_heights_s = 1.0;    ///< rule 1: gate growth per second lost, in target heights
   double gate_ego_gain = 0.5;            ///< rule 1: extra radius per pixel of ego-motion since loss
   double max_size_ratio = 1.6;           ///< a candidate's height within [1/r, r] of the memory's

@@ -153,7 +153,9 @@ Redetector::Scored Redetector::relocate(const cv::Mat& frame, const Scored& firs
 
 std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds_lost, double ego_px) {
   const auto t0 = Clock::now();
-  const auto elapsed_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
+  const auto elapsed_ms = [&] {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  };
   pass_ = {};
   pass_.detections = -1;
   if (!lost_ || frame.empty()) return std::nullopt;

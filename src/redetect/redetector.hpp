@@ -52,18 +52,18 @@ namespace followd::redetect {
 
 /// What one search() call did, for metrics and logs.
 struct PassReport {
-  double ms = 0.0;            ///< wall time of the pass
-  int candidates = 0;         ///< detector boxes, probe-row centres and the pending one probed
-  int detections = 0;         ///< people detector boxes this pass (-1: detector not run)
-  double best_peak = 0.0;     ///< highest memory response among them (rule 2)
-  double best_psr = 0.0;      ///< its peak-to-sidelobe ratio
-  core::Point2 best_center{}; ///< where it is (after re-location)
-  double threshold = 0.0;     ///< the rule 3 peak threshold applied
-  double psr_threshold = 0.0; ///< and the PSR threshold
-  double runner_up = 0.0;     ///< best response more than a target width away from the best
-  bool best_in_gate = false;  ///< rule 1 held for the best
-  bool accepted = false;      ///< all rules held (possibly awaiting confirmation)
-  cv::Rect strip;             ///< the detection region of this pass
+  double ms = 0.0;             ///< wall time of the pass
+  int candidates = 0;          ///< detector boxes, probe-row centres and the pending one probed
+  int detections = 0;          ///< people detector boxes this pass (-1: detector not run)
+  double best_peak = 0.0;      ///< highest memory response among them (rule 2)
+  double best_psr = 0.0;       ///< its peak-to-sidelobe ratio
+  core::Point2 best_center{};  ///< where it is (after re-location)
+  double threshold = 0.0;      ///< the rule 3 peak threshold applied
+  double psr_threshold = 0.0;  ///< and the PSR threshold
+  double runner_up = 0.0;      ///< best response more than a target width away from the best
+  bool best_in_gate = false;   ///< rule 1 held for the best
+  bool accepted = false;       ///< all rules held (possibly awaiting confirmation)
+  cv::Rect strip;              ///< the detection region of this pass
 };
 
 class Redetector {

@@ -164,7 +164,8 @@ TEST_F(RedetectorScenario, two_look_alikes_are_not_adopted) {
   const cv::Mat frame = scene.render({target, twin});
   for (int i = 0; i < 30; ++i) EXPECT_FALSE(rd.search(frame, 0.2 + i / kFps).has_value()) << "pass " << i;
   EXPECT_TRUE(rd.lost());
-  EXPECT_GE(rd.last_pass().best_peak, params.rules.accept_threshold);  // rejected on the margin, not the response
+  EXPECT_GE(rd.last_pass().best_peak,
+            params.rules.accept_threshold);  // rejected on the margin, not the response
 }
 
 }  // namespace
