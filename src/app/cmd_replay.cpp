@@ -98,7 +98,7 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
   Hardware hw = make_hardware(cfg, clock);
   GuiderParts parts = make_guider_parts(cfg);
   guider::VisionWorker vision(cfg.guider, cfg.camera, parts.vision());
-  guider::ServoControllerLaw law(cfg.servo, cfg.camera, cfg.robot);
+  guider::ServoControllerLaw law(servo_params(cfg), cfg.camera, cfg.robot);
   guider::ServoStage stage(cfg.guider, law);
   Pipeline pipeline(cfg.daemon, {*hw.camera, *hw.drive, hw.range.get(), clock}, vision, stage);
   std::string error;
@@ -186,6 +186,8 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
        {{"p50", s.latency_p50_ms}, {"p99", s.latency_p99_ms}, {"max", s.latency_max_ms}}},
       {"capture_to_measurement_ms", {{"p50", s.vision_p50_ms}, {"p99", s.vision_p99_ms}}},
       {"servo_jitter_ms", {{"p50", s.jitter_p50_ms}, {"p99", s.jitter_p99_ms}, {"max", s.jitter_max_ms}}},
+      {"redetect_pass_ms",
+       {{"passes", s.search_passes}, {"p50", s.search_p50_ms}, {"p99", s.search_p99_ms}, {"max", s.search_max_ms}}},
       {"servo_cycles", s.servo_cycles},
       {"servo_overruns", s.servo_overruns},
       {"shutdown", shutdown.summary}};

@@ -96,7 +96,7 @@ int run_daemon(const GlobalOptions& g) {
   Hardware hw = make_hardware(cfg, clock);
   GuiderParts parts = make_guider_parts(cfg);
   guider::VisionWorker vision(cfg.guider, cfg.camera, parts.vision());
-  guider::ServoControllerLaw law(cfg.servo, cfg.camera, cfg.robot);
+  guider::ServoControllerLaw law(servo_params(cfg), cfg.camera, cfg.robot);
   guider::ServoStage stage(cfg.guider, law);
   Pipeline pipeline(d, {*hw.camera, *hw.drive, hw.range.get(), clock}, vision, stage);
 

@@ -51,7 +51,7 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
   spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
   const auto factory = [&](sim::SimDevices& d) {
-    return sim::make_stand_in_guider(d, config.camera, config.robot, config.servo);
+    return sim::make_stand_in_guider(d, config.camera, config.robot, servo_params(config));
   };
   const sim::SimConfig sc{config.camera, config.robot, config.range, config.servo.follow_distance_m,
                           config.servo.follow_band_m};

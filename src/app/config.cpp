@@ -27,6 +27,14 @@ void describe(core::FieldVisitor& f, Config& c) {
           [&](core::FieldVisitor& s) { describe(s, c.daemon); });
 }
 
+servo::ServoParams servo_params(const Config& c) {
+  servo::ServoParams s = c.servo;
+  if (const ThreadTableEntry* row = c.daemon.thread("fl-servo"); row != nullptr && row->rate_hz > 0.0)
+    s.rate_hz = row->rate_hz;
+  s.search_timeout_s = c.guider.search_timeout_s;
+  return s;
+}
+
 static std::string join_lines(const std::vector<std::string>& lines) {
   std::string out;
   for (const auto& l : lines) {

@@ -34,6 +34,12 @@ struct Config {
 
 void describe(core::FieldVisitor& f, Config& c);
 
+/// The servo law's parameters, with the two values whose keys live
+/// elsewhere (one key per setting): `rate_hz` from the fl-servo row of
+/// [[daemon.threads]] (the loop's real rate) and `search_timeout_s` from
+/// [guider] (the state machine owns the search and its time-out).
+[[nodiscard]] servo::ServoParams servo_params(const Config& c);
+
 /// Every problem found in a file, each "FILE:LINE:COL: key 'a.b': reason".
 class ConfigError : public std::runtime_error {
  public:

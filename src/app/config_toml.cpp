@@ -39,6 +39,14 @@ std::string quote(std::string_view s) {
 
 // ---------------------------------------------------------------- loading --
 
+/// Keys that were removed because another key owns the setting: the error
+/// says where it is now.
+const std::map<std::string, std::string, std::less<>> kMovedKeys{
+    {"servo.search_timeout_s", "unknown key: the search time-out is guider.search_timeout_s"},
+    {"redetect.rules.search_timeout_s", "unknown key: the search time-out is guider.search_timeout_s"},
+    {"servo.rate_hz", "unknown key: the servo loop rate is rate_hz of the fl-servo row in [[daemon.threads]]"},
+};
+
 class TomlLoader final : public core::FieldVisitor {
  public:
   TomlLoader(const toml::table& table, std::string prefix, const std::string& origin,
@@ -48,7 +56,10 @@ class TomlLoader final : public core::FieldVisitor {
   /// Reports every key of this table that no field consumed.
   void finish() {
     for (auto&& [k, node] : table_) {
-      if (!seen_.contains(std::string(k.str()))) fail(node, join_key(prefix_, k.str()), "unknown key");
+      if (seen_.contains(std::string(k.str()))) continue;
+      const std::string path = join_key(prefix_, k.str());
+      const auto moved = kMovedKeys.find(path);
+      fail(node, path, moved == kMovedKeys.end() ? std::string("unknown key") : moved->second);
     }
   }
 

@@ -126,6 +126,10 @@ nlohmann::json status_json(const PipelineStatus& s, const Rates& rates) {
                      {"capture_to_measurement_p99", ms(s.vision_p99_ms)}};
   j["servo_jitter_ms"] = {
       {"p50", ms(s.jitter_p50_ms)}, {"p99", ms(s.jitter_p99_ms)}, {"max", ms(s.jitter_max_ms)}};
+  j["redetect_pass_ms"] = {{"passes", s.search_passes},
+                           {"p50", ms(s.search_p50_ms)},
+                           {"p99", ms(s.search_p99_ms)},
+                           {"max", ms(s.search_max_ms)}};
   j["counters"] = {{"frames_captured", s.frames_captured}, {"frames_processed", s.frames_processed},
                    {"frames_dropped", s.frames_dropped},   {"capture_timeouts", s.capture_timeouts},
                    {"servo_cycles", s.servo_cycles},       {"servo_overruns", s.servo_overruns},

@@ -10,17 +10,65 @@
 
 #include "app/config.hpp"
 #include "guider/vision_worker.hpp"
+#include "redetect/detector.hpp"
+#include "redetect/kcf_appearance.hpp"
+#include "redetect/redetector.hpp"
+#include "track/kcf_tracker.hpp"
 
 namespace followd::app {
 
+/// redetect::Redetector behind both guider ports it serves: the loss
+/// decision with the target memory (LossJudge: fed on every tracked frame,
+/// so the memory is frozen from confident ones) and the search
+/// (Reacquirer). Borrows the re-detector; tests build one over fakes.
+class RedetectorPorts final : public guider::LossJudge, public guider::Reacquirer {
+ public:
+  explicit RedetectorPorts(redetect::Redetector& redetector) : rd_(redetector) {}
+
+  void start(const cv::Mat& image, const core::Box& box) override { rd_.start(image, box); }
+  const char* judge(const cv::Mat& image, const track::TrackResult& r) override {
+    const redetect::LossVerdict v = rd_.on_tracking(image, r);
+    return v.lost ? redetect::to_string(v.cause) : nullptr;
+  }
+  std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px) override {
+    return rd_.search(image, seconds_lost, ego_px);
+  }
+  [[nodiscard]] core::Side search_side() const override { return rd_.search_side(); }
+  [[nodiscard]] double last_search_ms() const override { return rd_.last_pass().ms; }
+
+ private:
+  redetect::Redetector& rd_;
+};
+
+/// followd's re-detection as the daemon runs it: the HOG people detector,
+/// the tracker's own filter as the appearance memory, the re-detector.
+class Redetection {
+ public:
+  Redetection(const redetect::RedetectParams& params, track::KcfTracker& tracker)
+      : hog_(params.detector, params.rules.max_size_ratio),
+        appearance_(tracker),
+        redetector_(params, hog_, appearance_),
+        ports_(redetector_) {}
+  Redetection(const Redetection&) = delete;
+  Redetection& operator=(const Redetection&) = delete;
+
+  [[nodiscard]] RedetectorPorts& ports() noexcept { return ports_; }
+  [[nodiscard]] const redetect::Redetector& redetector() const noexcept { return redetector_; }
+
+ private:
+  redetect::HogPeopleDetector hog_;
+  redetect::KcfAppearance appearance_;
+  redetect::Redetector redetector_;
+  RedetectorPorts ports_;
+};
+
 struct GuiderParts {
-  std::unique_ptr<track::Tracker> tracker;
-  std::unique_ptr<guider::PersonDetector> detector;  ///< may be null
-  std::unique_ptr<guider::LossJudge> loss;           ///< may be null
-  std::unique_ptr<guider::Reacquirer> reacquirer;    ///< may be null
+  std::unique_ptr<track::KcfTracker> tracker;        ///< followd's tracker (KCF + TCB mask + scale)
+  std::unique_ptr<guider::PersonDetector> detector;  ///< HOG, for acquisition
+  std::unique_ptr<Redetection> redetection;          ///< loss judge + re-acquirer over the tracker
 
   [[nodiscard]] guider::VisionParts vision() const {
-    return {*tracker, detector.get(), loss.get(), reacquirer.get()};
+    return {*tracker, detector.get(), &redetection->ports(), &redetection->ports()};
   }
 };
 

@@ -83,6 +83,7 @@ void Pipeline::process_frame(hal::Frame& frame) {
   to_servo_.publish(out);
   vision_status_.publish(out);
   vision_latency_.record(out.processed - frame.stamp);
+  if (out.search_ms > 0.0) search_time_.record(core::from_seconds(out.search_ms * 1e-3));
   counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -241,13 +242,22 @@ void Pipeline::vision_loop() {
     vision_wake_.wait(seen, std::memory_order_acquire);
     seen = vision_wake_.load(std::memory_order_acquire);
     beat(kVision);
+    // Always the newest frame: whatever waits behind it is older than what
+    // the servo needs, and processing it first only adds latency (the
+    // worker's throughput, hence the gaps the tracker sees, is the same).
+    // This matters most after a slow frame, e.g. the tracker's init or a
+    // re-detection pass.
     bool any = false;
     while (frames_.try_pop(frame)) {
-      process_frame(frame);
+      if (any) counters_.frames_skipped.fetch_add(1, std::memory_order_relaxed);
       any = true;
-      beat(kVision);
     }
-    if (!any) drain_commands();
+    if (any) {
+      process_frame(frame);
+      beat(kVision);
+    } else {
+      drain_commands();
+    }
   }
 }
 
@@ -303,7 +313,8 @@ guider::Refusal Pipeline::command(const guider::Command& c) {
 }
 
 std::uint64_t Pipeline::frames_dropped() const noexcept {
-  return frames_.dropped() + dev_.camera.dropped_frames();
+  return frames_.dropped() + counters_.frames_skipped.load(std::memory_order_relaxed) +
+         dev_.camera.dropped_frames();
 }
 
 PipelineStatus Pipeline::status() {
@@ -332,6 +343,10 @@ PipelineStatus Pipeline::status() {
   s.jitter_max_ms = ms(jitter_.max());
   s.vision_p50_ms = ms(vision_latency_.percentile(0.5));
   s.vision_p99_ms = ms(vision_latency_.percentile(0.99));
+  s.search_passes = search_time_.count();
+  s.search_p50_ms = ms(search_time_.percentile(0.5));
+  s.search_p99_ms = ms(search_time_.percentile(0.99));
+  s.search_max_ms = ms(search_time_.max());
   return s;
 }
 

@@ -75,6 +75,7 @@ struct FrameRecord {
 struct PipelineCounters {
   std::atomic<std::uint64_t> frames_captured{0};
   std::atomic<std::uint64_t> frames_processed{0};
+  std::atomic<std::uint64_t> frames_skipped{0};  ///< passed over for a newer one by fl-vision
   std::atomic<std::uint64_t> capture_timeouts{0};
   std::atomic<std::uint64_t> servo_cycles{0};
   std::atomic<std::uint64_t> servo_overruns{0};
@@ -98,6 +99,8 @@ struct PipelineStatus {
   double latency_p50_ms = 0, latency_p99_ms = 0, latency_max_ms = 0;
   double jitter_p50_ms = 0, jitter_p99_ms = 0, jitter_max_ms = 0;
   double vision_p50_ms = 0, vision_p99_ms = 0;  ///< capture -> measurement
+  std::uint64_t search_passes = 0;              ///< re-detection passes run
+  double search_p50_ms = 0, search_p99_ms = 0, search_max_ms = 0;  ///< their wall time
   const char* last_stop_reason = nullptr;
 };
 
@@ -178,7 +181,8 @@ class Pipeline {
   [[nodiscard]] const PipelineCounters& counters() const noexcept { return counters_; }
   /// Frames captured but not yet taken by the vision worker.
   [[nodiscard]] std::size_t frames_queued() const noexcept { return frames_.size(); }
-  /// Frames lost between capture and vision (ring drops + camera drops).
+  /// Frames lost between capture and vision (ring drops, frames passed over
+  /// for a newer one, camera drops).
   [[nodiscard]] std::uint64_t frames_dropped() const noexcept;
 
  private:
@@ -234,6 +238,7 @@ class Pipeline {
   core::LatencyHistogram latency_;         ///< capture -> first command acting on the frame
   core::LatencyHistogram vision_latency_;  ///< capture -> measurement published
   core::LatencyHistogram jitter_;          ///< servo wake-up lateness
+  core::LatencyHistogram search_time_;     ///< wall time of each re-detection pass
   PipelineStatus last_status_{};
   const char* last_stop_reason_ = nullptr;
 };

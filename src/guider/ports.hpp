@@ -2,7 +2,7 @@
 #pragma once
 // What the guider needs from the algorithm modules, as small interfaces so
 // the state machine can be tested with fakes and each module plugs in through
-// a thin adapter (guider/adapters.hpp). Called on one thread (the vision
+// a thin adapter (app/guider_parts.hpp). Called on one thread (the vision
 // worker's, or the servo loop's for MotionLaw), never concurrently.
 #include <optional>
 #include <span>
@@ -42,12 +42,17 @@ class LossJudge {
 class Reacquirer {
  public:
   virtual ~Reacquirer() = default;
-  /// One search attempt on a frame, `seconds_lost` after the loss. On
-  /// success the tracker has been resumed at the returned box (model restored
-  /// from memory) and the loss judge is tracking again.
-  virtual std::optional<core::Box> search(const cv::Mat& image, double seconds_lost) = 0;
+  /// One search attempt on a frame, `seconds_lost` after the loss. `ego_px`:
+  /// horizontal image shift of the scene caused by the robot's own rotation
+  /// since the loss (positive: the scene moved right, i.e. the robot turned
+  /// left), 0 when unknown. On success the tracker has been resumed at the
+  /// returned box (model restored from memory) and the loss judge is
+  /// tracking again.
+  virtual std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px) = 0;
   /// Side the target was last seen going; kUnknown lets the worker decide.
   [[nodiscard]] virtual core::Side search_side() const = 0;
+  /// Wall time of the last search() call in ms (for the budget metrics).
+  [[nodiscard]] virtual double last_search_ms() const { return 0.0; }
 };
 
 /// What the servo loop asks of the control law each tick.
@@ -71,6 +76,9 @@ struct MotionInput {
 
 struct MotionOutput {
   core::Twist twist{};
+  /// The robot's yaw rate this tick, CCW positive: measured from the drive's
+  /// feedback when it is valid, else the commanded one (for the ego-motion).
+  double yaw_rate_rad_s = 0.0;
   core::WheelCommand wheels{};
   const char* stop_reason = nullptr;  ///< static text while the law holds the robot stopped
   bool latched = false;               ///< the law holds a latched protective stop

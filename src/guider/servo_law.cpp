@@ -37,6 +37,7 @@ MotionOutput ServoControllerLaw::step(const MotionInput& in) noexcept {
   last_ = controller_.step(s);
   MotionOutput out;
   out.twist = last_.twist;
+  out.yaw_rate_rad_s = s.drive_feedback ? s.drive_feedback->angular_rad_s : last_.twist.angular_rad_s;
   out.wheels = last_.wheels;
   out.latched = last_.protective_stop_latched;
   // servo::to_string returns views of string literals: NUL-terminated, static.

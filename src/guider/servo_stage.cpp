@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "guider/servo_stage.hpp"
 
+#include <algorithm>
+
 namespace followd::guider {
 
 ServoStage::ServoStage(const GuiderParams& params, MotionLaw& law) : params_(params), law_(law) {}
@@ -56,6 +58,15 @@ ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
   if (latched_) m.mode = MotionMode::kEstop;
 
   const MotionOutput law = law_.step(m);
+  // Heading: this tick's yaw rate held since the previous tick (the first
+  // tick only starts the clock; a gap over 0.5 s, a stalled loop, is not
+  // extrapolated further).
+  if (ticked_) {
+    const double dt = std::clamp(core::to_seconds(in.now - last_tick_), 0.0, 0.5);
+    report_.heading_rad += law.yaw_rate_rad_s * dt;
+  }
+  last_tick_ = in.now;
+  ticked_ = true;
   out.twist = law.twist;
   out.wheels = law.wheels;
   out.mode = m.mode;

@@ -66,6 +66,8 @@ class ServoStage {
   std::uint64_t bus_errors_ = 0;
   std::uint64_t last_frame_seq_ = 0;
   bool have_measurement_ = false;
+  core::Timestamp last_tick_{};
+  bool ticked_ = false;
 };
 
 [[nodiscard]] constexpr MotionMode mode_for(State s) noexcept {

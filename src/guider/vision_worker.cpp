@@ -74,6 +74,8 @@ bool VisionWorker::start_tracking(const hal::Frame& frame, const core::Box& box,
 VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& servo, core::Timestamp now) {
   frame_stamp_ = frame.stamp;
   frame_seq_ = frame.seq;
+  heading_rad_ = servo.heading_rad;
+  out_.search_ms = 0.0;
   if (!have_frame_) {
     have_frame_ = true;
     state_since_ = frame.stamp;
@@ -205,12 +207,22 @@ void VisionWorker::follow_step(const hal::Frame& frame) {
   if (parts_.reacquirer != nullptr && parts_.reacquirer->search_side() != core::Side::kUnknown)
     side_ = parts_.reacquirer->search_side();
   lost_since_ = frame.stamp;
+  heading_at_loss_rad_ = heading_rad_;
   enter(State::kLost, lost_reason);
 }
 
 void VisionWorker::lost_step(const hal::Frame& frame) {
   if (parts_.reacquirer != nullptr) {
-    if (auto box = parts_.reacquirer->search(frame.image, core::to_seconds(frame.stamp - lost_since_))) {
+    // Ego-motion: the robot's rotation since the loss moves the scene by
+    // about fx * angle pixels (small-angle pinhole; turning left, CCW, moves
+    // it right). The heading integrates the drive's measured yaw rate, which
+    // is what the camera really did (the commanded rate leads it by the
+    // drive's ramp and lag); the commanded one only where there is no feedback.
+    const double fx = camera_.fx_px * static_cast<double>(frame.image.cols) / camera_.width_px;
+    const double ego_px = fx * (heading_rad_ - heading_at_loss_rad_);
+    auto box = parts_.reacquirer->search(frame.image, core::to_seconds(frame.stamp - lost_since_), ego_px);
+    out_.search_ms = parts_.reacquirer->last_search_ms();
+    if (box) {
       last_box_ = *box;
       last_dx_px_ = 0.0;
       last_result_ = track::TrackResult{*box, last_result_.peak, last_result_.psr, false};

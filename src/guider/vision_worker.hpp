@@ -45,6 +45,7 @@ struct VisionOutput {
   State state = State::kIdle;
   std::uint32_t clear_seq = 0;  ///< bumps on every accepted clear-estop
   core::Timestamp processed{};  ///< clock time when processing finished (latency)
+  double search_ms = 0.0;       ///< wall time of this frame's re-detection pass, 0 when none ran
 };
 
 /// What the servo stage reports back (fl-servo -> fl-vision mailbox).
@@ -52,6 +53,11 @@ struct ServoReport {
   bool estop_latched = false;
   const char* stop_reason = nullptr;
   std::uint32_t clear_seq_applied = 0;  ///< last clear_seq the servo stage acted on
+  /// The robot's heading since the servo stage started (rad, CCW positive):
+  /// its yaw rate integrated over the ticks, the measured one where the drive
+  /// reports it (see MotionOutput::yaw_rate_rad_s). Differences of it are the
+  /// rotation since a loss, the re-detector's ego-motion.
+  double heading_rad = 0.0;
 };
 
 class VisionWorker {
@@ -106,6 +112,8 @@ class VisionWorker {
   double last_dx_px_ = 0.0;  ///< its horizontal velocity, px/frame
   core::Side side_ = core::Side::kUnknown;
   track::TrackResult last_result_{};
+  double heading_rad_ = 0.0;          ///< latest servo report's heading
+  double heading_at_loss_rad_ = 0.0;  ///< its value on the frame the target was lost
 };
 
 }  // namespace followd::guider

@@ -65,8 +65,6 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "how close two passes' centres must be to agree");
     s.integer("relocate_iterations", r.relocate_iterations, {1, 5}, "1",
               "eq. 26-27 refinements of the accepted centre");
-    s.real("search_timeout_s", r.search_timeout_s, {0.0, 3600.0}, "s",
-           "after this long lost the target is reported gone and the robot stops");
   });
 }
 

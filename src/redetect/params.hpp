@@ -48,7 +48,6 @@ struct RuleParams {
   std::int64_t confirm_passes = 2;       ///< consecutive passes that must agree before acceptance
   double confirm_px = 0.5;               ///< agreement radius of two passes, in target heights
   std::int64_t relocate_iterations = 2;  ///< eq. 26-27 refinements of the accepted centre
-  double search_timeout_s = 30.0;        ///< after this the guider reports the target as gone
 };
 
 struct RedetectParams {

@@ -195,7 +195,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   if (pass_.ms > budget && strip_width_px_ > 1.5 * h) {
     strip_width_px_ = std::max(1.5 * h, strip_width_px_ * 0.9 * budget / pass_.ms);
   } else if (pass_.ms < 0.5 * budget) {
-    strip_width_px_ *= 1.25;
+    // Never wider than the frame: unbounded growth on fast passes overflowed
+    // the int conversion in plan_strips (found by the guider's closed-loop test).
+    strip_width_px_ = std::min(strip_width_px_ * 1.25, static_cast<double>(frame.cols));
   }
   return found;
 }

@@ -12,7 +12,7 @@
 //     } else {
 //       auto box = rd.search(frame, seconds_lost, ego_px);
 //       if (box) -> tracker was resumed on *box with the memorised model
-//       else if (seconds_lost > params.rules.search_timeout_s) -> stop, target gone
+//       else if (seconds_lost > guider.search_timeout_s) -> stop, target gone
 //     }
 //
 // search() runs one time-bounded detection pass per call: the rule-1 gate

@@ -54,14 +54,12 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
          "bearing error above which the robot only turns");
   f.real("border_margin_px", p.border_margin_px, {0.0, 50.0}, "px",
          "box this close to the top/bottom border is cut off: close-range mode");
-  f.real("rate_hz", p.rate_hz, {1.0, 2000.0}, "Hz", "servo loop rate");
   f.real("stale_timeout_s", p.stale_timeout_s, {0.01, 10.0}, "s", "older measurement: brake to zero");
   f.real("obstacle_latency_s", p.obstacle_latency_s, {0.0, 2.0}, "s",
          "latency in the stop distance v*latency + v^2/(2*a_dec) + margin");
   f.real("obstacle_margin_m", p.obstacle_margin_m, {0.0, 5.0}, "m", "margin in the stop distance");
   f.real("search_rate_rad_s", p.search_rate_rad_s, {0.0, 3.0}, "rad/s",
          "active search turn rate (method.md 2.1)");
-  f.real("search_timeout_s", p.search_timeout_s, {0.0, 120.0}, "s", "search time before stopping");
   f.check(p.depth_min_m < p.depth_max_m, "depth_min_m", "must be below depth_max_m");
   f.check(p.search_rate_rad_s <= p.max_angular_rad_s, "search_rate_rad_s",
           "must not exceed max_angular_rad_s");

@@ -64,6 +64,8 @@ struct ServoParams {
   double border_margin_px = 2.0;  ///< box within this of the top/bottom border counts as cut off
 
   // --- Safety in the loop ---
+  // Not config keys of [servo]: the daemon sets them from the keys that own
+  // them (app::servo_params): the fl-servo row's rate_hz, guider.search_timeout_s.
   double rate_hz = 100.0;           ///< nominal loop rate (first-step dt)
   double stale_timeout_s = 0.5;     ///< measurement older than this: brake
   double obstacle_latency_s = 0.1;  ///< sensing + actuation latency in the stop distance

@@ -47,15 +47,17 @@ class FakeDetector final : public PersonDetector {
 
 class FakeReacquirer final : public Reacquirer {
  public:
-  std::optional<core::Box> search(const cv::Mat&, double seconds_lost) override {
+  std::optional<core::Box> search(const cv::Mat&, double seconds_lost, double ego_px) override {
     ++searches;
     last_seconds_lost = seconds_lost;
+    last_ego_px = ego_px;
     return found;
   }
   [[nodiscard]] core::Side search_side() const override { return side; }
 
   int searches = 0;
   double last_seconds_lost = -1.0;
+  double last_ego_px = 0.0;
   std::optional<core::Box> found;
   core::Side side = core::Side::kUnknown;
 };
@@ -94,8 +96,12 @@ class FakeLaw final : public MotionLaw {
     } else {
       out.stop_reason = "no target";
     }
+    // Like the real law: the measured yaw rate when the feedback is valid
+    // (here a scripted value), else the commanded one.
+    out.yaw_rate_rad_s = in.feedback_valid ? measured_yaw_rate_rad_s : out.twist.angular_rad_s;
     return out;
   }
+  double measured_yaw_rate_rad_s = 0.0;
   MotionInput last{};
   int steps = 0;
   bool latched = false;

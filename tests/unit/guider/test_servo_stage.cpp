@@ -125,5 +125,27 @@ TEST(ServoStage, law_latched_obstacle_stop_is_reported_back) {
   EXPECT_TRUE(stage.report().estop_latched);
 }
 
+TEST(ServoStage, heading_integrates_the_measured_yaw_rate_else_the_commanded_one) {
+  GuiderParams p;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  VisionOutput search;
+  search.state = State::kSearch;
+  search.measurement.state = core::TargetState::kLost;
+  search.measurement.search_side = core::Side::kLeft;  // FakeLaw commands w = +0.5 rad/s
+  law.measured_yaw_rate_rad_s = 0.3;                   // the drive lags the command
+  // 101 ticks 10 ms apart with valid feedback: the first only starts the
+  // clock, then 100 x 10 ms at the measured 0.3 rad/s = 0.3 rad.
+  for (int i = 0; i <= 100; ++i) (void)stage.tick(at(core::from_ns(i * 10'000'000), &search));
+  EXPECT_NEAR(stage.report().heading_rad, 0.3, 1e-9);
+  // Then 50 ticks without feedback: the commanded 0.5 rad/s, 50 x 10 ms = +0.25 rad.
+  for (int i = 101; i <= 150; ++i) {
+    ServoInput in = at(core::from_ns(i * 10'000'000), &search);
+    in.feedback_status = hal::Status::kNoData;
+    (void)stage.tick(in);
+  }
+  EXPECT_NEAR(stage.report().heading_rad, 0.55, 1e-9);
+}
+
 }  // namespace
 }  // namespace followd::guider

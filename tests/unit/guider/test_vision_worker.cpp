@@ -254,5 +254,26 @@ TEST(VisionWorker, loss_judge_decides_and_is_started_on_each_new_target) {
   EXPECT_EQ(std::string(log[1].reason), "weak response");
 }
 
+TEST(VisionWorker, search_gets_the_rotation_since_the_loss_in_pixels) {
+  Rig rig;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  ServoReport servo;
+  servo.heading_rad = 1.0;  // the robot had turned before: only the change counts
+  rig.next(w, servo);
+  rig.tracker.script = {{{300, 180, 40, 120}, 0.1, 2, true}};
+  EXPECT_EQ(rig.next(w, servo).state, State::kLost);  // heading 1.0 at the loss
+  servo.heading_rad = 1.1;                            // turned 0.1 rad left since
+  rig.next(w, servo);
+  // fx 554 px at 640 px wide, frames 640 wide: 554 * 0.1 = 55.4 px, positive
+  // (turning left moves the scene right).
+  EXPECT_NEAR(rig.reacquirer.last_ego_px, 55.4, 1e-9);
+  // A 320 px wide frame from the same camera: fx scales to 277 px.
+  servo.heading_rad = 0.9;  // now 0.1 rad right of the loss heading
+  rig.t += kDt;
+  (void)w.process(frame_at(rig.t, ++rig.seq, 320, 240), servo, core::from_ns(0));
+  EXPECT_NEAR(rig.reacquirer.last_ego_px, -27.7, 1e-9);
+}
+
 }  // namespace
 }  // namespace followd::guider
