@@ -187,7 +187,10 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
       {"capture_to_measurement_ms", {{"p50", s.vision_p50_ms}, {"p99", s.vision_p99_ms}}},
       {"servo_jitter_ms", {{"p50", s.jitter_p50_ms}, {"p99", s.jitter_p99_ms}, {"max", s.jitter_max_ms}}},
       {"redetect_pass_ms",
-       {{"passes", s.search_passes}, {"p50", s.search_p50_ms}, {"p99", s.search_p99_ms}, {"max", s.search_max_ms}}},
+       {{"passes", s.search_passes},
+        {"p50", s.search_p50_ms},
+        {"p99", s.search_p99_ms},
+        {"max", s.search_max_ms}}},
       {"servo_cycles", s.servo_cycles},
       {"servo_overruns", s.servo_overruns},
       {"shutdown", shutdown.summary}};

@@ -44,7 +44,8 @@ std::string quote(std::string_view s) {
 const std::map<std::string, std::string, std::less<>> kMovedKeys{
     {"servo.search_timeout_s", "unknown key: the search time-out is guider.search_timeout_s"},
     {"redetect.rules.search_timeout_s", "unknown key: the search time-out is guider.search_timeout_s"},
-    {"servo.rate_hz", "unknown key: the servo loop rate is rate_hz of the fl-servo row in [[daemon.threads]]"},
+    {"servo.rate_hz",
+     "unknown key: the servo loop rate is rate_hz of the fl-servo row in [[daemon.threads]]"},
 };
 
 class TomlLoader final : public core::FieldVisitor {

@@ -98,8 +98,8 @@ struct PipelineStatus {
   std::uint64_t transitions_dropped = 0, records_dropped = 0;
   double latency_p50_ms = 0, latency_p99_ms = 0, latency_max_ms = 0;
   double jitter_p50_ms = 0, jitter_p99_ms = 0, jitter_max_ms = 0;
-  double vision_p50_ms = 0, vision_p99_ms = 0;  ///< capture -> measurement
-  std::uint64_t search_passes = 0;              ///< re-detection passes run
+  double vision_p50_ms = 0, vision_p99_ms = 0;                     ///< capture -> measurement
+  std::uint64_t search_passes = 0;                                 ///< re-detection passes run
   double search_p50_ms = 0, search_p99_ms = 0, search_max_ms = 0;  ///< their wall time
   const char* last_stop_reason = nullptr;
 };

@@ -87,18 +87,18 @@ class GuiderReacquire : public ::testing::Test {
     };
     std::vector<Figure> shown;
     int view_left = 0;  // panorama column of the image's left edge, as rendered
-    testing::ClosedLoop loop(
-        cfg, {tracker, nullptr, &ports, &ports}, kPanoCenter, [&](core::Timestamp, double x0) {
-          std::vector<Figure> world;
-          if (target_visible) world.push_back(target);
-          if (!target_returns) world.push_back(stranger);
-          const cv::Mat pano = scene.render(world);
-          view_left = std::clamp(static_cast<int>(std::lround(x0)), 0, pano.cols - 320);
-          shown.clear();
-          for (const auto& f : world) shown.push_back(in_image(f, view_left));
-          detector.visible = shown;  // the oracle sees exactly what is drawn
-          return pano(cv::Rect(view_left, 0, 320, 240)).clone();
-        });
+    testing::ClosedLoop loop(cfg, {tracker, nullptr, &ports, &ports}, kPanoCenter,
+                             [&](core::Timestamp, double x0) {
+                               std::vector<Figure> world;
+                               if (target_visible) world.push_back(target);
+                               if (!target_returns) world.push_back(stranger);
+                               const cv::Mat pano = scene.render(world);
+                               view_left = std::clamp(static_cast<int>(std::lround(x0)), 0, pano.cols - 320);
+                               shown.clear();
+                               for (const auto& f : world) shown.push_back(in_image(f, view_left));
+                               detector.visible = shown;  // the oracle sees exactly what is drawn
+                               return pano(cv::Rect(view_left, 0, 320, 240)).clone();
+                             });
     EXPECT_TRUE(loop.bring_up());
     place(0.0);
     const core::Box first = core::Box::from_center({160.0, 120.0}, 40, 100);

@@ -50,12 +50,15 @@ class GuiderRealFrames : public ::testing::Test {
     app::GuiderParts parts = app::make_guider_parts(cfg);
     VisionWorker vision(cfg.guider, cfg.camera, parts.vision());
     const double fx = cfg.camera.fx_px * plan.crop_w / cfg.camera.width_px;
-    const auto offset = [&](int i) { return plan.offset_px[static_cast<std::size_t>(std::min(i, freeze_at))]; };
+    const auto offset = [&](int i) {
+      return plan.offset_px[static_cast<std::size_t>(std::min(i, freeze_at))];
+    };
     const auto& ev = plan.events.front();
     RealRun r;
     for (int i = 0; i < static_cast<int>(seq.frames.size()); ++i) {
       hal::Frame f;
-      f.image = seq.frames[static_cast<std::size_t>(i)](cv::Rect(offset(i), 0, plan.crop_w, seq.frames[0].rows));
+      f.image =
+          seq.frames[static_cast<std::size_t>(i)](cv::Rect(offset(i), 0, plan.crop_w, seq.frames[0].rows));
       f.stamp = core::Timestamp{} + core::from_seconds(i / 30.0);
       f.seq = static_cast<std::uint64_t>(i);
       // The camera moving right by d px is the robot turning right (CW) by d / fx.
@@ -135,7 +138,8 @@ TEST_F(GuiderRealFrames, walker_panned_back_into_view_is_only_ever_followed_on_i
   RecordProperty("refollow_frame", r.refollow_at);
   RecordProperty("back_in_view_frame", ev.back_in_view);
   std::cout << "[ info ] walker back in view at frame " << ev.back_in_view << ", re-detected at frame "
-            << r.refollow_at << " (-1: not)\n" << log;
+            << r.refollow_at << " (-1: not)\n"
+            << log;
 }
 
 }  // namespace
