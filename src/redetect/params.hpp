@@ -56,7 +56,6 @@ struct RuleParams {
   std::int64_t confirm_passes = 2;       ///< consecutive passes that must agree before acceptance
   double confirm_px = 0.5;               ///< agreement radius of two passes, in target heights
   std::int64_t relocate_iterations = 2;  ///< eq. 26-27 probes of a candidate's centre, the first included
-  double search_timeout_s = 30.0;        ///< after this the guider reports the target as gone
 };
 
 struct RedetectParams {

@@ -183,7 +183,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       if (ms > 0.7 * budget && strip_width_px_ > 1.5 * h) {
         strip_width_px_ = std::max(1.5 * h, strip_width_px_ * 0.6 * budget / ms);
       } else if (ms < 0.3 * budget) {
-        strip_width_px_ *= 1.25;
+        // Never wider than the frame: unbounded growth on fast passes overflowed
+        // the int conversion in plan_strips (found by the guider's closed-loop test).
+        strip_width_px_ = std::min(strip_width_px_ * 1.25, static_cast<double>(frame.cols));
       }
     }
     pass_.detections = static_cast<int>(detections_.size());
