@@ -22,15 +22,21 @@ struct Probe {
 class Appearance {
  public:
   static constexpr std::size_t kSlots = 8;  ///< snapshot ring size
+  /// One more slot, outside the ring: the target's reference, the first
+  /// confident snapshot after a start (the user's or the detector's choice).
+  static constexpr std::size_t kReference = kSlots;
   virtual ~Appearance() = default;
   /// Copies the tracker's current model (just trained on `frame` at `box`)
-  /// into `slot` < kSlots.
+  /// into `slot` <= kReference.
   virtual void store(std::size_t slot, const cv::Mat& frame, const core::Box& box) = 0;
   /// Makes snapshot `slot` the frozen memory used by probe() and resume().
   virtual void freeze(std::size_t slot) = 0;
   /// Response of the frozen memory to a sample centred on `center`, with the
   /// memorised sampling window scaled to a target `target_h_px` tall.
   [[nodiscard]] virtual Probe probe(const cv::Mat& frame, core::Point2 center, double target_h_px) const = 0;
+  /// The same for snapshot `slot` (<= kReference) instead of the frozen one.
+  [[nodiscard]] virtual Probe probe_snapshot(std::size_t slot, const cv::Mat& frame, core::Point2 center,
+                                             double target_h_px) const = 0;
   /// Restarts the tracker on `box` with its model restored from the memory.
   virtual bool resume(const cv::Mat& frame, const core::Box& box) = 0;
 };

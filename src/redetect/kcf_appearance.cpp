@@ -12,7 +12,13 @@ void KcfAppearance::freeze(std::size_t slot) {
 }
 
 Probe KcfAppearance::probe(const cv::Mat& frame, core::Point2 center, double target_h_px) const {
-  const auto p = tracker_.probe(slots_[frozen_], frame, center, target_h_px);
+  return probe_snapshot(frozen_, frame, center, target_h_px);
+}
+
+Probe KcfAppearance::probe_snapshot(std::size_t slot, const cv::Mat& frame, core::Point2 center,
+                                    double target_h_px) const {
+  if (slot >= slots_.size()) return {};
+  const auto p = tracker_.probe(slots_[slot], frame, center, target_h_px);
   return {p.peak, p.psr, p.offset_px};
 }
 

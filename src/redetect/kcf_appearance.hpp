@@ -18,11 +18,13 @@ class KcfAppearance final : public Appearance {
   void store(std::size_t slot, const cv::Mat& frame, const core::Box& box) override;
   void freeze(std::size_t slot) override;
   [[nodiscard]] Probe probe(const cv::Mat& frame, core::Point2 center, double target_h_px) const override;
+  [[nodiscard]] Probe probe_snapshot(std::size_t slot, const cv::Mat& frame, core::Point2 center,
+                                     double target_h_px) const override;
   bool resume(const cv::Mat& frame, const core::Box& box) override;
 
  private:
   track::KcfTracker& tracker_;
-  std::array<track::FilterModel, kSlots> slots_{};
+  std::array<track::FilterModel, kSlots + 1> slots_{};  ///< the ring, then the reference
   std::size_t frozen_ = 0;
 };
 

@@ -67,6 +67,9 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
     s.real("accept_relative", r.accept_relative, {0.0, 2.0}, "1",
            "rule 3 also: minimum response as a fraction of the tracker's peak level on confident "
            "frames before the loss (0: off)");
+    s.boolean("check_reference", r.check_reference,
+              "rule 3 also under the reference snapshot (the first confident one after the start), "
+              "relative to its own level on the tracked target");
     s.real("unique_ratio", r.unique_ratio, {1.0, 5.0}, "1",
            "rule 2 margin: the best response must reach this multiple of the best response found "
            "more than a target width away in the same pass (two look-alikes: adopt neither)");

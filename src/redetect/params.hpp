@@ -47,6 +47,7 @@ struct DetectorParams {
 struct RuleParams {
   double accept_threshold = 0.30;   ///< rule 3 epsilon_j: minimum memory response (eq. 25)
   double accept_relative = 0.85;    ///< rule 3 also: response >= this x the tracker's confident peak level
+  bool check_reference = true;      ///< rule 3 also under the reference snapshot (first confident one)
   double unique_ratio = 1.2;        ///< rule 2 margin: best >= this x the best response elsewhere this pass
   double probe_step_widths = 0.75;  ///< spacing of the verifier's probe row across the gate, target widths
   double gate_heights = 1.0;        ///< rule 1: gate radius at loss, in target heights (eq. 23)

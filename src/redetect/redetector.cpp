@@ -166,7 +166,8 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   const double budget = params_.detector.budget_ms;
 
   // Candidates: the one awaiting confirmation first, then the people
-  // detector's boxes of a plausible size (on its passes), then the probe row.
+  // detector's boxes of a plausible size (on its passes), then the probe row
+  // (at the last height: the robot turns, the scene moves sideways).
   scored_.clear();
   if (pending_) scored_.push_back(probe_once(frame, *pending_, h));
   const bool detector_pass = passes_++ % std::max<std::int64_t>(1, params_.detector.every_passes) == 0;
@@ -241,6 +242,15 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
                        std::abs(best.center.y_px - predicted.y_px) <= 0.75 * h + 0.25 * radius;
   pass_.accepted = refine > 0 && pass_.best_in_gate && best.peak >= pass_.threshold &&
                    best.psr >= pass_.psr_threshold && best.peak >= params_.rules.unique_ratio * elsewhere;
+  // Rule 3 again under the reference (the target as it was chosen): a
+  // look-alike of the recent appearance that is not the person chosen fails.
+  if (pass_.accepted && params_.rules.check_reference && memory_.reference_peak_level() > 0.0) {
+    const Probe ref = appearance_.probe_snapshot(Appearance::kReference, frame, best.center, h);
+    pass_.reference_peak = ref.peak;
+    const double rel = params_.rules.accept_relative;
+    pass_.accepted =
+        ref.peak >= rel * memory_.reference_peak_level() && ref.psr >= rel * memory_.reference_psr_level();
+  }
   std::optional<core::Box> found;
   if (pass_.accepted) {
     if (pending_ && distance_px(*pending_, best.center) <= params_.rules.confirm_px * h) {

@@ -28,7 +28,9 @@
 // the gate (loss side first) and its boxes become candidates too. Rule 2
 // takes the highest response (after re-location, eq. 26-27), rule 1 keeps it
 // inside the gate, rule 3 wants it at `accept_threshold` and at
-// `accept_relative` x the tracker's peak level on confident frames; it must
+// `accept_relative` x the loss detector's peak and PSR levels on this
+// target, and (check_reference) the same fraction of the reference
+// snapshot's own level under the reference; it must
 // be found again in `confirm_passes` consecutive passes before tracking is
 // resumed. Otherwise nothing is adopted: the target is unique.
 //
@@ -52,18 +54,19 @@ namespace followd::redetect {
 
 /// What one search() call did, for metrics and logs.
 struct PassReport {
-  double ms = 0.0;             ///< wall time of the pass
-  int candidates = 0;          ///< detector boxes, probe-row centres and the pending one probed
-  int detections = 0;          ///< people detector boxes this pass (-1: detector not run)
-  double best_peak = 0.0;      ///< highest memory response among them (rule 2)
-  double best_psr = 0.0;       ///< its peak-to-sidelobe ratio
-  core::Point2 best_center{};  ///< where it is (after re-location)
-  double threshold = 0.0;      ///< the rule 3 peak threshold applied
-  double psr_threshold = 0.0;  ///< and the PSR threshold
-  double runner_up = 0.0;      ///< best response more than a target width away from the best
-  bool best_in_gate = false;   ///< rule 1 held for the best
-  bool accepted = false;       ///< all rules held (possibly awaiting confirmation)
-  cv::Rect strip;              ///< the detection region of this pass
+  double ms = 0.0;              ///< wall time of the pass
+  int candidates = 0;           ///< detector boxes, probe-row centres and the pending one probed
+  int detections = 0;           ///< people detector boxes this pass (-1: detector not run)
+  double best_peak = 0.0;       ///< highest memory response among them (rule 2)
+  double best_psr = 0.0;        ///< its peak-to-sidelobe ratio
+  core::Point2 best_center{};   ///< where it is (after re-location)
+  double threshold = 0.0;       ///< the rule 3 peak threshold applied
+  double psr_threshold = 0.0;   ///< and the PSR threshold
+  double reference_peak = 0.0;  ///< the reference snapshot's response at the best (0: not probed)
+  double runner_up = 0.0;       ///< best response more than a target width away from the best
+  bool best_in_gate = false;    ///< rule 1 held for the best
+  bool accepted = false;        ///< all rules held (possibly awaiting confirmation)
+  cv::Rect strip;               ///< the detection region of this pass
 };
 
 class Redetector {

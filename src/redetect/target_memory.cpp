@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "redetect/target_memory.hpp"
 
+#include <algorithm>
+
 namespace followd::redetect {
 
 void TargetMemory::clear() noexcept {
@@ -9,6 +11,9 @@ void TargetMemory::clear() noexcept {
   confident_run_ = 0;
   decline_start_ = -1;
   frozen_.reset();
+  has_reference_ = false;
+  ref_updates_ = 0;
+  ref_peak_ = ref_psr_ = 0.0;
 }
 
 void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool confident) {
@@ -22,6 +27,16 @@ void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool conf
   // The first confident frame of a run is stored at once so that even a short
   // confident stretch leaves a memory; then one every `snapshot_every`.
   if (confident_run_++ % params_.snapshot_every != 0) return;
+  if (!has_reference_) {
+    appearance_.store(Appearance::kReference, frame, box);
+    has_reference_ = true;
+  } else {
+    const Probe p = appearance_.probe_snapshot(Appearance::kReference, frame, box.center(), box.h_px);
+    ++ref_updates_;
+    const double rate = std::max(0.1, 1.0 / static_cast<double>(ref_updates_));
+    ref_peak_ += rate * (p.peak - ref_peak_);
+    ref_psr_ += rate * (p.psr - ref_psr_);
+  }
   appearance_.store(next_, frame, box);
   slots_[next_] = {box, frame_};
   next_ = (next_ + 1) % slots_.size();

@@ -4,8 +4,10 @@
 // confident frames only. When the target is lost, the snapshot frozen is one
 // from before the confidence started to drop (and `freeze_lag` snapshots
 // older than the newest such one), so the drift of the last frames before the
-// loss never enters the memory. Real-time safe apart from what
-// Appearance::store does.
+// loss never enters the memory. The first confident snapshot is also kept
+// apart as the reference, and its answer to the target at every later
+// snapshot is averaged (the level a re-found target should reach under it).
+// Real-time safe apart from what Appearance::store does.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -30,6 +32,12 @@ class TargetMemory {
   /// Box (size) of the target when the frozen snapshot was taken.
   [[nodiscard]] std::optional<core::Box> frozen_box() const noexcept;
   [[nodiscard]] std::size_t snapshots() const noexcept { return count_; }
+  /// The reference snapshot (first confident frame after clear) exists.
+  [[nodiscard]] bool has_reference() const noexcept { return has_reference_; }
+  /// Running mean of the reference's peak and PSR on the tracked target at
+  /// later snapshots: how the reference answers the target as it changes.
+  [[nodiscard]] double reference_peak_level() const noexcept { return ref_peak_; }
+  [[nodiscard]] double reference_psr_level() const noexcept { return ref_psr_; }
 
  private:
   struct Slot {
@@ -45,6 +53,10 @@ class TargetMemory {
   std::int64_t confident_run_ = 0;
   std::int64_t decline_start_ = -1;  ///< first frame of the current non-confident run
   std::optional<core::Box> frozen_;
+  bool has_reference_ = false;
+  std::int64_t ref_updates_ = 0;
+  double ref_peak_ = 0.0;
+  double ref_psr_ = 0.0;
 };
 
 }  // namespace followd::redetect

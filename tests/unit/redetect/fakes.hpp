@@ -107,6 +107,10 @@ class NccTracker final : public track::Tracker, public Appearance {
   [[nodiscard]] Probe probe(const cv::Mat& frame, core::Point2 center, double target_h_px) const override {
     return probe_model(frozen_, frozen_h_, frame, center, target_h_px);
   }
+  [[nodiscard]] Probe probe_snapshot(std::size_t slot, const cv::Mat& frame, core::Point2 center,
+                                     double target_h_px) const override {
+    return probe_model(slots_.at(slot), slot_h_.at(slot), frame, center, target_h_px);
+  }
   bool resume(const cv::Mat&, const core::Box& box) override {
     box_ = box;
     model_ = frozen_.clone();
@@ -167,8 +171,8 @@ class NccTracker final : public track::Tracker, public Appearance {
   core::Box box_{};
   cv::Mat model_;
   double model_h_ = 1.0;
-  std::array<cv::Mat, kSlots> slots_{};
-  std::array<double, kSlots> slot_h_{};
+  std::array<cv::Mat, kSlots + 1> slots_{};
+  std::array<double, kSlots + 1> slot_h_{};
   cv::Mat frozen_;
   double frozen_h_ = 1.0;
 };

@@ -168,5 +168,46 @@ TEST_F(RedetectorScenario, two_look_alikes_are_not_adopted) {
             params.rules.accept_threshold);  // rejected on the margin, not the response
 }
 
+/// The memory drifted onto a stranger while the tracker still reported
+/// confidence (it slid from the target onto a passer-by): every ring
+/// snapshot is the stranger. Only the reference (the first snapshot, the
+/// person chosen at the start) still knows the target.
+bool adopts_stranger_after_drift(bool check_reference) {
+  Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  Figure stranger{textured_figure(40, 100, 22), {100, 120}};
+  NccTracker tracker;
+  OracleDetector detector;
+  RedetectParams params = ncc_params();
+  params.rules.check_reference = check_reference;
+  Redetector rd{params, detector, tracker};
+  const cv::Mat first = scene.render({target});
+  EXPECT_TRUE(tracker.init(first, target.box()));
+  rd.start(first, target.box());
+  // 50 frames on the target (the reference learns its level on him) ...
+  for (int i = 0; i < 50; ++i) {
+    EXPECT_FALSE(rd.on_tracking(first, tracker.update(first)).lost);
+  }
+  const cv::Mat crowd = scene.render({stranger});
+  EXPECT_TRUE(tracker.init(crowd, stranger.box()));  // the live model and box slide onto him
+  // ... then 45 confident frames on the stranger: 9 snapshots, the ring of 8 is all stranger.
+  for (int i = 0; i < 45; ++i) {
+    EXPECT_FALSE(rd.on_tracking(crowd, tracker.update(crowd)).lost);
+  }
+  rd.declare_lost(crowd.size());
+  detector.visible = {stranger};
+  for (int i = 0; i < 30; ++i) {
+    if (rd.search(crowd, i / kFps).has_value()) return true;
+  }
+  return false;
+}
+
+TEST(RedetectorReference, a_stranger_the_memory_drifted_onto_is_not_adopted_under_the_reference) {
+  EXPECT_FALSE(adopts_stranger_after_drift(true));
+  // The control: without the reference check the drifted memory adopts him,
+  // so the check above is what refused.
+  EXPECT_TRUE(adopts_stranger_after_drift(false));
+}
+
 }  // namespace
 }  // namespace followd::redetect

@@ -10,13 +10,16 @@ namespace {
 /// Records which slot was stored at which frame, and which was frozen.
 class RecordingAppearance final : public Appearance {
  public:
-  std::array<double, kSlots> stored_h{};
+  std::array<double, kSlots + 1> stored_h{};
   std::size_t frozen = 99;
   void store(std::size_t slot, const cv::Mat&, const core::Box& box) override {
     stored_h.at(slot) = box.h_px;
   }
   void freeze(std::size_t slot) override { frozen = slot; }
   [[nodiscard]] Probe probe(const cv::Mat&, core::Point2, double) const override { return {}; }
+  [[nodiscard]] Probe probe_snapshot(std::size_t, const cv::Mat&, core::Point2, double) const override {
+    return {};
+  }
   bool resume(const cv::Mat&, const core::Box&) override { return true; }
 };
 
