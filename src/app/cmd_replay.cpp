@@ -16,6 +16,7 @@
 #include "app/guider_stack.hpp"
 #include "app/hardware.hpp"
 #include "app/pipeline.hpp"
+#include "core/spsc_ring.hpp"
 #include "hal/sim/stepped_clock.hpp"
 
 namespace followd::app {
@@ -69,6 +70,32 @@ std::string json_line(const FrameRecord& r, core::Timestamp t0) {
   return j.dump();
 }
 
+/// One annotated-video frame, taken on the vision thread.
+struct VideoFrame {
+  cv::Mat image;  ///< a copy: the camera may reuse its buffer
+  cv::Mat mask;   ///< the tracker's screening mask (feature grid), empty when none
+  guider::VisionOutput vision{};
+};
+
+/// The TCB mask as a heat overlay over the tracker's sample window (the box
+/// centre, `padding` times the box), so one sees what the filter weights.
+void draw_mask(cv::Mat& img, const cv::Mat& mask, const core::Box& box, double padding) {
+  if (mask.empty() || !box.valid()) return;
+  const core::Point2 c = box.center();
+  const cv::Rect window(static_cast<int>(std::lround(c.x_px - 0.5 * padding * box.w_px)),
+                        static_cast<int>(std::lround(c.y_px - 0.5 * padding * box.h_px)),
+                        static_cast<int>(std::lround(padding * box.w_px)),
+                        static_cast<int>(std::lround(padding * box.h_px)));
+  const cv::Rect visible = window & cv::Rect(0, 0, img.cols, img.rows);
+  if (visible.empty()) return;
+  cv::Mat m8, heat;
+  mask.convertTo(m8, CV_8U, 255.0);
+  cv::resize(m8, m8, window.size(), 0, 0, cv::INTER_LINEAR);
+  cv::applyColorMap(m8, heat, cv::COLORMAP_JET);
+  cv::Mat roi = img(visible);
+  cv::addWeighted(roi, 0.6, heat(visible - window.tl()), 0.4, 0.0, roi);
+}
+
 void annotate(cv::Mat& img, const guider::VisionOutput& v) {
   const core::Measurement& m = v.measurement;
   const cv::Scalar colour =
@@ -112,7 +139,29 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
     out.open(o.out_path);
     if (!out) throw std::runtime_error("cannot write " + o.out_path);
   }
+  // The annotated video: frames, outputs and masks are taken on the vision
+  // thread (the only one that may touch the tracker) and written here.
   cv::VideoWriter video;
+  core::SpscRing<VideoFrame, 64> video_frames;
+  if (!o.video_path.empty()) {
+    const track::Tracker& tracker = guider.tracker();
+    pipeline.set_frame_observer(
+        [&video_frames, &tracker](const hal::Frame& f, const guider::VisionOutput& v) {
+          const cv::Mat mask = v.state == guider::State::kFollow ? tracker.mask() : cv::Mat();
+          (void)video_frames.push(VideoFrame{f.image.clone(), mask, v});
+        });
+  }
+  const auto write_video = [&] {
+    VideoFrame f;
+    while (video_frames.try_pop(f)) {
+      draw_mask(f.image, f.mask, f.vision.measurement.box, cfg.tracker.padding);
+      annotate(f.image, f.vision);
+      if (!video.isOpened() && !video.open(o.video_path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                                           cfg.camera.rate_hz, f.image.size()))
+        throw std::runtime_error("cannot write video " + o.video_path);
+      video.write(f.image);
+    }
+  };
   std::optional<core::Timestamp> t0;
   std::uint64_t lines = 0;
   std::map<std::string, std::uint64_t> states;
@@ -134,15 +183,8 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
     // Step until the clip is over and the servo has acted on the last frame.
     int after_end = 0;
     while (after_end < 2) {
-      const StepResult s = pipeline.step();
-      if (s.frame && !o.video_path.empty()) {
-        cv::Mat img = s.image.clone();
-        annotate(img, s.vision);
-        if (!video.isOpened() && !video.open(o.video_path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
-                                             cfg.camera.rate_hz, img.size()))
-          throw std::runtime_error("cannot write video " + o.video_path);
-        video.write(img);
-      }
+      (void)pipeline.step();
+      write_video();
       drain();
       if (hw.camera->end_of_stream()) ++after_end;
     }
@@ -156,6 +198,7 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
     core::Timestamp quiet_since = wall.now();
     for (;;) {
       wall.sleep_until(wall.now() + std::chrono::milliseconds(20));
+      write_video();
       drain();
       if (lines != seen) {
         seen = lines;
@@ -166,6 +209,7 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
         break;
     }
     pipeline.stop_threads();
+    write_video();
     drain();
   }
   const PipelineStatus s = pipeline.status();
@@ -187,6 +231,7 @@ int run_replay(const GlobalOptions& g, const ReplayOptions& o) {
         {"p50", s.search_p50_ms},
         {"p99", s.search_p99_ms},
         {"max", s.search_max_ms}}},
+      {"video_frames_dropped", video_frames.dropped()},
       {"servo_cycles", s.servo_cycles},
       {"servo_overruns", s.servo_overruns},
       {"shutdown", shutdown.summary}};
@@ -216,13 +261,9 @@ void add_replay_command(CLI::App& app, const GlobalOptions& g, CommandRunner& ru
                 "step all stages in one thread on simulated time: identical output on every run");
   sub->add_option("--fps", o->fps, "frame rate of an image folder (default: camera.source.replay_fps)");
   sub->add_option("--out", o->out_path, "JSON lines, one per frame");
-  sub->add_option("--video", o->video_path, "annotated video (needs --deterministic)");
+  sub->add_option("--video", o->video_path, "annotated video: box, state, the tracker's TCB mask (MP4)");
   sub->add_option("--summary", o->summary_path, "summary JSON (latencies, jitter, counters)");
-  sub->callback([&g, &run, o] {
-    if (!o->video_path.empty() && !o->deterministic)
-      throw CLI::ValidationError("--video", "needs --deterministic");
-    run = [&g, o] { return run_replay(g, *o); };
-  });
+  sub->callback([&g, &run, o] { run = [&g, o] { return run_replay(g, *o); }; });
 }
 
 }  // namespace followd::app

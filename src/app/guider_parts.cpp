@@ -21,6 +21,15 @@ class HogAcquisition final : public guider::PersonDetector {
 
 }  // namespace
 
+void GuiderParts::warm_up(cv::Size frame) {
+  cv::Mat image(frame, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  const core::Box box{0.4 * frame.width, 0.3 * frame.height, 0.1 * frame.width, 0.4 * frame.height};
+  if (tracker->init(image, box)) (void)tracker->update(image);
+  std::vector<core::Box> people;
+  if (detector) detector->detect(image, people);
+}
+
 GuiderParts make_guider_parts(const Config& cfg) {
   GuiderParts p;
   // KcfTracker directly (not track::make_tracker): the re-detection memory

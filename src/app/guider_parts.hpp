@@ -70,6 +70,12 @@ struct GuiderParts {
   [[nodiscard]] guider::VisionParts vision() const {
     return {*tracker, detector.get(), &redetection->ports(), &redetection->ports()};
   }
+  /// Runs tracker and detector once on a synthetic frame of `frame` size so
+  /// that OpenCV's one-time set-up (about 300 ms on the first tracker init,
+  /// measured) happens before the camera starts, not on the operator's
+  /// first `start`, where the realtime pipeline would meet a target that
+  /// moved on by ten frames. Leaves no target (the next start re-inits).
+  void warm_up(cv::Size frame);
 };
 
 [[nodiscard]] GuiderParts make_guider_parts(const Config& cfg);

@@ -8,6 +8,8 @@ GuiderStack::GuiderStack(const Config& cfg, PipelineDevices devices)
       vision_(cfg.guider, cfg.camera, parts_.vision()),
       law_(servo_params(cfg), cfg.camera, cfg.robot),
       stage_(cfg.guider, law_),
-      pipeline_(cfg.daemon, devices, vision_, stage_) {}
+      pipeline_(cfg.daemon, devices, vision_, stage_) {
+  parts_.warm_up({cfg.camera.width_px, cfg.camera.height_px});
+}
 
 }  // namespace followd::app

@@ -26,6 +26,9 @@ class GuiderStack {
   GuiderStack& operator=(const GuiderStack&) = delete;
 
   [[nodiscard]] Pipeline& pipeline() noexcept { return pipeline_; }
+  /// The tracker, for display (its mask); only from the vision thread
+  /// (a Pipeline frame observer) while the threads run.
+  [[nodiscard]] const track::Tracker& tracker() const noexcept { return *parts_.tracker; }
 
  private:
   GuiderParts parts_;

@@ -84,6 +84,7 @@ void Pipeline::process_frame(hal::Frame& frame) {
   vision_status_.publish(out);
   vision_latency_.record(out.processed - frame.stamp);
   if (out.search_ms > 0.0) search_time_.record(core::from_seconds(out.search_ms * 1e-3));
+  if (observer_) observer_(frame, out);
   counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
 }
 

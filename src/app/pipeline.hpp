@@ -31,6 +31,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <thread>
@@ -165,6 +166,12 @@ class Pipeline {
   /// servo_tick: mailboxes -> servo stage -> drive command. Real-time safe.
   guider::ServoOutput servo_tick(core::Timestamp now);
 
+  /// Called on the vision thread after every processed frame, with the
+  /// frame and its output (e.g. to annotate a video). Not real-time: it may
+  /// allocate, and its time adds to the worker's. Set before start_threads().
+  using FrameObserver = std::function<void(const hal::Frame&, const guider::VisionOutput&)>;
+  void set_frame_observer(FrameObserver observer) { observer_ = std::move(observer); }
+
   // ---- either mode (control thread)
   /// Queues an operator command for the vision worker. Refused (nothing
   /// changes) when invalid in the current state or the queue is full.
@@ -217,6 +224,7 @@ class Pipeline {
   RangeSet servo_ranges_{};
   hal::Status last_command_status_ = hal::Status::kOk;
   guider::ServoReport vision_servo_report_{};  // fl-vision's copy
+  FrameObserver observer_;
 
   // Stepped mode.
   std::optional<core::PeriodicSchedule> step_schedule_;

@@ -62,7 +62,7 @@ class KcfTracker final : public Tracker {
   bool resume(const cv::Mat& frame, const core::Box& box, const FilterModel& m);
 
   /// The current screening mask m_p on the feature grid (empty before init).
-  [[nodiscard]] cv::Mat mask() const;
+  [[nodiscard]] cv::Mat mask() const override;
   [[nodiscard]] const TrackerParams& params() const noexcept { return params_; }
 
  private:

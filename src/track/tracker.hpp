@@ -28,6 +28,11 @@ class Tracker {
   /// Tracks into the next frame. Never throws; a bad frame returns lost.
   virtual TrackResult update(const cv::Mat& frame) = 0;
   [[nodiscard]] virtual std::string name() const = 0;
+  /// The screening mask the tracker weights its sample with (method.md 1.2,
+  /// TCB), on its feature grid over the sample window (centred on the box,
+  /// `padding` times its size), CV_32F in [0, 1]; an empty Mat when the
+  /// tracker has none. A copy: safe to keep. For display (replay --video).
+  [[nodiscard]] virtual cv::Mat mask() const { return {}; }
 };
 
 }  // namespace followd::track

@@ -347,8 +347,9 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
         if (i != target) result.paths.others[j++].push_back(world.person(i, t).position);
     }
     if (options.speed > 0.0)
-      std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                     std::chrono::duration<double>(t / options.speed)));
+      std::this_thread::sleep_until(wall_start +
+                                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                        std::chrono::duration<double>(t / options.speed)));
     if (options.progress && t >= next_progress) {
       next_progress += 10.0;
       options.progress(fmt::format("t {:6.0f} s  {}  distance {:.2f} m", t, state, distance));

@@ -5,7 +5,7 @@ target_compile_definitions(test_daemon_run PRIVATE FOLLOWD_BINARY="$<TARGET_FILE
 add_dependencies(test_daemon_run followd)
 
 followd_test(test_daemon_replay system SOURCES test_replay.cpp
-             LIBS fmt::fmt nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc TIMEOUT 300)
+             LIBS fmt::fmt nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc opencv_videoio TIMEOUT 300)
 target_compile_definitions(test_daemon_replay PRIVATE FOLLOWD_BINARY="$<TARGET_FILE:followd>")
 add_dependencies(test_daemon_replay followd)
 

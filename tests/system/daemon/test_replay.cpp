@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 namespace fs = std::filesystem;
 
@@ -96,6 +97,44 @@ TEST_F(Replay, each_line_has_stamp_state_box_confidence_twist_wheels_and_stop_re
   EXPECT_EQ(first["box"].size(), 4u);
   const auto last = nlohmann::json::parse(lines.back());
   EXPECT_NEAR(last["t_s"].get<double>(), 59.0 / 30.0, 1e-6);
+}
+
+/// Mean absolute difference of the blue channel over a 10x10 patch at (x, y).
+double blue_difference(const cv::Mat& a, const cv::Mat& b, int x, int y) {
+  cv::Mat da, db, d;
+  cv::extractChannel(a(cv::Rect(x, y, 10, 10)), da, 0);
+  cv::extractChannel(b(cv::Rect(x, y, 10, 10)), db, 0);
+  cv::absdiff(da, db, d);
+  return cv::mean(d)[0];
+}
+
+TEST_F(Replay, realtime_video_has_a_frame_per_processed_frame_with_the_mask_drawn_around_the_box) {
+  const fs::path video = dir_ / "rt.mp4";
+  const std::string cmd = fmt::format(
+      "{} replay {} --init 100,80,40,80 --realtime --fps 30 --video {} --summary {} --log-level warn 2>{}",
+      FOLLOWD_BINARY, clip_.string(), video.string(), (dir_ / "rt.json").string(),
+      (dir_ / "rt.err").string());
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd;
+  const auto summary = nlohmann::json::parse(std::ifstream(dir_ / "rt.json"));
+  cv::VideoCapture cap(video.string());
+  ASSERT_TRUE(cap.isOpened()) << video;
+  const int frames = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_COUNT));
+  // One video frame per frame the vision worker processed (none dropped on
+  // the way to the writer on this short clip).
+  EXPECT_EQ(summary["video_frames_dropped"].get<int>(), 0);
+  EXPECT_EQ(frames, summary["frames_processed"].get<int>());
+  // The first frame (the init, FOLLOW at once) against the clip's frame 1:
+  // the box is at x 100..140, y 80..160; the tracker's sample window is 2.5x
+  // the box around its centre (x 70..170, y 20..220), tinted by the mask
+  // overlay (40 % of a colour map); far from it the frame is unchanged up to
+  // the codec's noise.
+  cv::Mat first;
+  ASSERT_TRUE(cap.read(first));
+  const cv::Mat raw = cv::imread((clip_ / "img" / "0001.jpg").string());
+  ASSERT_EQ(first.size(), raw.size());
+  EXPECT_GT(blue_difference(first, raw, 78, 110), 20.0) << "no mask overlay left of the box";
+  EXPECT_LT(blue_difference(first, raw, 250, 200), 10.0) << "frame changed far from the target";
 }
 
 TEST_F(Replay, bad_init_box_is_refused_with_a_message) {
