@@ -248,12 +248,8 @@ void Pipeline::vision_loop() {
     // worker's throughput, hence the gaps the tracker sees, is the same).
     // This matters most after a slow frame, e.g. the tracker's init or a
     // re-detection pass.
-    bool any = false;
-    while (frames_.try_pop(frame)) {
-      if (any) counters_.frames_skipped.fetch_add(1, std::memory_order_relaxed);
-      any = true;
-    }
-    if (any) {
+    if (const std::size_t popped = frames_.try_pop_newest(frame); popped > 0) {
+      counters_.frames_skipped.fetch_add(popped - 1, std::memory_order_relaxed);
       process_frame(frame);
       beat(kVision);
     } else {

@@ -102,6 +102,16 @@ class SpscRing {
     return true;
   }
 
+  /// Consumer: pops everything queued, leaving the newest in `out`. Returns
+  /// how many elements were popped (0: empty, `out` untouched), so the
+  /// caller can count the n - 1 it passed over. For consumers that only
+  /// want the latest element (a vision worker behind a camera).
+  [[nodiscard]] std::size_t try_pop_newest(T& out) noexcept {
+    std::size_t n = 0;
+    while (try_pop(out)) ++n;
+    return n;
+  }
+
   /// Approximate count of unread elements (exact when both sides are idle).
   [[nodiscard]] std::size_t size() const noexcept {
     const std::size_t tail = tail_.load(std::memory_order_acquire);

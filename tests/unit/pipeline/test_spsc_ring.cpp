@@ -66,6 +66,21 @@ TEST(SpscRing, full_ring_drops_the_oldest_and_keeps_the_newest) {
   EXPECT_FALSE(ring.try_pop(v));
 }
 
+TEST(SpscRing, pop_newest_takes_the_latest_and_reports_what_it_passed_over) {
+  SpscRing<int, 8> ring;
+  int out = -1;
+  EXPECT_EQ(ring.try_pop_newest(out), 0u);
+  EXPECT_EQ(out, -1);  // untouched when empty
+  for (int i = 1; i <= 3; ++i) ASSERT_EQ(ring.push(int{i}), PushResult::kStored);
+  // Three queued: the newest (3) comes out, the two older are gone.
+  EXPECT_EQ(ring.try_pop_newest(out), 3u);
+  EXPECT_EQ(out, 3);
+  EXPECT_TRUE(ring.empty());
+  ASSERT_EQ(ring.push(4), PushResult::kStored);
+  EXPECT_EQ(ring.try_pop_newest(out), 1u);
+  EXPECT_EQ(out, 4);
+}
+
 TEST(SpscRing, every_element_is_destroyed_exactly_once) {
   const int before = Tracked::live.load();
   {
