@@ -161,12 +161,16 @@ void colour_channels(const cv::Mat& patch, cv::Size grid, int cell, float weight
 }  // namespace
 
 void extract_features(const cv::Mat& patch, cv::Size grid, const FeatureConfig& cfg,
-                      std::vector<cv::Mat>& out, FhogScratch& scratch) {
+                      const ColourHistogram& colour, std::vector<cv::Mat>& out, FhogScratch& scratch) {
   out.resize(static_cast<std::size_t>(cfg.channels()));
   for (auto& m : out) m.create(grid, CV_32F);
   cell_histograms(patch, grid, cfg.cell_px, scratch.hist);
   fhog_channels(grid, scratch.hist, scratch.norm, out);
   if (cfg.use_colour) colour_channels(patch, grid, cfg.cell_px, cfg.colour_weight, out, scratch);
+  if (cfg.use_histogram) {
+    const cv::Mat inner = patch(cv::Rect(1, 1, grid.width * cfg.cell_px, grid.height * cfg.cell_px));
+    colour.cell_likelihood(inner, grid, cfg.cell_px, cfg.histogram_weight, out.back());
+  }
 }
 
 }  // namespace followd::track

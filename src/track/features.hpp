@@ -8,6 +8,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "track/colour_histogram.hpp"
+
 namespace followd::track {
 
 inline constexpr int kFhogChannels = 31;
@@ -17,7 +19,11 @@ struct FeatureConfig {
   int cell_px = 4;
   bool use_colour = true;
   float colour_weight = 0.5F;
-  [[nodiscard]] int channels() const noexcept { return kFhogChannels + (use_colour ? kColourChannels : 0); }
+  bool use_histogram = true;  ///< one channel of P(target | colour) - 0.5 per cell
+  float histogram_weight = 1.0F;
+  [[nodiscard]] int channels() const noexcept {
+    return kFhogChannels + (use_colour ? kColourChannels : 0) + (use_histogram ? 1 : 0);
+  }
 };
 
 /// Scratch space for fhog(); keep one per thread.
@@ -30,8 +36,9 @@ struct FhogScratch {
 
 /// `patch` is 8-bit BGR of size (cols*cell + 2) x (rows*cell + 2): one pixel
 /// of margin on every side so that gradients exist at the grid border.
-/// Writes cfg.channels() matrices of rows x cols into `out`.
+/// Writes cfg.channels() matrices of rows x cols into `out`; the histogram
+/// channel (last) comes from `colour` (neutral zeros when it is empty).
 void extract_features(const cv::Mat& patch, cv::Size grid, const FeatureConfig& cfg,
-                      std::vector<cv::Mat>& out, FhogScratch& scratch);
+                      const ColourHistogram& colour, std::vector<cv::Mat>& out, FhogScratch& scratch);
 
 }  // namespace followd::track

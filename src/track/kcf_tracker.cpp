@@ -28,6 +28,8 @@ FeatureConfig features_from(const TrackerParams& p) {
   f.cell_px = static_cast<int>(p.cell_px);
   f.use_colour = p.use_colour;
   f.colour_weight = static_cast<float>(p.colour_weight);
+  f.use_histogram = p.use_histogram;
+  f.histogram_weight = static_cast<float>(p.histogram_weight);
   return f;
 }
 
@@ -61,6 +63,7 @@ FilterModel FilterModel::clone() const {
   m.target_px = target_px;
   m.window = window.clone();
   m.mask = mask.clone();
+  m.colour = colour.clone();
   return m;
 }
 
@@ -76,7 +79,6 @@ struct KcfTracker::Scratch {
   CorrelationScratch corr;
   cv::Mat response;
   cv::Mat tmp;
-  std::vector<Detection> detections;
 };
 
 KcfTracker::KcfTracker(const TrackerParams& params, std::string name)
@@ -107,7 +109,8 @@ bool KcfTracker::accept_frame(const cv::Mat& frame, cv::Mat& bgr) const {
 }
 
 core::Box KcfTracker::current_box() const {
-  return core::Box::from_center(center_, base_target_px_.width * scale_, base_target_px_.height * scale_);
+  const cv::Size2d t = target_px();
+  return core::Box::from_center(center_, t.width, t.height);
 }
 
 cv::Size2d KcfTracker::window_at(double scale) const {
@@ -132,8 +135,8 @@ void KcfTracker::setup_geometry(const core::Box& box) {
   yf_ = label_spectrum(params_, grid_);
 }
 
-void KcfTracker::sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid,
-                        Scratch& s) const {
+void KcfTracker::crop(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid,
+                      Scratch& s) const {
   const int cell = features_.cell_px;
   const cv::Size patch_size(grid.width * cell + 2, grid.height * cell + 2);
   const double sx = window_px.width / (grid.width * cell);
@@ -154,12 +157,35 @@ void KcfTracker::sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d wind
     cv::warpAffine(bgr, s.patch, m, patch_size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                    cv::BORDER_REPLICATE);
   }
-  extract_features(s.patch, grid, features_, s.feats, s.fhog);
+}
+
+// Colour model from the training patch: foreground = the target box weighted
+// by the screening mask (so a target filling part of its box, or the
+// person-shaped prior, keeps background out of it), background = the window
+// outside the box.
+void KcfTracker::learn_colour(const cv::Mat& patch, double rate) {
+  if (!features_.use_histogram) return;
+  const int cell = features_.cell_px;
+  const cv::Rect inner_rect(1, 1, grid_.width * cell, grid_.height * cell);
+  const cv::Mat inner = patch(inner_rect);
+  cv::Mat fg;
+  cv::resize(model_.mask, fg, inner.size(), 0.0, 0.0, cv::INTER_LINEAR);
+  const double lo = params_.use_tcb_mask ? params_.mask_floor : 0.0;
+  fg.convertTo(fg, CV_32F, 1.0 / std::max(1.0 - lo, 1e-6), -lo / std::max(1.0 - lo, 1e-6));
+  const cv::Size box(static_cast<int>(std::lround(inner.cols / params_.padding)),
+                     static_cast<int>(std::lround(inner.rows / params_.padding)));
+  const cv::Rect target((inner.cols - box.width) / 2, (inner.rows - box.height) / 2, box.width, box.height);
+  cv::Mat in_box = cv::Mat::zeros(inner.size(), CV_32F);
+  in_box(target).setTo(1.0F);
+  cv::Mat bg = 1.0F - in_box;
+  fg = fg.mul(in_box);
+  model_.colour.learn(inner, fg, bg, rate);
 }
 
 KcfTracker::Detection KcfTracker::detect_at(const FilterModel& m, const cv::Mat& bgr, core::Point2 center,
                                             cv::Size2d window_px, Scratch& s) const {
-  sample(bgr, center, window_px, m.grid, s);
+  crop(bgr, center, window_px, m.grid, s);
+  extract_features(s.patch, m.grid, features_, m.colour, s.feats, s.fhog);
   windowed_spectra(s.feats, m.window, s.zf, s.tmp);
   const double zz = spectral_energy(s.zf);
   kernel_correlation(kernel_, m.x_hat, m.x_energy, s.zf, zz, s.kf, s.corr);
@@ -172,15 +198,19 @@ KcfTracker::Detection KcfTracker::detect_at(const FilterModel& m, const cv::Mat&
   return d;
 }
 
-void KcfTracker::train(const cv::Mat& bgr, double rate) {
+// trust in [0, 1] scales the learning rates; a first training replaces the model.
+void KcfTracker::train(const cv::Mat& bgr, bool first, double trust) {
+  const double rate = first ? 1.0 : params_.learning_rate * trust;
   Scratch& s = *scratch_;
   const cv::Size2d window = window_at(scale_);
-  sample(bgr, center_, window, grid_, s);
+  crop(bgr, center_, window, grid_, s);
+  learn_colour(s.patch, first ? 1.0 : params_.histogram_learning_rate * trust);
+  extract_features(s.patch, grid_, features_, model_.colour, s.feats, s.fhog);
   windowed_spectra(s.feats, model_.window, s.zf, s.tmp);
   const double xx = spectral_energy(s.zf);
   kernel_correlation(kernel_, s.zf, xx, s.zf, xx, s.kf, s.corr);
   train_alpha(yf_, s.kf, params_.lambda, s.alphaf);
-  if (rate >= 1.0 || !model_.valid()) {
+  if (first || rate >= 1.0 || !model_.valid()) {
     model_.x_hat.resize(s.zf.size());
     for (std::size_t c = 0; c < s.zf.size(); ++c) s.zf[c].copyTo(model_.x_hat[c]);
     s.alphaf.copyTo(model_.alpha_hat);
@@ -194,7 +224,7 @@ void KcfTracker::train(const cv::Mat& bgr, double rate) {
   if (params_.use_tcb_mask && params_.tcb_extract) update_mask(s.patch);
   model_.grid = grid_;
   model_.window_px = window;
-  model_.target_px = {base_target_px_.width * scale_, base_target_px_.height * scale_};
+  model_.target_px = target_px();
 }
 
 void KcfTracker::reset_mask() {
@@ -248,7 +278,8 @@ bool KcfTracker::init(const cv::Mat& frame, const core::Box& box) {
     setup_geometry(box);
     model_ = FilterModel{};
     reset_mask();
-    train(bgr, 1.0);
+    train(bgr, true, 1.0);
+    if (params_.use_scale) scale_filter_.init(bgr, center_, target_px(), scale_config());
     has_target_ = true;
     peak_mean_ = kInitialPeakMean;
     last_ = TrackResult{current_box(), 1.0, 0.0, false};
@@ -259,26 +290,15 @@ bool KcfTracker::init(const cv::Mat& frame, const core::Box& box) {
   }
 }
 
-double KcfTracker::fit_scale(const std::vector<Detection>& d, std::size_t best) const {
-  const double best_scale = d[best].scale;
-  if (best == 0 || best + 1 == d.size()) return best_scale;  // no interior vertex
-  // Least-squares parabola y = a s^2 + b s + c over all sampled scales (eq. 22).
-  cv::Matx33d ata = cv::Matx33d::zeros();
-  cv::Vec3d aty(0.0, 0.0, 0.0);
-  for (const auto& det : d) {
-    const cv::Vec3d row(det.scale * det.scale, det.scale, 1.0);
-    ata += row * row.t();
-    aty += row * det.peak.value;
-  }
-  cv::Vec3d abc;
-  if (!cv::solve(ata, aty, abc, cv::DECOMP_SVD)) return best_scale;
-  const double a = abc[0];
-  const double b = abc[1];
-  if (a >= 0.0) return best_scale;  // opens upwards: no maximum
-  const double vertex = -b / (2.0 * a);
-  if (!std::isfinite(vertex) || std::abs(vertex - 1.0) > params_.scale_guard) return best_scale;
-  // Never extrapolate beyond the sampled range.
-  return std::clamp(vertex, d.front().scale, d.back().scale);
+ScaleFilterConfig KcfTracker::scale_config() const {
+  ScaleFilterConfig c;
+  c.scales = static_cast<int>(params_.num_scales);
+  c.step = params_.scale_step;
+  c.sigma_factor = params_.scale_sigma_factor;
+  c.lambda = params_.scale_lambda;
+  c.max_model_area = params_.scale_model_area;
+  c.guard = params_.scale_guard;
+  return c;
 }
 
 TrackResult KcfTracker::update(const cv::Mat& frame) {
@@ -290,21 +310,13 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
   try {
     Scratch& s = *scratch_;
     if (!accept_frame(frame, s.bgr)) return lost;
-    const int n = params_.use_scale ? static_cast<int>(params_.num_scales) : 1;
-    s.detections.resize(static_cast<std::size_t>(n));
-    std::size_t best = 0;
-    for (int i = 0; i < n; ++i) {
-      const double rel = std::pow(params_.scale_step, i - n / 2);
-      Detection d = detect_at(model_, s.bgr, center_, window_at(scale_ * rel), s);
-      d.scale = rel;
-      s.detections[static_cast<std::size_t>(i)] = d;
-      if (d.peak.value > s.detections[best].peak.value) best = static_cast<std::size_t>(i);
-    }
-    const Peak& p = s.detections[best].peak;
+    const Detection d = detect_at(model_, s.bgr, center_, window_at(scale_), s);
+    const Peak& p = d.peak;
     center_.x_px = std::clamp(center_.x_px + p.dx_cells, 0.0, static_cast<double>(frame_size_.width));
     center_.y_px = std::clamp(center_.y_px + p.dy_cells, 0.0, static_cast<double>(frame_size_.height));
     if (params_.use_scale) {
-      const double factor = fit_scale(s.detections, best);
+      // The scale filter at the new position (1.4).
+      const double factor = scale_filter_.estimate(s.bgr, center_, target_px());
       scale_ *= 1.0 + params_.scale_learning * (factor - 1.0);
       // Keep the target between the minimum size and twice the frame.
       const double min_scale =
@@ -330,7 +342,10 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
     const double trust = std::min(ramp(p.psr, params_.psr_update_min, params_.psr_full_update),
                                   ramp(ratio, params_.peak_ratio_update_min, params_.peak_ratio_full_update));
     if (trust > 0.0 && !r.lost) {
-      train(s.bgr, params_.learning_rate * trust);
+      train(s.bgr, false, trust);
+      if (params_.use_scale) {
+        scale_filter_.learn(s.bgr, center_, target_px(), params_.scale_learning_rate * trust);
+      }
       peak_mean_ += params_.peak_mean_rate * (p.value - peak_mean_);
     }
     last_ = r;
@@ -396,6 +411,7 @@ bool KcfTracker::resume(const cv::Mat& frame, const core::Box& box, const Filter
     center_ = box.center();
     cos_window_ = hann_window(grid_);
     yf_ = label_spectrum(params_, grid_);
+    if (params_.use_scale) scale_filter_.init(bgr, center_, target_px(), scale_config());
     has_target_ = true;
     peak_mean_ = kInitialPeakMean;
     last_ = TrackResult{current_box(), 1.0, 0.0, false};

@@ -14,6 +14,7 @@
 #include "track/correlation.hpp"
 #include "track/features.hpp"
 #include "track/params.hpp"
+#include "track/scale_filter.hpp"
 #include "track/tcb.hpp"
 #include "track/tracker.hpp"
 
@@ -30,6 +31,7 @@ struct FilterModel {
   cv::Size2d target_px{};      ///< target size in image px at training
   cv::Mat window;              ///< cosine window .* mask used in training (grid, CV_32F)
   cv::Mat mask;                ///< screening mask m_p (grid, CV_32F; all ones without TCB)
+  ColourHistogram colour;      ///< target/background colour model of the histogram channel
   [[nodiscard]] bool valid() const noexcept { return !alpha_hat.empty() && !x_hat.empty(); }
   [[nodiscard]] FilterModel clone() const;
 };
@@ -69,7 +71,6 @@ class KcfTracker final : public Tracker {
   struct Scratch;
   struct Detection {
     Peak peak;
-    double scale = 1.0;  ///< relative scale of the sample
   };
 
   [[nodiscard]] bool accept_frame(const cv::Mat& frame, cv::Mat& bgr) const;
@@ -77,13 +78,17 @@ class KcfTracker final : public Tracker {
   [[nodiscard]] cv::Size2d window_at(double scale) const;
   Detection detect_at(const FilterModel& m, const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px,
                       Scratch& s) const;
-  void sample(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid, Scratch& s) const;
-  void train(const cv::Mat& bgr, double rate);
+  void crop(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid, Scratch& s) const;
+  void learn_colour(const cv::Mat& patch, double rate);
+  void train(const cv::Mat& bgr, bool first, double trust);
   void setup_geometry(const core::Box& box);
   void reset_mask();
   void update_mask(const cv::Mat& patch);
   [[nodiscard]] cv::Size work_size() const { return {grid_.width * 2, grid_.height * 2}; }
-  [[nodiscard]] double fit_scale(const std::vector<Detection>& d, std::size_t best) const;
+  [[nodiscard]] cv::Size2d target_px() const {
+    return {base_target_px_.width * scale_, base_target_px_.height * scale_};
+  }
+  [[nodiscard]] ScaleFilterConfig scale_config() const;
 
   TrackerParams params_;
   std::string name_;
@@ -96,6 +101,7 @@ class KcfTracker final : public Tracker {
   cv::Size2d base_target_px_{};  ///< target size at init (scale 1)
   double scale_ = 1.0;
   double peak_mean_ = 1.0;  ///< running mean of the peaks of confident frames
+  ScaleFilter scale_filter_;
   StabilityMap stability_;
   ContourBand band_;
   std::int64_t frames_since_extract_ = 0;

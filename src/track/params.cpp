@@ -16,6 +16,11 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
           "must not exceed max_template_cells");
   f.boolean("use_colour", p.use_colour, "add Lab colour channels to fHOG (1.1)");
   f.real("colour_weight", p.colour_weight, {0.0, 10.0}, "1", "weight of the colour channels");
+  f.boolean("use_histogram", p.use_histogram,
+            "add the foreground/background colour-histogram likelihood channel (1.1)");
+  f.real("histogram_weight", p.histogram_weight, {0.0, 10.0}, "1", "weight of the histogram channel");
+  f.real("histogram_learning_rate", p.histogram_learning_rate, {0.0, 1.0}, "1",
+         "colour model interpolation factor at full confidence");
   // Stored as an enum (no std::string in the Params), spelled as a word.
   std::string kernel = p.kernel == KernelType::polynomial ? "polynomial"
                        : p.kernel == KernelType::linear   ? "linear"
@@ -55,13 +60,20 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
             "extract the TCB from the stability map; false: person-shaped prior mask only (1.3)");
   f.table("tcb", "feature stability map and target contour band (method.md 1.2, 1.3)",
           [&](core::FieldVisitor& t) { describe(t, p.tcb); });
-  f.boolean("use_scale", p.use_scale, "estimate scale by a parabola fit (1.4)");
-  f.integer("num_scales", p.num_scales, {3, 15}, "1", "scales evaluated per frame (eq. 22)");
+  f.boolean("use_scale", p.use_scale, "estimate scale with the separate scale filter (1.4)");
+  f.integer("num_scales", p.num_scales, {3, 65}, "1", "scales of the scale filter per frame (eq. 22)");
   f.check(p.num_scales % 2 == 1, "num_scales", "must be odd");
   f.real("scale_step", p.scale_step, {1.001, 1.5}, "1", "ratio between neighbouring scales");
   f.real("scale_guard", p.scale_guard, {0.0, 1.0}, "1",
          "fitted scale change beyond this fraction falls back to the best sample (1.4)");
   f.real("scale_learning", p.scale_learning, {0.0, 1.0}, "1", "smoothing of the scale estimate");
+  f.real("scale_sigma_factor", p.scale_sigma_factor, {0.01, 10.0}, "1",
+         "scale label sigma = sqrt(num_scales) * factor, in scale steps (1.4)");
+  f.real("scale_lambda", p.scale_lambda, {1e-8, 10.0}, "1", "scale filter regulariser (1.4)");
+  f.real("scale_learning_rate", p.scale_learning_rate, {0.0, 1.0}, "1",
+         "scale filter interpolation factor at full confidence (1.4)");
+  f.real("scale_model_area", p.scale_model_area, {64.0, 16384.0}, "px^2",
+         "scale samples are resampled to at most this area (speed)");
   f.real("min_target_px", p.min_target_px, {1.0, 100.0}, "px",
          "thinner boxes are widened to this for sampling");
 }

@@ -19,9 +19,12 @@ struct TrackerParams {
   std::int64_t max_template_cells =
       1600;  ///< cap on the feature grid area; bigger windows are resampled down
   std::int64_t min_template_cells =
-      300;                     ///< floor on the feature grid area; smaller windows are resampled up
-  bool use_colour = true;      ///< add Lab colour channels to the 31 fHOG channels (1.1)
-  double colour_weight = 0.5;  ///< scale of the colour channels relative to fHOG
+      300;                        ///< floor on the feature grid area; smaller windows are resampled up
+  bool use_colour = true;         ///< add Lab colour channels to the 31 fHOG channels (1.1)
+  double colour_weight = 0.5;     ///< scale of the colour channels relative to fHOG
+  bool use_histogram = true;      ///< add the colour-histogram likelihood channel P(target | colour) (1.1)
+  double histogram_weight = 3.0;  ///< scale of the histogram channel relative to fHOG
+  double histogram_learning_rate = 0.04;     ///< colour model interpolation factor at full confidence
   KernelType kernel = KernelType::gaussian;  ///< config words "gaussian", "polynomial", "linear"
   double kernel_sigma = 0.5;                 ///< Gaussian kernel width sigma_k (1.1)
   double poly_a = 1.0;                       ///< polynomial kernel (x.z/N + a)^b
@@ -45,13 +48,17 @@ struct TrackerParams {
   bool tcb_extract = false;  ///< extract the TCB from D_F; false: the person-shaped prior only (extraction
                              ///< measured worse, see README)
   TcbParams tcb;             ///< [tracker.tcb]: stability map and TCB (1.2, 1.3)
-  // --- scale (1.4, paper eq. 22) ---
-  bool use_scale = true;        ///< quadratic-fit scale estimate (1.4)
-  std::int64_t num_scales = 3;  ///< responses evaluated per frame, odd, >= 3 (eq. 22)
-  double scale_step = 1.04;     ///< ratio between neighbouring scales
-  double scale_guard = 0.2;     ///< fitted scale more than this fraction off: use the best sample (1.4)
-  double scale_learning = 0.6;  ///< smoothing of the scale estimate (1 = take the fit)
-  double min_target_px = 6.0;   ///< boxes thinner than this are widened for sampling
+  // --- scale (1.4, paper eq. 22): a separate 1-D scale filter ---
+  bool use_scale = true;             ///< estimate scale with the scale filter (1.4)
+  std::int64_t num_scales = 17;      ///< scales S evaluated per frame, odd, >= 3 (eq. 22)
+  double scale_step = 1.03;          ///< ratio between neighbouring scales
+  double scale_guard = 0.2;          ///< fitted scale more than this fraction off: use the best sample (1.4)
+  double scale_learning = 1.0;       ///< smoothing of the scale estimate (1 = take the fit)
+  double scale_sigma_factor = 0.25;  ///< scale label sigma = sqrt(S) * factor, in scale steps
+  double scale_lambda = 0.01;        ///< scale filter regulariser
+  double scale_learning_rate = 0.025;  ///< scale filter interpolation factor at full confidence
+  double scale_model_area = 512.0;     ///< scale samples are resampled to at most this area (speed)
+  double min_target_px = 6.0;          ///< boxes thinner than this are widened for sampling
 };
 
 void describe(core::FieldVisitor& f, TrackerParams& p);

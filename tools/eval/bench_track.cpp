@@ -29,7 +29,7 @@ void BM_features_fhog_lab(benchmark::State& state) {
   std::vector<cv::Mat> out;
   FhogScratch s;
   for (auto _ : state) {
-    extract_features(patch, kGrid, cfg, out, s);
+    extract_features(patch, kGrid, cfg, ColourHistogram{}, out, s);
     benchmark::DoNotOptimize(out.front().data);
   }
 }
@@ -40,7 +40,7 @@ void BM_fft_and_gaussian_correlation(benchmark::State& state) {
   FeatureConfig cfg;
   std::vector<cv::Mat> feats;
   FhogScratch fs;
-  extract_features(patch, kGrid, cfg, feats, fs);
+  extract_features(patch, kGrid, cfg, ColourHistogram{}, feats, fs);
   cv::Mat window;
   cv::createHanningWindow(window, kGrid, CV_32F);
   std::vector<cv::Mat> xf;
