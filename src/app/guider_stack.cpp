@@ -6,7 +6,7 @@ namespace followd::app {
 GuiderStack::GuiderStack(const Config& cfg, PipelineDevices devices)
     : parts_(make_guider_parts(cfg)),
       vision_(cfg.guider, cfg.camera, parts_.vision()),
-      law_(cfg.servo, cfg.camera, cfg.robot),
+      law_(servo_params(cfg), cfg.camera, cfg.robot),
       stage_(cfg.guider, law_),
       pipeline_(cfg.daemon, devices, vision_, stage_) {}
 
