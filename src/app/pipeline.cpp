@@ -84,6 +84,7 @@ void Pipeline::process_frame(hal::Frame& frame) {
   vision_status_.publish(out);
   vision_latency_.record(out.processed - frame.stamp);
   if (out.search_ms > 0.0) search_time_.record(core::from_seconds(out.search_ms * 1e-3));
+  if (observer_) observer_(frame, out);
   counters_.frames_processed.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -247,12 +248,8 @@ void Pipeline::vision_loop() {
     // worker's throughput, hence the gaps the tracker sees, is the same).
     // This matters most after a slow frame, e.g. the tracker's init or a
     // re-detection pass.
-    bool any = false;
-    while (frames_.try_pop(frame)) {
-      if (any) counters_.frames_skipped.fetch_add(1, std::memory_order_relaxed);
-      any = true;
-    }
-    if (any) {
+    if (const std::size_t popped = frames_.try_pop_newest(frame); popped > 0) {
+      counters_.frames_skipped.fetch_add(popped - 1, std::memory_order_relaxed);
       process_frame(frame);
       beat(kVision);
     } else {
