@@ -27,6 +27,9 @@ void add_bench_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run
   cmd->add_flag(
       "--simulate", o->target.simulate,
       "start simulated drives (CAN: on --can when it exists, else the in-memory bus; Modbus: pty pair)");
+  cmd->add_option("--fault-command", o->target.fault_command,
+                  "real CAN drives: shell command that makes the left drive fault, for the drive_fault "
+                  "scenario (followd-drive-sim: 'kill -USR1 PID'); without it that scenario is skipped");
   cmd->add_option("--json", o->json_path, "write the report as JSON to this file");
   cmd->callback([&run, &g, o] {
     run = [&g, o]() -> int {

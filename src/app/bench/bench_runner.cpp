@@ -114,11 +114,14 @@ class Runner {
     return v && std::abs(v->left_rad_s) < kStoppedRadS && std::abs(v->right_rad_s) < kStoppedRadS;
   }
 
+  /// Asks the feedback only: probing with a command here would send zero
+  /// velocity between the scenario's own commands and stop the wheels for
+  /// the master (a kernel run showed exactly that: "stopped" before any
+  /// fault reaction had happened).
   bool master_reports_fault() {
     hal::DriveFeedback fb;
     const hal::Status s = t_.drive().feedback(fb);
-    return s == hal::Status::kDeviceFault || s == hal::Status::kTimeout || s == hal::Status::kBusError ||
-           t_.drive().command({0.0, 0.0}) != hal::Status::kOk;
+    return s == hal::Status::kDeviceFault || s == hal::Status::kTimeout || s == hal::Status::kBusError;
   }
 
   json bring_up() {
@@ -277,6 +280,7 @@ class Runner {
       stop_motors();
       return s;
     }
+    const auto injected_at = Clock::now();
     const Hook h = inject();
     if (!h.supported) {
       s["pass"] = true;
@@ -285,26 +289,61 @@ class Runner {
       hold({0.0, 0.0}, milliseconds(500));
       return s;
     }
+    if (!h.ok) {
+      s["pass"] = false;
+      s["detail"] = "injection failed: " + h.why;
+      stop_motors();
+      return s;
+    }
     const auto stop_bound = t_.fault_stop_bound(speed);
     const auto detect_bound = t_.silence_detect_bound() + stop_bound;
     const auto detected = master_must_see
                               ? until({speed, speed}, detect_bound, [&] { return master_reports_fault(); })
                               : std::optional<core::Duration>{};
-    const auto halted = until({speed, speed}, stop_bound + detect_bound, [&] { return stopped(); });
+    // Both measured from the injection: detection, then the stop it causes.
+    const auto stop_limit = stop_bound + detect_bound;
+    const auto halted =
+        until({speed, speed}, stop_limit - (Clock::now() - injected_at), [&] { return stopped(); });
+    const auto stopped_after = Clock::now() - injected_at;
     bool pass = halted.has_value() && (!master_must_see || detected.has_value());
     s["master_detect_ms"] = detected ? json(ms(*detected)) : json(nullptr);
-    s["stopped_ms"] = halted ? json(ms(*halted)) : json(nullptr);
-    s["bound_ms"] = ms(stop_bound + detect_bound);
+    s["stopped_ms"] = halted ? json(ms(stopped_after)) : json(nullptr);
+    s["bound_ms"] = ms(stop_limit);
     std::string detail = std::string(detected          ? "master reported the fault"
                                      : master_must_see ? "master did NOT report"
                                                        : "") +
                          (halted ? ", wheels stopped" : ", wheels did NOT stop") + " (" + t_.last_error() +
                          ")";
     if (!halted) stop_motors();
-    pass = recover(restore, detail) && pass;
+    (void)restore();
+    // The master's own word on it, once it hears the drives again: its
+    // first feedback sampled after the restore must show the wheels stopped
+    // (for bus silence this is the first thing the master can know at all).
+    const auto confirmed = master_confirms_stop(t_.silence_detect_bound());
+    s["master_confirms_stop"] = confirmed;
+    detail +=
+        confirmed ? "; master's fresh feedback: stopped" : "; master's fresh feedback: NOT stopped or none";
+    pass = recover([] { return Hook{}; }, detail) && pass && confirmed;
     s["pass"] = pass;
     s["detail"] = detail;
     return s;
+  }
+
+  /// True when, within `limit`, the master delivers a feedback sample
+  /// stamped after now (whatever its status: a latched fault still fills
+  /// it) and both wheels in it are below kStoppedRadS.
+  bool master_confirms_stop(core::Duration limit) {
+    hal::MonotonicSystemClock clock;
+    const auto from = clock.now();
+    while (clock.now() - from < limit) {
+      hal::DriveFeedback fb;
+      (void)t_.drive().feedback(fb);
+      if (fb.stamp > from)
+        return std::abs(fb.left.velocity_rad_s) < kStoppedRadS &&
+               std::abs(fb.right.velocity_rad_s) < kStoppedRadS;
+      clock.sleep_until(clock.now() + milliseconds(5));
+    }
+    return false;
   }
 
   json bus_silence() {

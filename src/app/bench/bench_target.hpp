@@ -15,11 +15,13 @@
 
 namespace followd::app::bench {
 
-/// A hook either worked or says why it cannot run on this target.
+/// A hook either worked, cannot run on this target (skipped), or failed.
 struct Hook {
   bool supported = true;
-  std::string why;  ///< set when unsupported
-  static Hook unsupported(std::string reason) { return {false, std::move(reason)}; }
+  bool ok = true;
+  std::string why;  ///< set when unsupported or failed
+  static Hook unsupported(std::string reason) { return {false, true, std::move(reason)}; }
+  static Hook failed(std::string reason) { return {true, false, std::move(reason)}; }
 };
 
 class BenchTarget {
@@ -46,9 +48,12 @@ class BenchTarget {
   /// The drives must stop within this after a fault stop at `speed_rad_s`.
   [[nodiscard]] virtual core::Duration fault_stop_bound(double speed_rad_s) const = 0;
 
-  /// Wheel speeds (rad/s) as the drives themselves have them: the simulator's
-  /// state when simulated, otherwise the latest feedback (even when stale or
-  /// faulted). nullopt when nothing is known.
+  /// Wheel speeds (rad/s) as the drives themselves have them, never the
+  /// master's own (possibly frozen) feedback: the simulator's state when
+  /// simulated; real CAN drives: what they report on the bus to a monitor of
+  /// the bench's own (a second socket decoding TPDO1). Modbus on a real
+  /// driver: the master's latest reading (a point-to-point link has no
+  /// second listener). nullopt when nothing recent is known.
   [[nodiscard]] virtual std::optional<core::WheelCommand> wheel_speeds() = 0;
 };
 
@@ -56,6 +61,9 @@ struct TargetOptions {
   bool simulate = false;
   std::string can_interface;  ///< --can
   std::string serial_path;    ///< --serial
+  /// --fault-command: with real drives, a shell command that makes the left
+  /// drive fault (followd-drive-sim: `kill -USR1 PID`); empty = not possible.
+  std::string fault_command;
 };
 
 /// Builds the CANopen target (simulated drives on the in-memory bus, or on

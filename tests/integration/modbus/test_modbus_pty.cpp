@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The libmodbus driver against the libmodbus slave simulator over a real pty.
-// Waits are "until a condition holds, at most N seconds": no timing is judged.
+// Waits are "until a condition holds, at most 15 s": no timing is judged, and
+// a loaded machine (ctest -j2 next to a qemu guest) only makes them slower.
 #include <chrono>
 #include <functional>
 #include <thread>
@@ -23,7 +24,7 @@ using followd::hal::sim::ModbusSlaveSimOptions;
 
 namespace {
 
-bool eventually(const std::function<bool()>& condition, std::chrono::milliseconds limit = 3s) {
+bool eventually(const std::function<bool()>& condition, std::chrono::milliseconds limit = 15s) {
   const auto end = std::chrono::steady_clock::now() + limit;
   while (std::chrono::steady_clock::now() < end) {
     if (condition()) return true;
@@ -35,11 +36,13 @@ bool eventually(const std::function<bool()>& condition, std::chrono::millisecond
 class ModbusPty : public ::testing::Test {
  protected:
   void SetUp() override {
-    // The test machine is shared by a whole team's builds: allow the slower
-    // end of the 20-50 ms range and 5 failures before a fault, so scheduling
-    // delays of the simulator thread are not mistaken for a dead bus.
+    // The test machine is shared by a whole team's builds: the slower end of
+    // the 20-50 ms range, and 20 failures in a row before a fault, so that a
+    // simulator thread starved for a few hundred ms is not mistaken for a
+    // dead bus in tests about something else. Tests of the bus fault itself
+    // tighten it (fault_after_failures).
     params_.response_timeout_ms = 50;
-    params_.max_consecutive_failures = 5;
+    params_.max_consecutive_failures = 20;
     ModbusSlaveSimOptions o;
     o.bus = params_;
     o.motor_time_constant_s = 0.05;
@@ -52,6 +55,13 @@ class ModbusPty : public ::testing::Test {
   void TearDown() override {
     drive_.reset();
     sim_.reset();
+  }
+  /// Before bring_up(): a driver that latches the bus fault after `n`
+  /// failed transactions in a row (the link faults below are permanent, so
+  /// the count is reached however slow the machine).
+  void fault_after_failures(int n) {
+    params_.max_consecutive_failures = n;
+    drive_ = std::make_unique<ModbusDrive>(params_);
   }
   void bring_up() {
     ASSERT_EQ(drive_->configure(), Status::kOk) << drive_->last_error();
@@ -110,12 +120,13 @@ TEST_F(ModbusPty, wheels_follow_commanded_rad_s_in_one_target_write) {
 }
 
 TEST_F(ModbusPty, silent_slave_times_out_into_a_latched_bus_fault) {
+  fault_after_failures(5);
   bring_up();
   sim_->set_link_fault(LinkFault::kSilent);
   ASSERT_TRUE(eventually([&] { return drive_->stats().bus_fault; }))
       << "timeouts: " << drive_->stats().timeouts;
   const auto s = drive_->stats();
-  EXPECT_GE(s.timeouts, 5U);  // max_consecutive_failures = 5, all of them time-outs
+  EXPECT_GE(s.timeouts, 5U);  // max_consecutive_failures, all of them time-outs
   EXPECT_EQ(drive_->command({1.0, 1.0}), Status::kBusError);
   EXPECT_NE(drive_->last_error().find("failed transactions in a row"), std::string::npos)
       << drive_->last_error();
@@ -130,6 +141,7 @@ TEST_F(ModbusPty, silent_slave_times_out_into_a_latched_bus_fault) {
 }
 
 TEST_F(ModbusPty, bad_crc_replies_are_counted_and_fault_the_bus) {
+  fault_after_failures(5);
   bring_up();
   sim_->set_link_fault(LinkFault::kBadCrc);
   ASSERT_TRUE(eventually([&] { return drive_->stats().bus_fault; }));
@@ -137,6 +149,7 @@ TEST_F(ModbusPty, bad_crc_replies_are_counted_and_fault_the_bus) {
 }
 
 TEST_F(ModbusPty, garbage_bytes_fault_the_bus_and_never_move_a_motor) {
+  fault_after_failures(5);  // half the replies fail: 5 in a row comes soon, 20 would take minutes
   bring_up();
   sim_->set_link_fault(LinkFault::kGarbage);
   // Half of all replies garbage (seeded), half correct and applied: commands
@@ -202,6 +215,7 @@ TEST_F(ModbusPty, wrong_slave_id_fails_configure_with_a_clear_message) {
 }
 
 TEST_F(ModbusPty, exception_replies_are_counted_and_fault_the_bus) {
+  fault_after_failures(5);
   bring_up();
   ASSERT_EQ(drive_->deactivate(), Status::kOk);
   // A register map the driver does not have: every feedback read gets an
@@ -226,10 +240,12 @@ TEST(ModbusDriveOpen, missing_port_is_unavailable_with_the_path_in_the_message) 
 TEST(ModbusSlaveSim, comm_loss_stops_the_motors_on_their_own) {
   ModbusParams p;
   p.response_timeout_ms = 50;  // shared test machine, as in the fixture
-  p.max_consecutive_failures = 5;
+  p.max_consecutive_failures = 20;
   ModbusSlaveSimOptions o;
   o.bus = p;
-  o.comm_timeout_ms = 100;
+  // Long enough that a master bus thread starved by load does not trip it
+  // before the test cuts the link (the count below must stay 1).
+  o.comm_timeout_ms = 500;
   ModbusSlaveSim sim(o);
   ASSERT_EQ(sim.start_on_pty(), Status::kOk) << sim.last_error();
   p.serial_port = sim.device_path();

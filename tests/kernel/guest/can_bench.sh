@@ -14,15 +14,12 @@ master=$(canopen_setting master_node_id --config "$cfg")
 hb_timeout=$(canopen_setting drive_heartbeat_timeout_ms --config "$cfg")
 echo "config: drives $left,$right, master $master, drives' heartbeat consumer time-out ${hb_timeout} ms"
 ids=(--nodes "$left,$right" --master "$master")
+check "node ids and time-out read from followd --print-config" \
+  test -n "$left" -a -n "$right" -a -n "$master" -a -n "$hb_timeout"
 
 check "ip link add vcan0 type vcan" vcan_up vcan0
 
-sim_start() {  # sim_start LOG: the drive simulator as its own process
-  chrt -f 50 "$KT_BIN/followd-drive-sim" --can vcan0 --node "$left" --node "$right" >"$1" 2>&1 &
-  sim_pid=$!
-  sleep 0.5
-  kill -0 "$sim_pid" 2>/dev/null || { cat "$1"; return 1; }
-}
+sim_start() { drive_sim_start "$1" "$left" "$right"; }  # sim_start LOG
 sim_stop() {
   kill -0 "$sim_pid" 2>/dev/null || { echo "drive simulator died early:"; return 1; }
   kill -TERM "$sim_pid"; wait "$sim_pid" 2>/dev/null; return 0
@@ -32,7 +29,11 @@ sim_stop() {
 candump_start vcan0 "$KT_OUT/bench.candump"
 check "followd-drive-sim started on vcan0" sim_start "$KT_OUT/drive-sim-bench.log"
 echo "--- followd bench"
-timeout 180 "${followd[@]}" bench --drive canopen --can vcan0 --json "$KT_OUT/bench.json"
+# drive_fault: the bench makes the simulator fault its first node (the left
+# drive) through its SIGUSR1 hook, as a relay or a test button would on a
+# real bench; the bench sees only what comes over the bus (EMCY, statusword).
+timeout 180 "${followd[@]}" bench --drive canopen --can vcan0 --json "$KT_OUT/bench.json" \
+  --fault-command "kill -USR1 $sim_pid"
 rc=$?
 echo "--- followd bench exited $rc"
 check "followd bench exits 0 (every scenario passed)" test "$rc" -eq 0
@@ -41,10 +42,9 @@ candump_stop
 echo "--- drive simulator log"; tail -n 30 "$KT_OUT/drive-sim-bench.log"
 echo "--- bench report (first 6 kB)"; head -c 6000 "$KT_OUT/bench.json" 2>/dev/null; echo
 # Report layout (src/app/bench/bench_runner.cpp): {"pass", "scenarios": [{"name",
-# "pass", "skipped"?, "detail"?}]}. Against drives on a real bus the bench can
-# skip only what needs a hook inside a simulated drive (drive_fault); every
-# bus-side scenario must have run.
-check "bench report: every bus-side scenario ran and passed" python3 - "$KT_OUT/bench.json" <<'PY'
+# "pass", "skipped"?, "detail"?}]}. Every scenario must have run (none
+# skipped) and passed.
+check "bench report: every scenario ran and passed" python3 - "$KT_OUT/bench.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
 got = {s.get('name'): s for s in r.get('scenarios', [])}
@@ -52,7 +52,7 @@ for s in r.get('scenarios', []):
     tag = 'skip' if s.get('skipped') else ('pass' if s.get('pass') else 'FAIL')
     print(f"  {tag} {s.get('name')}: {s.get('detail', '')}")
 ok = r.get('pass') is True
-for name in ('bring_up', 'motion_profile', 'bus_silence', 'master_stopped', 'final_stop'):
+for name in ('bring_up', 'motion_profile', 'drive_fault', 'bus_silence', 'master_stopped', 'final_stop'):
     s = got.get(name)
     if s is None or s.get('skipped') or s.get('pass') is not True:
         print(f'  missing, skipped or failed: {name}')

@@ -41,10 +41,7 @@ ids=(--nodes "$left,$right" --master "$master")
 echo "config: drives $left,$right, master $master"
 
 candump_start vcan0 "$KT_OUT/daemon.candump"
-chrt -f 50 "$KT_BIN/followd-drive-sim" --can vcan0 --node "$left" --node "$right" >"$KT_OUT/drive-sim.log" 2>&1 &
-sim_pid=$!
-sleep 0.5
-check "followd-drive-sim running on vcan0" kill -0 "$sim_pid"
+check "followd-drive-sim running on vcan0" drive_sim_start "$KT_OUT/drive-sim.log" "$left" "$right"
 
 "$KT_BIN/followd" run --config "$cfg" >"$KT_OUT/followd-run.log" 2>&1 &
 daemon_pid=$!
@@ -56,6 +53,10 @@ else
 fi
 sleep 3
 check "daemon still running after ~3 s" kill -0 "$daemon_pid"
+# Healthy until the signal: a drive fault or bus error before it would make
+# the shutdown check below pass for the wrong reason (a latched E-STOP
+# stops the drives too).
+check "no E-STOP while running (followd run log)" bash -c "! grep -q 'E-STOP' '$KT_OUT/followd-run.log'"
 kill -TERM "$daemon_pid"
 # SIGTERM: zero command, wait for the drives or their time-out, deactivate.
 if wait_for 15 bash -c "! kill -0 $daemon_pid 2>/dev/null"; then
@@ -64,6 +65,8 @@ if wait_for 15 bash -c "! kill -0 $daemon_pid 2>/dev/null"; then
 else
   fail "daemon still running 15 s after SIGTERM"; kill -KILL "$daemon_pid"
 fi
+check "shutdown: the drives confirmed rest (followd run log)" \
+  bash -c "! grep -q 'did not confirm rest' '$KT_OUT/followd-run.log'"
 candump_stop
 kill -TERM "$sim_pid" 2>/dev/null; wait "$sim_pid" 2>/dev/null
 echo "--- followd run log (last 40 lines)"; tail -n 40 "$KT_OUT/followd-run.log"

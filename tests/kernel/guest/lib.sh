@@ -28,18 +28,32 @@ vcan_up() {
 }
 
 # candump_start IFACE FILE / candump_stop: records the bus in candump -L
-# format ("(sec.usec) vcan0 123#DEADBEEF"). Started first, with a pause,
-# so that the first frame is not sent before candump has bound its socket.
+# format ("(sec.usec) vcan0 123#DEADBEEF"). Both wait on conditions, not
+# fixed pauses (under load a fixed 0.5 s was not always enough): start
+# returns once the kernel lists candump's receiver on IFACE, so the first
+# frame cannot go out before candump has bound its socket; stop sends a
+# sentinel frame (29-bit id, which no CANopen node here uses) and waits
+# until candump has written it, so every frame before it is in the file,
+# then removes the sentinel from the recording.
+kt_sentinel=1FFFFFFF
 candump_start() {
+  local before; before=$(can_receivers "$1")
   # Line-buffered, so a check can poll the file while the bus runs.
-  stdbuf -oL candump -L "$1" >"$2" & kt_candump_pid=$!
-  sleep 0.5
+  stdbuf -oL candump -L "$1" >"$2" & kt_candump_pid=$! kt_candump_iface=$1 kt_candump_file=$2
+  if ! wait_for 20 bash -c "[[ \$(cat /proc/net/can/rcvlist_* 2>/dev/null | grep -c ' $1 ') -gt $before ]]"; then
+    echo "candump_start: no new CAN receiver on $1 within 20 s; continuing"
+  fi
 }
 candump_stop() {
-  sleep 0.2
+  cansend "$kt_candump_iface" "$kt_sentinel#"
+  wait_for 20 grep -q " $kt_sentinel#" "$kt_candump_file" ||
+    echo "candump_stop: the sentinel frame did not reach the recording within 20 s"
   kill -INT "$kt_candump_pid" 2>/dev/null; wait "$kt_candump_pid" 2>/dev/null
+  sed -i "/ $kt_sentinel#/d" "$kt_candump_file"
   return 0
 }
+# can_receivers IFACE: raw CAN receivers the kernel has registered on IFACE.
+can_receivers() { cat /proc/net/can/rcvlist_* 2>/dev/null | grep -c " $1 "; }
 
 # vivid_load: loads vivid (it never auto-loads: no hardware) and prints the
 # node of its first video capture device (no udev here, so no by-name links).
@@ -70,9 +84,21 @@ wait_for() {
   done
 }
 
-# The drive simulator runs under SCHED_FIFO (chrt -f 50 in the checks): real
-# drives are hardware of their own that the master's CPU load cannot stall,
-# but here they share the guest's one emulated CPU. At normal priority the
-# simulator went silent for 600 ms in the middle of a bench run (measured on
-# the bus: no TPDO, no heartbeat), and the master rightly faulted on stale
-# feedback.
+# drive_sim_start LOG NODE... : followd-drive-sim as its own process on
+# vcan0 with one simulated drive per node id (the first one gets the fault
+# SIGUSR1 injects); sets sim_pid. It runs under SCHED_FIFO 90: real drives are
+# hardware of their own that the master's CPU load cannot stall, but here
+# they share the guest's one emulated CPU. At normal priority the simulator
+# went silent for 600 ms in the middle of a bench run (measured on the bus:
+# no TPDO, no heartbeat), and the master rightly faulted on stale feedback;
+# at FIFO 50 it was still starved under `followd run` (capture thread FIFO 60,
+# servo FIFO 80): TPDO gaps up to 488 ms, the daemon latched E-STOP 1.6 s
+# after start. 90 is above every followd thread.
+drive_sim_start() {
+  local log=$1 n args=(); shift
+  for n in "$@"; do args+=(--node "$n"); done
+  chrt -f 90 "$KT_BIN/followd-drive-sim" --can vcan0 "${args[@]}" >"$log" 2>&1 &
+  sim_pid=$!
+  sleep 0.5
+  kill -0 "$sim_pid" 2>/dev/null || { cat "$log"; return 1; }
+}

@@ -27,15 +27,25 @@ struct Rig {
   sim::Cia402DriveSim left{*left_end, 1};
   sim::Cia402DriveSim right{*right_end, 2};
   sim::Cia402SimThread sims{{&left, &right}, milliseconds(1)};
+  // Time-outs generous for a loaded machine (ctest -j2 next to a qemu guest
+  // or a sanitizer build): a scheduling gap of a few hundred ms must not
+  // trip a supervision the test did not provoke, or the first latched
+  // reason would be "stale" instead of the one under test. The order the
+  // tests rely on is kept: feedback stale (1 s) before drive lost (3 s).
   CanopenParams params = [] {
     CanopenParams p;
-    p.sdo_timeout_ms = 500;  // generous: the machine may be loaded
-    p.state_change_timeout_ms = 2000;
-    p.feedback_stale_ms = 300;
-    p.drive_heartbeat_lost_ms = 1000;
+    p.sdo_timeout_ms = 1000;
+    p.state_change_timeout_ms = 5000;
+    p.feedback_stale_ms = 1000;
+    p.drive_heartbeat_lost_ms = 3000;
+    p.drive_heartbeat_timeout_ms = 1000;  // the drives' consumer time-out for the master
     return p;
   }();
 };
+
+/// Deadline for every wait below: far above any bound in the rig, so only
+/// a behaviour that never happens fails, never a slow one.
+constexpr auto kPatience = milliseconds(15000);
 
 /// Polls `pred` every ms for up to `limit`.
 template <class Pred>
@@ -76,7 +86,7 @@ TEST(CanopenDrive, brings_up_both_drives_and_follows_commands) {
         return drive.feedback(fb) == Status::kOk && std::abs(fb.left.velocity_rad_s - 2.0) < 0.01 &&
                std::abs(fb.right.velocity_rad_s - 2.0) < 0.01;
       },
-      milliseconds(3000)));
+      kPatience));
   EXPECT_NEAR(rig.right.snapshot().velocity_counts_s, -1304.0, 1.0);
   EXPECT_GT(fb.left.position_rad, 0.0);
   ASSERT_EQ(drive.deactivate(), Status::kOk) << drive.last_error();
@@ -95,12 +105,12 @@ TEST(CanopenDrive, drive_fault_latches_and_stops_the_other_wheel) {
         (void)drive.command({3.0, 3.0});
         return std::abs(rig.right.snapshot().velocity_counts_s) > 1000.0;
       },
-      milliseconds(3000)));
+      kPatience));
   rig.left.inject_fault(kEmcyOverCurrent);
-  ASSERT_TRUE(eventually([&] { return drive.fault_latched(); }, milliseconds(2000)));
+  ASSERT_TRUE(eventually([&] { return drive.fault_latched(); }, kPatience));
   EXPECT_EQ(drive.command({3.0, 3.0}), Status::kDeviceFault);
   // The healthy right drive was quick-stopped by the master.
-  EXPECT_TRUE(eventually([&] { return rig.right.snapshot().velocity_counts_s == 0.0; }, milliseconds(2000)));
+  EXPECT_TRUE(eventually([&] { return rig.right.snapshot().velocity_counts_s == 0.0; }, kPatience));
   DriveFeedback fb;
   EXPECT_EQ(drive.feedback(fb), Status::kDeviceFault);
   EXPECT_TRUE(fb.left.fault);
@@ -122,19 +132,19 @@ TEST(CanopenDrive, heartbeat_loss_stops_drives_on_their_own) {
         (void)drive.command({3.0, 3.0});
         return std::abs(rig.left.snapshot().velocity_counts_s) > 1900.0;
       },
-      milliseconds(3000)));
+      kPatience));
   rig.gate.cut_transmit(true);  // the master "dies": no heartbeat, no commands
   EXPECT_TRUE(eventually(
       [&] { return rig.left.snapshot().heartbeat_losses > 0 && rig.right.snapshot().heartbeat_losses > 0; },
-      milliseconds(3000)));
+      kPatience));
   EXPECT_TRUE(eventually(
       [&] {
         return rig.left.snapshot().velocity_counts_s == 0.0 && rig.right.snapshot().velocity_counts_s == 0.0;
       },
-      milliseconds(3000)));
+      kPatience));
   EXPECT_EQ(rig.left.snapshot().state, DriveState::kSwitchOnDisabled);
   // The master hears the drives' EMCY 0x8130 and latches a fault too.
-  EXPECT_TRUE(eventually([&] { return drive.fault_latched(); }, milliseconds(2000)));
+  EXPECT_TRUE(eventually([&] { return drive.fault_latched(); }, kPatience));
   rig.gate.cut_transmit(false);
 }
 
@@ -145,10 +155,10 @@ TEST(CanopenDrive, silent_bus_is_detected_as_stale_feedback) {
   ASSERT_EQ(drive.activate(), Status::kOk) << drive.last_error();
   ASSERT_EQ(drive.command({1.0, 1.0}), Status::kOk);
   rig.gate.cut_receive(true);
-  EXPECT_TRUE(eventually([&] { return drive.fault_latched(); }, milliseconds(3000)));
+  EXPECT_TRUE(eventually([&] { return drive.fault_latched(); }, kPatience));
   EXPECT_NE(drive.last_error().find("stale"), std::string::npos) << drive.last_error();
   // The quick stop the master sent still reached the drives.
-  EXPECT_TRUE(eventually([&] { return rig.left.snapshot().velocity_counts_s == 0.0; }, milliseconds(2000)));
+  EXPECT_TRUE(eventually([&] { return rig.left.snapshot().velocity_counts_s == 0.0; }, kPatience));
   rig.gate.cut_receive(false);
 }
 
