@@ -26,6 +26,9 @@ void describe(core::FieldVisitor& f, CanopenParams& p) {
             "feedback older than this is a fault: motors stopped");
   f.integer("state_change_timeout_ms", p.state_change_timeout_ms, {10, 10000}, "ms",
             "wait for each CiA 402 state transition and for a quick stop to finish");
+  f.integer("bus_thread_priority", p.bus_thread_priority, {0, 99}, "1",
+            "SCHED_FIFO priority of the master's bus thread fl-canopen (heartbeat, feedback); 0 = "
+            "SCHED_OTHER; tried, a refusal is reported, not fatal");
   f.real("velocity_counts_per_rad_s", p.velocity_counts_per_rad_s, {1e-3, 1e9}, "counts/(rad/s)",
          "drive velocity units (0x60FF, 0x606C) per wheel rad/s, gear ratio included");
   f.real("position_counts_per_rad", p.position_counts_per_rad, {1e-3, 1e9}, "counts/rad",

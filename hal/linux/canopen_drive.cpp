@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "hal/linux/canopen_drive.hpp"
 
-#include <pthread.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -81,8 +79,22 @@ void CanopenDrive::latch_fault(const char* reason, const Node* node) {
   changed_.notify_all();
 }
 
+core::RtReport CanopenDrive::bus_thread_report() const {
+  const std::lock_guard lock(mutex_);
+  return thread_report_;
+}
+
 void CanopenDrive::run() {
-  pthread_setname_np(pthread_self(), "fl-canopen");
+  core::ThreadSpec spec{"fl-canopen", core::SchedPolicy::kOther, 0, -1, 0.0};
+  if (p_.bus_thread_priority > 0) {
+    spec.policy = core::SchedPolicy::kFifo;
+    spec.priority = p_.bus_thread_priority;
+  }
+  const core::RtReport rt = core::apply_to_current_thread(spec);  // a refusal is not fatal
+  {
+    const std::lock_guard lock(mutex_);
+    thread_report_ = rt;
+  }
   const auto period = milliseconds(p_.master_heartbeat_ms);
   auto next_heartbeat = core::MonotonicClock::now();
   while (!stop_.load()) {

@@ -45,6 +45,12 @@ struct CanopenParams {
   int tpdo_period_ms = 10;                           ///< drives' TPDO event timer (0x1800:5)
   int feedback_stale_ms = 60;                        ///< older feedback is a fault (motors stopped)
   int state_change_timeout_ms = 500;                 ///< CiA 402 transition and quick-stop wait
+  /// SCHED_FIFO priority of the master's bus thread fl-canopen (heartbeat
+  /// producer, feedback, supervision); 0 = SCHED_OTHER. Above fl-capture
+  /// (60), below fl-servo (80): at SCHED_OTHER it was starved by capture in
+  /// the qemu daemon test (master heartbeat gaps up to 1.2 s) and the drives'
+  /// consumer time-out stopped them.
+  int bus_thread_priority = 70;
   double velocity_counts_per_rad_s = 651.8986469044033;  ///< 4096 counts/rev encoder: 4096 / 2pi
   double position_counts_per_rad = 651.8986469044033;
   double profile_acceleration_rad_s2 = 20.0;     ///< 0x6083 / 0x6084 (converted to counts/s^2)

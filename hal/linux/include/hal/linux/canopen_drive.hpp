@@ -20,6 +20,7 @@
 #include <string>
 #include <thread>
 
+#include "core/rt_thread.hpp"
 #include "hal/drive.hpp"
 #include "hal/linux/can_transport.hpp"
 #include "hal/linux/canopen_protocol.hpp"
@@ -58,6 +59,9 @@ class CanopenDrive final : public Drive {
   };
   [[nodiscard]] Counters counters() const;
   [[nodiscard]] bool fault_latched() const noexcept { return fault_.load(); }
+  /// What the kernel granted the bus thread (name, SCHED_FIFO priority or a
+  /// refusal with its reason); empty summary before configure() started it.
+  [[nodiscard]] core::RtReport bus_thread_report() const;
 
  private:
   struct Node {
@@ -102,6 +106,7 @@ class CanopenDrive final : public Drive {
   core::Timestamp activated_at_{};
   Counters counters_;
   std::string error_;
+  core::RtReport thread_report_;
 };
 
 }  // namespace followd::hal::canopen
