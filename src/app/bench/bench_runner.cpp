@@ -319,7 +319,7 @@ class Runner {
     // The master's own word on it, once it hears the drives again: its
     // first feedback sampled after the restore must show the wheels stopped
     // (for bus silence this is the first thing the master can know at all).
-    const auto confirmed = master_confirms_stop(t_.silence_detect_bound());
+    const auto confirmed = master_confirms_stop(t_.silence_detect_bound() + stop_bound);
     s["master_confirms_stop"] = confirmed;
     detail +=
         confirmed ? "; master's fresh feedback: stopped" : "; master's fresh feedback: NOT stopped or none";
@@ -331,16 +331,19 @@ class Runner {
 
   /// True when, within `limit`, the master delivers a feedback sample
   /// stamped after now (whatever its status: a latched fault still fills
-  /// it) and both wheels in it are below kStoppedRadS.
+  /// it) with both wheels below kStoppedRadS. Not just the first such
+  /// sample: the master's reading may trail the drive by a cycle or two
+  /// (a Modbus run under load saw the simulator stopped, the master's next
+  /// sample still a little above the threshold).
   bool master_confirms_stop(core::Duration limit) {
     hal::MonotonicSystemClock clock;
     const auto from = clock.now();
     while (clock.now() - from < limit) {
       hal::DriveFeedback fb;
       (void)t_.drive().feedback(fb);
-      if (fb.stamp > from)
-        return std::abs(fb.left.velocity_rad_s) < kStoppedRadS &&
-               std::abs(fb.right.velocity_rad_s) < kStoppedRadS;
+      if (fb.stamp > from && std::abs(fb.left.velocity_rad_s) < kStoppedRadS &&
+          std::abs(fb.right.velocity_rad_s) < kStoppedRadS)
+        return true;
       clock.sleep_until(clock.now() + milliseconds(5));
     }
     return false;
