@@ -25,6 +25,7 @@ struct SimOptions {
   std::string json_path;
   std::string plot_path;
   std::string video_path;
+  std::string trace_path;
   double speed = 0.0;
   bool quiet = false;
 };
@@ -42,12 +43,12 @@ std::filesystem::path resolve_scenario(const std::string& name) {
 
 int run_sim(const GlobalOptions& g, const SimOptions& o) {
   const Config config = load_effective_config(g);
-  sim::Scenario scenario;
-  load_fields(resolve_scenario(o.scenario), [&](core::FieldVisitor& f) { sim::describe(f, scenario); });
+  const sim::Scenario scenario = sim::load_scenario(resolve_scenario(o.scenario));
   sim::RunOptions run;
   run.speed = o.speed;
   run.video_path = o.video_path;
   run.plot_path = o.plot_path;
+  run.trace_path = o.trace_path;
   if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
   spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
   const sim::RunResult r = sim::run_scenario(scenario, config, run);
@@ -83,6 +84,8 @@ void add_sim_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run) 
   sub->add_option("--json", opts->json_path, "write the metrics JSON to this file");
   sub->add_option("--plot", opts->plot_path, "write a top-down trajectory plot (PNG)");
   sub->add_option("--video", opts->video_path, "write the camera video with overlays (MP4)");
+  sub->add_option("--trace", opts->trace_path,
+                  "write one JSON line per frame (state, guider box, true box, distance, command)");
   sub->add_option("--speed", opts->speed, "0: as fast as possible, 1: real time, x: x times real time")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

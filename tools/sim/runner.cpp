@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <thread>
@@ -30,7 +31,8 @@ constexpr double kBackInView = 0.5;       // above this the person is back
 constexpr double kReturnWindow_s = 5.0;   // goal: comebacks within 5 s must be recovered
 constexpr double kRecoverWindow_s = 5.0;  // after coming back, tracking on target within this
 constexpr double kCollision_m = 0.3;      // clearance from the robot centre under this = contact
-constexpr double kRest_m_s = 0.02;        // body speed under this counts as standing still
+constexpr double kRest_m_s = 0.02;        // body speed under this counts as standing still,
+constexpr double kRest_rad_s = 0.05;      // with the turn rate under this
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -82,6 +84,7 @@ class Recorder {
     ++frames_;
     ++state_frames_[std::string(guider::to_string(v.state))];
     if (visibility >= kInView) ++in_view_frames_;
+    min_visibility_ = std::min(min_visibility_, visibility);
     const core::Measurement& m = v.measurement;
     // Following = FOLLOW with a tracking measurement: what the servo steers by.
     const bool tracking = v.state == guider::State::kFollow && m.state == core::TargetState::kTracking;
@@ -121,10 +124,12 @@ class Recorder {
     }
   }
 
-  /// The robot's body speed at the end and how long it has been at rest.
-  void still(double t, double body_speed) {
-    final_speed_ = body_speed;
-    if (std::abs(body_speed) > kRest_m_s) moving_until_ = t;
+  /// The robot's body speeds at the end and how long it has been at rest
+  /// (neither driving nor turning).
+  void still(double t, double linear_m_s, double angular_rad_s) {
+    final_speed_ = linear_m_s;
+    final_turn_ = angular_rad_s;
+    if (std::abs(linear_m_s) > kRest_m_s || std::abs(angular_rad_s) > kRest_rad_s) moving_until_ = t;
   }
 
   [[nodiscard]] nlohmann::json json(double sim_s, double wall_s) const {
@@ -156,6 +161,7 @@ class Recorder {
         {"on_target_frames", on_target_frames_},
         {"frames", frames_},
         {"in_view", frac(in_view_frames_, frames_)},
+        {"min_target_visibility", min_visibility_},
         {"lost_events", lost_events_},
         {"recovered_events", recovered_events_},
         {"out_of_view_events", events},
@@ -171,6 +177,7 @@ class Recorder {
         {"path_m", path_m_},
         {"frames_by_state", state_frames_},
         {"final_speed_m_s", final_speed_},
+        {"final_turn_rad_s", final_turn_},
         {"at_rest_for_s", sim_s - moving_until_},
         {"sim_seconds", sim_s},
         {"wall_seconds", wall_s},
@@ -190,7 +197,7 @@ class Recorder {
   bool prev_tracking_ = false, awaiting_recovery_ = false, in_contact_ = false, out_of_view_ = false;
   std::vector<OutOfViewEvent> events_;
   std::map<std::string, std::size_t> state_frames_;
-  double final_speed_ = 0.0, moving_until_ = 0.0;
+  double final_speed_ = 0.0, final_turn_ = 0.0, moving_until_ = 0.0, min_visibility_ = 1.0;
   double min_obstacle_ = std::numeric_limits<double>::infinity();
   double min_people_ = std::numeric_limits<double>::infinity();
   double peak_accel_ = 0.0, peak_jerk_ = 0.0, path_m_ = 0.0;
@@ -277,6 +284,15 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     if (!video.isOpened()) throw std::runtime_error("cannot write video " + options.video_path);
   }
 
+  std::ofstream trace;
+  if (!options.trace_path.empty()) {
+    trace.open(options.trace_path);
+    if (!trace) throw std::runtime_error("cannot write trace " + options.trace_path);
+  }
+  const auto box_json = [](const std::optional<core::Box>& b) {
+    return b ? nlohmann::json{b->x_px, b->y_px, b->w_px, b->h_px} : nlohmann::json(nullptr);
+  };
+
   Recorder rec(config.servo.follow_distance_m, config.servo.follow_band_m);
   RunResult result;
   result.paths.others.resize(world.person_count() - 1);
@@ -310,7 +326,25 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
       for (std::size_t i = 0; i < world.person_count(); ++i)
         if (i != target) others.push_back(person_box(camera, pose, scenario.people[i], world.person(i, t)));
       const auto tbox = person_box(camera, pose, scenario.people[target], ts);
-      rec.frame(t, step.vision, tbox, others, person_visibility(camera, pose, world, target, t));
+      const double visibility = person_visibility(camera, pose, world, target, t);
+      rec.frame(t, step.vision, tbox, others, visibility);
+      if (trace.is_open()) {
+        const core::Measurement& m = step.vision.measurement;
+        const nlohmann::json line = {
+            {"t_s", t},
+            {"state", state},
+            {"box",
+             box_json(m.state != core::TargetState::kNone ? std::optional<core::Box>(m.box) : std::nullopt)},
+            {"peak", m.peak},
+            {"truth", box_json(tbox)},
+            {"visible", visibility},
+            {"distance_m", distance},
+            {"v", step.servo.twist.linear_m_s},
+            {"w", step.servo.twist.angular_rad_s},
+            {"stop_reason",
+             step.servo.stop_reason != nullptr ? nlohmann::json(step.servo.stop_reason) : nullptr}};
+        trace << line.dump() << '\n';
+      }
       if (rec.lost_events() != last_lost) {
         last_lost = rec.lost_events();
         result.paths.lost_at.push_back(robot_xy);
@@ -334,9 +368,10 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     }
     const core::WheelCommand w = plant.wheel_speed();
     const double body_speed = 0.5 * robot.wheel_radius_m * (w.left_rad_s + w.right_rad_s);
+    const double body_turn = robot.wheel_radius_m * (w.right_rad_s - w.left_rad_s) / robot.track_width_m;
     rec.tick(t, plant.pose(), cam_xy, ts.position, world.obstacle_clearance_m(robot_xy),
              world.people_clearance_m(robot_xy, t), body_speed, std::max(t - prev_t, 1e-6));
-    rec.still(t, body_speed);
+    rec.still(t, body_speed, body_turn);
     prev_t = t;
     if (t >= next_sample) {  // 10 Hz trajectory samples for the plot
       next_sample += 0.1;
@@ -347,8 +382,9 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
         if (i != target) result.paths.others[j++].push_back(world.person(i, t).position);
     }
     if (options.speed > 0.0)
-      std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                     std::chrono::duration<double>(t / options.speed)));
+      std::this_thread::sleep_until(wall_start +
+                                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                        std::chrono::duration<double>(t / options.speed)));
     if (options.progress && t >= next_progress) {
       next_progress += 10.0;
       options.progress(fmt::format("t {:6.0f} s  {}  distance {:.2f} m", t, state, distance));

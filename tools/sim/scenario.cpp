@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "sim/scenario.hpp"
 
+#include "app/config.hpp"
+
 namespace followd::sim {
 namespace {
 
@@ -123,6 +125,12 @@ void describe(core::FieldVisitor& f, Scenario& s) {
   int targets = 0;
   for (const auto& p : s.people) targets += p.role == "target" ? 1 : 0;
   f.check(targets == 1, "people", "a scenario needs exactly one person with role = \"target\"");
+}
+
+Scenario load_scenario(const std::filesystem::path& path) {
+  Scenario s;
+  app::load_fields(path, [&](core::FieldVisitor& f) { describe(f, s); });
+  return s;
 }
 
 }  // namespace followd::sim

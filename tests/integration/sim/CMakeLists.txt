@@ -3,3 +3,5 @@
 # plant) and the closed-loop short scenarios against the product pipeline.
 followd_test(test_sim_world integration SOURCES test_sim_world.cpp
              LIBS followd::simworld followd::app)
+followd_test(test_sim_scenarios integration SOURCES test_sim_scenarios.cpp
+             LIBS followd::simworld followd::app)

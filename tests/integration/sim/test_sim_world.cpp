@@ -166,7 +166,7 @@ TEST(Scenarios, every_shipped_scenario_loads) {
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     if (e.path().extension() != ".toml") continue;
     Scenario s;
-    EXPECT_NO_THROW(app::load_fields(e.path(), [&](core::FieldVisitor& f) { describe(f, s); })) << e.path();
+    EXPECT_NO_THROW(s = load_scenario(e.path())) << e.path();
     ++n;
   }
   EXPECT_GE(n, 9);

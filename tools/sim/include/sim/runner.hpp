@@ -21,9 +21,12 @@
 namespace followd::sim {
 
 struct RunOptions {
-  double speed = 0.0;            ///< 0: as fast as possible; 1: real time; x: x times real time
-  std::string video_path;        ///< camera video with overlays (empty: none)
-  std::string plot_path;         ///< top-down PNG of the trajectories (empty: none)
+  double speed = 0.0;      ///< 0: as fast as possible; 1: real time; x: x times real time
+  std::string video_path;  ///< camera video with overlays (empty: none)
+  std::string plot_path;   ///< top-down PNG of the trajectories (empty: none)
+  /// One JSON line per frame: time, state, the guider's box, the target's
+  /// true box, true distance, the commanded twist (empty: none).
+  std::string trace_path;
   /// Called about once per simulated 10 s with a one-line progress text.
   std::function<void(const std::string&)> progress;
 };

@@ -7,6 +7,7 @@
 //
 // World frame: x east, y north, z up, metres; yaw counter-clockwise from +x.
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -109,5 +110,9 @@ struct Scenario {
 };
 
 void describe(core::FieldVisitor& f, Scenario& s);
+
+/// Loads a scenario file with the configuration's validating loader (errors
+/// name file:line:key).
+[[nodiscard]] Scenario load_scenario(const std::filesystem::path& path);
 
 }  // namespace followd::sim
