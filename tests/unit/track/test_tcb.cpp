@@ -9,20 +9,19 @@
 namespace followd::track {
 namespace {
 
-// DISABLED: fails today (the tracker drifts more than 6 px off the triangle by
-// frame 40 with tcb_extract on); kept as the target for the TCB work, see
-// /work/notes/issue-3.md.
-TEST(Tcb, DISABLED_triangle_target_is_followed_and_mask_weight_concentrates_inside) {
-  // A textured triangle filling < half of its 60x80 box (area 0.5 * 60 * 80
-  // minus the cut corners) over a different texture, drifting 1.5 px/frame.
-  // With the TCB extraction on, after 40 frames the mean mask weight inside
-  // the triangle must exceed the mean over the rest of the box, and the
-  // tracker must still be within 6 px.
+struct TriangleRun {
+  double error_px = 0.0;  ///< centre error after the last frame
+  double inside = 0.0;    ///< mean mask weight inside the triangle
+  double rest = 0.0;      ///< mean mask weight over the rest of the box
+};
+
+// A textured triangle filling < half of its 60x80 box (area 0.5 * 60 * 80
+// minus the cut corners) over a different texture, drifting 1.5 px/frame for
+// 40 frames.
+TriangleRun run_triangle(const TrackerParams& p) {
   const cv::Size frame_size(320, 240);
   const cv::Mat bg = test::texture(frame_size, 21, 2.0);
   const cv::Mat tex = test::texture(frame_size, 22, 4.0) + cv::Scalar(0, 60, 0);
-  TrackerParams p;
-  p.tcb_extract = true;
   KcfTracker tracker(p);
   const auto frame_at = [&](cv::Point2d c) {
     cv::Mat f = bg.clone();
@@ -35,14 +34,14 @@ TEST(Tcb, DISABLED_triangle_target_is_followed_and_mask_weight_concentrates_insi
     return f;
   };
   cv::Point2d c(100, 120);
-  core::Box box = core::Box::from_center({c.x, c.y}, 60, 80);
-  ASSERT_TRUE(tracker.init(frame_at(c), box));
+  TriangleRun out;
+  if (!tracker.init(frame_at(c), core::Box::from_center({c.x, c.y}, 60, 80))) return out;
   TrackResult r;
   for (int k = 1; k <= 40; ++k) {
     c.x += 1.5;
     r = tracker.update(frame_at(c));
   }
-  EXPECT_LT(core::center_distance_px(r.box, core::Box::from_center({c.x, c.y}, 60, 80)), 6.0);
+  out.error_px = core::center_distance_px(r.box, core::Box::from_center({c.x, c.y}, 60, 80));
   // Mask on the feature grid; the box spans grid / padding around the centre.
   const cv::Mat mask = tracker.mask();
   const double gw = mask.cols / p.padding;
@@ -58,10 +57,28 @@ TEST(Tcb, DISABLED_triangle_target_is_followed_and_mask_weight_concentrates_insi
                 cv::Rect(static_cast<int>(g0.x - 0.5 * gw), static_cast<int>(g0.y - 0.5 * gh),
                          static_cast<int>(gw), static_cast<int>(gh)),
                 255, cv::FILLED);
-  cv::Mat out = boxm & ~in;
-  const double inside = cv::mean(mask, in)[0];
-  const double rest = cv::mean(mask, out)[0];
-  EXPECT_GT(inside, rest + 0.05) << "inside " << inside << " rest of box " << rest;
+  const cv::Mat rest = boxm & ~in;
+  out.inside = cv::mean(mask, in)[0];
+  out.rest = cv::mean(mask, rest)[0];
+  return out;
+}
+
+TEST(Tcb, triangle_target_is_followed_and_mask_weight_concentrates_inside) {
+  // With the TCB extracted from D_F the tracker stays within 6 px (1.5 cells)
+  // and the mask's weight concentrates inside the triangle more than the
+  // person-shaped prior's does on the same scene: the contrast inside - rest
+  // must beat the prior's by 0.05. (Measured when written: extracted 0.99 vs
+  // 0.76, prior 0.96 vs 0.87.)
+  TrackerParams extracted;
+  extracted.tcb_extract = true;
+  TrackerParams prior;
+  prior.tcb_extract = false;
+  const TriangleRun e = run_triangle(extracted);
+  const TriangleRun q = run_triangle(prior);
+  EXPECT_LT(e.error_px, 6.0);
+  EXPECT_GT(e.inside, e.rest);
+  EXPECT_GT(e.inside - e.rest, q.inside - q.rest + 0.05)
+      << "extracted " << e.inside << " vs " << e.rest << ", prior " << q.inside << " vs " << q.rest;
 }
 
 }  // namespace
