@@ -50,14 +50,14 @@ struct TrackerParams {
   TcbParams tcb;             ///< [tracker.tcb]: stability map and TCB (1.2, 1.3)
   // --- scale (1.4, paper eq. 22): a separate 1-D scale filter ---
   bool use_scale = true;             ///< estimate scale with the scale filter (1.4)
-  std::int64_t num_scales = 17;      ///< scales S evaluated per frame, odd, >= 3 (eq. 22)
-  double scale_step = 1.03;          ///< ratio between neighbouring scales
+  std::int64_t num_scales = 11;      ///< scales S evaluated per frame, odd, >= 3 (eq. 22)
+  double scale_step = 1.04;          ///< ratio between neighbouring scales
   double scale_guard = 0.2;          ///< fitted scale more than this fraction off: use the best sample (1.4)
   double scale_learning = 1.0;       ///< smoothing of the scale estimate (1 = take the fit)
   double scale_sigma_factor = 0.25;  ///< scale label sigma = sqrt(S) * factor, in scale steps
   double scale_lambda = 0.01;        ///< scale filter regulariser
   double scale_learning_rate = 0.025;  ///< scale filter interpolation factor at full confidence
-  double scale_model_area = 512.0;     ///< scale samples are resampled to at most this area (speed)
+  double scale_model_area = 256.0;     ///< scale samples are resampled to at most this area (speed)
   double min_target_px = 6.0;          ///< boxes thinner than this are widened for sampling
 };
 

@@ -16,11 +16,11 @@
 namespace followd::track {
 
 struct ScaleFilterConfig {
-  int scales = 17;                ///< S, odd
-  double step = 1.03;             ///< ratio between neighbouring scales
+  int scales = 11;                ///< S, odd
+  double step = 1.04;             ///< ratio between neighbouring scales
   double sigma_factor = 0.25;     ///< label sigma over sqrt(S)
   double lambda = 1e-2;           ///< regulariser
-  double max_model_area = 512.0;  ///< model patch area cap, px
+  double max_model_area = 256.0;  ///< model patch area cap, px
   double guard = 0.2;             ///< larger relative changes fall back to the best sample
 };
 
