@@ -141,8 +141,15 @@ void Cia402DriveSim::poll(core::Timestamp now) {
     boot(now);
     last_poll_ = now;
   }
+  // Bounded: a flooded bus must not starve this drive's own transmissions
+  // (TPDO, heartbeat), as it would not on a real drive. A qemu run saw the
+  // bench's 500 Hz commands to two nodes keep an unbounded drain busy for
+  // the whole feedback time-out, and the master rightly faulted on stale
+  // feedback. Frames left over wait in the socket for the next poll.
+  constexpr int kMaxFramesPerPoll = 16;
   can::Frame f;
-  while (bus_.receive(f, core::Duration::zero()) == Status::kOk) handle(f, now);
+  for (int i = 0; i < kMaxFramesPerPoll && bus_.receive(f, core::Duration::zero()) == Status::kOk; ++i)
+    handle(f, now);
   if (const std::uint16_t code = pending_fault_.exchange(0); code != 0) enter_fault(code);
   advance(now);
   publish();
