@@ -28,6 +28,7 @@ struct SimOptions {
   std::string trace_path;
   double speed = 0.0;
   bool quiet = false;
+  bool serial = false;
 };
 
 std::filesystem::path resolve_scenario(const std::string& name) {
@@ -46,6 +47,7 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   const sim::Scenario scenario = sim::load_scenario(resolve_scenario(o.scenario));
   sim::RunOptions run;
   run.speed = o.speed;
+  run.pipelined = !o.serial;
   run.video_path = o.video_path;
   run.plot_path = o.plot_path;
   run.trace_path = o.trace_path;
@@ -90,6 +92,9 @@ void add_sim_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run) 
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_flag("--quiet", opts->quiet, "no progress lines");
+  sub->add_flag("--serial", opts->serial,
+                "one thread, zero capture-to-servo latency (default: vision on a second thread, "
+                "each measurement acts one camera period after capture)");
   sub->callback([&g, &run, opts] { run = [&g, opts] { return run_sim(g, *opts); }; });
 }
 

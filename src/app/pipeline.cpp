@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 
 #include <fmt/format.h>
 
@@ -30,8 +32,6 @@ Pipeline::Pipeline(const DaemonParams& params, PipelineDevices devices, guider::
   servo_period_ = core::from_seconds(1.0 / (s != nullptr && s->rate_hz > 0 ? s->rate_hz : 100.0));
   range_period_ = core::from_seconds(1.0 / (r != nullptr && r->rate_hz > 0 ? r->rate_hz : 20.0));
 }
-
-Pipeline::~Pipeline() { stop_threads(); }
 
 bool Pipeline::bring_up(std::string& error) {
   // Order: sensors first, motors last, so a failure never leaves them energised.
@@ -79,7 +79,10 @@ void Pipeline::drain_commands() {
 void Pipeline::process_frame(hal::Frame& frame) {
   drain_commands();
   (void)to_vision_.read(vision_servo_report_);
-  const guider::VisionOutput out = vision_.process(frame, vision_servo_report_, dev_.clock.now());
+  publish_vision(frame, vision_.process(frame, vision_servo_report_, dev_.clock.now()));
+}
+
+void Pipeline::publish_vision(const hal::Frame& frame, const guider::VisionOutput& out) {
   to_servo_.publish(out);
   vision_status_.publish(out);
   vision_latency_.record(out.processed - frame.stamp);
@@ -137,6 +140,79 @@ guider::ServoOutput Pipeline::servo_tick(core::Timestamp now) {
 
 // --------------------------------------------------------------- stepped --
 
+/// One frame at a time on a helper thread: start() hands a frame over,
+/// finish() waits for its output. Only the helper touches the vision worker
+/// between the two.
+class Pipeline::SteppedVision {
+ public:
+  explicit SteppedVision(guider::VisionWorker& vision) : vision_(vision), thread_([this] { loop(); }) {}
+  SteppedVision(const SteppedVision&) = delete;
+  SteppedVision& operator=(const SteppedVision&) = delete;
+  ~SteppedVision() {
+    {
+      const std::lock_guard lock(m_);
+      quit_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+
+  [[nodiscard]] bool busy() const noexcept { return busy_; }
+  void start(hal::Frame&& frame, const guider::ServoReport& report, core::Timestamp now) {
+    {
+      const std::lock_guard lock(m_);
+      frame_ = std::move(frame);
+      report_ = report;
+      now_ = now;
+      job_ = true;
+    }
+    busy_ = true;
+    cv_.notify_all();
+  }
+  /// Waits for the frame started last; returns it and its output.
+  const guider::VisionOutput& finish(hal::Frame& frame) {
+    std::unique_lock lock(m_);
+    cv_.wait(lock, [this] { return !job_; });
+    busy_ = false;
+    frame = frame_;
+    return out_;
+  }
+
+ private:
+  void loop() {
+    std::unique_lock lock(m_);
+    for (;;) {
+      cv_.wait(lock, [this] { return job_ || quit_; });
+      if (quit_) return;
+      lock.unlock();
+      // frame_/report_/now_ are not written while job_ is set.
+      guider::VisionOutput out = vision_.process(frame_, report_, now_);
+      lock.lock();
+      out_ = out;
+      job_ = false;
+      cv_.notify_all();
+    }
+  }
+
+  guider::VisionWorker& vision_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool job_ = false, quit_ = false;
+  bool busy_ = false;  ///< caller's side: started and not yet finished
+  hal::Frame frame_;
+  guider::ServoReport report_{};
+  core::Timestamp now_{};
+  guider::VisionOutput out_{};
+  std::thread thread_;  // last: starts after the members it uses exist
+};
+
+Pipeline::~Pipeline() { stop_threads(); }
+
+void Pipeline::set_pipelined_vision(bool on) {
+  if (on && !stepped_) stepped_ = std::make_unique<SteppedVision>(vision_);
+  if (!on) stepped_.reset();
+}
+
 StepResult Pipeline::step() {
   if (!step_schedule_) {
     step_schedule_.emplace(servo_period_, dev_.clock.now());
@@ -152,15 +228,35 @@ StepResult Pipeline::step() {
     next_range_ += range_period_;
     if (next_range_ <= now) next_range_ = now + range_period_;
   }
+  const auto report = [&r](const hal::Frame& f) {
+    r.frame = true;
+    r.image = f.image;
+    r.frame_seq = f.seq;
+    r.capture = f.stamp;
+  };
   if (auto frame = dev_.camera.grab(core::Duration{0})) {
     counters_.frames_captured.fetch_add(1, std::memory_order_relaxed);
-    process_frame(*frame);
-    r.frame = true;
-    r.image = frame->image;
-  } else {
+    if (stepped_) {
+      if (stepped_->busy()) {  // the previous frame's output acts from now on
+        hal::Frame previous;
+        guider::VisionOutput out = stepped_->finish(previous);
+        out.processed = now;
+        publish_vision(previous, out);
+        stepped_output_ = out;
+        report(previous);
+      }
+      drain_commands();
+      (void)to_vision_.read(vision_servo_report_);
+      stepped_->start(std::move(*frame), vision_servo_report_, now);
+    } else {
+      process_frame(*frame);
+      stepped_output_ = vision_.last_output();
+      report(*frame);
+    }
+  } else if (!stepped_ || !stepped_->busy()) {
     drain_commands();  // commands still reach the worker between frames
   }
-  r.vision = vision_.last_output();
+  r.vision = stepped_output_;
   r.servo = servo_tick(dev_.clock.now());
   return r;
 }
@@ -349,6 +445,7 @@ PipelineStatus Pipeline::status() {
 
 ShutdownReport Pipeline::shut_down() {
   stop_threads();
+  stepped_.reset();  // a frame still in flight never reaches the servo
   ShutdownReport r;
   const core::Timestamp start = dev_.clock.now();
   const core::Duration timeout = std::chrono::milliseconds(params_.shutdown_timeout_ms);

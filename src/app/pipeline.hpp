@@ -32,6 +32,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
@@ -106,8 +107,10 @@ struct PipelineStatus {
 };
 
 struct StepResult {
-  bool frame = false;             ///< a frame was processed this step
+  bool frame = false;             ///< a frame's vision output reached the servo this step
   cv::Mat image;                  ///< that frame (shared, not copied), for annotation
+  std::uint64_t frame_seq = 0;    ///< its sequence number
+  core::Timestamp capture{};      ///< its capture stamp
   guider::VisionOutput vision{};  ///< latest (new when `frame`)
   guider::ServoOutput servo{};
 };
@@ -159,6 +162,16 @@ class Pipeline {
   /// the range sensors when due, processes a frame if the camera has one,
   /// runs the servo stage and commands the drive.
   StepResult step();
+  /// Stepped mode, before the first step(): process each frame on a helper
+  /// thread while the caller goes on stepping (and, in a simulator, renders
+  /// the next frame: both cores busy). The output of frame k reaches the
+  /// servo at the step that grabs frame k+1, before that frame is processed,
+  /// so every measurement acts one camera period after its capture (a real
+  /// camera-to-vision latency is of that order); without this it acts at
+  /// the step that captured it (zero latency). Deterministic either way:
+  /// the hand-over happens at a fixed clock time whatever the wall time, and
+  /// commands and the servo report reach the worker only at frame starts.
+  void set_pipelined_vision(bool on);
   /// The two halves of step(), for a caller that schedules them itself
   /// (a simulator rendering its own frames). Same code the threads run.
   /// process_frame: pending commands, then the vision worker on `frame`.
@@ -199,6 +212,7 @@ class Pipeline {
   void range_loop(core::Duration period);
 
   void drain_commands();
+  void publish_vision(const hal::Frame& frame, const guider::VisionOutput& out);
   void read_ranges();
   void beat(std::size_t thread) noexcept;
 
@@ -227,6 +241,9 @@ class Pipeline {
   FrameObserver observer_;
 
   // Stepped mode.
+  class SteppedVision;                      // the pipelined helper thread
+  std::unique_ptr<SteppedVision> stepped_;  ///< set: pipelined (set_pipelined_vision)
+  guider::VisionOutput stepped_output_{};   ///< the latest output published by step()
   std::optional<core::PeriodicSchedule> step_schedule_;
   core::Timestamp next_range_{};
   core::Duration range_period_{};

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "sim/devices.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -28,11 +29,19 @@ std::optional<hal::Frame> WorldCamera::grab(core::Duration /*timeout*/) {
   next_slot_ = slot + 1;
   plant_.advance_to(time_.now_s());
   hal::Frame f;
+  const auto t0 = std::chrono::steady_clock::now();
   renderer_.render(plant_.pose(), time_.now_s(), f.image);
+  render_wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   f.stamp = time_.clock.now();
   f.seq = ++seq_;
-  last_ = f;
+  captures_[f.seq % kCaptures] = {f.seq, time_.now_s(), plant_.pose()};
   return f;
+}
+
+std::optional<WorldCamera::Capture> WorldCamera::capture(std::uint64_t seq) const {
+  const Capture& c = captures_[seq % kCaptures];
+  if (c.seq != seq || seq == 0) return std::nullopt;
+  return c;
 }
 
 hal::Status PlantDrive::activate() {

@@ -262,6 +262,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   // The daemon's guider, built exactly as `followd run` builds it.
   app::GuiderStack guider(config, {cam, drive, &range, clock});
   app::Pipeline& pipeline = guider.pipeline();
+  pipeline.set_pipelined_vision(options.pipelined);
   std::string error;
   if (!pipeline.bring_up(error)) throw std::runtime_error("sim: " + error);
 
@@ -300,10 +301,13 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   const auto wall_start = std::chrono::steady_clock::now();
   const std::clock_t cpu_start = std::clock();
   int last_lost = 0;
+  double step_wall_s = 0.0, search_wall_s = 0.0;
   double prev_t = 0.0, next_sample = 0.0, next_progress = 10.0;
   std::string state = "IDLE";
   while (time.now_s() < world.duration_s()) {
+    const auto step_start = std::chrono::steady_clock::now();
     const app::StepResult step = pipeline.step();  // advances the clock one servo period
+    step_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
     const double t = time.now_s();
     plant.advance_to(t);  // the pose the metrics see is the pose at the clock
     state = std::string(guider::to_string(step.vision.state));
@@ -321,24 +325,34 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     const Vec2 robot_xy{plant.pose().x_m, plant.pose().y_m};
     const PersonState ts = world.person(target, t);
     const double distance = std::hypot(ts.position.x - cam_xy.x, ts.position.y - cam_xy.y);
-    if (step.frame) {
+    const std::optional<WorldCamera::Capture> shot = step.frame ? cam.capture(step.frame_seq) : std::nullopt;
+    if (shot) {
+      // Ground truth where and when the frame was captured: with pipelined
+      // vision its output arrives one frame later.
+      search_wall_s += 1e-3 * step.vision.search_ms;
+      const double tc = shot->t_s;
+      const CameraPose cpose = camera_pose(camera, shot->robot);
       std::vector<std::optional<core::Box>> others;
       for (std::size_t i = 0; i < world.person_count(); ++i)
-        if (i != target) others.push_back(person_box(camera, pose, scenario.people[i], world.person(i, t)));
-      const auto tbox = person_box(camera, pose, scenario.people[target], ts);
-      const double visibility = person_visibility(camera, pose, world, target, t);
-      rec.frame(t, step.vision, tbox, others, visibility);
+        if (i != target) others.push_back(person_box(camera, cpose, scenario.people[i], world.person(i, tc)));
+      const PersonState tsc = world.person(target, tc);
+      const auto tbox = person_box(camera, cpose, scenario.people[target], tsc);
+      const double visibility = person_visibility(camera, cpose, world, target, tc);
+      const double distance_c =
+          std::hypot(tsc.position.x - cpose.position.x, tsc.position.y - cpose.position.y);
+      rec.frame(tc, step.vision, tbox, others, visibility);
       if (trace.is_open()) {
         const core::Measurement& m = step.vision.measurement;
         const nlohmann::json line = {
-            {"t_s", t},
+            {"t_s", tc},
+            {"acted_s", t},
             {"state", state},
             {"box",
              box_json(m.state != core::TargetState::kNone ? std::optional<core::Box>(m.box) : std::nullopt)},
             {"peak", m.peak},
             {"truth", box_json(tbox)},
             {"visible", visibility},
-            {"distance_m", distance},
+            {"distance_m", distance_c},
             {"v", step.servo.twist.linear_m_s},
             {"w", step.servo.twist.angular_rad_s},
             {"stop_reason",
@@ -360,8 +374,8 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
                    m.state == core::TargetState::kTracking ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255),
                    2);
         cv::putText(img,
-                    fmt::format("t {:.1f} s  {}  {}  d {:.2f} m", t, state,
-                                step.servo.stop_reason != nullptr ? step.servo.stop_reason : "", distance),
+                    fmt::format("t {:.2f} s  {}  {}  d {:.2f} m", tc, state,
+                                step.servo.stop_reason != nullptr ? step.servo.stop_reason : "", distance_c),
                     {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 2);
         video.write(img);
       }
@@ -400,6 +414,13 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   result.metrics["transitions"] = transitions;
   // Process CPU time (all threads): the machine is shared, so wall time alone misleads.
   result.metrics["cpu_seconds"] = cpu_s;
+  result.metrics["vision_latency"] = options.pipelined ? "one frame" : "zero";
+  // Where the wall time went: rendering, the guider (vision worker, servo,
+  // devices), and the rest (ground truth, trace, video, plot samples).
+  result.metrics["time_split_s"] = {{"render", cam.render_wall_s()},
+                                    {"guider", step_wall_s - cam.render_wall_s()},
+                                    {"redetect", search_wall_s},
+                                    {"other", wall_s - step_wall_s}};
   if (!options.plot_path.empty()) write_plot(options.plot_path, world, result.paths);
   return result;
 }

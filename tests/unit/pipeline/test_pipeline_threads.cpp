@@ -12,6 +12,7 @@
 #include "fake_camera.hpp"
 #include "guider/servo_law.hpp"
 #include "hal/sim/sim_drive.hpp"
+#include "hal/sim/stepped_clock.hpp"
 
 namespace followd::app {
 namespace {
@@ -121,6 +122,56 @@ TEST(PipelineThreads, refused_command_changes_nothing) {
   for (int i = 0; i < 20; ++i) (void)rig.pipeline.step();
   EXPECT_EQ(rig.pipeline.status().vision.state, guider::State::kIdle);
   (void)rig.pipeline.shut_down();
+}
+
+// Stepped mode, serial or pipelined (set_pipelined_vision): the frames of a
+// 30 ms camera with a scripted tracker; returns one record per frame.
+std::vector<FrameRecord> stepped_records(bool pipelined) {
+  hal::sim::SteppedClock clock;
+  testing::FakeCamera camera{clock, 12, milliseconds(30)};
+  hal::sim::SimDrive drive{clock};
+  guider::testing::FakeTracker tracker;
+  for (int i = 1; i <= 12; ++i)  // a box moving 5 px a frame, so frames are told apart by it
+    tracker.script.push_back({{60.0 + 5.0 * i, 30, 20, 50}, 0.9, 12.0, false});
+  guider::testing::FakeLaw law;
+  guider::GuiderParams gp;
+  core::CameraParams cam;
+  guider::VisionWorker vision{gp, cam, guider::VisionParts{tracker}};
+  guider::ServoStage stage{gp, law};
+  DaemonParams dp;
+  Pipeline pipeline{dp, {camera, drive, nullptr, clock}, vision, stage};
+  pipeline.set_pipelined_vision(pipelined);
+  std::string error;
+  EXPECT_TRUE(pipeline.bring_up(error)) << error;
+  EXPECT_EQ(pipeline.command({guider::CommandKind::kStart, true, {60, 30, 20, 50}}), nullptr);
+  std::vector<FrameRecord> out;
+  for (int i = 0; i < 50; ++i) {  // 50 servo periods of 10 ms: all 12 frames (0..330 ms) and more
+    (void)pipeline.step();
+    FrameRecord r;
+    while (pipeline.pop_record(r)) out.push_back(r);
+  }
+  (void)pipeline.shut_down();
+  return out;
+}
+
+TEST(PipelineThreads, pipelined_stepping_gives_the_same_measurements_one_frame_later) {
+  const std::vector<FrameRecord> serial = stepped_records(false);
+  const std::vector<FrameRecord> pipelined = stepped_records(true);
+  // Serial: all 12 frames, each acted on at the step that grabbed it (frame 0
+  // is due at activation, grabbed at the first step 10 ms later; the others
+  // fall on a step). Pipelined: frame k acts at the step that grabs frame
+  // k+1; the last frame has no successor, so it never reaches the servo.
+  ASSERT_EQ(serial.size(), 12u);
+  ASSERT_EQ(pipelined.size(), 11u);
+  for (std::size_t k = 0; k < pipelined.size(); ++k) {
+    EXPECT_EQ(serial[k].frame_seq, pipelined[k].frame_seq);
+    EXPECT_EQ(serial[k].capture, pipelined[k].capture);
+    EXPECT_EQ(serial[k].command - serial[k].capture, core::Duration(milliseconds(k == 0 ? 10 : 0)))
+        << "frame " << k;
+    EXPECT_EQ(pipelined[k].command, serial[k + 1].command) << "frame " << k;
+    EXPECT_EQ(serial[k].state, pipelined[k].state);
+    EXPECT_EQ(serial[k].measurement.box.x_px, pipelined[k].measurement.box.x_px) << "frame " << k;
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // unchanged against it: a camera that renders the robot's view, a drive that
 // moves the plant, ultrasonic sensors that ray-cast. All use the simulation
 // clock (a SteppedClock) for time stamps.
+#include <array>
 #include <cstdint>
 #include <optional>
 
@@ -38,8 +39,18 @@ class WorldCamera final : public hal::Camera {
   hal::Status deactivate() override;
   std::optional<hal::Frame> grab(core::Duration timeout) override;
   [[nodiscard]] std::uint64_t dropped_frames() const override { return 0; }
-  /// The last frame rendered (for video and overlays); shares the pixels.
-  [[nodiscard]] const hal::Frame& last_frame() const noexcept { return last_; }
+  /// Wall time spent rendering so far (for the run's time budget).
+  [[nodiscard]] double render_wall_s() const noexcept { return render_wall_s_; }
+
+  /// Where and when a frame was rendered: the ground truth of a frame whose
+  /// vision output arrives later (pipelined stepping) is evaluated there.
+  struct Capture {
+    std::uint64_t seq = 0;
+    double t_s = 0.0;
+    Pose2 robot;
+  };
+  /// One of the last kCaptures frames by sequence number (nullopt: older).
+  [[nodiscard]] std::optional<Capture> capture(std::uint64_t seq) const;
 
  private:
   Renderer& renderer_;
@@ -48,8 +59,10 @@ class WorldCamera final : public hal::Camera {
   double rate_hz_;
   core::Timestamp first_due_{};
   std::uint64_t next_slot_ = 0;  ///< the next frame slot not yet delivered
-  hal::Frame last_;
   std::uint64_t seq_ = 0;
+  static constexpr std::size_t kCaptures = 8;
+  std::array<Capture, kCaptures> captures_{};
+  double render_wall_s_ = 0.0;
   bool active_ = false;
 };
 

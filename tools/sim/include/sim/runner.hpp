@@ -21,7 +21,11 @@
 namespace followd::sim {
 
 struct RunOptions {
-  double speed = 0.0;      ///< 0: as fast as possible; 1: real time; x: x times real time
+  double speed = 0.0;  ///< 0: as fast as possible; 1: real time; x: x times real time
+  /// Vision on a second thread while the next frame renders: each
+  /// measurement reaches the servo one camera period after capture (see
+  /// app::Pipeline::set_pipelined_vision). false: zero latency, one thread.
+  bool pipelined = true;
   std::string video_path;  ///< camera video with overlays (empty: none)
   std::string plot_path;   ///< top-down PNG of the trajectories (empty: none)
   /// One JSON line per frame: time, state, the guider's box, the target's
