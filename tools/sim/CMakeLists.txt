@@ -3,7 +3,7 @@
 # plant, HAL device adapters, metrics and plots (used by `followd sim` and
 # tests/integration/sim).
 followd_library(simworld
-  SOURCES scenario.cpp world.cpp textures.cpp renderer.cpp plant.cpp devices.cpp runner.cpp
+  SOURCES scenario.cpp world.cpp textures.cpp renderer.cpp plant.cpp devices.cpp metrics.cpp runner.cpp
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/include
   PUBLIC_LIBS followd::app followd::core followd::hal followd::hal_sim followd::servo opencv_core opencv_imgproc
               nlohmann_json::nlohmann_json

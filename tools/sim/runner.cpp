@@ -18,193 +18,10 @@
 #include "app/guider_stack.hpp"
 #include "hal/sim/range_sensor.hpp"
 #include "hal/sim/stepped_clock.hpp"
+#include "sim/metrics.hpp"
 
 namespace followd::sim {
 namespace {
-
-// Ground-truth thresholds (documented in the README's Simulator section).
-constexpr double kOnTargetIou = 0.3;      // tracking box counts as the target
-constexpr double kOffTargetIou = 0.1;     // below this it is not the target
-constexpr double kInView = 0.3;           // visible body fraction counted as "in view"
-constexpr double kOutOfView = 0.15;       // below this an out-of-view event starts
-constexpr double kBackInView = 0.5;       // above this the person is back
-constexpr double kReturnWindow_s = 5.0;   // goal: comebacks within 5 s must be recovered
-constexpr double kRecoverWindow_s = 5.0;  // after coming back, tracking on target within this
-constexpr double kCollision_m = 0.3;      // clearance from the robot centre under this = contact
-constexpr double kRest_m_s = 0.02;        // body speed under this counts as standing still,
-constexpr double kRest_rad_s = 0.05;      // with the turn rate under this
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(
-      std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
-  return v[i];
-}
-
-struct OutOfViewEvent {
-  double start_s = 0.0;
-  double back_s = -1.0;       ///< when visible again (-1: never)
-  double recovered_s = -1.0;  ///< when tracked on target again after back_s (-1: not)
-};
-
-/// Accumulates everything the metrics JSON reports.
-class Recorder {
- public:
-  Recorder(double follow_m, double band_m) : follow_m_(follow_m), band_m_(band_m) {}
-
-  void tick(double t, const Pose2& robot, Vec2 camera, Vec2 target, double obstacle_clear,
-            double people_clear, double body_speed, double dt) {
-    const double d = std::hypot(target.x - camera.x, target.y - camera.y);
-    distances_.push_back(d);
-    if (std::abs(d - follow_m_) <= band_m_) ++in_band_;
-    ++ticks_;
-    min_obstacle_ = std::min(min_obstacle_, obstacle_clear);
-    min_people_ = std::min(min_people_, people_clear);
-    const bool contact = std::min(obstacle_clear, people_clear) < kCollision_m;
-    if (contact && !in_contact_) ++collisions_;
-    in_contact_ = contact;
-    if (have_prev_) {
-      path_m_ += std::hypot(robot.x_m - prev_.x_m, robot.y_m - prev_.y_m);
-      const double accel = (body_speed - prev_speed_) / dt;
-      peak_accel_ = std::max(peak_accel_, std::abs(accel));
-      if (have_accel_) peak_jerk_ = std::max(peak_jerk_, std::abs(accel - prev_accel_) / dt);
-      prev_accel_ = accel;
-      have_accel_ = true;
-    }
-    prev_ = robot;
-    prev_speed_ = body_speed;
-    have_prev_ = true;
-    (void)t;
-  }
-
-  /// One camera frame: ground truth against what the guider concluded.
-  void frame(double t, const guider::VisionOutput& v, const std::optional<core::Box>& target_box,
-             const std::vector<std::optional<core::Box>>& other_boxes, double visibility) {
-    ++frames_;
-    ++state_frames_[std::string(guider::to_string(v.state))];
-    if (visibility >= kInView) ++in_view_frames_;
-    min_visibility_ = std::min(min_visibility_, visibility);
-    const core::Measurement& m = v.measurement;
-    // Following = FOLLOW with a tracking measurement: what the servo steers by.
-    const bool tracking = v.state == guider::State::kFollow && m.state == core::TargetState::kTracking;
-    const double iou_target = target_box ? core::iou(m.box, *target_box) : 0.0;
-    double iou_other = 0.0;
-    for (const auto& b : other_boxes)
-      if (b) iou_other = std::max(iou_other, core::iou(m.box, *b));
-    const bool on_target = tracking && iou_target >= kOnTargetIou;
-    if (tracking) {
-      ++tracking_frames_;
-      if (on_target) ++on_target_frames_;
-      if (iou_target < kOffTargetIou) {
-        ++off_target_frames_;
-        if (iou_other >= kOnTargetIou) ++distractor_frames_;
-      }
-    }
-    // Lost / recovered: the guider leaving FOLLOW for anything but a stop by the operator.
-    if (prev_tracking_ && !tracking) {
-      ++lost_events_;
-      awaiting_recovery_ = true;
-    }
-    if (awaiting_recovery_ && on_target) {
-      ++recovered_events_;
-      awaiting_recovery_ = false;
-    }
-    prev_tracking_ = tracking;
-    // Ground-truth out-of-view events.
-    if (!out_of_view_ && visibility < kOutOfView && frames_ > 15) {
-      out_of_view_ = true;
-      events_.push_back({t, -1.0, -1.0});
-    } else if (out_of_view_) {
-      OutOfViewEvent& e = events_.back();
-      if (e.back_s < 0.0 && visibility >= kBackInView) e.back_s = t;
-      if (e.back_s >= 0.0 && e.recovered_s < 0.0 && on_target) e.recovered_s = t;
-      // The event closes once recovered, or when the recovery window has passed.
-      if (e.back_s >= 0.0 && (e.recovered_s >= 0.0 || t - e.back_s > kRecoverWindow_s)) out_of_view_ = false;
-    }
-  }
-
-  /// The robot's body speeds at the end and how long it has been at rest
-  /// (neither driving nor turning).
-  void still(double t, double linear_m_s, double angular_rad_s) {
-    final_speed_ = linear_m_s;
-    final_turn_ = angular_rad_s;
-    if (std::abs(linear_m_s) > kRest_m_s || std::abs(angular_rad_s) > kRest_rad_s) moving_until_ = t;
-  }
-
-  [[nodiscard]] nlohmann::json json(double sim_s, double wall_s) const {
-    double sum = 0.0;
-    for (double d : distances_) sum += d;
-    nlohmann::json events = nlohmann::json::array();
-    int short_events = 0, short_recovered = 0;
-    for (const auto& e : events_) {
-      const double away = e.back_s >= 0.0 ? e.back_s - e.start_s : -1.0;
-      const bool short_one = away >= 0.0 && away <= kReturnWindow_s;
-      const bool recovered = e.recovered_s >= 0.0;
-      short_events += short_one ? 1 : 0;
-      short_recovered += short_one && recovered ? 1 : 0;
-      events.push_back({{"start_s", e.start_s},
-                        {"out_of_view_s", away},
-                        {"recovered", recovered},
-                        {"recovery_s", recovered ? e.recovered_s - e.back_s : -1.0}});
-    }
-    const auto frac = [](std::size_t a, std::size_t b) {
-      return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : 0.0;
-    };
-    return {
-        {"within_band", frac(in_band_, ticks_)},
-        {"band_m", {follow_m_ - band_m_, follow_m_ + band_m_}},
-        {"collisions", collisions_},
-        {"distractor_frames", distractor_frames_},
-        {"off_target_frames", off_target_frames_},
-        {"tracking_frames", tracking_frames_},
-        {"on_target_frames", on_target_frames_},
-        {"frames", frames_},
-        {"in_view", frac(in_view_frames_, frames_)},
-        {"min_target_visibility", min_visibility_},
-        {"lost_events", lost_events_},
-        {"recovered_events", recovered_events_},
-        {"out_of_view_events", events},
-        {"short_out_of_view_events", short_events},
-        {"short_out_of_view_recovered", short_recovered},
-        {"distance_mean_m", distances_.empty() ? 0.0 : sum / static_cast<double>(distances_.size())},
-        {"distance_p95_m", percentile(distances_, 0.95)},
-        {"distance_max_m", percentile(distances_, 1.0)},
-        {"min_clearance_obstacles_m", min_obstacle_},
-        {"min_clearance_people_m", min_people_},
-        {"peak_accel_m_s2", peak_accel_},
-        {"peak_jerk_m_s3", peak_jerk_},
-        {"path_m", path_m_},
-        {"frames_by_state", state_frames_},
-        {"final_speed_m_s", final_speed_},
-        {"final_turn_rad_s", final_turn_},
-        {"at_rest_for_s", sim_s - moving_until_},
-        {"sim_seconds", sim_s},
-        {"wall_seconds", wall_s},
-        {"speedup", wall_s > 0.0 ? sim_s / wall_s : 0.0},
-    };
-  }
-
-  [[nodiscard]] int lost_events() const noexcept { return lost_events_; }
-
- private:
-  double follow_m_, band_m_;
-  std::vector<double> distances_;
-  std::size_t ticks_ = 0, in_band_ = 0;
-  std::size_t frames_ = 0, in_view_frames_ = 0, tracking_frames_ = 0, on_target_frames_ = 0;
-  std::size_t off_target_frames_ = 0, distractor_frames_ = 0;
-  int lost_events_ = 0, recovered_events_ = 0, collisions_ = 0;
-  bool prev_tracking_ = false, awaiting_recovery_ = false, in_contact_ = false, out_of_view_ = false;
-  std::vector<OutOfViewEvent> events_;
-  std::map<std::string, std::size_t> state_frames_;
-  double final_speed_ = 0.0, final_turn_ = 0.0, moving_until_ = 0.0, min_visibility_ = 1.0;
-  double min_obstacle_ = std::numeric_limits<double>::infinity();
-  double min_people_ = std::numeric_limits<double>::infinity();
-  double peak_accel_ = 0.0, peak_jerk_ = 0.0, path_m_ = 0.0;
-  Pose2 prev_;
-  double prev_speed_ = 0.0, prev_accel_ = 0.0;
-  bool have_prev_ = false, have_accel_ = false;
-};
 
 void draw_box(cv::Mat& img, const core::Box& b, const cv::Scalar& colour, int thickness) {
   cv::rectangle(img, cv::Rect2d(b.x_px, b.y_px, b.w_px, b.h_px), colour, thickness);
@@ -294,7 +111,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     return b ? nlohmann::json{b->x_px, b->y_px, b->w_px, b->h_px} : nlohmann::json(nullptr);
   };
 
-  Recorder rec(config.servo.follow_distance_m, config.servo.follow_band_m);
+  Metrics rec(config.servo.follow_distance_m, config.servo.follow_band_m);
   RunResult result;
   result.paths.others.resize(world.person_count() - 1);
   nlohmann::json transitions = nlohmann::json::array();
@@ -383,7 +200,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     const core::WheelCommand w = plant.wheel_speed();
     const double body_speed = 0.5 * robot.wheel_radius_m * (w.left_rad_s + w.right_rad_s);
     const double body_turn = robot.wheel_radius_m * (w.right_rad_s - w.left_rad_s) / robot.track_width_m;
-    rec.tick(t, plant.pose(), cam_xy, ts.position, world.obstacle_clearance_m(robot_xy),
+    rec.tick(plant.pose(), cam_xy, ts.position, world.obstacle_clearance_m(robot_xy),
              world.people_clearance_m(robot_xy, t), body_speed, std::max(t - prev_t, 1e-6));
     rec.still(t, body_speed, body_turn);
     prev_t = t;

@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: Apache-2.0
+// sim::Metrics on scripted inputs: the counts the closed-loop tests assert
+// on (collisions, distractor frames, lost/recovered, band) do count what they
+// claim, so a scenario assertion on them can fail.
+#include <gtest/gtest.h>
+
+#include "core/camera_model.hpp"
+#include "sim/metrics.hpp"
+#include "sim/plant.hpp"
+#include "sim/world.hpp"
+
+namespace followd::sim {
+namespace {
+
+guider::VisionOutput following(const core::Box& box) {
+  guider::VisionOutput v;
+  v.state = guider::State::kFollow;
+  v.measurement.state = core::TargetState::kTracking;
+  v.measurement.box = box;
+  return v;
+}
+
+guider::VisionOutput lost() {
+  guider::VisionOutput v;
+  v.state = guider::State::kLost;
+  return v;
+}
+
+TEST(SimMetrics, robot_driven_into_a_standing_person_counts_one_collision) {
+  // A person stands 2 m ahead; the plant is driven straight at 0.5 m/s for
+  // 10 s (5 m): through the person and out the other side, one contact.
+  Scenario sc;
+  sc.name = "collide";
+  PersonSpec p;
+  p.role = "target";
+  p.waypoints = {{2.0, 0.0, 0.35, 0.0}};
+  sc.people.push_back(p);
+  sc.robot.slip_noise = 0.0;
+  const World world(sc);
+  const core::RobotParams geometry;
+  DiffDrivePlant plant(sc.robot, geometry, 1);
+  const double wheel = 0.5 / geometry.wheel_radius_m;  // 0.5 m/s
+  plant.command({wheel, wheel});
+  Metrics m(2.0, 0.5);
+  const double dt = 0.01;
+  for (int i = 1; i <= 1000; ++i) {  // 10 s: 5 m, past the person at 2 m
+    const double t = i * dt;
+    plant.advance_to(t);
+    const Vec2 xy{plant.pose().x_m, plant.pose().y_m};
+    m.tick(plant.pose(), xy, world.person(0, t).position, world.obstacle_clearance_m(xy),
+           world.people_clearance_m(xy, t), 0.5, dt);
+  }
+  const nlohmann::json j = m.json(10.0, 1.0);
+  ASSERT_GT(plant.pose().x_m, 3.0);  // it did drive through
+  EXPECT_EQ(j["collisions"].get<int>(), 1);
+  EXPECT_LT(j["min_clearance_people_m"].get<double>(), kCollision_m);
+}
+
+TEST(SimMetrics, clearance_above_the_contact_distance_is_no_collision) {
+  Metrics m(2.0, 0.5);
+  for (int i = 0; i < 100; ++i) m.tick({}, {0, 0}, {2, 0}, 5.0, kCollision_m + 0.01, 0.0, 0.01);
+  EXPECT_EQ(m.json(1.0, 1.0)["collisions"].get<int>(), 0);
+}
+
+TEST(SimMetrics, following_a_distractor_counts_distractor_frames) {
+  // The target stands left, a stranger right; the guider's box sits on the
+  // stranger for 10 frames, then on the target for 5.
+  const core::Box target{100, 100, 50, 150}, stranger{400, 100, 50, 150};
+  Metrics m(2.0, 0.5);
+  for (int i = 0; i < 10; ++i) m.frame(i / 30.0, following(stranger), target, {stranger}, 1.0);
+  for (int i = 10; i < 15; ++i) m.frame(i / 30.0, following(target), target, {stranger}, 1.0);
+  const nlohmann::json j = m.json(0.5, 1.0);
+  EXPECT_EQ(j["distractor_frames"].get<int>(), 10);
+  EXPECT_EQ(j["off_target_frames"].get<int>(), 10);
+  EXPECT_EQ(j["on_target_frames"].get<int>(), 5);
+  EXPECT_EQ(j["tracking_frames"].get<int>(), 15);
+}
+
+TEST(SimMetrics, a_box_on_nobody_is_off_target_but_not_a_distractor) {
+  const core::Box target{100, 100, 50, 150}, stranger{400, 100, 50, 150}, wall{250, 0, 60, 60};
+  Metrics m(2.0, 0.5);
+  for (int i = 0; i < 4; ++i) m.frame(i / 30.0, following(wall), target, {stranger}, 1.0);
+  const nlohmann::json j = m.json(0.2, 1.0);
+  EXPECT_EQ(j["off_target_frames"].get<int>(), 4);
+  EXPECT_EQ(j["distractor_frames"].get<int>(), 0);
+}
+
+TEST(SimMetrics, leaving_follow_is_a_lost_event_and_back_on_target_a_recovery) {
+  const core::Box target{100, 100, 50, 150};
+  Metrics m(2.0, 0.5);
+  int f = 0;
+  for (; f < 20; ++f) m.frame(f / 30.0, following(target), target, {}, 1.0);
+  for (; f < 30; ++f) m.frame(f / 30.0, lost(), target, {}, 1.0);
+  EXPECT_EQ(m.lost_events(), 1);
+  EXPECT_EQ(m.json(1.0, 1.0)["recovered_events"].get<int>(), 0);
+  for (; f < 40; ++f) m.frame(f / 30.0, following(target), target, {}, 1.0);
+  for (; f < 50; ++f) m.frame(f / 30.0, lost(), target, {}, 1.0);  // lost again, not recovered
+  const nlohmann::json j = m.json(2.0, 1.0);
+  EXPECT_EQ(j["lost_events"].get<int>(), 2);
+  EXPECT_EQ(j["recovered_events"].get<int>(), 1);
+}
+
+TEST(SimMetrics, out_of_view_event_recovered_only_if_tracked_after_coming_back) {
+  const core::Box target{100, 100, 50, 150};
+  Metrics m(2.0, 0.5);
+  int f = 0;
+  const auto at = [&] { return f / 30.0; };
+  for (; f < 30; ++f) m.frame(at(), following(target), target, {}, 1.0);  // 1 s in view
+  for (; f < 90; ++f) m.frame(at(), lost(), std::nullopt, {}, 0.0);        // 2 s out of view
+  for (; f < 120; ++f) m.frame(at(), lost(), target, {}, 1.0);             // back, not yet tracked
+  for (; f < 150; ++f) m.frame(at(), following(target), target, {}, 1.0);  // re-acquired 1 s later
+  const nlohmann::json j = m.json(5.0, 1.0);
+  ASSERT_EQ(j["out_of_view_events"].size(), 1u);
+  const nlohmann::json& e = j["out_of_view_events"][0];
+  EXPECT_NEAR(e["out_of_view_s"].get<double>(), 2.0, 0.05);
+  EXPECT_TRUE(e["recovered"].get<bool>());
+  EXPECT_NEAR(e["recovery_s"].get<double>(), 1.0, 0.05);
+  EXPECT_EQ(j["short_out_of_view_events"].get<int>(), 1);
+  EXPECT_EQ(j["short_out_of_view_recovered"].get<int>(), 1);
+}
+
+TEST(SimMetrics, within_band_is_the_fraction_of_ticks_inside_follow_plus_minus_band) {
+  // Distances 1.0, 1.6, 2.0, 2.4, 3.0 from a 2 +- 0.5 m band: 3 of 5 inside.
+  Metrics m(2.0, 0.5);
+  for (double d : {1.0, 1.6, 2.0, 2.4, 3.0}) m.tick({}, {0, 0}, {d, 0}, 5.0, 5.0, 0.0, 0.01);
+  EXPECT_DOUBLE_EQ(m.json(0.05, 1.0)["within_band"].get<double>(), 0.6);
+}
+
+}  // namespace
+}  // namespace followd::sim
