@@ -6,8 +6,6 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
-#include <limits>
-#include <map>
 #include <thread>
 
 #include <fmt/format.h>

@@ -32,11 +32,8 @@ class FixedRange final : public hal::RangeSensor {
   double range_m = 3.0;
 };
 
-struct Rig {
-  hal::MonotonicSystemClock clock;
-  testing::FakeCamera camera{clock, 100000, milliseconds(5)};  // 200 FPS: stresses the ring
-  hal::sim::SimDrive drive{clock};
-  FixedRange range;
+/// The guider's stages on fakes.
+struct FakeGuider {
   guider::testing::FakeTracker tracker;
   guider::testing::FakeLaw law;
   guider::GuiderParams gp;
@@ -44,7 +41,15 @@ struct Rig {
   guider::VisionWorker vision{gp, cam, guider::VisionParts{tracker}};
   guider::ServoStage stage{gp, law};
   DaemonParams dp;
-  Pipeline pipeline{dp, {camera, drive, &range, clock}, vision, stage};
+};
+
+struct Rig {
+  hal::MonotonicSystemClock clock;
+  testing::FakeCamera camera{clock, 100000, milliseconds(5)};  // 200 FPS: stresses the ring
+  hal::sim::SimDrive drive{clock};
+  FixedRange range;
+  FakeGuider g;
+  Pipeline pipeline{g.dp, {camera, drive, &range, clock}, g.vision, g.stage};
 };
 
 template <class Pred>
@@ -62,7 +67,7 @@ TEST(PipelineThreads, follows_a_started_target_and_shuts_down_to_zero) {
   std::string error;
   ASSERT_TRUE(rig.pipeline.bring_up(error)) << error;
   std::vector<core::RtReport> reports;
-  rig.pipeline.start_threads(rig.dp.threads, /*realtime=*/false, reports);
+  rig.pipeline.start_threads(rig.g.dp.threads, /*realtime=*/false, reports);
   ASSERT_EQ(reports.size(), 4u);
   EXPECT_NE(reports[0].summary.find("fl-capture"), std::string::npos);
 
@@ -104,7 +109,7 @@ TEST(PipelineThreads, stalled_thread_makes_heartbeats_stale) {
   std::string error;
   ASSERT_TRUE(rig.pipeline.bring_up(error)) << error;
   std::vector<core::RtReport> reports;
-  rig.pipeline.start_threads(rig.dp.threads, false, reports);
+  rig.pipeline.start_threads(rig.g.dp.threads, false, reports);
   ASSERT_TRUE(eventually([&] { return rig.pipeline.heartbeats_fresh(rig.clock.now(), milliseconds(200)); }));
   // Judged 1 s in the future with a 200 ms limit, every thread is stale;
   // the first one named is the capture thread (table order).
@@ -130,16 +135,10 @@ std::vector<FrameRecord> stepped_records(bool pipelined) {
   hal::sim::SteppedClock clock;
   testing::FakeCamera camera{clock, 12, milliseconds(30)};
   hal::sim::SimDrive drive{clock};
-  guider::testing::FakeTracker tracker;
+  FakeGuider g;
   for (int i = 1; i <= 12; ++i)  // a box moving 5 px a frame, so frames are told apart by it
-    tracker.script.push_back({{60.0 + 5.0 * i, 30, 20, 50}, 0.9, 12.0, false});
-  guider::testing::FakeLaw law;
-  guider::GuiderParams gp;
-  core::CameraParams cam;
-  guider::VisionWorker vision{gp, cam, guider::VisionParts{tracker}};
-  guider::ServoStage stage{gp, law};
-  DaemonParams dp;
-  Pipeline pipeline{dp, {camera, drive, nullptr, clock}, vision, stage};
+    g.tracker.script.push_back({{60.0 + 5.0 * i, 30, 20, 50}, 0.9, 12.0, false});
+  Pipeline pipeline{g.dp, {camera, drive, nullptr, clock}, g.vision, g.stage};
   pipeline.set_pipelined_vision(pipelined);
   std::string error;
   EXPECT_TRUE(pipeline.bring_up(error)) << error;

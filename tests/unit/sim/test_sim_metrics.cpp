@@ -85,16 +85,22 @@ TEST(SimMetrics, a_box_on_nobody_is_off_target_but_not_a_distractor) {
   EXPECT_EQ(j["distractor_frames"].get<int>(), 0);
 }
 
+/// Feeds frames f..until-1 (30 Hz) with the same guider output and truth.
+void feed(Metrics& m, int& f, int until, const guider::VisionOutput& v, std::optional<core::Box> truth,
+          double visibility) {
+  for (; f < until; ++f) m.frame(f / 30.0, v, truth, {}, visibility);
+}
+
 TEST(SimMetrics, leaving_follow_is_a_lost_event_and_back_on_target_a_recovery) {
   const core::Box target{100, 100, 50, 150};
   Metrics m(2.0, 0.5);
   int f = 0;
-  for (; f < 20; ++f) m.frame(f / 30.0, following(target), target, {}, 1.0);
-  for (; f < 30; ++f) m.frame(f / 30.0, lost(), target, {}, 1.0);
+  feed(m, f, 20, following(target), target, 1.0);
+  feed(m, f, 30, lost(), target, 1.0);
   EXPECT_EQ(m.lost_events(), 1);
   EXPECT_EQ(m.json(1.0, 1.0)["recovered_events"].get<int>(), 0);
-  for (; f < 40; ++f) m.frame(f / 30.0, following(target), target, {}, 1.0);
-  for (; f < 50; ++f) m.frame(f / 30.0, lost(), target, {}, 1.0);  // lost again, not recovered
+  feed(m, f, 40, following(target), target, 1.0);
+  feed(m, f, 50, lost(), target, 1.0);  // lost again, not recovered
   const nlohmann::json j = m.json(2.0, 1.0);
   EXPECT_EQ(j["lost_events"].get<int>(), 2);
   EXPECT_EQ(j["recovered_events"].get<int>(), 1);
@@ -104,11 +110,10 @@ TEST(SimMetrics, out_of_view_event_recovered_only_if_tracked_after_coming_back) 
   const core::Box target{100, 100, 50, 150};
   Metrics m(2.0, 0.5);
   int f = 0;
-  const auto at = [&] { return f / 30.0; };
-  for (; f < 30; ++f) m.frame(at(), following(target), target, {}, 1.0);  // 1 s in view
-  for (; f < 90; ++f) m.frame(at(), lost(), std::nullopt, {}, 0.0);        // 2 s out of view
-  for (; f < 120; ++f) m.frame(at(), lost(), target, {}, 1.0);             // back, not yet tracked
-  for (; f < 150; ++f) m.frame(at(), following(target), target, {}, 1.0);  // re-acquired 1 s later
+  feed(m, f, 30, following(target), target, 1.0);   // 1 s in view
+  feed(m, f, 90, lost(), std::nullopt, 0.0);        // 2 s out of view
+  feed(m, f, 120, lost(), target, 1.0);             // back, not yet tracked
+  feed(m, f, 150, following(target), target, 1.0);  // re-acquired 1 s after coming back
   const nlohmann::json j = m.json(5.0, 1.0);
   ASSERT_EQ(j["out_of_view_events"].size(), 1u);
   const nlohmann::json& e = j["out_of_view_events"][0];
