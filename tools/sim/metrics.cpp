@@ -26,7 +26,12 @@ void Metrics::tick(const Pose2& robot, Vec2 camera, Vec2 target, double obstacle
   min_obstacle_ = std::min(min_obstacle_, obstacle_clear);
   min_people_ = std::min(min_people_, people_clear);
   const bool contact = std::min(obstacle_clear, people_clear) < kCollision_m;
-  if (contact && !in_contact_) ++collisions_;
+  if (contact && !in_contact_) {
+    ++collisions_;
+    // Simulated people walk their waypoints whatever the robot does: a
+    // person walking into a robot standing still is counted apart as well.
+    if (std::abs(body_speed) < kRest_m_s) ++collisions_at_rest_;
+  }
   in_contact_ = contact;
   if (have_prev_) {
     path_m_ += std::hypot(robot.x_m - prev_.x_m, robot.y_m - prev_.y_m);
@@ -115,6 +120,7 @@ nlohmann::json Metrics::json(double sim_s, double wall_s) const {
       {"within_band", frac(in_band_, ticks_)},
       {"band_m", {follow_m_ - band_m_, follow_m_ + band_m_}},
       {"collisions", collisions_},
+      {"collisions_at_rest", collisions_at_rest_},
       {"distractor_frames", distractor_frames_},
       {"off_target_frames", off_target_frames_},
       {"tracking_frames", tracking_frames_},

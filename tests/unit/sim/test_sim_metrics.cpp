@@ -53,7 +53,28 @@ TEST(SimMetrics, robot_driven_into_a_standing_person_counts_one_collision) {
   const nlohmann::json j = m.json(10.0, 1.0);
   ASSERT_GT(plant.pose().x_m, 3.0);  // it did drive through
   EXPECT_EQ(j["collisions"].get<int>(), 1);
+  EXPECT_EQ(j["collisions_at_rest"].get<int>(), 0);  // driven at 0.5 m/s
   EXPECT_LT(j["min_clearance_people_m"].get<double>(), kCollision_m);
+}
+
+TEST(SimMetrics, person_walking_into_a_robot_at_rest_is_a_collision_at_rest) {
+  // The robot stands at the origin; a person walks from 3 m ahead to 3 m
+  // behind along x at 0.5 m/s: one contact, the robot not moving.
+  Scenario sc;
+  PersonSpec p;
+  p.role = "target";
+  p.waypoints = {{3.0, 0.0, 0.5, 0.0}, {-3.0, 0.0, 0.5, 0.0}};
+  sc.people.push_back(p);
+  const World world(sc);
+  Metrics m(2.0, 0.5);
+  for (int i = 1; i <= 1400; ++i) {  // 14 s: the 6 m walk takes 12 s
+    const double t = i * 0.01;
+    m.tick({}, {0, 0}, world.person(0, t).position, world.obstacle_clearance_m({0, 0}),
+           world.people_clearance_m({0, 0}, t), 0.0, 0.01);
+  }
+  const nlohmann::json j = m.json(14.0, 1.0);
+  EXPECT_EQ(j["collisions"].get<int>(), 1);
+  EXPECT_EQ(j["collisions_at_rest"].get<int>(), 1);
 }
 
 TEST(SimMetrics, clearance_above_the_contact_distance_is_no_collision) {

@@ -67,7 +67,7 @@ class Metrics {
   std::size_t ticks_ = 0, in_band_ = 0;
   std::size_t frames_ = 0, in_view_frames_ = 0, tracking_frames_ = 0, on_target_frames_ = 0;
   std::size_t off_target_frames_ = 0, distractor_frames_ = 0;
-  int lost_events_ = 0, recovered_events_ = 0, collisions_ = 0;
+  int lost_events_ = 0, recovered_events_ = 0, collisions_ = 0, collisions_at_rest_ = 0;
   bool prev_tracking_ = false, awaiting_recovery_ = false, in_contact_ = false, out_of_view_ = false;
   std::vector<OutOfViewEvent> events_;
   std::map<std::string, std::size_t> state_frames_;
