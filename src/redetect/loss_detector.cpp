@@ -68,9 +68,13 @@ LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_siz
   // The tracker's own per-frame "lost" is at most one weak frame: a single
   // bad response (motion blur, a passing occluder) must not end the track.
   const bool learnt = level_updates_ > 0;
-  const double rw = learnt ? params_.relative_weak : 0.0;
+  // Relative weakness needs the peak AND the PSR down: a filter that slid
+  // onto the background loses both, while a passer-by or clutter next to the
+  // target raises the side-lobes (PSR falls) with the peak still on it.
+  const bool relatively_weak =
+      learnt && r.peak < params_.relative_weak * peak_level_ && r.psr < params_.relative_weak * psr_level_;
   const bool weak = (params_.count_tracker_flag && r.lost) || r.peak < params_.min_peak ||
-                    r.psr < params_.min_psr || r.peak < rw * peak_level_ || r.psr < rw * psr_level_;
+                    r.psr < params_.min_psr || relatively_weak;
   const bool recovered = !weak && (!learnt || (r.peak >= params_.relative_recover * peak_level_ &&
                                                r.psr >= params_.relative_recover * psr_level_));
   if (weak) {

@@ -6,7 +6,10 @@
 // "Weak" is absolute (min_peak, min_psr) and relative to the running levels
 // of peak and PSR learnt on this target: a filter that slid onto the
 // background usually still answers with a peak well above any absolute
-// floor, but clearly below what it gave on the target. A weak run is ended
+// floor, but clearly below what it gave on the target, and with a low PSR.
+// Relative weakness needs both down: the PSR alone falls whenever something
+// next to the target (a passer-by, clutter) raises the side-lobes while the
+// peak stays on the target, which is no loss. A weak run is ended
 // only by a frame that is back near the levels, so a drift that alternates
 // weak and middling frames is still declared.
 #include <cstdint>

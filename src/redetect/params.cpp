@@ -24,8 +24,8 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
     s.real("max_jump_heights", l.max_jump_heights, {0.0, 10.0}, "heights",
            "centre jump in one frame, in box heights, that declares a loss");
     s.real("relative_weak", l.relative_weak, {0.0, 1.0}, "1",
-           "a frame is also weak when its peak or PSR falls below this fraction of the running level "
-           "learnt on this target (0: absolute thresholds only)");
+           "a frame is also weak when its peak and its PSR both fall below this fraction of their running "
+           "levels learnt on this target (0: absolute thresholds only)");
     s.real("relative_recover", l.relative_recover, {0.0, 2.0}, "1",
            "a run of weak frames ends only on a frame whose peak and PSR reach this fraction of the "
            "levels; frames in between neither end nor extend it");

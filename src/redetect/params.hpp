@@ -19,7 +19,7 @@ struct LossParams {
   double min_inside = 0.5;          ///< box area fraction inside the image below this: lost
   double max_scale_jump = 0.3;      ///< |h/h_prev - 1| above this in one frame: lost
   double max_jump_heights = 1.0;    ///< centre moving more than this many box heights in one frame: lost
-  double relative_weak = 0.6;       ///< also weak: peak or PSR below this x its running level on this target
+  double relative_weak = 0.6;       ///< also weak: peak and PSR both below this x their running levels
   double relative_recover = 0.8;    ///< a weak run ends only on a frame reaching this x both levels
   double level_rate = 0.05;         ///< running-level update rate per accepted frame
   std::int64_t warmup_frames = 10;  ///< frames after a (re)start before the levels are learnt

@@ -120,6 +120,19 @@ TEST(LossDetector, response_far_below_the_learnt_level_is_weak_though_above_the_
   EXPECT_EQ(v.cause, LossCause::kWeakResponse);
 }
 
+TEST(LossDetector, psr_dip_with_the_peak_holding_is_not_weak) {
+  LossDetector d(LossParams{});
+  learn_levels(d, 40);
+  // Something next to the target raises the side-lobes: PSR 6 is below
+  // relative_weak 0.6 x 12 = 7.2, but the peak 0.5 stays above 0.6 x 0.6
+  // = 0.36. Relative weakness needs both down: no loss however long it lasts.
+  const track::TrackResult clutter{{100, 60, 40, 100}, 0.5, 6.0, false};
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(d.update(clutter, kFrame).lost) << "frame " << i;
+  // And the peak alone down with a sharp PSR (0.3, PSR 10 >= 7.2) neither.
+  const track::TrackResult dim{{100, 60, 40, 100}, 0.3, 10.0, false};
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(d.update(dim, kFrame).lost) << "frame " << i;
+}
+
 TEST(LossDetector, middling_frames_between_weak_ones_do_not_end_the_weak_run) {
   LossDetector d(LossParams{});
   learn_levels(d, 40);

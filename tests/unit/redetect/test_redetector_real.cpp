@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// followd's tracker + re-detector on real frames (PETS09-S2L1, one walker in
-// a crowd) seen through the long-term eval's virtual camera: the camera pans
-// away until the walker is out of view, with other people still in view.
+// followd's tracker + re-detector on real frames: PETS09-S2L1 (one walker in
+// a crowd) seen through the long-term eval's virtual camera, which pans away
+// until the walker is out of view with other people still in view; and
+// Crossing, where the tracker holds the target for the whole sequence.
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -63,6 +64,34 @@ TEST(RedetectorRealFrames, walker_panned_out_of_view_is_lost_on_the_right_side_a
   EXPECT_LE(lost_at, ev.absent_begin + 3);
   EXPECT_TRUE(rd.lost());
   EXPECT_EQ(rd.search_side(), ev.pan_right ? core::Side::kLeft : core::Side::kRight);
+}
+
+TEST(RedetectorRealFrames, tracker_holding_the_target_through_a_crossing_is_not_declared_lost) {
+  // OTB Crossing: the tracker stays on the walker for all 120 frames (centre
+  // within 4 px of the truth on every frame, prec@20 1.000 in followd-eval),
+  // while a passer-by crossing next to it halves the PSR for a few frames
+  // (frames 49-51: PSR 12-13 against a level of 25, the peak 0.36-0.40
+  // against 0.45). That is no loss and must not be declared one.
+  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/Crossing";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+  std::string error;
+  const auto seq = eval::load_sequence(dir, error);
+  ASSERT_TRUE(seq.has_value()) << error;
+  track::KcfTracker kcf(track::TrackerParams{});
+  KcfAppearance appearance(kcf);
+  RedetectParams params;
+  HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
+  Redetector rd(params, hog, appearance);
+  ASSERT_TRUE(kcf.init(seq->frames[0], seq->truth[0]));
+  rd.start(seq->frames[0], seq->truth[0]);
+  for (std::size_t i = 1; i < seq->frames.size(); ++i) {
+    const auto r = kcf.update(seq->frames[i]);
+    // The premise: the tracker is on the target (else the test says nothing).
+    ASSERT_LE(core::center_distance_px(r.box, seq->truth[i]), 20.0) << "tracker drifted at frame " << i + 1;
+    const auto v = rd.on_tracking(seq->frames[i], r);
+    ASSERT_FALSE(v.lost) << "declared lost at frame " << i + 1 << " (" << to_string(v.cause) << "), peak "
+                         << r.peak << " psr " << r.psr;
+  }
 }
 
 }  // namespace
