@@ -70,9 +70,19 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
     s.boolean("check_reference", r.check_reference,
               "rule 3 also under the reference snapshot (the first confident one after the start), "
               "relative to its own level on the tracked target");
+    s.real("colour_relative", r.colour_relative, {0.0, 1.0}, "1",
+           "rule 3 also: the candidate's colour signature (RGB histogram of the middle of the box) "
+           "must be this alike to the frozen snapshot's, as a fraction of how alike the tracked "
+           "target stayed to itself between snapshots (0: off)");
     s.real("unique_ratio", r.unique_ratio, {1.0, 5.0}, "1",
            "rule 2 margin: the best response must reach this multiple of the best response found "
-           "more than a target width away in the same pass (two look-alikes: adopt neither)");
+           "more than a target width away in the recent passes (two look-alikes: adopt neither)");
+    s.real("unique_window_s", r.unique_window_s, {0.0, 5.0}, "s",
+           "rule 2 compares the best with the responses of every pass this recent (the probe row is "
+           "swept over several passes; 0: this pass only)");
+    s.real("unique_speed_heights_s", r.unique_speed_heights_s, {0.0, 10.0}, "heights/s",
+           "an older response counts as elsewhere only beyond the distance a person walks since, "
+           "in target heights per second (it may be the best candidate itself, moved)");
     s.real("probe_step_widths", r.probe_step_widths, {0.1, 5.0}, "widths",
            "spacing of the memorised filter's probes along the gate (each probe's response covers "
            "the offsets around it, eq. 26-27), in target widths");

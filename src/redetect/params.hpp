@@ -45,17 +45,20 @@ struct DetectorParams {
 
 /// Verification rules 1-3 and re-location (method.md 2.2-2.3, paper eq. 23-27).
 struct RuleParams {
-  double accept_threshold = 0.30;   ///< rule 3 epsilon_j: minimum memory response (eq. 25)
-  double accept_relative = 0.85;    ///< rule 3 also: response >= this x the tracker's confident peak level
-  bool check_reference = true;      ///< rule 3 also under the reference snapshot (first confident one)
-  double unique_ratio = 1.2;        ///< rule 2 margin: best >= this x the best response elsewhere this pass
-  double probe_step_widths = 0.75;  ///< spacing of the verifier's probe row across the gate, target widths
-  double gate_heights = 1.0;        ///< rule 1: gate radius at loss, in target heights (eq. 23)
-  double gate_growth_heights_s = 1.0;    ///< rule 1: gate growth per second lost, in target heights
-  double gate_ego_gain = 0.5;            ///< rule 1: extra radius per pixel of ego-motion since loss
-  double max_size_ratio = 1.6;           ///< a candidate's height within [1/r, r] of the memory's
-  std::int64_t confirm_passes = 2;       ///< consecutive passes that must agree before acceptance
-  double confirm_px = 0.5;               ///< agreement radius of two passes, in target heights
+  double accept_threshold = 0.30;  ///< rule 3 epsilon_j: minimum memory response (eq. 25)
+  double accept_relative = 0.85;   ///< rule 3 also: response >= this x the tracker's confident peak level
+  bool check_reference = true;     ///< rule 3 also under the reference snapshot (first confident one)
+  double colour_relative = 0.7;    ///< rule 3 also: colour similarity >= this x the target's own level
+  double unique_ratio = 1.2;       ///< rule 2 margin: best >= this x the best response elsewhere
+  double unique_window_s = 0.3;    ///< rule 2 compares with every response of the passes this recent
+  double unique_speed_heights_s = 1.0;  ///< how far a person may have walked since, heights per second
+  double probe_step_widths = 0.75;     ///< spacing of the verifier's probe row across the gate, target widths
+  double gate_heights = 1.0;           ///< rule 1: gate radius at loss, in target heights (eq. 23)
+  double gate_growth_heights_s = 1.0;  ///< rule 1: gate growth per second lost, in target heights
+  double gate_ego_gain = 0.5;          ///< rule 1: extra radius per pixel of ego-motion since loss
+  double max_size_ratio = 1.6;         ///< a candidate's height within [1/r, r] of the memory's
+  std::int64_t confirm_passes = 2;     ///< consecutive passes that must agree before acceptance
+  double confirm_px = 0.5;             ///< agreement radius of two passes, in target heights
   std::int64_t relocate_iterations = 2;  ///< eq. 26-27 probes of a candidate's centre, the first included
 };
 

@@ -8,6 +8,7 @@ namespace followd::redetect {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+constexpr std::size_t kSeenCapacity = 512;  ///< rule 2 history bound (no allocation while searching)
 
 double distance_px(core::Point2 a, core::Point2 b) noexcept {
   return std::hypot(a.x_px - b.x_px, a.y_px - b.y_px);
@@ -19,7 +20,9 @@ Redetector::Redetector(const RedetectParams& params, Detector& detector, Appeara
       detector_(detector),
       appearance_(appearance),
       loss_(params.loss),
-      memory_(params.memory, appearance) {}
+      memory_(params.memory, appearance) {
+  seen_.reserve(kSeenCapacity);
+}
 
 void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   memory_.clear();
@@ -83,6 +86,17 @@ void Redetector::on_loss(cv::Size frame_size) {
   passes_ = 0;
   pending_.reset();
   confirmations_ = 0;
+  seen_.clear();
+}
+
+void Redetector::Cost::add(double v) noexcept {
+  if (mean <= 0.0) {
+    mean = v;
+    return;
+  }
+  constexpr double kRate = 0.2;
+  deviation += kRate * (std::abs(v - mean) - deviation);
+  mean += kRate * (v - mean);
 }
 
 double Redetector::gate_radius_px(double h_px, double seconds_lost, double ego_px) const noexcept {
@@ -104,7 +118,10 @@ void Redetector::plan_strips(cv::Size frame, core::Point2 gate_center, double ra
                                            static_cast<int>(gate_center.y_px + half_h))) &
                         image;
   if (gate.empty()) return;
-  if (strip_width_px_ <= 0.0) strip_width_px_ = gate.width;
+  // Until the detector's cost is known, a strip of a few persons' width.
+  if (strip_width_px_ <= 0.0) {
+    strip_width_px_ = detector_ms_per_px_.mean > 0.0 ? gate.width : std::min(gate.width * 1.0, 3.0 * h_px);
+  }
   // Neighbouring strips overlap by a person's width so nobody is cut in two.
   const int overlap = static_cast<int>(0.5 * h_px);
   const int width = std::max(static_cast<int>(strip_width_px_), overlap + 1);
@@ -165,69 +182,105 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   const double radius = gate_radius_px(h, seconds_lost, ego_px);
   const double budget = params_.detector.budget_ms;
 
+  // The budget is a bound on the whole pass: the probes that finish it (the
+  // re-location of the two strongest, eq. 26-27, and the reference check)
+  // are reserved up front, the detector and the probe row only get what is
+  // left, each judged on its own running cost before it starts.
+  const auto& rules = params_.rules;
+  const double finishing_probes =
+      static_cast<double>(rules.relocate_iterations - 1) + (rules.check_reference ? 1.0 : 0.0);
+  const auto fits = [&](double ms) {
+    return elapsed_ms() + ms + finishing_probes * probe_ms_.bound() <= budget;
+  };
+  const auto timed_probe = [&](core::Point2 c) {
+    const double before = elapsed_ms();
+    scored_.push_back(probe_once(frame, c, h));
+    const double ms = elapsed_ms() - before;
+    probe_ms_.add(ms);
+  };
+
   // Candidates: the one awaiting confirmation first, then the people
   // detector's boxes of a plausible size (on its passes), then the probe row
   // (at the last height: the robot turns, the scene moves sideways).
   scored_.clear();
-  if (pending_) scored_.push_back(probe_once(frame, *pending_, h));
+  if (pending_) timed_probe(*pending_);
   const bool detector_pass = passes_++ % std::max<std::int64_t>(1, params_.detector.every_passes) == 0;
   if (detector_pass) {
     if (next_strip_ >= strips_.size()) plan_strips(frame.size(), predicted, radius, h);
     detections_.clear();
     if (next_strip_ < strips_.size()) {
-      pass_.strip = strips_[next_strip_++];
-      const double before = elapsed_ms();
-      detector_.detect(frame, {pass_.strip, h}, detections_);
-      // Keep the detector's share within the budget: narrower strips when
-      // too slow, wider again when there is room.
-      const double ms = elapsed_ms() - before;
-      if (ms > 0.7 * budget && strip_width_px_ > 1.5 * h) {
-        strip_width_px_ = std::max(1.5 * h, strip_width_px_ * 0.6 * budget / ms);
-      } else if (ms < 0.3 * budget) {
+      const cv::Rect strip = strips_[next_strip_];
+      const double expected = detector_ms_per_px_.bound() * strip.area();
+      if (fits(expected)) {
+        ++next_strip_;
+        pass_.strip = strip;
+        const double before = elapsed_ms();
+        detector_.detect(frame, {strip, h}, detections_);
+        const double ms = elapsed_ms() - before;
+        detector_ms_per_px_.add(ms / std::max(1, strip.area()));
+        pass_.detections = static_cast<int>(detections_.size());
+      }
+      // Keep the detector's share near half the budget: narrower strips
+      // when too slow (or when it did not fit at all), wider when there is room.
+      const double ms = detector_ms_per_px_.bound() * strip.area();
+      if (ms > 0.5 * budget && strip_width_px_ > 1.5 * h) {
+        strip_width_px_ = std::max(1.5 * h, strip_width_px_ * 0.4 * budget / ms);
+        next_strip_ = strips_.size();  // re-plan the round at the new width
+      } else if (ms < 0.25 * budget) {
         // Never wider than the frame: unbounded growth on fast passes overflowed
         // the int conversion in plan_strips (found by the guider's closed-loop test).
         strip_width_px_ = std::min(strip_width_px_ * 1.25, static_cast<double>(frame.cols));
       }
     }
-    pass_.detections = static_cast<int>(detections_.size());
-    const double ratio = params_.rules.max_size_ratio;
+    const double ratio = rules.max_size_ratio;
     for (const auto& d : detections_) {
       const double r = d.box.h_px / h;
       if (r > ratio || r < 1.0 / ratio) continue;
-      scored_.push_back(probe_once(frame, d.box.center(), h));
+      if (!fits(probe_ms_.bound())) break;
+      timed_probe(d.box.center());
     }
   }
-  // The probe row: as many probes as the rest of the budget holds (at least
-  // one, so the row always advances).
+  // The probe row: as many probes as the rest of the budget holds (one at
+  // least when nothing else was probed, so the search always advances, even
+  // on a machine too slow for the budget); the next pass continues the row.
   if (next_probe_ >= probe_x_.size()) plan_probes(frame.size(), predicted, radius);
-  for (int n = 0; next_probe_ < probe_x_.size(); ++n) {
-    if (n > 0 && elapsed_ms() + probe_ms_ > budget) break;
-    const double before = elapsed_ms();
-    scored_.push_back(probe_once(frame, {probe_x_[next_probe_++], predicted.y_px}, h));
-    const double ms = elapsed_ms() - before;
-    probe_ms_ = probe_ms_ > 0.0 ? 0.8 * probe_ms_ + 0.2 * ms : ms;
+  while (next_probe_ < probe_x_.size() && (scored_.empty() || fits(probe_ms_.bound()))) {
+    timed_probe({probe_x_[next_probe_++], predicted.y_px});
   }
   pass_.candidates = static_cast<int>(scored_.size());
 
   // Rule 2 on the re-located responses (eq. 26-27): the two strongest raw
-  // responses are refined, the best of them is the candidate j*.
+  // responses are refined (the second when the budget holds it), the best of
+  // them is the candidate j*.
   const auto stronger = [](const Scored& a, const Scored& b) { return a.peak > b.peak; };
   const std::size_t refine = std::min<std::size_t>(2, scored_.size());
   std::partial_sort(scored_.begin(), scored_.begin() + static_cast<std::ptrdiff_t>(refine), scored_.end(),
                     stronger);
   Scored best{};
   for (std::size_t i = 0; i < refine; ++i) {
+    if (i > 0 && !fits(0.0)) break;  // the reserve covers exactly this one and the reference check
     const Scored s = relocate(frame, scored_[i], h);
     if (i == 0 || s.peak > best.peak) best = s;
   }
   if (refine == 0) best.center = predicted;
-  // The target is unique: the best must stand out from every response found
-  // elsewhere in this pass (another person or a look-alike background).
-  double elsewhere = 0.0;
+  // The target is unique (rule 2 over all candidates, not only this pass's):
+  // the best must stand out from every response found elsewhere in the
+  // recent passes, which together sweep the gate (another person or a
+  // look-alike background). An older response counts only beyond the
+  // distance a person can have walked since (it may be the best itself).
+  const double window_s = params_.rules.unique_window_s;
+  std::erase_if(seen_, [&](const Seen& e) { return seconds_lost - e.seconds > window_s; });
   for (const auto& s : scored_) {
-    if (std::abs(s.center.x_px - best.center.x_px) > memory_box_.w_px ||
-        std::abs(s.center.y_px - best.center.y_px) > 0.5 * h) {
-      elsewhere = std::max(elsewhere, s.peak);
+    if (seen_.size() == kSeenCapacity) seen_.erase(seen_.begin());
+    seen_.push_back({s.center.x_px - ego_px, s.center.y_px, s.peak, seconds_lost});
+  }
+  const double best_scene_x = best.center.x_px - ego_px;
+  double elsewhere = 0.0;
+  for (const auto& e : seen_) {
+    const double walked = params_.rules.unique_speed_heights_s * h * std::max(0.0, seconds_lost - e.seconds);
+    if (std::abs(e.scene_x - best_scene_x) > memory_box_.w_px + walked ||
+        std::abs(e.y - best.center.y_px) > 0.5 * h + walked) {
+      elsewhere = std::max(elsewhere, e.peak);
     }
   }
   pass_.runner_up = elsewhere;
@@ -250,6 +303,14 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     const double rel = params_.rules.accept_relative;
     pass_.accepted =
         ref.peak >= rel * memory_.reference_peak_level() && ref.psr >= rel * memory_.reference_psr_level();
+  }
+  // Rule 3 in colour: the filter answers to shape and pose, the colour
+  // signature to the clothes; a look-alike in other clothes fails here.
+  if (pass_.accepted && params_.rules.colour_relative > 0.0 && memory_.colour_level() > 0.0) {
+    const auto colour = ColourSignature::of(frame, core::Box::from_center(best.center, memory_box_.w_px, h));
+    pass_.colour = colour.similarity(memory_.frozen_colour());
+    pass_.colour_level = memory_.colour_level();
+    pass_.accepted = pass_.colour >= params_.rules.colour_relative * pass_.colour_level;
   }
   std::optional<core::Box> found;
   if (pass_.accepted) {

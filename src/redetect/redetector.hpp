@@ -64,6 +64,8 @@ struct PassReport {
   double psr_threshold = 0.0;   ///< and the PSR threshold
   double reference_peak = 0.0;  ///< the reference snapshot's response at the best (0: not probed)
   double runner_up = 0.0;       ///< best response more than a target width away from the best
+  double colour = 0.0;          ///< colour similarity of the best to the frozen snapshot (0: not compared)
+  double colour_level = 0.0;    ///< the target's colour similarity to itself between snapshots
   bool best_in_gate = false;    ///< rule 1 held for the best
   bool accepted = false;        ///< all rules held (possibly awaiting confirmation)
   cv::Rect strip;               ///< the detection region of this pass
@@ -128,9 +130,27 @@ class Redetector {
   std::size_t next_strip_ = 0;
   std::vector<double> probe_x_;  ///< probe row (x, nearest the predicted centre first) still to probe
   std::size_t next_probe_ = 0;
-  double probe_ms_ = 0.0;  ///< running mean of one probe's time (plans how many fit a pass)
+  /// Running mean and mean deviation of a cost; bound() is what the pass
+  /// plans with, so that a loaded machine's spread stays inside the budget.
+  struct Cost {
+    double mean = 0.0;
+    double deviation = 0.0;
+    void add(double v) noexcept;
+    [[nodiscard]] double bound() const noexcept { return mean + 2.0 * deviation; }
+  };
+  Cost probe_ms_;            ///< one probe's time (plans how many fit a pass)
+  Cost detector_ms_per_px_;  ///< the detector's time per strip pixel
   std::int64_t passes_ = 0;
   std::vector<Scored> scored_;
+  /// Responses of the recent passes for rule 2, centres in scene coordinates
+  /// (image x minus the ego-motion at that pass, so a still scene stays put).
+  struct Seen {
+    double scene_x = 0.0;
+    double y = 0.0;
+    double peak = 0.0;
+    double seconds = 0.0;  ///< seconds_lost of the pass
+  };
+  std::vector<Seen> seen_;
   double strip_width_px_ = 0.0;          ///< adapted to keep a pass within the budget
   std::optional<core::Point2> pending_;  ///< accepted, awaiting confirmation
   int confirmations_ = 0;

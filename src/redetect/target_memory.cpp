@@ -14,6 +14,9 @@ void TargetMemory::clear() noexcept {
   has_reference_ = false;
   ref_updates_ = 0;
   ref_peak_ = ref_psr_ = 0.0;
+  frozen_colour_ = ColourSignature{};
+  colour_updates_ = 0;
+  colour_level_ = 0.0;
 }
 
 void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool confident) {
@@ -27,6 +30,13 @@ void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool conf
   // The first confident frame of a run is stored at once so that even a short
   // confident stretch leaves a memory; then one every `snapshot_every`.
   if (confident_run_++ % params_.snapshot_every != 0) return;
+  const ColourSignature colour = ColourSignature::of(frame, box);
+  if (count_ > 0) {
+    const auto& previous = slots_[(next_ + slots_.size() - 1) % slots_.size()].colour;
+    ++colour_updates_;
+    const double rate = std::max(0.1, 1.0 / static_cast<double>(colour_updates_));
+    colour_level_ += rate * (colour.similarity(previous) - colour_level_);
+  }
   if (!has_reference_) {
     appearance_.store(Appearance::kReference, frame, box);
     has_reference_ = true;
@@ -38,7 +48,7 @@ void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool conf
     ref_psr_ += rate * (p.psr - ref_psr_);
   }
   appearance_.store(next_, frame, box);
-  slots_[next_] = {box, frame_};
+  slots_[next_] = {box, frame_, colour};
   next_ = (next_ + 1) % slots_.size();
   if (count_ < slots_.size()) ++count_;
 }
@@ -63,6 +73,7 @@ bool TargetMemory::freeze() {
   const std::size_t slot = chosen.value_or(oldest);
   appearance_.freeze(slot);
   frozen_ = slots_[slot].box;
+  frozen_colour_ = slots_[slot].colour;
   return true;
 }
 

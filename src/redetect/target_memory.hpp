@@ -14,6 +14,7 @@
 
 #include "core/geometry.hpp"
 #include "redetect/appearance.hpp"
+#include "redetect/colour_signature.hpp"
 #include "redetect/params.hpp"
 
 namespace followd::redetect {
@@ -38,11 +39,17 @@ class TargetMemory {
   /// later snapshots: how the reference answers the target as it changes.
   [[nodiscard]] double reference_peak_level() const noexcept { return ref_peak_; }
   [[nodiscard]] double reference_psr_level() const noexcept { return ref_psr_; }
+  /// Colour signature of the target at the frozen snapshot (invalid before freeze()).
+  [[nodiscard]] const ColourSignature& frozen_colour() const noexcept { return frozen_colour_; }
+  /// Running mean of the colour similarity of the target at each snapshot to
+  /// the snapshot before: how alike the tracked target stays to itself.
+  [[nodiscard]] double colour_level() const noexcept { return colour_level_; }
 
  private:
   struct Slot {
     core::Box box{};
     std::int64_t frame = 0;
+    ColourSignature colour;
   };
   MemoryParams params_;
   Appearance& appearance_;
@@ -57,6 +64,9 @@ class TargetMemory {
   std::int64_t ref_updates_ = 0;
   double ref_peak_ = 0.0;
   double ref_psr_ = 0.0;
+  ColourSignature frozen_colour_;
+  std::int64_t colour_updates_ = 0;
+  double colour_level_ = 0.0;
 };
 
 }  // namespace followd::redetect

@@ -134,8 +134,13 @@ TEST_F(RedetectorScenario, rule1_gate_follows_the_ego_motion) {
   const double t = 0.1;
   ASSERT_LT(rd.gate_radius_px(100.0, t, 0.0), 400.0);
   for (int i = 0; i < 5; ++i) EXPECT_FALSE(rd.search(frame, t).has_value());
+  // Later, with the rotation known. Later by more than rule 2's window
+  // (unique_window_s): the passes above saw the same image under another
+  // ego-motion, which a real camera cannot (the scene would have moved).
+  const double later = t + RedetectParams{}.rules.unique_window_s + 0.05;
+  ASSERT_LT(rd.gate_radius_px(100.0, later, 0.0), 400.0);
   std::optional<core::Box> found;
-  for (int i = 0; i < 6 && !found; ++i) found = rd.search(frame, t, 400.0);
+  for (int i = 0; i < 6 && !found; ++i) found = rd.search(frame, later, 400.0);
   ASSERT_TRUE(found.has_value());
   EXPECT_LE(core::center_distance_px(*found, target.box()), 20.0);
 }
