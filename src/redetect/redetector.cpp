@@ -241,11 +241,14 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     }
   }
   // The probe row: as many probes as the rest of the budget holds (one at
-  // least when nothing else was probed, so the search always advances, even
-  // on a machine too slow for the budget); the next pass continues the row.
+  // least, so the search always advances, even on a machine too slow for the
+  // budget, and a pending candidate is never confirmed without looking
+  // elsewhere); the next pass continues the row.
   if (next_probe_ >= probe_x_.size()) plan_probes(frame.size(), predicted, radius);
-  while (next_probe_ < probe_x_.size() && (scored_.empty() || fits(probe_ms_.bound()))) {
+  for (bool first = true; next_probe_ < probe_x_.size() && (first || fits(probe_ms_.bound()));
+       first = false) {
     timed_probe({probe_x_[next_probe_++], predicted.y_px});
+    ++row_probes_;
   }
   pass_.candidates = static_cast<int>(scored_.size());
 
@@ -318,9 +321,14 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       ++confirmations_;
     } else {
       confirmations_ = 1;
+      // Rule 2 is over every candidate of the gate: before it is confirmed,
+      // the probe row must have swept the whole gate once more.
+      pending_since_probe_ = row_probes_;
+      pending_row_ = probe_x_.size();
     }
     pending_ = best.center;
-    if (confirmations_ >= params_.rules.confirm_passes) {
+    const bool gate_swept = row_probes_ - pending_since_probe_ >= pending_row_;
+    if (confirmations_ >= params_.rules.confirm_passes && gate_swept) {
       const core::Box box = core::Box::from_center(best.center, memory_box_.w_px, h);
       if (appearance_.resume(frame, box)) {
         lost_ = false;

@@ -154,6 +154,9 @@ class Redetector {
   double strip_width_px_ = 0.0;          ///< adapted to keep a pass within the budget
   std::optional<core::Point2> pending_;  ///< accepted, awaiting confirmation
   int confirmations_ = 0;
+  std::size_t row_probes_ = 0;           ///< probe-row probes since the start
+  std::size_t pending_since_probe_ = 0;  ///< row_probes_ when the pending candidate appeared
+  std::size_t pending_row_ = 0;          ///< the row's length then: probes for one sweep of the gate
   std::vector<Detection> detections_;
   PassReport pass_;
 };

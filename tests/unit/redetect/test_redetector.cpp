@@ -84,6 +84,96 @@ TEST_F(RedetectorScenario, a_different_person_where_the_target_left_is_not_acqui
   EXPECT_TRUE(rd.lost());
 }
 
+/// The target (or two of it: look-alikes) back in view, the people detector
+/// blind, on a budget that holds one probe of the row per pass: each twin is
+/// probed alone in its pass. Returns whether one was adopted within 30 passes.
+bool adopts_on_a_one_probe_budget(bool twins) {
+  Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  NccTracker tracker;
+  OracleDetector detector;
+  RedetectParams params = ncc_params();
+  params.detector.budget_ms = 0.01;
+  Redetector rd{params, detector, tracker};
+  const cv::Mat first = scene.render({target});
+  EXPECT_TRUE(tracker.init(first, target.box()));
+  rd.start(first, target.box());
+  bool lost = false;
+  for (int i = 1; i < 100 && !lost; ++i) {
+    target.center.x_px -= 5.0;
+    const cv::Mat f = scene.render({target});
+    lost = rd.on_tracking(f, tracker.update(f)).lost;
+  }
+  EXPECT_TRUE(lost);
+  const Figure a{target.texture, {40.0, 120.0}};
+  const Figure b{target.texture, {150.0, 120.0}};  // farther than a person walks in rule 2's 0.3 s
+  const cv::Mat frame = twins ? scene.render({a, b}) : scene.render({a});
+  for (int i = 0; i < 30; ++i) {
+    if (rd.search(frame, 0.2 + i / kFps)) return true;
+  }
+  return false;
+}
+
+TEST(RedetectorRule2, look_alikes_probed_in_separate_passes_are_not_adopted) {
+  // Rule 2 is over every candidate of the gate: a candidate is confirmed
+  // only after the row has swept the gate again, and it must beat every
+  // response of the last unique_window_s, so the twin probed in another
+  // pass counts.
+  EXPECT_FALSE(adopts_on_a_one_probe_budget(true));
+}
+
+TEST(RedetectorRule2, target_alone_is_adopted_on_the_same_one_probe_budget) {
+  // Control: without the twin the same search does re-acquire (the refusal
+  // above is rule 2's, not the budget's).
+  EXPECT_TRUE(adopts_on_a_one_probe_budget(false));
+}
+
+/// The target's texture in grey: the same luminance pattern (the NCC fake,
+/// like the filter's gradient features, cannot tell them apart), other colours.
+Figure in_other_clothes(const Figure& f, core::Point2 at) {
+  cv::Mat grey;
+  cv::cvtColor(f.texture, grey, cv::COLOR_BGR2GRAY);
+  Figure other{cv::Mat(), at};
+  cv::cvtColor(grey, other.texture, cv::COLOR_GRAY2BGR);
+  return other;
+}
+
+TEST_F(RedetectorScenario, look_alike_in_other_clothes_is_not_acquired_on_its_colour) {
+  ASSERT_GT(walk_out_left(), 0);
+  const Figure impostor = in_other_clothes(target, {25.0, 120.0});
+  detector.visible = {impostor};
+  const cv::Mat frame = scene.render({impostor});
+  for (int i = 0; i < 30; ++i) EXPECT_FALSE(rd.search(frame, 0.2 + i / kFps).has_value()) << "pass " << i;
+  EXPECT_EQ(tracker.resumes, 0);
+  // It passed every other rule: its colour similarity was measured (rule 3
+  // in colour is only reached by a candidate that passed the others) and
+  // fell short of colour_relative x the target's own level.
+  EXPECT_GT(rd.last_pass().colour_level, 0.0);
+  EXPECT_LT(rd.last_pass().colour, params.rules.colour_relative * rd.last_pass().colour_level);
+}
+
+TEST_F(RedetectorScenario, look_alike_in_other_clothes_is_acquired_without_the_colour_rule) {
+  // Control for the test above: the same scene with colour_relative = 0.
+  params.rules.colour_relative = 0.0;
+  Redetector no_colour{params, detector, tracker};
+  const cv::Mat first = scene.render({target});
+  ASSERT_TRUE(tracker.init(first, target.box()));
+  no_colour.start(first, target.box());
+  bool lost = false;
+  for (int i = 1; i < 100 && !lost; ++i) {
+    target.center.x_px -= 5.0;
+    const cv::Mat f = scene.render({target});
+    lost = no_colour.on_tracking(f, tracker.update(f)).lost;
+  }
+  ASSERT_TRUE(lost);
+  const Figure impostor = in_other_clothes(target, {25.0, 120.0});
+  detector.visible = {impostor};
+  const cv::Mat frame = scene.render({impostor});
+  std::optional<core::Box> found;
+  for (int i = 0; i < 30 && !found; ++i) found = no_colour.search(frame, 0.2 + i / kFps);
+  EXPECT_TRUE(found.has_value());
+}
+
 TEST_F(RedetectorScenario, returning_target_is_reacquired_within_20_px) {
   ASSERT_GT(walk_out_left(), 0);
   // Away for a second, then it walks back in from the left at 3 px/frame.
