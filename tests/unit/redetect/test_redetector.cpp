@@ -30,6 +30,20 @@ RedetectParams ncc_params() {
   return p;
 }
 
+/// Tracks `target` walking left at 5 px/frame until `rd` declares it lost;
+/// returns the frames it took (-1: never).
+int walk_until_lost(const Scene& scene, Figure& target, NccTracker& tracker, Redetector& rd) {
+  const cv::Mat first = scene.render({target});
+  EXPECT_TRUE(tracker.init(first, target.box()));
+  rd.start(first, target.box());
+  for (int i = 1; i < 100; ++i) {
+    target.center.x_px -= 5.0;
+    const cv::Mat frame = scene.render({target});
+    if (rd.on_tracking(frame, tracker.update(frame)).lost) return i;
+  }
+  return -1;
+}
+
 class RedetectorScenario : public ::testing::Test {
  protected:
   Scene scene{320, 240, 3};
@@ -42,18 +56,7 @@ class RedetectorScenario : public ::testing::Test {
 
   /// Tracks the target walking left at 5 px/frame until the re-detector
   /// declares it lost; returns the frames it took.
-  int walk_out_left() {
-    const cv::Mat first = scene.render({target});
-    EXPECT_TRUE(tracker.init(first, target.box()));
-    rd.start(first, target.box());
-    for (int i = 1; i < 100; ++i) {
-      target.center.x_px -= 5.0;
-      const cv::Mat frame = scene.render({target});
-      const auto v = rd.on_tracking(frame, tracker.update(frame));
-      if (v.lost) return i;
-    }
-    return -1;
-  }
+  int walk_out_left() { return walk_until_lost(scene, target, tracker, rd); }
 };
 
 TEST_F(RedetectorScenario, person_leaving_on_the_left_is_lost_and_searched_on_the_left) {
@@ -95,16 +98,7 @@ bool adopts_on_a_one_probe_budget(bool twins) {
   RedetectParams params = ncc_params();
   params.detector.budget_ms = 0.01;
   Redetector rd{params, detector, tracker};
-  const cv::Mat first = scene.render({target});
-  EXPECT_TRUE(tracker.init(first, target.box()));
-  rd.start(first, target.box());
-  bool lost = false;
-  for (int i = 1; i < 100 && !lost; ++i) {
-    target.center.x_px -= 5.0;
-    const cv::Mat f = scene.render({target});
-    lost = rd.on_tracking(f, tracker.update(f)).lost;
-  }
-  EXPECT_TRUE(lost);
+  EXPECT_GT(walk_until_lost(scene, target, tracker, rd), 0);
   const Figure a{target.texture, {40.0, 120.0}};
   const Figure b{target.texture, {150.0, 120.0}};  // farther than a person walks in rule 2's 0.3 s
   const cv::Mat frame = twins ? scene.render({a, b}) : scene.render({a});
@@ -156,16 +150,7 @@ TEST_F(RedetectorScenario, look_alike_in_other_clothes_is_acquired_without_the_c
   // Control for the test above: the same scene with colour_relative = 0.
   params.rules.colour_relative = 0.0;
   Redetector no_colour{params, detector, tracker};
-  const cv::Mat first = scene.render({target});
-  ASSERT_TRUE(tracker.init(first, target.box()));
-  no_colour.start(first, target.box());
-  bool lost = false;
-  for (int i = 1; i < 100 && !lost; ++i) {
-    target.center.x_px -= 5.0;
-    const cv::Mat f = scene.render({target});
-    lost = no_colour.on_tracking(f, tracker.update(f)).lost;
-  }
-  ASSERT_TRUE(lost);
+  ASSERT_GT(walk_until_lost(scene, target, tracker, no_colour), 0);
   const Figure impostor = in_other_clothes(target, {25.0, 120.0});
   detector.visible = {impostor};
   const cv::Mat frame = scene.render({impostor});
