@@ -27,6 +27,10 @@ RedetectParams ncc_params() {
   p.loss.min_psr = 3.0;
   p.loss.confident_psr = 4.0;
   p.rules.accept_threshold = 0.6;
+  // A budget no pass reaches: what a pass probes must not depend on the
+  // machine's load (the search is budget-adaptive), so every pass covers
+  // the whole gate here; the one-probe-budget tests set their own.
+  p.detector.budget_ms = 1000.0;
   return p;
 }
 
