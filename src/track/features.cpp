@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <opencv2/core/hal/hal.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace followd::track {
@@ -14,67 +15,102 @@ constexpr int kInsensitiveBins = 9;       // 0..180 degrees
 constexpr float kTruncation = 0.2F;       // Felzenszwalb's clipping of normalised bins
 constexpr float kTextureScale = 0.2357F;  // 1/sqrt(18): texture channels in the same range
 
-// Gradient of the colour channel with the largest magnitude at (x, y).
-inline void colour_gradient(const cv::Mat& img, int x, int y, float& gx, float& gy) {
-  const auto* up = img.ptr<cv::Vec3b>(y - 1);
-  const auto* mid = img.ptr<cv::Vec3b>(y);
-  const auto* down = img.ptr<cv::Vec3b>(y + 1);
-  float best = -1.0F;
-  for (int c = 0; c < 3; ++c) {
-    const float dx = static_cast<float>(mid[x + 1][c]) - static_cast<float>(mid[x - 1][c]);
-    const float dy = static_cast<float>(down[x][c]) - static_cast<float>(up[x][c]);
-    const float m = dx * dx + dy * dy;
-    if (m > best) {
-      best = m;
-      gx = dx;
-      gy = dy;
-    }
-  }
-}
-
 // Orientation histograms with bilinear spatial and linear angular voting.
-void cell_histograms(const cv::Mat& patch, cv::Size grid, int cell, std::vector<float>& hist) {
+// Per pixel: the gradient of the colour channel with the largest magnitude
+// (ties: the first channel). Done a row at a time so that magnitude and
+// angle run as array operations; the spatial weights depend only on the
+// column and are computed once per call.
+void cell_histograms(const cv::Mat& patch, cv::Size grid, int cell, FhogScratch& s) {
   const int cols = grid.width;
   const int rows = grid.height;
-  hist.assign(static_cast<std::size_t>(cols * rows * kSensitiveBins), 0.0F);
+  s.hist.assign(static_cast<std::size_t>(cols * rows * kSensitiveBins), 0.0F);
   const int w = cols * cell;
   const int h = rows * cell;
+  const auto uw = static_cast<std::size_t>(w);
   const float inv_cell = 1.0F / static_cast<float>(cell);
   const float bins_per_degree = static_cast<float>(kSensitiveBins) / 360.0F;
+  // Column x votes into cells ix (weight 1 - w1) and ix + 1 (weight w1);
+  // stored as its first in-grid cell col_cell with weight col_w0 and the
+  // next one with col_w1 (0 when that one is outside the grid).
+  s.col_cell.resize(uw);
+  s.col_w0.resize(uw);
+  s.col_w1.resize(uw);
+  for (int x = 0; x < w; ++x) {
+    const float fx = (static_cast<float>(x) + 0.5F) * inv_cell - 0.5F;
+    const int ix = static_cast<int>(std::floor(fx));
+    const float w1 = fx - static_cast<float>(ix);
+    const auto ux = static_cast<std::size_t>(x);
+    if (ix < 0) {
+      s.col_cell[ux] = 0;
+      s.col_w0[ux] = w1;
+      s.col_w1[ux] = 0.0F;
+    } else {
+      s.col_cell[ux] = ix;
+      s.col_w0[ux] = 1.0F - w1;
+      s.col_w1[ux] = ix + 1 < cols ? w1 : 0.0F;
+    }
+  }
+  s.gx.resize(uw);
+  s.gy.resize(uw);
+  s.mag.resize(uw);
+  s.ang.resize(uw);
   for (int y = 0; y < h; ++y) {
+    const auto* up = patch.ptr<std::uint8_t>(y);
+    const auto* mid = patch.ptr<std::uint8_t>(y + 1);
+    const auto* down = patch.ptr<std::uint8_t>(y + 2);
+    for (int x = 0; x < w; ++x) {
+      const int c3 = 3 * (x + 1);
+      int best = -1;
+      int bx = 0;
+      int by = 0;
+      for (int c = 0; c < 3; ++c) {
+        const int dx = static_cast<int>(mid[c3 + 3 + c]) - static_cast<int>(mid[c3 - 3 + c]);
+        const int dy = static_cast<int>(down[c3 + c]) - static_cast<int>(up[c3 + c]);
+        const int m = dx * dx + dy * dy;
+        if (m > best) {
+          best = m;
+          bx = dx;
+          by = dy;
+        }
+      }
+      const auto ux = static_cast<std::size_t>(x);
+      s.gx[ux] = static_cast<float>(bx);
+      s.gy[ux] = static_cast<float>(by);
+      s.mag[ux] = std::sqrt(static_cast<float>(best));
+    }
+    cv::hal::fastAtan32f(s.gy.data(), s.gx.data(), s.ang.data(), w, true);
     const float fy = (static_cast<float>(y) + 0.5F) * inv_cell - 0.5F;
     const int iy = static_cast<int>(std::floor(fy));
     const float wy1 = fy - static_cast<float>(iy);
     const float wy0 = 1.0F - wy1;
+    float* row0 = iy >= 0 ? &s.hist[static_cast<std::size_t>(iy * cols * kSensitiveBins)] : nullptr;
+    float* row1 = iy + 1 < rows ? &s.hist[static_cast<std::size_t>((iy + 1) * cols * kSensitiveBins)] : nullptr;
     for (int x = 0; x < w; ++x) {
-      float gx = 0.0F;
-      float gy = 0.0F;
-      colour_gradient(patch, x + 1, y + 1, gx, gy);
-      const float mag = std::sqrt(gx * gx + gy * gy);
+      const auto ux = static_cast<std::size_t>(x);
+      const float mag = s.mag[ux];
       if (mag <= 0.0F) continue;
-      const float ang = cv::fastAtan2(gy, gx) * bins_per_degree;  // [0, 18)
+      const float ang = s.ang[ux] * bins_per_degree;  // [0, 18]
       int b0 = static_cast<int>(ang);
       const float wb1 = ang - static_cast<float>(b0);
       b0 %= kSensitiveBins;
       const int b1 = (b0 + 1) % kSensitiveBins;
-      const float fx = (static_cast<float>(x) + 0.5F) * inv_cell - 0.5F;
-      const int ix = static_cast<int>(std::floor(fx));
-      const float wx1 = fx - static_cast<float>(ix);
-      const float wx0 = 1.0F - wx1;
       const float m0 = mag * (1.0F - wb1);
       const float m1 = mag * wb1;
-      const int cys[2] = {iy, iy + 1};
-      const float wys[2] = {wy0, wy1};
-      const int cxs[2] = {ix, ix + 1};
-      const float wxs[2] = {wx0, wx1};
-      for (int j = 0; j < 2; ++j) {
-        if (cys[j] < 0 || cys[j] >= rows) continue;
-        for (int i = 0; i < 2; ++i) {
-          if (cxs[i] < 0 || cxs[i] >= cols) continue;
-          const float wgt = wys[j] * wxs[i];
-          float* hcell = &hist[static_cast<std::size_t>((cys[j] * cols + cxs[i]) * kSensitiveBins)];
-          hcell[b0] += wgt * m0;
-          hcell[b1] += wgt * m1;
+      const std::size_t c0 = static_cast<std::size_t>(s.col_cell[ux] * kSensitiveBins);
+      const float wx0 = s.col_w0[ux];
+      const float wx1 = s.col_w1[ux];
+      for (float* r : {row0, row1}) {
+        if (r == nullptr) continue;
+        const float wy = r == row0 ? wy0 : wy1;
+        float* h0 = r + c0;
+        const float a = wy * wx0;
+        h0[b0] += a * m0;
+        h0[b1] += a * m1;
+        if (wx1 > 0.0F) {
+          float* h1 = h0 + kSensitiveBins;
+          const float b = wy * wx1;
+          h1[b0] += b * m0;
+          h1[b1] += b * m1;
         }
       }
     }
@@ -164,7 +200,7 @@ void extract_features(const cv::Mat& patch, cv::Size grid, const FeatureConfig& 
                       const ColourHistogram& colour, std::vector<cv::Mat>& out, FhogScratch& scratch) {
   out.resize(static_cast<std::size_t>(cfg.channels()));
   for (auto& m : out) m.create(grid, CV_32F);
-  cell_histograms(patch, grid, cfg.cell_px, scratch.hist);
+  cell_histograms(patch, grid, cfg.cell_px, scratch);
   fhog_channels(grid, scratch.hist, scratch.norm, out);
   if (cfg.use_colour) colour_channels(patch, grid, cfg.cell_px, cfg.colour_weight, out, scratch);
   if (cfg.use_histogram) {

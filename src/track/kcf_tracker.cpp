@@ -33,9 +33,17 @@ FeatureConfig features_from(const TrackerParams& p) {
   return f;
 }
 
-int even_at_least(double v, int lo) {
-  const int n = static_cast<int>(std::lround(v / 2.0)) * 2;
-  return std::max(n, lo);
+// A grid side near `v` (at least `lo`) that is even and a product of 2, 3
+// and 5 only: cv::dft is several times slower on sides with a large prime
+// factor (a 22-cell side is 2 x 11). The sample is resampled to the grid
+// anyway, so the side only sets the cell size in image px.
+int grid_side(double v, int lo) {
+  const int n = std::max(static_cast<int>(std::lround(v / 2.0)) * 2, lo);
+  const auto friendly = [](int m) { return m % 2 == 0 && cv::getOptimalDFTSize(m) == m; };
+  for (int d = 0;; d += 2) {
+    if (friendly(n + d)) return n + d;
+    if (n - d >= lo && friendly(n - d)) return n - d;
+  }
 }
 
 cv::Mat hann_window(cv::Size grid) {
@@ -130,7 +138,7 @@ void KcfTracker::setup_geometry(const core::Box& box) {
   } else if (area_cells < static_cast<double>(params_.min_template_cells)) {
     f = std::sqrt(static_cast<double>(params_.min_template_cells) / area_cells);
   }
-  grid_ = {even_at_least(window.width / cell * f, 8), even_at_least(window.height / cell * f, 8)};
+  grid_ = {grid_side(window.width / cell * f, 8), grid_side(window.height / cell * f, 8)};
   cos_window_ = hann_window(grid_);
   yf_ = label_spectrum(params_, grid_);
 }

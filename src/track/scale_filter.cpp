@@ -57,17 +57,48 @@ void ScaleFilter::spectra(const cv::Mat& bgr, core::Point2 center, cv::Size2d ta
   samples_.create(d, n, CV_32F);
   const cv::Size padded(model_px_.width + 2, model_px_.height + 2);
   const ColourHistogram none;
+  // One crop covering the largest scale, area-averaged once to the model
+  // resolution of the middle scale (`master_`); every scale's sample is then
+  // a small bilinear warp of it (the per-scale ratio stays within step^(S/2),
+  // so no further anti-aliasing is needed).
+  const double s0x = target_px.width / model_px_.width;  // source px per model px at factor 1
+  const double s0y = target_px.height / model_px_.height;
+  const double fmax = factors_.front();
+  const double cx = center.x_px - 0.5;  // pixel-centre coordinates
+  const double cy = center.y_px - 0.5;
+  const double hw = 0.5 * padded.width * s0x * fmax + 2.0;
+  const double hh = 0.5 * padded.height * s0y * fmax + 2.0;
+  const cv::Rect region(static_cast<int>(std::floor(cx - hw)), static_cast<int>(std::floor(cy - hh)),
+                        static_cast<int>(std::ceil(2.0 * hw)) + 1, static_cast<int>(std::ceil(2.0 * hh)) + 1);
+  const cv::Rect inside = region & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  if (inside.area() == 0) {
+    crop_.create(region.size(), CV_8UC3);
+    crop_.setTo(cv::Scalar::all(0));
+  } else {
+    cv::copyMakeBorder(bgr(inside), crop_, inside.y - region.y, region.br().y - inside.br().y,
+                       inside.x - region.x, region.br().x - inside.br().x, cv::BORDER_REPLICATE);
+  }
+  // Master px per source px (never above 1: small targets are not upsampled here).
+  const double mx = std::min(1.0, 1.0 / s0x);
+  const double my = std::min(1.0, 1.0 / s0y);
+  if (mx < 1.0 || my < 1.0) {
+    const cv::Size master_size(std::max(1, static_cast<int>(std::lround(region.width * mx))),
+                               std::max(1, static_cast<int>(std::lround(region.height * my))));
+    cv::resize(crop_, master_, master_size, 0.0, 0.0, cv::INTER_AREA);
+  } else {
+    master_ = crop_;
+  }
+  const double ax = static_cast<double>(master_.cols) / region.width;  // exact resize ratios
+  const double ay = static_cast<double>(master_.rows) / region.height;
   for (int i = 0; i < n; ++i) {
     const double f = factors_[static_cast<std::size_t>(i)];
-    // Source px per model px at this scale; the 1 px feature margin included.
-    const double sx = target_px.width * f / model_px_.width;
-    const double sy = target_px.height * f / model_px_.height;
-    const cv::Size src(std::max(3, static_cast<int>(std::lround(padded.width * sx))),
-                       std::max(3, static_cast<int>(std::lround(padded.height * sy))));
-    cv::getRectSubPix(
-        bgr, src, cv::Point2f(static_cast<float>(center.x_px - 0.5), static_cast<float>(center.y_px - 0.5)),
-        crop_);
-    cv::resize(crop_, patch_, padded, 0.0, 0.0, sx > 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    // Output px (u, v) of the padded sample -> source px -> master px.
+    const double sx = s0x * f * ax;
+    const double sy = s0y * f * ay;
+    const double ox = ax * (cx - region.x + 0.5) - 0.5 - sx * 0.5 * (padded.width - 1);
+    const double oy = ay * (cy - region.y + 0.5) - 0.5 - sy * 0.5 * (padded.height - 1);
+    const cv::Matx23d m(sx, 0.0, ox, 0.0, sy, oy);
+    cv::warpAffine(master_, patch_, m, padded, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
     extract_features(patch_, grid, cfg, none, feats_, fhog_);
     const float w = window_.at<float>(0, i);
     int row = 0;

@@ -45,7 +45,7 @@ class ScaleFilter {
   cv::Mat num_;  // d x S CV_32FC2
   cv::Mat den_;  // 1 x S CV_32F
   // scratch
-  cv::Mat crop_, patch_, samples_, samples_f_, product_, response_;
+  cv::Mat crop_, master_, patch_, samples_, samples_f_, product_, response_;
   std::vector<cv::Mat> feats_;
   FhogScratch fhog_;
 };

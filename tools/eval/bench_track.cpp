@@ -7,6 +7,8 @@
 
 #include "track/correlation.hpp"
 #include "track/features.hpp"
+#include "track/kcf_tracker.hpp"
+#include "track/scale_filter.hpp"
 #include "track/tcb.hpp"
 
 namespace {
@@ -105,6 +107,48 @@ void BM_tcb_extraction(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_tcb_extraction);
+
+// A 640x480 frame with a 40x80 px target moving 1 px per frame to the right
+// (alternating between two frames so the tracker always has work to do).
+std::vector<cv::Mat> moving_target_frames() {
+  const cv::Mat background = noise_patch({640, 480});
+  const cv::Mat target = noise_patch({40, 80}) * 0.5 + cv::Scalar(60, 120, 180);
+  std::vector<cv::Mat> frames;
+  for (int dx = 0; dx < 2; ++dx) {
+    cv::Mat f = background.clone();
+    target.copyTo(f(cv::Rect(300 + dx, 200, 40, 80)));
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+// One full tracker update (detection, scale, training) of the shipped
+// configuration; arg 0: scale filter off (followd-noscale), 1: on.
+void BM_tracker_update(benchmark::State& state) {
+  const std::vector<cv::Mat> frames = moving_target_frames();
+  TrackerParams p;
+  p.use_scale = state.range(0) != 0;
+  KcfTracker tracker(p);
+  if (!tracker.init(frames[0], {300.0, 200.0, 40.0, 80.0})) state.SkipWithError("init failed");
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(tracker.update(frames[++i % 2]).peak);
+  }
+}
+BENCHMARK(BM_tracker_update)->Arg(0)->Arg(1);
+
+// The scale filter alone: one estimate and one learn per frame.
+void BM_scale_filter_estimate_and_learn(benchmark::State& state) {
+  const std::vector<cv::Mat> frames = moving_target_frames();
+  ScaleFilter filter;
+  const ScaleFilterConfig cfg;
+  filter.init(frames[0], {320.0, 240.0}, {40.0, 80.0}, cfg);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(filter.estimate(frames[1], {321.0, 240.0}, {40.0, 80.0}));
+    filter.learn(frames[1], {321.0, 240.0}, {40.0, 80.0}, 0.025);
+  }
+}
+BENCHMARK(BM_scale_filter_estimate_and_learn);
 
 }  // namespace
 
