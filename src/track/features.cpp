@@ -84,7 +84,8 @@ void cell_histograms(const cv::Mat& patch, cv::Size grid, int cell, FhogScratch&
     const float wy1 = fy - static_cast<float>(iy);
     const float wy0 = 1.0F - wy1;
     float* row0 = iy >= 0 ? &s.hist[static_cast<std::size_t>(iy * cols * kSensitiveBins)] : nullptr;
-    float* row1 = iy + 1 < rows ? &s.hist[static_cast<std::size_t>((iy + 1) * cols * kSensitiveBins)] : nullptr;
+    float* row1 =
+        iy + 1 < rows ? &s.hist[static_cast<std::size_t>((iy + 1) * cols * kSensitiveBins)] : nullptr;
     for (int x = 0; x < w; ++x) {
       const auto ux = static_cast<std::size_t>(x);
       const float mag = s.mag[ux];

@@ -28,10 +28,10 @@ struct FeatureConfig {
 
 /// Scratch space for fhog(); keep one per thread.
 struct FhogScratch {
-  std::vector<float> hist;  // cells x 18 orientation bins
-  std::vector<float> norm;  // cells: gradient energy
-  std::vector<int> col_cell;  // per pixel column: first cell it votes into
-  std::vector<float> col_w0, col_w1;  // its weights for that cell and the next
+  std::vector<float> hist;              // cells x 18 orientation bins
+  std::vector<float> norm;              // cells: gradient energy
+  std::vector<int> col_cell;            // per pixel column: first cell it votes into
+  std::vector<float> col_w0, col_w1;    // its weights for that cell and the next
   std::vector<float> gx, gy, mag, ang;  // one row of gradients
   cv::Mat lab;
   cv::Mat lab_cells;
