@@ -318,10 +318,39 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
   try {
     Scratch& s = *scratch_;
     if (!accept_frame(frame, s.bgr)) return lost;
-    const Detection d = detect_at(model_, s.bgr, center_, window_at(scale_), s);
+    const cv::Size2d window = window_at(scale_);
+    Detection d = detect_at(model_, s.bgr, center_, window, s);
+    core::Point2 sample_center = center_;
+    if (looks_lost(d.peak) && params_.weak_search_shift > 0.0) {
+      // The target may have jumped out of the window (a camera jerk): look in
+      // the 8 neighbouring windows and move only to one confident enough to
+      // be learnt from at the full rate, the strongest of them (a merely
+      // "not lost" neighbour is often background that resembles the target).
+      const double sx = params_.weak_search_shift * window.width;
+      const double sy = params_.weak_search_shift * window.height;
+      bool found = false;
+      Detection best;
+      core::Point2 best_center;
+      for (int iy = -1; iy <= 1; ++iy) {
+        for (int ix = -1; ix <= 1; ++ix) {
+          if (ix == 0 && iy == 0) continue;
+          const core::Point2 c{center_.x_px + ix * sx, center_.y_px + iy * sy};
+          const Detection cand = detect_at(model_, s.bgr, c, window, s);
+          if (trust_of(cand.peak) >= 1.0 && (!found || cand.peak.value > best.peak.value)) {
+            found = true;
+            best = cand;
+            best_center = c;
+          }
+        }
+      }
+      if (found) {
+        d = best;
+        sample_center = best_center;
+      }
+    }
     const Peak& p = d.peak;
-    center_.x_px = std::clamp(center_.x_px + p.dx_cells, 0.0, static_cast<double>(frame_size_.width));
-    center_.y_px = std::clamp(center_.y_px + p.dy_cells, 0.0, static_cast<double>(frame_size_.height));
+    center_.x_px = std::clamp(sample_center.x_px + p.dx_cells, 0.0, static_cast<double>(frame_size_.width));
+    center_.y_px = std::clamp(sample_center.y_px + p.dy_cells, 0.0, static_cast<double>(frame_size_.height));
     if (params_.use_scale) {
       // The scale filter at the new position (1.4).
       const double factor = scale_filter_.estimate(s.bgr, center_, target_px());
@@ -340,15 +369,8 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
     // Absolute thresholds catch a flat response; the ratio to the running
     // mean of confident peaks catches a sudden drop (occlusion) on targets
     // whose peaks are low anyway.
-    const double ratio = p.value / std::max(peak_mean_, 1e-6);
-    r.lost = p.psr < params_.psr_lost || p.value < params_.peak_lost || ratio < params_.peak_ratio_lost;
-    // Adaptive learning rate: no update on low confidence, the full rate when
-    // both PSR and peak ratio are high, linear in between.
-    const auto ramp = [](double v, double lo, double hi) {
-      return hi > lo ? std::clamp((v - lo) / (hi - lo), 0.0, 1.0) : (v >= lo ? 1.0 : 0.0);
-    };
-    const double trust = std::min(ramp(p.psr, params_.psr_update_min, params_.psr_full_update),
-                                  ramp(ratio, params_.peak_ratio_update_min, params_.peak_ratio_full_update));
+    r.lost = looks_lost(p);
+    const double trust = trust_of(p);
     if (trust > 0.0 && !r.lost) {
       train(s.bgr, false, trust);
       if (params_.use_scale) {
@@ -361,6 +383,22 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
   } catch (const cv::Exception&) {
     return lost;
   }
+}
+
+// Adaptive learning rate: no update on low confidence, the full rate when
+// both PSR and peak ratio are high, linear in between.
+double KcfTracker::trust_of(const Peak& p) const {
+  const auto ramp = [](double v, double lo, double hi) {
+    return hi > lo ? std::clamp((v - lo) / (hi - lo), 0.0, 1.0) : (v >= lo ? 1.0 : 0.0);
+  };
+  const double ratio = p.value / std::max(peak_mean_, 1e-6);
+  return std::min(ramp(p.psr, params_.psr_update_min, params_.psr_full_update),
+                  ramp(ratio, params_.peak_ratio_update_min, params_.peak_ratio_full_update));
+}
+
+bool KcfTracker::looks_lost(const Peak& p) const {
+  return p.psr < params_.psr_lost || p.value < params_.peak_lost ||
+         p.value / std::max(peak_mean_, 1e-6) < params_.peak_ratio_lost;
 }
 
 FilterModel KcfTracker::model() const { return model_.clone(); }

@@ -73,6 +73,11 @@ class KcfTracker final : public Tracker {
     Peak peak;
   };
 
+  /// The per-frame lost rule on a response peak (absolute PSR and peak, and
+  /// the peak against its running mean).
+  [[nodiscard]] bool looks_lost(const Peak& p) const;
+  /// Learning-rate factor in [0, 1] for a frame with this response peak.
+  [[nodiscard]] double trust_of(const Peak& p) const;
   [[nodiscard]] bool accept_frame(const cv::Mat& frame, cv::Mat& bgr) const;
   [[nodiscard]] core::Box current_box() const;
   [[nodiscard]] cv::Size2d window_at(double scale) const;

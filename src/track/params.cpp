@@ -54,6 +54,11 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
          "interpolation factor of the running mean of confident peaks");
   f.integer("psr_exclusion_cells", p.psr_exclusion_cells, {0, 10}, "cells",
             "half-side of the window around the peak left out of the sidelobe");
+  f.real("weak_search_shift", p.weak_search_shift, {0.0, 1.0}, "1",
+         "on a frame that looks lost, also detect in the 8 windows shifted by this fraction of the "
+         "window and move to the strongest one confident enough for a full-rate update (a camera jerk "
+         "moves the target out of the window); "
+         "0: off");
   f.boolean("use_tcb_mask", p.use_tcb_mask, "weight samples by the TCB screening mask (1.3)");
   f.real("mask_floor", p.mask_floor, {0.0, 1.0}, "1", "mask weight outside the band (1.3 step 6)");
   f.boolean("tcb_extract", p.tcb_extract,

@@ -42,6 +42,9 @@ struct TrackerParams {
   double peak_ratio_full_update = 0.75;  ///< full learning rate from this peak ratio up
   double peak_mean_rate = 0.05;          ///< running mean of confident peaks: interpolation factor
   std::int64_t psr_exclusion_cells = 2;  ///< sidelobe excludes a (2r+1)^2 window around the peak
+  // --- wider search on a weak frame (not in the paper: fast camera motion) ---
+  double weak_search_shift = 0.5;  ///< a lost-looking frame is also detected in the 8 windows shifted by
+                                   ///< this fraction of the window; 0 switches it off
   // --- screening mask (1.2, 1.3) ---
   bool use_tcb_mask = true;  ///< multiply the window by the TCB screening mask m_p (1.3)
   double mask_floor = 0.5;   ///< mask weight outside the band (1.3 step 6); 0.25 measured worse

@@ -104,6 +104,39 @@ TEST(KcfTracker, occlusion_drops_confidence_below_lost_threshold) {
   EXPECT_GE(lost_frames, 9);
 }
 
+// A camera jerk: the whole view (background and target) moves 50 px left in
+// one frame. The 30x60 px target's window is 75 px wide, so 50 px is past
+// the +-37 px a single detection can report (and far past where its
+// response is reliable): only the wider search on the weak frame finds it.
+// Returns the centre error 5 frames after the jerk.
+double error_after_camera_jerk(const TrackerParams& p) {
+  const cv::Mat world = texture(cv::Size(480, 240), 11, 2.0);
+  cv::Mat target = texture(cv::Size(30, 60), 12, 3.0);
+  target += cv::Scalar(0, 40, 0);
+  const core::Box in_world{220.0, 90.0, 30.0, 60.0};
+  const cv::Mat scene = compose(world, target, in_world);
+  const auto view = [&](int pan_px) { return scene(cv::Rect(80 + pan_px, 0, 320, 240)).clone(); };
+  const auto truth = [&](int pan_px) {
+    return core::Box{in_world.x_px - 80.0 - pan_px, in_world.y_px, in_world.w_px, in_world.h_px};
+  };
+  KcfTracker tracker(p);
+  EXPECT_TRUE(tracker.init(view(0), truth(0)));
+  for (int k = 1; k <= 10; ++k) EXPECT_FALSE(tracker.update(view(0)).lost);
+  TrackResult r;
+  for (int k = 0; k < 5; ++k) r = tracker.update(view(50));
+  return core::center_distance_px(r.box, truth(50));
+}
+
+TEST(KcfTracker, camera_jerk_beyond_the_window_is_found_by_the_weak_frame_search) {
+  // With the search: back on the target (within one 4 px cell).
+  EXPECT_LT(error_after_camera_jerk(TrackerParams{}), 4.0);
+  // Without it (weak_search_shift 0) the same jerk is not followed: the
+  // check above is not passed by the plain detection.
+  TrackerParams off;
+  off.weak_search_shift = 0.0;
+  EXPECT_GT(error_after_camera_jerk(off), 20.0);
+}
+
 TEST(KcfTracker, bad_frames_and_boxes_never_throw) {
   const cv::Mat bg = texture(kFrame, 8, 2.0);
   KcfTracker tracker(TrackerParams{});
