@@ -26,6 +26,9 @@ void describe(core::FieldVisitor& f, TcbParams& p) {
   f.real("min_area_fraction", p.min_area_fraction, {0.0, 1.0}, "1",
          "an extracted region covers at least this fraction of the box");
   f.real("max_area_fraction", p.max_area_fraction, {1.0, 10.0}, "1", "and at most this multiple of the box");
+  f.boolean("basin_chains", p.basin_chains,
+            "also offer the boundaries of the low-D_F basin around the centre as chains (1.3 step 2; "
+            "ridge chains alone fail on textured backgrounds)");
   f.real("smooth_units", p.smooth_units, {0.0, 10.0}, "half cells", "mask smoothing sigma (1.3 step 6)");
 }
 
@@ -177,6 +180,43 @@ void band_width(const cv::Mat& df, const TcbParams& p, ContourBand& band) {
   band.width_units = static_cast<float>(std::max(mean, p.min_band_units));
 }
 
+// Closed chains from the low side of D_F: the boundary of the region below a
+// level that contains the centre, for a few levels. Where the background is
+// itself textured (ridges everywhere, so ridge-linked chains wander off into
+// it) the stable target interior is still the low basin around the centre
+// (method.md 1.2: "its lowest values are inside the target"); its boundary
+// runs along the inner edge of the contour band.
+std::vector<std::vector<cv::Point2f>> basin_chains(const cv::Mat& df, cv::Point2f centre,
+                                                   const std::vector<double>& quantiles) {
+  std::vector<std::vector<cv::Point2f>> out;
+  cv::Mat smooth;
+  cv::GaussianBlur(df, smooth, cv::Size(0, 0), 1.0);
+  std::vector<float> sorted(smooth.begin<float>(), smooth.end<float>());
+  std::sort(sorted.begin(), sorted.end());
+  const cv::Point seed(std::clamp(static_cast<int>(centre.x), 0, df.cols - 1),
+                       std::clamp(static_cast<int>(centre.y), 0, df.rows - 1));
+  for (double q : quantiles) {
+    const float level = sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))];
+    cv::Mat below = smooth < level;
+    if (below.at<std::uint8_t>(seed) == 0) continue;
+    cv::Mat labels;
+    cv::connectedComponents(below, labels, 4, CV_32S);
+    const cv::Mat basin = labels == labels.at<int>(seed);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(basin, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    if (contours.empty()) continue;
+    const auto biggest = std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
+      return cv::contourArea(a) < cv::contourArea(b);
+    });
+    std::vector<cv::Point> poly;
+    cv::approxPolyDP(*biggest, poly, 0.75, true);
+    std::vector<cv::Point2f> chain;
+    for (const auto& pt : poly) chain.emplace_back(static_cast<float>(pt.x), static_cast<float>(pt.y));
+    out.push_back(std::move(chain));
+  }
+  return out;
+}
+
 }  // namespace
 
 void StabilityMap::push(const cv::Mat& lab, const TcbParams& p) {
@@ -260,17 +300,20 @@ bool extract_band(const cv::Mat& df, cv::Size2d target, const TcbParams& p, Cont
   };
   std::vector<Candidate> cands;
   const double box_area = target.area();
+  const auto consider = [&](std::vector<cv::Point2f> c) {
+    if (c.size() < 5) return;
+    const double area = std::abs(cv::contourArea(c));
+    const double len = closed_length(c);
+    // Rule 3: the enclosed region contains the sample centre; plausible size.
+    if (cv::pointPolygonTest(c, centre, false) < 0.0) return;
+    if (area < p.min_area_fraction * box_area || area > p.max_area_fraction * box_area) return;
+    cands.push_back({std::move(c), len, 4.0 * std::numbers::pi * area / (len * len)});
+  };
   for (std::size_t s : order) {
-    for (float dir : {1.0F, -1.0F}) {
-      std::vector<cv::Point2f> c = grow_chain(df, pts, s, dir, centre, p.sector_radius_factor);
-      if (c.size() < 5) continue;
-      const double area = std::abs(cv::contourArea(c));
-      const double len = closed_length(c);
-      // Rule 3: the enclosed region contains the sample centre; plausible size.
-      if (cv::pointPolygonTest(c, centre, false) < 0.0) continue;
-      if (area < p.min_area_fraction * box_area || area > p.max_area_fraction * box_area) continue;
-      cands.push_back({std::move(c), len, 4.0 * std::numbers::pi * area / (len * len)});
-    }
+    for (float dir : {1.0F, -1.0F}) consider(grow_chain(df, pts, s, dir, centre, p.sector_radius_factor));
+  }
+  if (p.basin_chains) {
+    for (auto& c : basin_chains(df, centre, {0.2, 0.3, 0.4, 0.5})) consider(std::move(c));
   }
   if (cands.empty()) return false;
   // Rule 1: top length level between L_min and L_max (eq. 5).

@@ -27,6 +27,8 @@ struct TcbParams {
   double min_area_fraction = 0.3;    ///< an extracted region must cover this fraction of the target box
   double max_area_fraction = 2.0;    ///< ... and at most this multiple
   double smooth_units = 1.0;         ///< Gaussian smoothing of the mask (1.3 step 6)
+  bool basin_chains = true;          ///< also offer the boundary of the low-D_F basin around the centre as
+                                     ///< chains (1.3 step 2: ridge chains fail on textured backgrounds)
 };
 
 void describe(core::FieldVisitor& f, TcbParams& p);

@@ -63,28 +63,33 @@ TriangleRun run_triangle(const TrackerParams& p) {
   return out;
 }
 
-// DISABLED: passes with the 17-scale filter (num_scales 17, step 1.03, model
-// area 512: extracted contrast 0.99 vs 0.76 against the prior's 0.96 vs
-// 0.87, error 4.3 px) but fails with the shipped faster scale filter (11
-// scales, 1.04, 256): no extraction succeeds, the mask stays the prior and
-// the error reaches ~7 px. The extraction is fragile; see
-// /work/notes/issue-3.md.
-TEST(Tcb, DISABLED_triangle_target_is_followed_and_mask_weight_concentrates_inside) {
+// The paper's motivating case. Measured (shipped defaults, basin chains on):
+// extracted TCB mask 0.97 inside vs 0.72 over the rest of the box, error
+// 5.3 px (dx -4.5: the static background still pulls the response back);
+// person prior 0.95 vs 0.85, 4.6 px (its box grows 6 %: the scale filter is
+// not masked); no mask at all: the tracker stays on the background (59 px).
+// Before the basin chains, no extraction succeeded on this textured
+// background (ridges everywhere, so ridge-linked chains wandered into it)
+// and the test was disabled.
+TEST(Tcb, triangle_target_is_followed_and_mask_weight_concentrates_inside) {
   // With the TCB extracted from D_F the tracker stays within 6 px (1.5 cells)
   // and the mask's weight concentrates inside the triangle more than the
   // person-shaped prior's does on the same scene: the contrast inside - rest
-  // must beat the prior's by 0.05. (Measured when written: extracted 0.99 vs
-  // 0.76, prior 0.96 vs 0.87.)
+  // must beat the prior's by 0.05. Without any mask the same scene is lost
+  // (> 20 px), so it is the mask that makes the difference.
   TrackerParams extracted;
   extracted.tcb_extract = true;
   TrackerParams prior;
   prior.tcb_extract = false;
+  TrackerParams no_mask;
+  no_mask.use_tcb_mask = false;
   const TriangleRun e = run_triangle(extracted);
   const TriangleRun q = run_triangle(prior);
   EXPECT_LT(e.error_px, 6.0);
   EXPECT_GT(e.inside, e.rest);
   EXPECT_GT(e.inside - e.rest, q.inside - q.rest + 0.05)
       << "extracted " << e.inside << " vs " << e.rest << ", prior " << q.inside << " vs " << q.rest;
+  EXPECT_GT(run_triangle(no_mask).error_px, 20.0);
 }
 
 }  // namespace
