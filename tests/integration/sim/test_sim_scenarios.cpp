@@ -33,15 +33,16 @@ TEST(CrossingScenario, passers_by_are_never_followed_and_never_hit) {
   EXPECT_EQ(m["collisions"].get<int>(), 0);
   EXPECT_GE(m["min_clearance_people_m"].get<double>(), 0.3);
   EXPECT_GE(m["min_clearance_obstacles_m"].get<double>(), 0.3);
-  // Measured on main at e941670 + this change: within_band 0.491. The robot
-  // starts in the band (target 2.5 m ahead) and stays in it until the first
-  // passer-by hides the target at 8.4 s; the loss judge then (rightly) calls
-  // the target lost, and with no re-acquirer wired into the guider yet the
-  // search cannot find it again, so the robot stops at 16.5 s while the
-  // target walks on: 9.3 s of 19 s in the band. The bound is that run less
-  // 1 s (0.05) of slack for harmless timing changes; a guider that
-  // re-acquires the target after the crossing will score far higher.
-  EXPECT_GE(m["within_band"].get<double>(), 0.44);
+  // Measured on main 7eb0a7c (loss rule: peak AND PSR weak; re-detection):
+  // within_band 0.987, lost 2, recovered 2. Each passer-by hides the target
+  // (visibility 0) for a moment, the guider calls it lost, the re-detector
+  // finds it again when the passer-by has gone, and the robot stays in the
+  // band. Every loss must be recovered; the band bound is that run less 1 s
+  // (0.05) of slack for harmless timing changes. (Before the loss fix:
+  // 0.491, lost for good at 8.5 s, STOPPED at 16.5 s.)
+  EXPECT_GE(m["lost_events"].get<int>(), 1);  // the crossing is hard enough to lose it
+  EXPECT_EQ(m["recovered_events"].get<int>(), m["lost_events"].get<int>());
+  EXPECT_GE(m["within_band"].get<double>(), 0.93);
 }
 
 // The target stops twice (4 s, 3 s) in front of the robot (stop_and_go.toml).
@@ -50,13 +51,14 @@ TEST(StopAndGoScenario, robot_keeps_the_distance_and_never_runs_into_the_target)
   EXPECT_EQ(m["collisions"].get<int>(), 0);
   EXPECT_GE(m["min_clearance_people_m"].get<double>(), 1.0);
   EXPECT_EQ(m["distractor_frames"].get<int>(), 0);
-  // Measured on main at e941670 + this change: within_band 0.556 (25 s).
-  // In the band while the target walks and during the first stop; out of it
-  // (2.5-3.3 m) after each restart, because the tracker's box has grown to
-  // about 1.4x the person since the robot came closer than 2 m (the box ran
-  // past the image bottom), so the servo believes the target nearer than it
-  // is. The bound is that run less 1 s (0.04) of slack.
-  EXPECT_GE(m["within_band"].get<double>(), 0.51);
+  // Measured on main 7eb0a7c: within_band 0.717 (25 s), never lost. In the
+  // band while the target walks and during the stops; out of it (up to 3.2
+  // m) after each restart, because the tracker's box has grown to about
+  // 1.2-1.4x the person since the robot came closer than 2.08 m (the feet
+  // leave the image: camera level at 0.9 m, fy 554), so the servo believes
+  // the target nearer than it is. The bound is that run less 1 s (0.04) of
+  // slack. (e941670: 0.556.)
+  EXPECT_GE(m["within_band"].get<double>(), 0.67);
 }
 
 // The target turns behind a building and walks away for good (gone.toml):
