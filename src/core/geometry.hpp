@@ -33,13 +33,23 @@ struct Box {
   friend constexpr bool operator==(const Box&, const Box&) = default;
 };
 
+/// The part of `a` that lies inside `b` (also: a box clipped to an image).
+/// When they do not overlap the result has zero width or height, so it is not
+/// valid(); its position is then meaningless.
+[[nodiscard]] constexpr Box intersection(const Box& a, const Box& b) noexcept {
+  const double x0 = std::max(a.x_px, b.x_px);
+  const double y0 = std::max(a.y_px, b.y_px);
+  const double x1 = std::min(a.right_px(), b.right_px());
+  const double y1 = std::min(a.bottom_px(), b.bottom_px());
+  return {x0, y0, std::max(x1 - x0, 0.0), std::max(y1 - y0, 0.0)};
+}
+
 /// Intersection over union; 0 when either box is empty or invalid.
 [[nodiscard]] inline double iou(const Box& a, const Box& b) noexcept {
   if (!a.valid() || !b.valid()) return 0.0;
-  const double iw = std::min(a.right_px(), b.right_px()) - std::max(a.x_px, b.x_px);
-  const double ih = std::min(a.bottom_px(), b.bottom_px()) - std::max(a.y_px, b.y_px);
-  if (iw <= 0.0 || ih <= 0.0) return 0.0;
-  const double inter = iw * ih;
+  const Box overlap = intersection(a, b);
+  if (!overlap.valid()) return 0.0;
+  const double inter = overlap.area_px2();
   return inter / (a.area_px2() + b.area_px2() - inter);
 }
 

@@ -345,10 +345,9 @@ Tally run_one(Entry& entry, const Sequence& seq, const CameraPlan& plan, const L
     }
     const core::Box& truth = seq.truth[ui];
     const core::Box truth_crop = in_crop(truth, o);
-    // Visible part of the truth, for IoU of a partly visible target.
-    const double x0 = std::max(truth_crop.x_px, 0.0);
-    const double x1 = std::min(truth_crop.right_px(), static_cast<double>(plan.crop_w));
-    const core::Box visible{x0, truth_crop.y_px, x1 - x0, truth_crop.h_px};
+    // Visible part of the truth (the crop's columns), for IoU of a partly visible target.
+    const core::Box visible = core::intersection(
+        truth_crop, {0.0, truth_crop.y_px, static_cast<double>(plan.crop_w), truth_crop.h_px});
     ++t.frames;
     const auto& box = reported[ui];
     if (const char* tr = std::getenv("FOLLOWD_LT_TRACE"); tr != nullptr && seq.name == tr) {

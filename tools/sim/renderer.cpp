@@ -87,10 +87,11 @@ std::optional<core::Box> person_box(const core::CameraParams& cam, const CameraP
       x0 = std::min(x0, p->x_px), x1 = std::max(x1, p->x_px);
       y0 = std::min(y0, p->y_px), y1 = std::max(y1, p->y_px);
     }
-  x0 = std::max(x0, 0.0), y0 = std::max(y0, 0.0);
-  x1 = std::min(x1, static_cast<double>(cam.width_px)), y1 = std::min(y1, static_cast<double>(cam.height_px));
-  if (x1 - x0 < 1.0 || y1 - y0 < 1.0) return std::nullopt;
-  return core::Box{x0, y0, x1 - x0, y1 - y0};
+  const core::Box box =
+      core::intersection({x0, y0, x1 - x0, y1 - y0},
+                         {0.0, 0.0, static_cast<double>(cam.width_px), static_cast<double>(cam.height_px)});
+  if (box.w_px < 1.0 || box.h_px < 1.0) return std::nullopt;
+  return box;
 }
 
 double person_visibility(const core::CameraParams& cam, const CameraPose& pose, const World& world,

@@ -85,14 +85,11 @@ inline std::optional<core::Box> observe_box(const Pose2& robot, const core::Came
     x1 = std::max(x1, px.x_px);
     y1 = std::max(y1, px.y_px);
   }
-  const double w = cam.width_px;
-  const double h = cam.height_px;
-  x0 = std::clamp(x0, 0.0, w);
-  x1 = std::clamp(x1, 0.0, w);
-  y0 = std::clamp(y0, 0.0, h);
-  y1 = std::clamp(y1, 0.0, h);
-  if (x1 - x0 < 1.0 || y1 - y0 < 1.0) return std::nullopt;
-  return core::Box{x0, y0, x1 - x0, y1 - y0};
+  const core::Box box =
+      core::intersection({x0, y0, x1 - x0, y1 - y0},
+                         {0.0, 0.0, static_cast<double>(cam.width_px), static_cast<double>(cam.height_px)});
+  if (box.w_px < 1.0 || box.h_px < 1.0) return std::nullopt;
+  return box;
 }
 
 }  // namespace followd::servo::plant
