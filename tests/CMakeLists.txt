@@ -19,10 +19,12 @@ function(followd_test name label)
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
-# Tests that replace global operator new/delete with a counting malloc/free
-# pair: with ASan's -O2 -g GCC 12 inlines both sides and reports the
-# (consistent) pair as mismatched, a known false positive.
+# A test that counts heap allocations (tests/support/counting_allocator.hpp):
+# links the replacement global operator new/delete. That counting malloc/free
+# pair makes GCC 12 under ASan's -O2 -g inline both sides and report the
+# (consistent) pair as mismatched, a known false positive: silenced here only.
 function(followd_counting_allocator_test target)
+  target_link_libraries(${target} PRIVATE followd_counting_allocator)
   target_compile_options(${target} PRIVATE -Wno-mismatched-new-delete)
 endfunction()
 

@@ -1,13 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // The servo loop allocates no heap memory after start-up: every operator new
-// during 2000 servo ticks (real control law, simulated drive, mailboxes,
+// during 600 servo ticks (real control law, simulated drive, mailboxes,
 // histograms, record ring) is counted, and the count must be zero.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <chrono>
-#include <cstdlib>
-#include <new>
 
 #include "../guider/fakes.hpp"
 #include "app/pipeline.hpp"
@@ -15,23 +12,7 @@
 #include "guider/servo_law.hpp"
 #include "hal/sim/sim_drive.hpp"
 #include "hal/sim/stepped_clock.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<std::uint64_t> g_allocations{0};
-}  // namespace
-
-// Replacement global allocation functions (count while armed, then malloc).
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "support/counting_allocator.hpp"
 
 namespace followd::app {
 namespace {
@@ -65,11 +46,8 @@ TEST(ServoLoop, allocates_no_heap_memory_after_start_up) {
     // Then ~3 servo periods until the next frame, counted.
     for (int k = 0; k < 3; ++k) {
       clock.advance(milliseconds(10));
-      g_allocations.store(0);
-      g_counting.store(true);
-      const guider::ServoOutput out = p.servo_tick(clock.now());
-      g_counting.store(false);
-      servo_allocations += g_allocations.load();
+      guider::ServoOutput out;
+      servo_allocations += followd::testing::count_allocations([&] { out = p.servo_tick(clock.now()); });
       ++ticks;
       if (out.mode == guider::MotionMode::kFollow) ++following;
     }
@@ -78,12 +56,9 @@ TEST(ServoLoop, allocates_no_heap_memory_after_start_up) {
   EXPECT_EQ(following, ticks);  // the law ran its follow path, not only the stop path
   EXPECT_EQ(servo_allocations, 0u);
   // And the counter works: one allocation while armed is seen.
-  g_allocations.store(0);
-  g_counting.store(true);
-  auto* probe = new int(1);
-  g_counting.store(false);
+  int* probe = nullptr;
+  EXPECT_EQ(followd::testing::count_allocations([&] { probe = new int(1); }), 1u);
   delete probe;
-  EXPECT_EQ(g_allocations.load(), 1u);
 }
 
 }  // namespace

@@ -1,30 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
-// Controller::step allocates no heap memory: every operator new of this test
-// binary is counted (global replacement) around a run of steps that visits
+// Controller::step allocates no heap memory: every operator new (global
+// replacement, tests/support) is counted around a run of steps that visits
 // every mode.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include "servo/controller.hpp"
 #include "servo/testing/plant.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "support/counting_allocator.hpp"
 
 using namespace followd;
 using namespace followd::servo;
@@ -36,36 +18,35 @@ TEST(ServoAlloc, step_allocates_no_heap_memory) {
   StepInput in;
   Pose2 robot{};
   const plant::Person person{4.0, 1.0};
-  const long before = g_allocations.load();
   long steps = 0;
-  for (int i = 0; i < 3000; ++i) {
-    const double t = 1.0 + 0.01 * i;
-    in.now = core::Timestamp{} + core::from_seconds(t);
-    in.intent = i < 1000 ? Intent::kFollow : i < 2000 ? Intent::kSearch : Intent::kFollow;
-    const auto box = plant::observe_box(robot, cam, person);
-    core::Measurement m;
-    m.state = box ? core::TargetState::kTracking : core::TargetState::kLost;
-    if (box) m.box = *box;
-    m.capture_stamp = in.now;
-    in.measurement = m;
-    in.ego_motion = core::Twist{0.3, 0.1};
-    in.drive_feedback = core::Twist{0.3, 0.1};
-    ranges[0].stamp = in.now;
-    ranges[1].stamp = in.now;
-    // The near obstacle appears for the last third (protective stop path).
-    in.ranges = {ranges, i < 2000 ? 1u : 2u};
-    const StepOutput out = ctl.step(in);
-    robot = integrate_odometry(robot, out.twist, 0.01);
-    ++steps;
-  }
-  const long during = g_allocations.load() - before;
-  EXPECT_EQ(during, 0) << "over " << steps << " steps";
+  const std::uint64_t during = followd::testing::count_allocations([&] {
+    for (int i = 0; i < 3000; ++i) {
+      const double t = 1.0 + 0.01 * i;
+      in.now = core::Timestamp{} + core::from_seconds(t);
+      in.intent = i < 1000 ? Intent::kFollow : i < 2000 ? Intent::kSearch : Intent::kFollow;
+      const auto box = plant::observe_box(robot, cam, person);
+      core::Measurement m;
+      m.state = box ? core::TargetState::kTracking : core::TargetState::kLost;
+      if (box) m.box = *box;
+      m.capture_stamp = in.now;
+      in.measurement = m;
+      in.ego_motion = core::Twist{0.3, 0.1};
+      in.drive_feedback = core::Twist{0.3, 0.1};
+      ranges[0].stamp = in.now;
+      ranges[1].stamp = in.now;
+      // The near obstacle appears for the last third (protective stop path).
+      in.ranges = {ranges, i < 2000 ? 1u : 2u};
+      const StepOutput out = ctl.step(in);
+      robot = integrate_odometry(robot, out.twist, 0.01);
+      ++steps;
+    }
+  });
+  EXPECT_EQ(during, 0u) << "over " << steps << " steps";
 }
 
 TEST(ServoAlloc, the_counter_sees_allocations) {
   // Guards the test above against a replacement that is not linked in.
-  const long before = g_allocations.load();
-  void* p = ::operator new(16);  // a direct call: not elidable like a new-expression
-  ::operator delete(p);
-  EXPECT_EQ(g_allocations.load() - before, 1);
+  // A direct call: not elidable like a new-expression.
+  const std::uint64_t n = followd::testing::count_allocations([] { ::operator delete(::operator new(16)); });
+  EXPECT_EQ(n, 1u);
 }
