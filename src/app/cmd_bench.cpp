@@ -49,7 +49,9 @@ void add_bench_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run
         return 1;
       }
       spdlog::info("bench: {}", target->backend());
-      const nlohmann::json report = bench::run_bench(*target);
+      // Command at the servo loop's configured rate, as the daemon does.
+      const core::Duration command_period = core::from_seconds(1.0 / servo_params(c).rate_hz);
+      const nlohmann::json report = bench::run_bench(*target, command_period);
       target.reset();  // motors stopped, simulators shut down
       if (!o->json_path.empty()) {
         std::ofstream out(o->json_path);

@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """Self-test of guest/canlog.py on synthetic candump -L traces (no qemu): a
 correct CANopen session passes; the same session with the master's RPDO on a
-wrong COB-ID, a missing SDO answer, or a drive that stops late fails."""
+wrong COB-ID, a missing SDO answer, a drive that stops late, or commands
+faster than the servo period fails."""
 import os
 import subprocess
 import sys
@@ -17,9 +18,11 @@ def le(v, n):
     return (v & ((1 << (8 * n)) - 1)).to_bytes(n, 'little').hex().upper()
 
 
-def session(rpdo_base=0x200, answer_sdo=True, stop_delay_s=0.25, kill_at=2.0, final_disable=False):
-    """A master at 0x77F driving nodes 1, 2; killed at kill_at s (no frames
-    after); the drives quick-stop stop_delay_s later. 10 ms steps."""
+def session(rpdo_base=0x200, answer_sdo=True, stop_delay_s=0.25, kill_at=2.0, final_disable=False,
+            command_period_s=0.01):
+    """A master at 0x77F driving nodes 1, 2 (a velocity command every
+    command_period_s); killed at kill_at s (no frames after); the drives
+    quick-stop stop_delay_s later. 10 ms steps."""
     out, t = [], 100.0
     def f(dt, ident, data):
         out.append(f'({t + dt:.6f}) vcan0 {ident:03X}#{data}')
@@ -30,14 +33,15 @@ def session(rpdo_base=0x200, answer_sdo=True, stop_delay_s=0.25, kill_at=2.0, fi
         if answer_sdo:
             f(0.003, 0x580 + n, '6017100000000000')
         f(0.004, 0x000, f'01{n:02X}')                         # NMT start
+    for c in range(int(kill_at / command_period_s + 0.5)):
+        for n in NODES:
+            f(c * command_period_s, rpdo_base + n, le(0x000F, 2) + le(500, 4))
     step, k = 0.01, 0
     while k * step < kill_at + stop_delay_s + 1.0:
         now = k * step
         alive = now < kill_at
         stopped = now >= kill_at + stop_delay_s
         for n in NODES:
-            if alive:
-                f(now, rpdo_base + n, le(0x000F, 2) + le(500, 4))
             sw = 0x0040 if stopped else 0x0027               # switch on disabled / op enabled
             f(now + 0.002, 0x180 + n, le(sw, 2) + le(0 if stopped else 500, 4))
             if final_disable and abs(now - kill_at) < step / 2:   # orderly stop: zero, shutdown
@@ -87,4 +91,8 @@ expect('drives stopping before the time-out fail', 'master-loss', session(stop_d
 expect('an orderly stop passes final-stop', 'final-stop', session(final_disable=True), 0)
 expect('a master that just vanished fails final-stop', 'final-stop', session(), 1,
        'last command is zero velocity (500)')
+# Servo period 10 ms (canlog's default --period-ms): at most 1000/10 * 1.1 + 5 = 115 a second.
+expect('commands at the servo period pass command-rate', 'command-rate', session(), 0, 'busiest second 100')
+expect('commands every 2 ms fail command-rate', 'command-rate', session(command_period_s=0.002), 1,
+       'busiest second 500')
 sys.exit(1 if failures else 0)

@@ -8,6 +8,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "core/periodic.hpp"
 #include "hal/clock.hpp"
 
 namespace followd::app::bench {
@@ -18,9 +19,11 @@ using nlohmann::json;
 using std::chrono::milliseconds;
 using Clock = core::MonotonicClock;
 
-constexpr auto kCommandPeriod = milliseconds(10);  // 100 Hz, the servo loop's rate
-constexpr double kStoppedRadS = 0.05;              // |wheel speed| below this is "stopped"
-constexpr double kMovedRadS = 0.02;                // first visible reaction to a step
+// Conditions are polled this often (the resolution of the measured stop and
+// detection times); commands go out at the servo period only.
+constexpr auto kPollPeriod = milliseconds(2);
+constexpr double kStoppedRadS = 0.05;  // |wheel speed| below this is "stopped"
+constexpr double kMovedRadS = 0.02;    // first visible reaction to a step
 
 double ms(core::Duration d) { return core::to_seconds(d) * 1e3; }
 
@@ -44,7 +47,7 @@ struct Sample {
 
 class Runner {
  public:
-  explicit Runner(BenchTarget& t) : t_(t) {}
+  Runner(BenchTarget& t, core::Duration command_period) : t_(t), command_period_(command_period) {}
 
   json run() {
     json scenarios = json::array();
@@ -71,6 +74,7 @@ class Runner {
     stop_motors();
     return json{{"backend", t_.backend()},
                 {"pass", all},
+                {"command_period_ms", ms(command_period_)},
                 {"scenarios", scenarios},
                 {"profile", profile.value("figures", json::object())}};
   }
@@ -81,30 +85,35 @@ class Runner {
     (void)t_.drive().deactivate();
   }
 
-  /// Commands `cmd` for `d` at 100 Hz (absolute deadlines), calling `each`.
+  /// Commands `cmd` for `d` at the servo period, calling `each`.
   void hold(core::WheelCommand cmd, core::Duration d, const std::function<void()>& each = {}) {
     hal::MonotonicSystemClock clock;
-    auto next = clock.now();
-    const auto end = next + d;
+    const auto end = clock.now() + d;
+    core::PeriodicSchedule commands(command_period_, clock.now());
     while (clock.now() < end) {
       (void)t_.drive().command(cmd);
       if (each) each();
-      next += kCommandPeriod;
-      clock.sleep_until(next);
+      clock.sleep_until(commands.deadline());
+      (void)commands.wake(clock.now());
     }
   }
 
-  /// Waits (commanding `cmd`) until `pred` or `limit`; returns the time taken.
+  /// Waits until `pred` or `limit`, commanding `cmd` at the servo period (as
+  /// the daemon would: a faster loop only floods the bus) and checking `pred`
+  /// every kPollPeriod; returns the time taken.
   std::optional<core::Duration> until(core::WheelCommand cmd, core::Duration limit,
                                       const std::function<bool()>& pred) {
     hal::MonotonicSystemClock clock;
     const auto start = clock.now();
-    auto next = start;
+    core::PeriodicSchedule commands(command_period_, start);
+    (void)t_.drive().command(cmd);
     while (clock.now() - start < limit) {
-      (void)t_.drive().command(cmd);
       if (pred()) return clock.now() - start;
-      next += milliseconds(2);
-      clock.sleep_until(next);
+      clock.sleep_until(std::min(commands.deadline(), clock.now() + kPollPeriod));
+      if (clock.now() >= commands.deadline()) {
+        (void)commands.wake(clock.now());
+        (void)t_.drive().command(cmd);
+      }
     }
     return std::nullopt;
   }
@@ -154,7 +163,7 @@ class Runner {
     samples.reserve(8000);
     hal::MonotonicSystemClock clock;
     const auto start = clock.now();
-    auto next = start;
+    core::PeriodicSchedule commands(command_period_, start);
     core::WheelCommand from{0.0, 0.0};
     json segments = json::array();
     std::vector<double> latencies_ms;
@@ -196,8 +205,8 @@ class Runner {
                     std::pow(cmd.right_rad_s - fb.right.velocity_rad_s, 2);
           sq_n += 2;
         }
-        next += kCommandPeriod;
-        clock.sleep_until(next);
+        clock.sleep_until(commands.deadline());
+        (void)commands.wake(clock.now());
       }
       // Steady state: the last 30 % of the hold, where the ramp is over.
       const double settle_from = seg.ramp_s + 0.7 * seg.hold_s;
@@ -407,10 +416,13 @@ class Runner {
   }
 
   BenchTarget& t_;
+  core::Duration command_period_;  ///< the servo loop's period: how often a real daemon commands
 };
 
 }  // namespace
 
-json run_bench(BenchTarget& target) { return Runner(target).run(); }
+json run_bench(BenchTarget& target, core::Duration command_period) {
+  return Runner(target, command_period).run();
+}
 
 }  // namespace followd::app::bench

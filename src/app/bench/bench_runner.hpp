@@ -10,7 +10,9 @@
 
 namespace followd::app::bench {
 
-/// Runs every scenario on `target`; the report's "pass" is true when all passed.
-[[nodiscard]] nlohmann::json run_bench(BenchTarget& target);
+/// Runs every scenario on `target`, commanding the drives every
+/// `command_period` (the servo loop's period, see servo_params()); the
+/// report's "pass" is true when all passed.
+[[nodiscard]] nlohmann::json run_bench(BenchTarget& target, core::Duration command_period);
 
 }  // namespace followd::app::bench

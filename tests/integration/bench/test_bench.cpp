@@ -44,6 +44,9 @@ void check_report(const nlohmann::json& r) {
                                           "bus_silence", "master_stopped", "final_stop"};
   EXPECT_EQ(names, expected);
   EXPECT_TRUE(r["pass"].get<bool>());
+  // Commands at the servo loop's rate: rate_hz = 100 of the default fl-servo
+  // row (bench_ci.toml keeps the thread table), so every 1000 / 100 = 10 ms.
+  EXPECT_DOUBLE_EQ(r.value("command_period_ms", 0.0), 10.0);
   // The profile has five segments; four are steps with a measured latency.
   ASSERT_EQ(r["profile"]["segments"].size(), 5U);
   EXPECT_EQ(r["profile"]["latency_ms"]["count"].get<int>(), 4);

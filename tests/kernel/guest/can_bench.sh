@@ -62,6 +62,12 @@ PY
 echo "--- bus during the bench ($(wc -l <"$KT_OUT/bench.candump") frames)"
 check "bus: NMT, SDO, PDO and heartbeat frames as CANopen requires" \
   $canlog frames "$KT_OUT/bench.candump" "${ids[@]}"
+# The bench commands as the daemon's servo loop does: at most one velocity
+# command per servo period (it used to send one every 2 ms while waiting).
+period_ms=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["command_period_ms"])' \
+  "$KT_OUT/bench.json" 2>/dev/null)
+check "bus: velocity commands at the servo rate (period ${period_ms:-unknown} ms, from the report)" \
+  $canlog command-rate "$KT_OUT/bench.candump" "${ids[@]}" --period-ms "${period_ms:-0}"
 
 # --- 2. master killed mid-motion --------------------------------------------
 candump_start vcan0 "$KT_OUT/kill.candump"

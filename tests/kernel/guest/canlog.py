@@ -13,6 +13,10 @@ master (followd) and its drives must put on it. Subcommands:
   final-stop LOG    the master's last RPDO to every drive commands zero
                     velocity with a controlword that is not Enable Operation,
                     and the drive's last TPDO1 says it is not enabled
+  command-rate LOG  no second of the recording carries more velocity commands
+                    (RPDO1 with Enable Operation) to a drive than one per
+                    --period-ms (the servo period), +10 % and +5 for the hand-
+                    overs between the bench's loops (each sends at once)
 
 Frame layouts (hal/linux/canopen_drive.cpp): RPDO1 0x200+id = controlword u16,
 target velocity i32; TPDO1 0x180+id = statusword u16, velocity actual i32;
@@ -196,9 +200,30 @@ def cmd_final_stop(a, frames):
     return r.done()
 
 
+ENABLE_OPERATION = 0x000F
+
+
+def cmd_command_rate(a, frames):
+    r = Report()
+    allowed = int(1000.0 / a.period_ms * 1.1) + 5
+    for n in a.nodes:
+        times = [t for t, i, d in frames
+                 if i == RPDO1 + n and len(d) >= 2 and struct.unpack_from('<H', d)[0] == ENABLE_OPERATION]
+        busiest, lo = 0, 0
+        for hi, t in enumerate(times):  # sliding 1 s window ending at each frame
+            while times[lo] <= t - 1.0:
+                lo += 1
+            busiest = max(busiest, hi - lo + 1)
+        r.check(len(times) > 0 and busiest <= allowed,
+                f'node {n}: velocity commands at most {allowed} in any second (busiest second {busiest}, '
+                f'{len(times)} in all, period {a.period_ms:g} ms)')
+    return r.done()
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    p.add_argument('command', choices=['frames', 'moving', 'enabled', 'master-loss', 'final-stop'])
+    p.add_argument('command', choices=['frames', 'moving', 'enabled', 'master-loss', 'final-stop',
+                                       'command-rate'])
     p.add_argument('log')
     p.add_argument('--nodes', default='1,2', type=lambda s: [int(x) for x in s.split(',')])
     p.add_argument('--master', type=int, default=127)
@@ -207,10 +232,11 @@ def main():
                    help='master-loss: consumer poll + TPDO period + emulated-guest scheduling')
     p.add_argument('--ramp-ms', type=int, default=500, help='master-loss: quick-stop ramp to zero')
     p.add_argument('--require-motion', action='store_true')
+    p.add_argument('--period-ms', type=float, default=10.0, help='command-rate: the servo period')
     a = p.parse_args()
     frames = load(a.log)
     return {'frames': cmd_frames, 'moving': cmd_moving, 'enabled': cmd_enabled, 'master-loss': cmd_master_loss,
-            'final-stop': cmd_final_stop}[a.command](a, frames)
+            'final-stop': cmd_final_stop, 'command-rate': cmd_command_rate}[a.command](a, frames)
 
 
 if __name__ == '__main__':
