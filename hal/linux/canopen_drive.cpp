@@ -79,9 +79,10 @@ void CanopenDrive::latch_fault(const char* reason, const Node* node) {
   changed_.notify_all();
 }
 
-core::RtReport CanopenDrive::bus_thread_report() const {
+std::vector<core::RtReport> CanopenDrive::thread_reports() const {
   const std::lock_guard lock(mutex_);
-  return thread_report_;
+  if (thread_report_.summary.empty()) return {};
+  return {thread_report_};
 }
 
 void CanopenDrive::run() {
@@ -90,7 +91,8 @@ void CanopenDrive::run() {
     spec.policy = core::SchedPolicy::kFifo;
     spec.priority = p_.bus_thread_priority;
   }
-  const core::RtReport rt = core::apply_to_current_thread(spec);  // a refusal is not fatal
+  // A refusal is judged by the daemon (thread_reports()), not here.
+  const core::RtReport rt = core::apply_to_current_thread(spec);
   {
     const std::lock_guard lock(mutex_);
     thread_report_ = rt;

@@ -3,7 +3,7 @@
 # only place that names concrete backends.
 followd_library(app
   SOURCES config.cpp config_toml.cpp daemon_params.cpp
-          pipeline.cpp control.cpp hardware.cpp notify.cpp guider_parts.cpp guider_stack.cpp
+          pipeline.cpp control.cpp hardware.cpp notify.cpp guider_parts.cpp guider_stack.cpp realtime.cpp
           commands.cpp cmd_run.cpp cmd_replay.cpp
   PUBLIC_LIBS followd::guider followd::hal followd::hal_linux followd::hal_sim
               spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11

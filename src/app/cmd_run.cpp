@@ -15,6 +15,7 @@
 #include "app/hardware.hpp"
 #include "app/notify.hpp"
 #include "app/pipeline.hpp"
+#include "app/realtime.hpp"
 #include "hal/clock.hpp"
 
 namespace followd::app {
@@ -96,12 +97,8 @@ int run_daemon(const GlobalOptions& g) {
   GuiderStack guider(cfg, {*hw.camera, *hw.drive, hw.range.get(), clock});
   Pipeline& pipeline = guider.pipeline();
 
-  bool realtime_ok = true;
-  if (d.lock_memory) {
-    const core::MemoryLockReport m = core::lock_all_memory();
-    (m.ok ? spdlog::info("{}", m.summary) : spdlog::warn("{}", m.summary));
-    realtime_ok = realtime_ok && m.ok;
-  }
+  RealtimeGrants realtime;
+  if (d.lock_memory) realtime.add(core::lock_all_memory());
   std::string error;
   if (!pipeline.bring_up(error)) {
     spdlog::error("start-up failed: {}", error);
@@ -111,13 +108,13 @@ int run_daemon(const GlobalOptions& g) {
                cfg.range.backend);
   std::vector<core::RtReport> reports;
   pipeline.start_threads(d.threads, /*realtime=*/true, reports);
-  for (const auto& r : reports) {
-    if (r.summary.empty()) continue;
-    (r.ok() ? spdlog::info("thread {}", r.summary) : spdlog::warn("thread {} (continuing)", r.summary));
-    realtime_ok = realtime_ok && r.ok();
-  }
-  if (!realtime_ok && d.require_realtime) {
-    spdlog::error("daemon.require_realtime = true and real time was refused: stopping");
+  for (const auto& r : reports) realtime.add(r);
+  // The devices' own threads (started by configure() in bring_up) count the same.
+  const hal::Lifecycle* devices[] = {hw.camera.get(), hw.drive.get(), hw.range.get()};
+  for (const hal::Lifecycle* dev : devices)
+    if (dev != nullptr)
+      for (const auto& r : dev->thread_reports()) realtime.add(r);
+  if (!realtime.may_start(d.require_realtime)) {
     const ShutdownReport s = pipeline.shut_down();
     spdlog::info("shutdown: {}", s.summary);
     return 1;

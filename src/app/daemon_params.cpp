@@ -33,7 +33,8 @@ void describe(core::FieldVisitor& f, DaemonParams& p) {
   f.choice("log_level", p.log_level, {"trace", "debug", "info", "warn", "error"}, "log verbosity");
   f.text("control_socket", p.control_socket, "Unix socket of the control interface", true);
   f.boolean("require_realtime", p.require_realtime,
-            "exit at start-up when SCHED_FIFO, CPU pinning or mlockall is refused (else warn and continue)");
+            "exit at start-up when SCHED_FIFO, CPU pinning or mlockall is refused, for the pipeline's "
+            "threads and the devices' own (fl-canopen) alike (else warn and continue)");
   f.boolean("lock_memory", p.lock_memory, "mlockall at start-up so page faults cannot stall the loops");
   f.integer("heartbeat_timeout_ms", p.heartbeat_timeout_ms, {50, 60000}, "ms",
             "a thread silent this long stops the systemd watchdog pings");

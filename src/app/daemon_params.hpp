@@ -24,8 +24,9 @@ struct ThreadTableEntry {
 struct DaemonParams {
   std::string log_level = "info";  ///< trace|debug|info|warn|error
   std::string control_socket = "/run/followd/control.sock";
-  bool require_realtime = false;  ///< fail start-up when SCHED_FIFO/mlockall are refused
-  bool lock_memory = true;        ///< mlockall(MCL_CURRENT | MCL_FUTURE) at start-up (run only)
+  bool require_realtime =
+      false;  ///< fail start-up when SCHED_FIFO/mlockall are refused (any thread, app/realtime.hpp)
+  bool lock_memory = true;  ///< mlockall(MCL_CURRENT | MCL_FUTURE) at start-up (run only)
   /// Defaults: the servo loop on CPU 1 at the top priority, capture and range
   /// below it, vision (the heavy, variable work) on CPU 0 under SCHED_OTHER.
   std::vector<ThreadTableEntry> threads{

@@ -4,7 +4,6 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include "hal/linux/can_socket.hpp"
 #include "hal/linux/canopen_drive.hpp"
@@ -31,23 +30,17 @@ class SocketCanopenDrive final : public hal::Drive {
       unavailable("drive.canopen.interface", p.interface, error);
     drive_ = std::make_unique<hal::canopen::CanopenDrive>(bus_, p);
   }
-  hal::Status configure() override {
-    const hal::Status s = drive_->configure();
-    if (!reported_) {  // the bus thread starts in the first configure()
-      reported_ = true;
-      const core::RtReport r = drive_->bus_thread_report();
-      r.ok() ? spdlog::info("thread {}", r.summary) : spdlog::warn("thread {} (continuing)", r.summary);
-    }
-    return s;
-  }
+  hal::Status configure() override { return drive_->configure(); }
   hal::Status activate() override { return drive_->activate(); }
   hal::Status deactivate() override { return drive_->deactivate(); }
   hal::Status command(const core::WheelCommand& cmd) override { return drive_->command(cmd); }
   hal::Status feedback(hal::DriveFeedback& out) override { return drive_->feedback(out); }
   hal::Status clear_faults() override { return drive_->clear_faults(); }
+  [[nodiscard]] std::vector<core::RtReport> thread_reports() const override {
+    return drive_->thread_reports();
+  }
 
  private:
-  bool reported_ = false;
   hal::can::SocketCan bus_;  // outlives drive_ (declared first, destroyed last)
   std::unique_ptr<hal::canopen::CanopenDrive> drive_;
 };

@@ -59,9 +59,10 @@ class CanopenDrive final : public Drive {
   };
   [[nodiscard]] Counters counters() const;
   [[nodiscard]] bool fault_latched() const noexcept { return fault_.load(); }
-  /// What the kernel granted the bus thread (name, SCHED_FIFO priority or a
-  /// refusal with its reason); empty summary before configure() started it.
-  [[nodiscard]] core::RtReport bus_thread_report() const;
+  /// What the kernel granted the bus thread fl-canopen (SCHED_FIFO
+  /// bus_thread_priority or a refusal with its reason); empty before
+  /// configure() started it.
+  [[nodiscard]] std::vector<core::RtReport> thread_reports() const override;
 
  private:
   struct Node {
