@@ -63,45 +63,50 @@ void BM_fft_and_gaussian_correlation(benchmark::State& state) {
 }
 BENCHMARK(BM_fft_and_gaussian_correlation);
 
-void BM_stability_map(benchmark::State& state) {
-  const cv::Size work(kGrid.width * 2, kGrid.height * 2);
+/// The TCB's input: a noise patch at twice the grid, in Lab scaled to [0, 1].
+struct TcbInput {
+  cv::Size work{kGrid.width * 2, kGrid.height * 2};
   cv::Mat lab;
-  noise_patch(work).convertTo(lab, CV_32FC3, 1.0 / 255.0);
+  TcbParams params;
+  TcbInput() { noise_patch(work).convertTo(lab, CV_32FC3, 1.0 / 255.0); }
+  /// A stability map that has seen the patch `frames` times.
+  [[nodiscard]] StabilityMap map_after(int frames) const {
+    StabilityMap map;
+    for (int k = 0; k < frames; ++k) map.push(lab, params);
+    return map;
+  }
+  /// The prior's extent (the box inside the padded window).
+  [[nodiscard]] cv::Size2d prior() const { return {work.width / 2.5, work.height / 2.5}; }
+};
+
+void BM_stability_map(benchmark::State& state) {
+  const TcbInput in;
   StabilityMap map;
-  TcbParams p;
   for (auto _ : state) {
-    map.push(lab, p);
+    map.push(in.lab, in.params);
     benchmark::DoNotOptimize(map.map().data);
   }
 }
 BENCHMARK(BM_stability_map);
 
 void BM_tcb_update_and_mask(benchmark::State& state) {
-  const cv::Size work(kGrid.width * 2, kGrid.height * 2);
-  cv::Mat lab;
-  noise_patch(work).convertTo(lab, CV_32FC3, 1.0 / 255.0);
-  StabilityMap map;
-  TcbParams p;
-  for (int k = 0; k < 3; ++k) map.push(lab, p);
-  ContourBand band = prior_band(work, {work.width / 2.5, work.height / 2.5});
+  const TcbInput in;
+  const StabilityMap map = in.map_after(3);
+  ContourBand band = prior_band(in.work, in.prior());
   band.from_prior = false;
   for (auto _ : state) {
-    update_band(map.map(), p, band);
-    benchmark::DoNotOptimize(render_mask(band, work, kGrid, 0.5, 1.0).data);
+    update_band(map.map(), in.params, band);
+    benchmark::DoNotOptimize(render_mask(band, in.work, kGrid, 0.5, 1.0).data);
   }
 }
 BENCHMARK(BM_tcb_update_and_mask);
 
 void BM_tcb_extraction(benchmark::State& state) {
-  const cv::Size work(kGrid.width * 2, kGrid.height * 2);
-  cv::Mat lab;
-  noise_patch(work).convertTo(lab, CV_32FC3, 1.0 / 255.0);
-  StabilityMap map;
-  TcbParams p;
-  for (int k = 0; k < 3; ++k) map.push(lab, p);
+  const TcbInput in;
+  const StabilityMap map = in.map_after(3);
   ContourBand band;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(extract_band(map.map(), {work.width / 2.5, work.height / 2.5}, p, band));
+    benchmark::DoNotOptimize(extract_band(map.map(), in.prior(), in.params, band));
   }
 }
 BENCHMARK(BM_tcb_extraction);

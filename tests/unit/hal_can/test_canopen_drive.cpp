@@ -58,6 +58,19 @@ bool eventually(Pred pred, core::Duration limit) {
   return pred();
 }
 
+/// Commands `rad_s` on both wheels until both simulated motors turn at over
+/// 90 % of it (651.9 counts per rad/s; the right one is mounted inverted).
+bool spin_up(CanopenDrive& drive, Rig& rig, double rad_s) {
+  const double counts_s = 0.9 * rad_s * 651.9;
+  return eventually(
+      [&] {
+        (void)drive.command({rad_s, rad_s});
+        return std::abs(rig.left.snapshot().velocity_counts_s) > counts_s &&
+               std::abs(rig.right.snapshot().velocity_counts_s) > counts_s;
+      },
+      kPatience);
+}
+
 }  // namespace
 
 TEST(CanopenDrive, command_is_refused_before_activation) {
@@ -100,12 +113,7 @@ TEST(CanopenDrive, drive_fault_latches_and_stops_the_other_wheel) {
   CanopenDrive drive(rig.gate, rig.params);
   ASSERT_EQ(drive.configure(), Status::kOk) << drive.last_error();
   ASSERT_EQ(drive.activate(), Status::kOk) << drive.last_error();
-  ASSERT_TRUE(eventually(
-      [&] {
-        (void)drive.command({3.0, 3.0});
-        return std::abs(rig.right.snapshot().velocity_counts_s) > 1000.0;
-      },
-      kPatience));
+  ASSERT_TRUE(spin_up(drive, rig, 3.0));
   rig.left.inject_fault(kEmcyOverCurrent);
   ASSERT_TRUE(eventually([&] { return drive.fault_latched(); }, kPatience));
   EXPECT_EQ(drive.command({3.0, 3.0}), Status::kDeviceFault);
@@ -127,12 +135,7 @@ TEST(CanopenDrive, heartbeat_loss_stops_drives_on_their_own) {
   CanopenDrive drive(rig.gate, rig.params);
   ASSERT_EQ(drive.configure(), Status::kOk) << drive.last_error();
   ASSERT_EQ(drive.activate(), Status::kOk) << drive.last_error();
-  ASSERT_TRUE(eventually(
-      [&] {
-        (void)drive.command({3.0, 3.0});
-        return std::abs(rig.left.snapshot().velocity_counts_s) > 1900.0;
-      },
-      kPatience));
+  ASSERT_TRUE(spin_up(drive, rig, 3.0));
   rig.gate.cut_transmit(true);  // the master "dies": no heartbeat, no commands
   EXPECT_TRUE(eventually(
       [&] { return rig.left.snapshot().heartbeat_losses > 0 && rig.right.snapshot().heartbeat_losses > 0; },

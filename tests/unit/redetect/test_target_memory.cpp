@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <gtest/gtest.h>
 
+#include <cstdint>
+
 #include "fakes.hpp"
 #include "redetect/target_memory.hpp"
 
@@ -26,49 +28,42 @@ class RecordingAppearance final : public Appearance {
 // The box height encodes the frame number so the frozen snapshot is readable.
 core::Box box_of_frame(int frame) { return {0, 0, 10, static_cast<double>(frame)}; }
 
+/// A memory on the given snapshot schedule that has seen confident frames 1..last.
+struct AfterConfidentRun {
+  RecordingAppearance appearance;
+  TargetMemory memory;
+  AfterConfidentRun(std::int64_t snapshot_every, std::int64_t freeze_lag, int last)
+      : memory(MemoryParams{snapshot_every, freeze_lag}, appearance) {
+    for (int f = 1; f <= last; ++f) memory.observe(cv::Mat(), box_of_frame(f), true);
+  }
+};
+
 TEST(TargetMemory, freezes_a_snapshot_from_before_the_confidence_dropped) {
-  MemoryParams p;
-  p.snapshot_every = 5;
-  p.freeze_lag = 0;
-  RecordingAppearance a;
-  TargetMemory m(p, a);
-  const cv::Mat frame;
   // Confident frames 1..20: snapshots at frames 1, 6, 11, 16 (every 5th of the run).
-  for (int f = 1; f <= 20; ++f) m.observe(frame, box_of_frame(f), true);
+  AfterConfidentRun run(/*snapshot_every=*/5, /*freeze_lag=*/0, 20);
+  TargetMemory& m = run.memory;
   // Drift: frames 21..23 are not confident and must not enter the memory.
-  for (int f = 21; f <= 23; ++f) m.observe(frame, box_of_frame(f), false);
+  for (int f = 21; f <= 23; ++f) m.observe(cv::Mat(), box_of_frame(f), false);
   ASSERT_TRUE(m.freeze());
   EXPECT_EQ(m.snapshots(), 4U);
   ASSERT_TRUE(m.frozen_box().has_value());
   EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 16.0);
-  EXPECT_EQ(a.frozen, 3U);
+  EXPECT_EQ(run.appearance.frozen, 3U);
 }
 
 TEST(TargetMemory, freeze_lag_skips_the_newest_snapshots) {
-  MemoryParams p;
-  p.snapshot_every = 5;
-  p.freeze_lag = 2;
-  RecordingAppearance a;
-  TargetMemory m(p, a);
-  const cv::Mat frame;
-  for (int f = 1; f <= 20; ++f) m.observe(frame, box_of_frame(f), true);
-  ASSERT_TRUE(m.freeze());
+  AfterConfidentRun run(/*snapshot_every=*/5, /*freeze_lag=*/2, 20);
+  ASSERT_TRUE(run.memory.freeze());
   // Newest is frame 16; two back is frame 6.
-  EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 6.0);
+  EXPECT_DOUBLE_EQ(run.memory.frozen_box()->h_px, 6.0);
 }
 
 TEST(TargetMemory, ring_keeps_only_the_newest_snapshots) {
-  MemoryParams p;
-  p.snapshot_every = 1;
-  p.freeze_lag = 7;
-  RecordingAppearance a;
-  TargetMemory m(p, a);
-  const cv::Mat frame;
-  for (int f = 1; f <= 20; ++f) m.observe(frame, box_of_frame(f), true);
-  ASSERT_TRUE(m.freeze());
+  AfterConfidentRun run(/*snapshot_every=*/1, /*freeze_lag=*/7, 20);
+  ASSERT_TRUE(run.memory.freeze());
   // Ring of 8 holds frames 13..20; lag 7 from frame 20 is frame 13.
-  EXPECT_EQ(m.snapshots(), 8U);
-  EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 13.0);
+  EXPECT_EQ(run.memory.snapshots(), 8U);
+  EXPECT_DOUBLE_EQ(run.memory.frozen_box()->h_px, 13.0);
 }
 
 TEST(TargetMemory, without_a_confident_frame_nothing_can_be_frozen) {
