@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "app/guider_stack.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include "servo/framing.hpp"
+
 namespace followd::app {
 
 GuiderStack::GuiderStack(const Config& cfg, PipelineDevices devices)
@@ -9,6 +13,12 @@ GuiderStack::GuiderStack(const Config& cfg, PipelineDevices devices)
       law_(servo_params(cfg), cfg.camera, cfg.robot),
       stage_(cfg.guider, law_),
       pipeline_(cfg.daemon, devices, vision_, stage_) {
+  // A warning, not a refusal: a set point the camera cannot frame still
+  // follows (worse), and refusing would strand robots whose config worked.
+  if (const std::string problem =
+          servo::framing_problem(servo::Controller(servo_params(cfg), cfg.camera, cfg.robot), cfg.camera);
+      !problem.empty())
+    spdlog::warn("config: {}", problem);
   parts_.warm_up({cfg.camera.width_px, cfg.camera.height_px});
 }
 

@@ -68,6 +68,11 @@ class GuiderReacquire : public ::testing::Test {
     cfg.redetect.loss.min_psr = 3.0;
     cfg.redetect.loss.confident_psr = 4.0;
     cfg.redetect.rules.accept_threshold = 0.6;
+    // A budget no pass reaches (as in test_redetector.cpp): the search is
+    // budget-adaptive, and on a loaded machine the detector's measured cost
+    // left it out of most passes (1 pass with the stranger as a candidate
+    // instead of ~60), so what is probed must not depend on the load here.
+    cfg.redetect.detector.budget_ms = 1000.0;
   }
 
   LoopRun run(bool target_returns, double seconds) {
