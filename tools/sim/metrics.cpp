@@ -17,6 +17,13 @@ double percentile(std::vector<double> v, double p) {
 
 }  // namespace
 
+bool Metrics::whole_in_image(const core::Box& b) const {
+  // True boxes arrive clipped to the image: a clipped one touches the border.
+  constexpr double kEdge_px = 0.5;
+  return b.x_px > kEdge_px && b.y_px > kEdge_px && b.right_px() < image_w_ - kEdge_px &&
+         b.bottom_px() < image_h_ - kEdge_px;
+}
+
 void Metrics::tick(const Pose2& robot, Vec2 camera, Vec2 target, double obstacle_clear, double people_clear,
                    double body_speed, double dt) {
   const double d = std::hypot(target.x - camera.x, target.y - camera.y);
@@ -60,6 +67,8 @@ void Metrics::frame(double t, const guider::VisionOutput& v, const std::optional
   for (const auto& b : other_boxes)
     if (b) iou_other = std::max(iou_other, core::iou(m.box, *b));
   const bool on_target = tracking && iou_target >= kOnTargetIou;
+  if (tracking && target_box && iou_target >= kOffTargetIou && whole_in_image(*target_box))
+    height_ratios_.push_back(m.box.h_px / target_box->h_px);
   if (tracking) {
     ++tracking_frames_;
     if (on_target) ++on_target_frames_;
@@ -141,6 +150,10 @@ nlohmann::json Metrics::json(double sim_s, double wall_s) const {
       {"peak_accel_m_s2", peak_accel_},
       {"peak_jerk_m_s3", peak_jerk_},
       {"path_m", path_m_},
+      {"box_height_ratio_frames", height_ratios_.size()},
+      {"box_height_ratio_median", percentile(height_ratios_, 0.5)},
+      {"box_height_ratio_p05", percentile(height_ratios_, 0.05)},
+      {"box_height_ratio_p95", percentile(height_ratios_, 0.95)},
       {"frames_by_state", state_frames_},
       {"final_speed_m_s", final_speed_},
       {"final_turn_rad_s", final_turn_},

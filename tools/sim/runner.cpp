@@ -109,7 +109,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     return b ? nlohmann::json{b->x_px, b->y_px, b->w_px, b->h_px} : nlohmann::json(nullptr);
   };
 
-  Metrics rec(config.servo.follow_distance_m, config.servo.follow_band_m);
+  Metrics rec(config.servo.follow_distance_m, config.servo.follow_band_m, camera.width_px, camera.height_px);
   RunResult result;
   result.paths.others.resize(world.person_count() - 1);
   nlohmann::json transitions = nlohmann::json::array();

@@ -17,7 +17,11 @@ constexpr double kDt = 1.0 / 30.0;  // frame period of the scripted runs
 
 struct Rig {
   GuiderParams params;
-  core::CameraParams camera;  // 640x480, fx 554, cx 319.5
+  core::CameraParams camera = [] {  // 640x480, fx 554 (not the default: the figures below use it), cx 319.5
+    core::CameraParams c;
+    c.fx_px = c.fy_px = 554.0;
+    return c;
+  }();
   FakeTracker tracker;
   FakeDetector detector;
   FakeReacquirer reacquirer;

@@ -50,5 +50,17 @@ TEST(Framing, set_point_inside_the_image_is_not_reported) {
   EXPECT_EQ(framing_problem(Controller(set_point(2.5), cam, core::RobotParams{}), cam), "");
 }
 
+TEST(Framing, default_camera_frames_the_default_set_point) {
+  // The defaults (config/followd.toml is generated from them): fy 450, level
+  // at 0.9 m, a 1.7 m person at 2 m: feet at 239.5 + 450 * 0.9 / 2 = 442.0 px,
+  // head at 239.5 - 450 * 0.8 / 2 = 59.5 px, both inside the 480 px image.
+  const core::CameraParams cam;
+  const ServoParams servo;
+  const Controller ctl(servo, cam, core::RobotParams{});
+  EXPECT_EQ(framing_problem(ctl, cam), "");
+  const core::Box b = desired_box_px(ctl, cam);
+  EXPECT_NEAR(b.bottom_px(), 239.5 + cam.fy_px * cam.mount_height_m / servo.follow_distance_m, 0.1);
+}
+
 }  // namespace
 }  // namespace followd::servo

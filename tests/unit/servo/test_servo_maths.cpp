@@ -134,7 +134,8 @@ TEST(CameraModel, undistort_inverts_distortion_across_the_image) {
 }
 
 TEST(CameraModel, without_distortion_normalises_by_intrinsics) {
-  core::CameraParams p;  // fx = fy = 554, c = (319.5, 239.5)
+  core::CameraParams p;  // c = (319.5, 239.5)
+  p.fx_px = p.fy_px = 554.0;
   const Normalized n = CameraModel(p).normalize({319.5 + 55.4, 239.5 - 110.8});
   EXPECT_NEAR(n.x, 0.1, 1e-12);
   EXPECT_NEAR(n.y, -0.2, 1e-12);

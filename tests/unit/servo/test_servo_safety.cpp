@@ -299,6 +299,7 @@ TEST(ServoModes, centred_person_at_the_follow_distance_is_in_the_dead_band) {
   core::CameraParams cam;
   // Whole person visible at 2 m: feet at 554 * 0.85 / 2 = 235 px below the
   // centre (< 239.5), head at 554 * 0.85 / 2 = 235 px above.
+  cam.fx_px = cam.fy_px = 554.0;
   cam.mount_height_m = 0.85;
   Controller ctl(p, cam, core::RobotParams{});
   core::Measurement m;

@@ -152,5 +152,30 @@ TEST(SimMetrics, within_band_is_the_fraction_of_ticks_inside_follow_plus_minus_b
   EXPECT_DOUBLE_EQ(m.json(0.05, 1.0)["within_band"].get<double>(), 0.6);
 }
 
+TEST(SimMetrics, box_height_ratio_is_scored_on_target_frames_with_the_whole_person_in_view) {
+  // The true box is 150 px high. 10 frames with a 180 px box (ratio 1.2),
+  // 10 with a 150 px box (1.0), 1 with a 300 px box (2.0): 21 scored frames.
+  // Not scored: a true box clipped at the bottom edge (the person's feet out
+  // of view), a box on a stranger, and frames not in FOLLOW.
+  const core::Box target{100, 100, 50, 150}, stranger{400, 100, 50, 150};
+  const core::Box clipped{100, 380, 50, 100};  // bottom at 480 = the image edge
+  Metrics m(2.0, 0.5, 640, 480);
+  int f = 0;
+  const auto scaled = [](const core::Box& b, double h) { return core::Box{b.x_px, b.y_px, b.w_px, h}; };
+  for (; f < 10; ++f) m.frame(f / 30.0, following(scaled(target, 180)), target, {stranger}, 1.0);
+  for (; f < 20; ++f) m.frame(f / 30.0, following(target), target, {stranger}, 1.0);
+  m.frame(f++ / 30.0, following(scaled(target, 300)), target, {stranger}, 1.0);
+  for (; f < 31; ++f) m.frame(f / 30.0, following(scaled(clipped, 300)), clipped, {stranger}, 1.0);
+  for (; f < 41; ++f) m.frame(f / 30.0, following(stranger), target, {stranger}, 1.0);
+  for (; f < 51; ++f) m.frame(f / 30.0, lost(), target, {stranger}, 1.0);
+  const nlohmann::json j = m.json(2.0, 1.0);
+  EXPECT_EQ(j["box_height_ratio_frames"].get<int>(), 21);
+  // Sorted: 10 x 1.0, 10 x 1.2, 2.0. Median = element 10 -> 1.2; p95 = element
+  // floor(0.95 * 20) = 19 -> 1.2; p05 = element 1 -> 1.0.
+  EXPECT_DOUBLE_EQ(j["box_height_ratio_median"].get<double>(), 1.2);
+  EXPECT_DOUBLE_EQ(j["box_height_ratio_p95"].get<double>(), 1.2);
+  EXPECT_DOUBLE_EQ(j["box_height_ratio_p05"].get<double>(), 1.0);
+}
+
 }  // namespace
 }  // namespace followd::sim

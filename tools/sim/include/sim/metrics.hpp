@@ -36,7 +36,11 @@ inline constexpr double kRest_rad_s = 0.05;      ///< with the turn rate under t
 
 class Metrics {
  public:
-  Metrics(double follow_m, double band_m) : follow_m_(follow_m), band_m_(band_m) {}
+  /// `image_w_px` x `image_h_px`: the camera image, to tell a true box that
+  /// is whole from one clipped at the border (the scale error is only scored
+  /// on whole ones).
+  Metrics(double follow_m, double band_m, int image_w_px = 640, int image_h_px = 480)
+      : follow_m_(follow_m), band_m_(band_m), image_w_(image_w_px), image_h_(image_h_px) {}
 
   /// One servo tick: the robot's pose, camera and target positions, the
   /// clearances to obstacles and people, the body speed; `dt` since the last.
@@ -44,7 +48,8 @@ class Metrics {
             double body_speed, double dt);
 
   /// One camera frame (at its capture time): the target's and the others'
-  /// true boxes and the target's visible fraction against the guider's output.
+  /// true boxes (clipped to the image) and the target's visible fraction
+  /// against the guider's output.
   void frame(double t, const guider::VisionOutput& v, const std::optional<core::Box>& target_box,
              const std::vector<std::optional<core::Box>>& other_boxes, double visibility);
 
@@ -57,12 +62,19 @@ class Metrics {
   [[nodiscard]] int lost_events() const noexcept { return lost_events_; }
 
  private:
+  [[nodiscard]] bool whole_in_image(const core::Box& b) const;
+
   struct OutOfViewEvent {
     double start_s = 0.0;
     double back_s = -1.0;       ///< when visible again (-1: never)
     double recovered_s = -1.0;  ///< when tracked on target again after back_s (-1: not)
   };
   double follow_m_, band_m_;
+  int image_w_, image_h_;
+  /// Guider box height / true box height, one per FOLLOW frame tracking on
+  /// the target whose true box lies whole inside the image (the tracker's
+  /// scale error; the servo's depth Z = fy*H/h is off by its inverse).
+  std::vector<double> height_ratios_;
   std::vector<double> distances_;
   std::size_t ticks_ = 0, in_band_ = 0;
   std::size_t frames_ = 0, in_view_frames_ = 0, tracking_frames_ = 0, on_target_frames_ = 0;
