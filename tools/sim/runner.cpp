@@ -64,7 +64,7 @@ void write_plot(const std::string& path, const World& world, const Trajectories&
 RunResult run_scenario(const Scenario& scenario, const app::Config& config, const RunOptions& options) {
   const core::CameraParams& camera = config.camera;
   const core::RobotParams& robot = config.robot;
-  const World world(scenario);
+  World world(scenario);
   Renderer renderer(world, camera);
   DiffDrivePlant plant(scenario.robot, robot, static_cast<std::uint32_t>(scenario.seed) + 7u);
   hal::sim::SteppedClock clock;
@@ -125,6 +125,9 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     step_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
     const double t = time.now_s();
     plant.advance_to(t);  // the pose the metrics see is the pose at the clock
+    // People sidestep the robot where it is now (acts after t: this tick's
+    // frame and ground truth were already taken with the sidesteps before).
+    world.avoid_robot(t, {plant.pose().x_m, plant.pose().y_m});
     state = std::string(guider::to_string(step.vision.state));
     guider::Transition tr;
     while (pipeline.pop_transition(tr))

@@ -147,9 +147,68 @@ World::World(Scenario scenario) : scenario_(std::move(scenario)) {
     add_box({t.x_m, t.y_m, t.trunk_m, t.trunk_m, t.height_m, 0.0, "bark"});
   for (std::size_t i = 0; i < scenario_.people.size(); ++i) {
     walks_.emplace_back(scenario_.people[i]);
+    sidesteps_.push_back({Sidestep{}});
     if (scenario_.people[i].role == "target") target_ = i;
   }
   duration_s_ = scenario_.duration_s > 0.0 ? scenario_.duration_s : walks_[target_].end_s() + 3.0;
+}
+
+PersonState World::person(std::size_t i, double t_s) const {
+  PersonState s = walks_[i].at(t_s);
+  // The latest sidestep decided before t_s (the oldest kept one for earlier times).
+  const auto& steps = sidesteps_[i];
+  auto it = std::lower_bound(steps.begin(), steps.end(), t_s,
+                             [](const Sidestep& e, double t) { return e.from_s < t; });
+  const Vec2 o = it == steps.begin() ? it->offset : std::prev(it)->offset;
+  s.position.x += o.x;
+  s.position.y += o.y;
+  return s;
+}
+
+void World::avoid_robot(double t_s, Vec2 robot_xy) {
+  constexpr double kKeep_s = 3.0;  // history kept: frames are scored at capture time, < 0.3 s back
+  const double dt = std::max(0.0, t_s - last_avoid_s_);
+  last_avoid_s_ = t_s;
+  const double keep_m = scenario_.robot.body_radius_m + kPersonRadius_m + kAvoidMargin_m;
+  const auto free_of_walls = [&](Vec2 p) { return obstacle_clearance_m(p) > kPersonRadius_m + 0.05; };
+  for (std::size_t i = 0; i < walks_.size(); ++i) {
+    const PersonState path = walks_[i].at(t_s);
+    Vec2 o = sidesteps_[i].back().offset;
+    if (path.speed_m_s > 0.0) {
+      const Vec2 u{std::cos(path.heading_rad), std::sin(path.heading_rad)};
+      const Vec2 left{-u.y, u.x};
+      // The robot relative to the person standing at path + offset.
+      const auto relative = [&](Vec2 offset) {
+        const Vec2 d{robot_xy.x - path.position.x - offset.x, robot_xy.y - path.position.y - offset.y};
+        return Vec2{d.x * u.x + d.y * u.y, d.x * left.x + d.y * left.y};  // ahead, lateral (left +)
+      };
+      const auto in_the_way = [&](Vec2 r) {
+        return r.x > 0.0 && r.x < kAvoidLookahead_m && std::abs(r.y) < keep_m;
+      };
+      const Vec2 r = relative(o);
+      if (in_the_way(r)) {
+        // Step away from the robot's side (to the right when dead ahead).
+        const double step = path.speed_m_s * dt;
+        const double side = r.y >= 0.0 ? -1.0 : 1.0;
+        for (double s : {side, -side}) {
+          const Vec2 to{o.x + s * step * left.x, o.y + s * step * left.y};
+          if (free_of_walls({path.position.x + to.x, path.position.y + to.y})) {
+            o = to;
+            break;
+          }
+        }
+      } else if (const double off = std::hypot(o.x, o.y); off > 0.0) {
+        // Back towards the path, unless that puts the robot in the way or within reach again.
+        const double back = std::min(off, kRejoin_m_s * dt) / off;
+        const Vec2 to{o.x * (1.0 - back), o.y * (1.0 - back)};
+        const Vec2 rt = relative(to);
+        if (!in_the_way(rt) && std::hypot(rt.x, rt.y) >= keep_m) o = to;
+      }
+    }
+    auto& steps = sidesteps_[i];
+    if (o.x != steps.back().offset.x || o.y != steps.back().offset.y) steps.push_back({t_s, o});
+    while (steps.size() > 1 && steps[1].from_s < t_s - kKeep_s) steps.pop_front();
+  }
 }
 
 std::optional<double> World::ray_cast(Vec2 origin, double yaw_rad, double z_m, double max_m,
@@ -166,7 +225,7 @@ std::optional<double> World::ray_cast(Vec2 origin, double yaw_rad, double z_m, d
   }
   for (std::size_t i = 0; i < walks_.size(); ++i) {
     if (z_m > scenario_.people[i].height_m) continue;
-    const PersonState p = walks_[i].at(t_s);
+    const PersonState p = person(i, t_s);
     if (auto t = ray_circle(origin, d, p.position, kPersonRadius_m); t && *t < best) {
       best = *t;
       hit = true;
@@ -184,8 +243,8 @@ double World::obstacle_clearance_m(Vec2 p) const {
 
 double World::people_clearance_m(Vec2 p, double t_s) const {
   double best = std::numeric_limits<double>::infinity();
-  for (const auto& w : walks_) {
-    const PersonState s = w.at(t_s);
+  for (std::size_t i = 0; i < walks_.size(); ++i) {
+    const PersonState s = person(i, t_s);
     best = std::min(best, std::hypot(p.x - s.position.x, p.y - s.position.y) - kPersonRadius_m);
   }
   return best;
@@ -206,7 +265,7 @@ bool World::line_of_sight(const Vec3& eye, const Vec3& point, std::size_t self, 
   }
   for (std::size_t i = 0; i < walks_.size(); ++i) {
     if (i == self) continue;
-    const PersonState p = walks_[i].at(t_s);
+    const PersonState p = person(i, t_s);
     if (auto t = ray_circle(o, u, p.position, kPersonRadius_m * 0.8); t && *t < len) {
       const double z = z_at(*t);
       if (z >= 0.0 && z <= scenario_.people[i].height_m) return false;

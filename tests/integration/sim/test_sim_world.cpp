@@ -143,6 +143,53 @@ TEST(PersonWalk, walks_waypoints_at_their_speed_after_pauses) {
   EXPECT_NEAR(walk.length_m(), 5.0, 1e-9);
 }
 
+// A person walks along x from 4 m ahead to 4 m behind a robot standing at
+// the origin (0.5 m/s), once blind and once with World::avoid_robot each
+// 10 ms tick. Blind they walk through it (centre distance 0); avoiding, the
+// robot is dead ahead, so they step to their right (+y, walking towards -x)
+// at their walking
+// speed until it is out of their way: robot radius 0.3 + body 0.22 + margin
+// 0.3 = 0.82 m of lateral offset, reached 0.82 / 0.5 = 1.64 s after it came
+// within the 2.5 m look-ahead (1.68 m before reaching it); past it they
+// rejoin the path at 0.25 m/s.
+TEST(PersonWalk, walking_person_sidesteps_a_robot_at_rest_and_rejoins_the_path) {
+  Scenario s;
+  PersonSpec p;
+  p.role = "target";
+  p.waypoints = {{4.0, 0.0, 0.5, 0.0}, {-4.0, 0.0, 0.5, 0.0}};
+  s.people.push_back(p);
+  World blind(s), avoiding(s);
+  double blind_min = 1e9, avoid_min = 1e9, max_offset = 0.0;
+  for (int i = 1; i <= 1600; ++i) {  // the 8 m walk takes 16 s
+    const double t = i * 0.01;
+    blind_min = std::min(blind_min, std::hypot(blind.person(0, t).position.x, blind.person(0, t).position.y));
+    const Vec2 q = avoiding.person(0, t).position;
+    avoid_min = std::min(avoid_min, std::hypot(q.x, q.y));
+    max_offset = std::max(max_offset, q.y);
+    EXPECT_GE(q.y, -1e-12) << t;  // only ever to the right of the path
+    avoiding.avoid_robot(t, {0.0, 0.0});
+  }
+  EXPECT_LT(blind_min, 0.01);
+  EXPECT_GE(avoid_min, 0.82 - 0.01);
+  EXPECT_NEAR(max_offset, 0.82, 0.01);
+  // Past the robot it is behind them: back on the path within 0.82 / 0.25 = 3.3 s.
+  EXPECT_NEAR(avoiding.person(0, 16.0).position.y, 0.0, 1e-9);
+  EXPECT_NEAR(avoiding.person(0, 16.0).position.x, -4.0, 1e-9);
+}
+
+// A person standing still does not step aside (a robot driven into them hits).
+TEST(PersonWalk, standing_person_does_not_move_for_the_robot) {
+  Scenario s;
+  PersonSpec p;
+  p.role = "target";
+  p.waypoints = {{1.0, 0.0, 0.5, 0.0}};
+  s.people.push_back(p);
+  World w(s);
+  for (int i = 1; i <= 300; ++i) w.avoid_robot(i * 0.01, {0.9, 0.0});
+  EXPECT_NEAR(w.person(0, 3.0).position.x, 1.0, 1e-12);
+  EXPECT_NEAR(w.person(0, 3.0).position.y, 0.0, 1e-12);
+}
+
 // Equal wheel commands of 0.5 / r rad/s without slip drive 0.5 m/s: after
 // the motor lag has settled, 10 s cover 5 m minus what the lag lost
 // (about tau * v = 0.08 * 0.5 = 0.04 m, plus the acceleration limit's share).

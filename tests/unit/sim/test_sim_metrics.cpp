@@ -28,7 +28,8 @@ guider::VisionOutput lost() {
 
 TEST(SimMetrics, robot_driven_into_a_standing_person_counts_one_collision) {
   // A person stands 2 m ahead; the plant is driven straight at 0.5 m/s for
-  // 10 s (5 m): through the person and out the other side, one contact.
+  // 10 s (5 m): through the person and out the other side, one contact. The
+  // people's avoidance runs: a standing person does not step aside.
   Scenario sc;
   sc.name = "collide";
   PersonSpec p;
@@ -36,7 +37,7 @@ TEST(SimMetrics, robot_driven_into_a_standing_person_counts_one_collision) {
   p.waypoints = {{2.0, 0.0, 0.35, 0.0}};
   sc.people.push_back(p);
   sc.robot.slip_noise = 0.0;
-  const World world(sc);
+  World world(sc);
   const core::RobotParams geometry;
   DiffDrivePlant plant(sc.robot, geometry, 1);
   const double wheel = 0.5 / geometry.wheel_radius_m;  // 0.5 m/s
@@ -49,6 +50,7 @@ TEST(SimMetrics, robot_driven_into_a_standing_person_counts_one_collision) {
     const Vec2 xy{plant.pose().x_m, plant.pose().y_m};
     m.tick(plant.pose(), xy, world.person(0, t).position, world.obstacle_clearance_m(xy),
            world.people_clearance_m(xy, t), 0.5, dt);
+    world.avoid_robot(t, xy);
   }
   const nlohmann::json j = m.json(10.0, 1.0);
   ASSERT_GT(plant.pose().x_m, 3.0);  // it did drive through
@@ -59,7 +61,9 @@ TEST(SimMetrics, robot_driven_into_a_standing_person_counts_one_collision) {
 
 TEST(SimMetrics, person_walking_into_a_robot_at_rest_is_a_collision_at_rest) {
   // The robot stands at the origin; a person walks from 3 m ahead to 3 m
-  // behind along x at 0.5 m/s: one contact, the robot not moving.
+  // behind along x at 0.5 m/s: one contact, the robot not moving. (Without
+  // World::avoid_robot: the person walks the waypoints blind, as a person
+  // who cannot step aside would; the metric must count it.)
   Scenario sc;
   PersonSpec p;
   p.role = "target";
@@ -75,6 +79,36 @@ TEST(SimMetrics, person_walking_into_a_robot_at_rest_is_a_collision_at_rest) {
   const nlohmann::json j = m.json(14.0, 1.0);
   EXPECT_EQ(j["collisions"].get<int>(), 1);
   EXPECT_EQ(j["collisions_at_rest"].get<int>(), 1);
+}
+
+TEST(SimMetrics, robot_driven_into_the_back_of_a_walking_person_still_collides) {
+  // The person walks away along x at 0.35 m/s from 1.5 m ahead; the plant
+  // follows at 0.8 m/s and closes 0.45 m/s: it reaches them after about
+  // (1.5 - 0.52) / 0.45 = 2.2 s. People do not react to a robot behind them.
+  Scenario sc;
+  PersonSpec p;
+  p.role = "target";
+  p.waypoints = {{1.5, 0.0, 0.35, 0.0}, {20.0, 0.0, 0.35, 0.0}};
+  sc.people.push_back(p);
+  sc.robot.slip_noise = 0.0;
+  World world(sc);
+  const core::RobotParams geometry;
+  DiffDrivePlant plant(sc.robot, geometry, 1);
+  const double wheel = 0.8 / geometry.wheel_radius_m;
+  plant.command({wheel, wheel});
+  Metrics m(2.0, 0.5);
+  const double dt = 0.01;
+  for (int i = 1; i <= 500; ++i) {
+    const double t = i * dt;
+    plant.advance_to(t);
+    const Vec2 xy{plant.pose().x_m, plant.pose().y_m};
+    m.tick(plant.pose(), xy, world.person(0, t).position, world.obstacle_clearance_m(xy),
+           world.people_clearance_m(xy, t), 0.8, dt);
+    world.avoid_robot(t, xy);
+  }
+  const nlohmann::json j = m.json(5.0, 1.0);
+  EXPECT_EQ(j["collisions"].get<int>(), 1);
+  EXPECT_EQ(j["collisions_at_rest"].get<int>(), 0);
 }
 
 TEST(SimMetrics, clearance_above_the_contact_distance_is_no_collision) {

@@ -5,6 +5,7 @@
 // simulator needs (ultrasonic ray casts, clearance, line-of-sight).
 // Rendering lives in renderer.hpp; this file knows nothing about pixels.
 #include <cstddef>
+#include <deque>
 #include <optional>
 #include <vector>
 
@@ -72,6 +73,13 @@ class PersonWalk {
 class World {
  public:
   static constexpr double kPersonRadius_m = 0.22;  ///< body as a cylinder, for ray casts
+  /// Local avoidance (avoid_robot): a walking person keeps this much free
+  /// space between their body and the robot's footprint...
+  static constexpr double kAvoidMargin_m = 0.3;
+  /// ...reacting to a robot up to this far ahead on their way...
+  static constexpr double kAvoidLookahead_m = 2.5;
+  /// ...and steps back onto their path at this speed once it is clear.
+  static constexpr double kRejoin_m_s = 0.25;
 
   explicit World(Scenario scenario);
 
@@ -80,7 +88,23 @@ class World {
   [[nodiscard]] std::size_t person_count() const noexcept { return walks_.size(); }
   [[nodiscard]] std::size_t target_index() const noexcept { return target_; }
   [[nodiscard]] const PersonWalk& walk(std::size_t i) const { return walks_[i]; }
-  [[nodiscard]] PersonState person(std::size_t i, double t_s) const { return walks_[i].at(t_s); }
+  /// Person i at time t: their walk plus the sidestep avoid_robot() has
+  /// built up before t (kept for the last seconds; earlier times get the
+  /// oldest kept sidestep).
+  [[nodiscard]] PersonState person(std::size_t i, double t_s) const;
+
+  /// Local avoidance of the robot, called once per simulated tick with the
+  /// robot's position at `t_s`; acts on person() for times after `t_s`.
+  /// Pedestrians sidestep a robot in their way: a walking person with the
+  /// robot's footprint ahead (within kAvoidLookahead_m along their heading,
+  /// and within body radii + kAvoidMargin_m of their line) steps sideways,
+  /// away from it, at up to their walking speed, and rejoins their path when
+  /// it is clear. What they cannot avoid still collides: a standing person
+  /// does not move, nobody reacts to a robot behind them (one driving into
+  /// a person's back hits them), and the sidestep is no faster than the walk
+  /// (a robot driving at someone faster than they can step aside hits them). They do not step
+  /// into walls (the other side, or no sidestep).
+  void avoid_robot(double t_s, Vec2 robot_xy);
   /// Simulated time the scenario runs for.
   [[nodiscard]] double duration_s() const noexcept { return duration_s_; }
 
@@ -102,6 +126,12 @@ class World {
   Scenario scenario_;
   std::vector<Segment> segments_;
   std::vector<PersonWalk> walks_;
+  struct Sidestep {
+    double from_s = 0.0;  ///< applies to times after this
+    Vec2 offset;
+  };
+  std::vector<std::deque<Sidestep>> sidesteps_;  ///< per person, oldest first, never empty
+  double last_avoid_s_ = 0.0;
   std::size_t target_ = 0;
   double duration_s_ = 0.0;
 };
