@@ -29,6 +29,11 @@ class GuiderStack {
   /// The tracker, for display (its mask); only from the vision thread
   /// (a Pipeline frame observer) while the threads run.
   [[nodiscard]] const track::Tracker& tracker() const noexcept { return *parts_.tracker; }
+  /// The re-detector, for its last pass's report (the simulator's trace);
+  /// the same rule: only from a Pipeline frame observer or the vision thread.
+  [[nodiscard]] const redetect::Redetector& redetector() const noexcept {
+    return parts_.redetection->redetector();
+  }
 
  private:
   GuiderParts parts_;

@@ -109,6 +109,19 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     return b ? nlohmann::json{b->x_px, b->y_px, b->w_px, b->h_px} : nlohmann::json(nullptr);
   };
 
+  // The re-detection pass of each frame that ran one, for the trace: read in
+  // the frame observer, where the vision worker is between frames.
+  struct FramePass {
+    std::uint64_t seq = 0;
+    redetect::PassReport pass;
+  };
+  std::optional<FramePass> frame_pass;
+  if (trace.is_open())
+    pipeline.set_frame_observer([&](const hal::Frame& f, const guider::VisionOutput& out) {
+      frame_pass.reset();
+      if (out.search_ms > 0.0) frame_pass = FramePass{f.seq, guider.redetector().last_pass()};
+    });
+
   Metrics rec(config.servo.follow_distance_m, config.servo.follow_band_m, camera.width_px, camera.height_px);
   RunResult result;
   result.paths.others.resize(world.person_count() - 1);
@@ -161,7 +174,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
       rec.frame(tc, step.vision, tbox, others, visibility);
       if (trace.is_open()) {
         const core::Measurement& m = step.vision.measurement;
-        const nlohmann::json line = {
+        nlohmann::json line = {
             {"t_s", tc},
             {"acted_s", t},
             {"state", state},
@@ -175,6 +188,16 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
             {"w", step.servo.twist.angular_rad_s},
             {"stop_reason",
              step.servo.stop_reason != nullptr ? nlohmann::json(step.servo.stop_reason) : nullptr}};
+        if (frame_pass && frame_pass->seq == step.frame_seq) {
+          const redetect::PassReport& p = frame_pass->pass;
+          line["search"] = {{"detections", p.detections},   {"candidates", p.candidates},
+                            {"best_peak", p.best_peak},     {"best_psr", p.best_psr},
+                            {"threshold", p.threshold},     {"psr_threshold", p.psr_threshold},
+                            {"best_x", p.best_center.x_px}, {"best_y", p.best_center.y_px},
+                            {"in_gate", p.best_in_gate},    {"reference_peak", p.reference_peak},
+                            {"colour", p.colour},           {"colour_level", p.colour_level},
+                            {"runner_up", p.runner_up},     {"accepted", p.accepted}};
+        }
         trace << line.dump() << '\n';
       }
       if (rec.lost_events() != last_lost) {
