@@ -15,9 +15,7 @@ GuiderStack::GuiderStack(const Config& cfg, PipelineDevices devices)
       pipeline_(cfg.daemon, devices, vision_, stage_) {
   // A warning, not a refusal: a set point the camera cannot frame still
   // follows (worse), and refusing would strand robots whose config worked.
-  if (const std::string problem =
-          servo::framing_problem(servo::Controller(servo_params(cfg), cfg.camera, cfg.robot), cfg.camera);
-      !problem.empty())
+  if (const std::string problem = servo::framing_problem(law_.controller(), cfg.camera); !problem.empty())
     spdlog::warn("config: {}", problem);
   parts_.warm_up({cfg.camera.width_px, cfg.camera.height_px});
 }

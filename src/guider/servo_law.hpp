@@ -20,6 +20,8 @@ class ServoControllerLaw final : public MotionLaw {
 
   MotionOutput step(const MotionInput& in) noexcept override;
   [[nodiscard]] const servo::StepOutput& last() const noexcept { return last_; }
+  /// The controller itself, for start-up checks of its set point (framing).
+  [[nodiscard]] const servo::Controller& controller() const noexcept { return controller_; }
 
  private:
   servo::Controller controller_;

@@ -46,10 +46,15 @@ check "followd-drive-sim running on vcan0" drive_sim_start "$KT_OUT/drive-sim.lo
 "$KT_BIN/followd" run --config "$cfg" >"$KT_OUT/followd-run.log" 2>&1 &
 daemon_pid=$!
 # Running = the drives were brought to Operation Enabled by the daemon.
-if wait_for 30 $canlog enabled "$KT_OUT/daemon.candump" "${ids[@]}"; then
-  pass "daemon brought the drives to Operation Enabled"
+# The wait covers the daemon's whole start under TCG emulation (config, HOG
+# and tracker warm-up, NMT boot-up, the CiA 402 state walk): it took 31 s once
+# on a host at load 7, against a few seconds when quiet, so 60 s. The
+# elapsed time is printed so a slow start is visible even when it passes.
+enable_wait_start=$SECONDS
+if wait_for 60 $canlog enabled "$KT_OUT/daemon.candump" "${ids[@]}"; then
+  pass "daemon brought the drives to Operation Enabled (after $((SECONDS - enable_wait_start)) s)"
 else
-  fail "drives never reached Operation Enabled under the daemon within 30 s"
+  fail "drives never reached Operation Enabled under the daemon within 60 s"
 fi
 sleep 3
 check "daemon still running after ~3 s" kill -0 "$daemon_pid"

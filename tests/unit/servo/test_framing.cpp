@@ -50,5 +50,18 @@ TEST(Framing, set_point_inside_the_image_is_not_reported) {
   EXPECT_EQ(framing_problem(Controller(set_point(2.5), cam, core::RobotParams{}), cam), "");
 }
 
+TEST(Framing, principal_point_on_the_image_edge_gives_no_numeric_remedy) {
+  // cy 0: the image ends at the optical axis, so the feet (below it) are out
+  // at any focal length or distance; scaling cannot help, and the message
+  // must not print "fy <= 0" or "distance >= inf".
+  core::CameraParams cam = camera_with_focal(450.0);
+  cam.cy_px = 0.0;
+  const std::string problem = framing_problem(Controller(set_point(2.0), cam, core::RobotParams{}), cam);
+  ASSERT_FALSE(problem.empty());
+  EXPECT_NE(problem.find("principal point"), std::string::npos) << problem;
+  EXPECT_EQ(problem.find("inf"), std::string::npos) << problem;
+  EXPECT_EQ(problem.find("<= 0"), std::string::npos) << problem;
+}
+
 }  // namespace
 }  // namespace followd::servo
