@@ -4,10 +4,13 @@ include(GoogleTest)
 set(FOLLOWD_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "OTB-layout sequences; tests that need them skip when absent")
 
-# followd_test(NAME LABEL SOURCES... LIBS ...) : a gtest binary in <build>/bin,
-# registered with ctest under LABEL.
+# followd_test(NAME LABEL [SERIAL] SOURCES... LIBS ...) : a gtest binary in
+# <build>/bin, registered with ctest under LABEL. SERIAL: its tests run alone
+# under `ctest -j` (RUN_SERIAL), for tests against a live peer on a pty or a
+# socket whose time-outs a CPU-starved peer would trip (no timing is asserted;
+# the peer must simply get to answer).
 function(followd_test name label)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE followd::warnings GTest::gtest GTest::gtest_main GTest::gmock ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE
@@ -15,7 +18,11 @@ function(followd_test name label)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${ARG_TIMEOUT}
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${ARG_TIMEOUT} RUN_SERIAL ${serial}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 

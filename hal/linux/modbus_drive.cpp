@@ -261,13 +261,19 @@ Status ModbusDrive::feedback(DriveFeedback& out) {
 }
 
 Status ModbusDrive::do_clear_faults() {
-  if (write_register(params_.registers.control_word, params_.registers.cmd_clear_fault) != Io::kOk) {
+  // With retries like the enable sequence: a clear runs right after a fault,
+  // when a late reply or a time-out is likeliest, and a clear lost to one
+  // failed transaction would skip the re-enable and leave the driver
+  // disabled (by its own communication-loss stop) with no fault reported.
+  if (with_retries([&] {
+        return write_register(params_.registers.control_word, params_.registers.cmd_clear_fault);
+      }) != Io::kOk) {
     return Status::kBusError;
   }
   consecutive_failures_.store(0);
   bus_fault_.store(false);
   drive_fault_.store(false);
-  if (read_feedback() != Io::kOk) return Status::kBusError;
+  if (with_retries([&] { return read_feedback(); }) != Io::kOk) return Status::kBusError;
   if (drive_fault_.load()) return Status::kDeviceFault;  // the fault is still there
   return Status::kOk;
 }

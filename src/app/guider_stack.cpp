@@ -12,7 +12,7 @@ GuiderStack::GuiderStack(const Config& cfg, PipelineDevices devices)
       vision_(cfg.guider, cfg.camera, parts_.vision()),
       law_(servo_params(cfg), cfg.camera, cfg.robot),
       stage_(cfg.guider, law_),
-      pipeline_(cfg.daemon, devices, vision_, stage_) {
+      pipeline_(cfg.daemon, devices, vision_, stage_, law_.controller().period()) {
   // A warning, not a refusal: a set point the camera cannot frame still
   // follows (worse), and refusing would strand robots whose config worked.
   if (const std::string problem = servo::framing_problem(law_.controller(), cfg.camera); !problem.empty())

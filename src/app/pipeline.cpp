@@ -24,12 +24,10 @@ std::string device_error(std::string_view what, std::string_view step, hal::Stat
 }  // namespace
 
 Pipeline::Pipeline(const DaemonParams& params, PipelineDevices devices, guider::VisionWorker& vision,
-                   guider::ServoStage& servo)
-    : params_(params), dev_(devices), vision_(vision), servo_(servo) {
+                   guider::ServoStage& servo, core::Duration servo_period)
+    : params_(params), dev_(devices), vision_(vision), servo_(servo), servo_period_(servo_period) {
   has_range_ = dev_.range != nullptr && dev_.range->sensor_count() > 0;
-  const ThreadTableEntry* s = params_.thread("fl-servo");
   const ThreadTableEntry* r = params_.thread("fl-range");
-  servo_period_ = core::from_seconds(1.0 / (s != nullptr && s->rate_hz > 0 ? s->rate_hz : 100.0));
   range_period_ = core::from_seconds(1.0 / (r != nullptr && r->rate_hz > 0 ? r->rate_hz : 20.0));
 }
 

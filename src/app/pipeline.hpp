@@ -129,8 +129,11 @@ struct RangeSet {
 
 class Pipeline {
  public:
+  /// `servo_period`: the servo loop's period, the one the control law
+  /// integrates with (1 / app::servo_params(cfg).rate_hz), so loop and law
+  /// cannot disagree.
   Pipeline(const DaemonParams& params, PipelineDevices devices, guider::VisionWorker& vision,
-           guider::ServoStage& servo);
+           guider::ServoStage& servo, core::Duration servo_period);
   ~Pipeline();
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;

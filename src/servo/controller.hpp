@@ -130,6 +130,9 @@ class Controller {
   void reset() noexcept;
 
   [[nodiscard]] const ServoParams& params() const noexcept { return p_; }
+  /// The loop period this controller is tuned for (1 / rate_hz): the servo
+  /// thread must step it at this period.
+  [[nodiscard]] core::Duration period() const noexcept { return core::from_seconds(1.0 / p_.rate_hz); }
   /// The desired box s* (normalised corners) and the box in pixels.
   [[nodiscard]] const Corners& desired_corners() const noexcept { return desired_; }
 

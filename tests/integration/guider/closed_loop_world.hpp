@@ -74,7 +74,8 @@ class ClosedLoop {
         vision_(cfg.guider, cfg.camera, parts),
         law_(app::servo_params(cfg), cfg.camera, cfg.robot),
         stage_(cfg.guider, law_),
-        pipeline_(cfg.daemon, {camera_, drive_, nullptr, clock_}, vision_, stage_) {}
+        pipeline_(cfg.daemon, {camera_, drive_, nullptr, clock_}, vision_, stage_,
+                  law_.controller().period()) {}
 
   [[nodiscard]] bool bring_up() {
     std::string error;

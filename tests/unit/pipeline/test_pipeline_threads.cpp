@@ -18,6 +18,7 @@ namespace followd::app {
 namespace {
 
 using std::chrono::milliseconds;
+constexpr core::Duration kServoPeriod = milliseconds(10);  // 100 Hz, the shipped fl-servo rate
 
 class FixedRange final : public hal::RangeSensor {
  public:
@@ -49,7 +50,7 @@ struct Rig {
   hal::sim::SimDrive drive{clock};
   FixedRange range;
   FakeGuider g;
-  Pipeline pipeline{g.dp, {camera, drive, &range, clock}, g.vision, g.stage};
+  Pipeline pipeline{g.dp, {camera, drive, &range, clock}, g.vision, g.stage, kServoPeriod};
 };
 
 template <class Pred>
@@ -138,7 +139,7 @@ std::vector<FrameRecord> stepped_records(bool pipelined) {
   FakeGuider g;
   for (int i = 1; i <= 12; ++i)  // a box moving 5 px a frame, so frames are told apart by it
     g.tracker.script.push_back({{60.0 + 5.0 * i, 30, 20, 50}, 0.9, 12.0, false});
-  Pipeline pipeline{g.dp, {camera, drive, nullptr, clock}, g.vision, g.stage};
+  Pipeline pipeline{g.dp, {camera, drive, nullptr, clock}, g.vision, g.stage, kServoPeriod};
   pipeline.set_pipelined_vision(pipelined);
   std::string error;
   EXPECT_TRUE(pipeline.bring_up(error)) << error;

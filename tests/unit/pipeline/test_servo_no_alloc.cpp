@@ -30,7 +30,7 @@ TEST(ServoLoop, allocates_no_heap_memory_after_start_up) {
   guider::ServoControllerLaw law(servo::ServoParams{}, cam, core::RobotParams{});
   guider::ServoStage stage(gp, law);
   DaemonParams dp;
-  Pipeline p(dp, {camera, drive, nullptr, clock}, vision, stage);
+  Pipeline p(dp, {camera, drive, nullptr, clock}, vision, stage, law.controller().period());
   std::string error;
   ASSERT_TRUE(p.bring_up(error)) << error;
   ASSERT_EQ(p.command({guider::CommandKind::kStart, true, {60, 30, 20, 50}}), nullptr);
