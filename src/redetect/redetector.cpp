@@ -168,10 +168,68 @@ Redetector::Scored Redetector::relocate(const cv::Mat& frame, const Scored& firs
   return s;
 }
 
+bool Redetector::in_gate(core::Point2 c, core::Point2 predicted, double radius) const noexcept {
+  return std::abs(c.x_px - predicted.x_px) <= radius + 0.5 * memory_box_.w_px &&
+         std::abs(c.y_px - predicted.y_px) <= 0.75 * memory_box_.h_px + 0.25 * radius;
+}
+
+double Redetector::peak_threshold() const noexcept {
+  return std::max(params_.rules.accept_threshold, params_.rules.accept_relative * memory_peak_);
+}
+
+double Redetector::psr_threshold() const noexcept { return params_.rules.accept_relative * memory_psr_; }
+
+bool Redetector::rule3_reference_and_colour(const cv::Mat& frame, core::Point2 c, Assessment& a) const {
+  const auto& rules = params_.rules;
+  const double h = memory_box_.h_px;
+  bool holds = true;
+  // Rule 3 again under the reference (the target as it was chosen): a
+  // look-alike of the recent appearance that is not the person chosen fails.
+  if (rules.check_reference && memory_.reference_peak_level() > 0.0) {
+    const Probe ref = appearance_.probe_snapshot(Appearance::kReference, frame, c, h);
+    a.reference_peak = ref.peak;
+    a.reference_psr = ref.psr;
+    const double rel = rules.accept_relative;
+    holds =
+        ref.peak >= rel * memory_.reference_peak_level() && ref.psr >= rel * memory_.reference_psr_level();
+  }
+  // Rule 3 in colour: the filter answers to shape and pose, the colour
+  // signature to the clothes; a look-alike in other clothes fails here.
+  if (rules.colour_relative > 0.0 && memory_.colour_level() > 0.0) {
+    const auto colour = ColourSignature::of(frame, core::Box::from_center(c, memory_box_.w_px, h));
+    a.colour = colour.similarity(memory_.frozen_colour());
+    holds = holds && a.colour >= rules.colour_relative * memory_.colour_level();
+  }
+  return holds;
+}
+
+Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double seconds_lost,
+                              double ego_px) const {
+  Assessment a;
+  if (!lost_ || frame.empty()) return a;
+  const double h = memory_box_.h_px;
+  const core::Point2 last = last_box_.center();
+  const core::Point2 predicted{last.x_px + ego_px, last.y_px};
+  const Scored s = relocate(frame, probe_once(frame, c, h), h);
+  a.peak = s.peak;
+  a.psr = s.psr;
+  a.center = s.center;
+  a.in_gate = in_gate(s.center, predicted, gate_radius_px(h, seconds_lost, ego_px));
+  a.rule3 = s.peak >= peak_threshold() && s.psr >= psr_threshold();
+  a.rule3 = rule3_reference_and_colour(frame, s.center, a) && a.rule3;
+  return a;
+}
+
 std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds_lost, double ego_px) {
   const auto t0 = Clock::now();
+  charged_ms_ = 0.0;
+  // Time spent in this pass: measured, or charged by the cost model.
   const auto elapsed_ms = [&] {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    return cost_model_ != nullptr ? charged_ms_
+                                  : std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  };
+  const auto charge_probes = [&](double n) {
+    if (cost_model_ != nullptr) charged_ms_ += n * cost_model_->probe_ms();
   };
   pass_ = {};
   pass_.detections = -1;
@@ -187,14 +245,15 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   // are reserved up front, the detector and the probe row only get what is
   // left, each judged on its own running cost before it starts.
   const auto& rules = params_.rules;
-  const double finishing_probes =
-      static_cast<double>(rules.relocate_iterations - 1) + (rules.check_reference ? 1.0 : 0.0);
+  const double relocation_probes = static_cast<double>(rules.relocate_iterations - 1);
+  const double finishing_probes = relocation_probes + (rules.check_reference ? 1.0 : 0.0);
   const auto fits = [&](double ms) {
     return elapsed_ms() + ms + finishing_probes * probe_ms_.bound() <= budget;
   };
   const auto timed_probe = [&](core::Point2 c) {
     const double before = elapsed_ms();
     scored_.push_back(probe_once(frame, c, h));
+    charge_probes(1.0);
     const double ms = elapsed_ms() - before;
     probe_ms_.add(ms);
   };
@@ -215,7 +274,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         ++next_strip_;
         pass_.strip = strip;
         const double before = elapsed_ms();
-        detector_.detect(frame, {strip, h}, detections_);
+        const SearchRegion region{strip, h};
+        detector_.detect(frame, region, detections_);
+        if (cost_model_ != nullptr) charged_ms_ += cost_model_->detect_ms(region);
         const double ms = elapsed_ms() - before;
         detector_ms_per_px_.add(ms / std::max(1, strip.area()));
         pass_.detections = static_cast<int>(detections_.size());
@@ -263,6 +324,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   for (std::size_t i = 0; i < refine; ++i) {
     if (i > 0 && !fits(0.0)) break;  // the reserve covers exactly this one and the reference check
     const Scored s = relocate(frame, scored_[i], h);
+    charge_probes(relocation_probes);
     if (i == 0 || s.peak > best.peak) best = s;
   }
   if (refine == 0) best.center = predicted;
@@ -292,28 +354,18 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   pass_.best_peak = best.peak;
   pass_.best_center = best.center;
   pass_.best_psr = best.psr;
-  pass_.threshold = std::max(params_.rules.accept_threshold, params_.rules.accept_relative * memory_peak_);
-  pass_.psr_threshold = params_.rules.accept_relative * memory_psr_;
-  pass_.best_in_gate = std::abs(best.center.x_px - predicted.x_px) <= radius + 0.5 * memory_box_.w_px &&
-                       std::abs(best.center.y_px - predicted.y_px) <= 0.75 * h + 0.25 * radius;
+  pass_.threshold = peak_threshold();
+  pass_.psr_threshold = psr_threshold();
+  pass_.best_in_gate = in_gate(best.center, predicted, radius);
   pass_.accepted = refine > 0 && pass_.best_in_gate && best.peak >= pass_.threshold &&
                    best.psr >= pass_.psr_threshold && best.peak >= params_.rules.unique_ratio * elsewhere;
-  // Rule 3 again under the reference (the target as it was chosen): a
-  // look-alike of the recent appearance that is not the person chosen fails.
-  if (pass_.accepted && params_.rules.check_reference && memory_.reference_peak_level() > 0.0) {
-    const Probe ref = appearance_.probe_snapshot(Appearance::kReference, frame, best.center, h);
-    pass_.reference_peak = ref.peak;
-    const double rel = params_.rules.accept_relative;
-    pass_.accepted =
-        ref.peak >= rel * memory_.reference_peak_level() && ref.psr >= rel * memory_.reference_psr_level();
-  }
-  // Rule 3 in colour: the filter answers to shape and pose, the colour
-  // signature to the clothes; a look-alike in other clothes fails here.
-  if (pass_.accepted && params_.rules.colour_relative > 0.0 && memory_.colour_level() > 0.0) {
-    const auto colour = ColourSignature::of(frame, core::Box::from_center(best.center, memory_box_.w_px, h));
-    pass_.colour = colour.similarity(memory_.frozen_colour());
+  if (pass_.accepted) {
+    Assessment a;
+    pass_.accepted = rule3_reference_and_colour(frame, best.center, a);
+    if (rules.check_reference && memory_.reference_peak_level() > 0.0) charge_probes(1.0);
+    pass_.reference_peak = a.reference_peak;
+    pass_.colour = a.colour;
     pass_.colour_level = memory_.colour_level();
-    pass_.accepted = pass_.colour >= params_.rules.colour_relative * pass_.colour_level;
   }
   std::optional<core::Box> found;
   if (pass_.accepted) {

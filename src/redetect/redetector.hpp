@@ -71,6 +71,32 @@ struct PassReport {
   cv::Rect strip;               ///< the detection region of this pass
 };
 
+/// Charges a pass's work by a fixed model instead of the wall clock, so that
+/// what a pass does (how many probes, which detector strips) does not depend
+/// on the machine's load: the long-term eval's reproducible mode. The daemon
+/// leaves it unset and plans with measured times.
+class PassCostModel {
+ public:
+  virtual ~PassCostModel() = default;
+  /// One evaluation of a memorised filter.
+  [[nodiscard]] virtual double probe_ms() const = 0;
+  /// One people-detector call on `region`.
+  [[nodiscard]] virtual double detect_ms(const SearchRegion& region) const = 0;
+};
+
+/// How the memory answers at one place: rules 1 and 3 of a candidate there
+/// (diagnostics: what the re-detector would say about the true target).
+struct Assessment {
+  double peak = 0.0;  ///< frozen memory's response after re-location (eq. 26-27)
+  double psr = 0.0;
+  core::Point2 center{};        ///< re-located centre
+  double reference_peak = 0.0;  ///< the reference snapshot's response there
+  double reference_psr = 0.0;
+  double colour = 0.0;   ///< colour similarity to the frozen snapshot
+  bool in_gate = false;  ///< rule 1
+  bool rule3 = false;    ///< every part of rule 3 held
+};
+
 class Redetector {
  public:
   Redetector(const RedetectParams& params, Detector& detector, Appearance& appearance);
@@ -97,6 +123,14 @@ class Redetector {
   [[nodiscard]] const PassReport& last_pass() const noexcept { return pass_; }
   [[nodiscard]] const TargetMemory& memory() const noexcept { return memory_; }
 
+  /// Plans passes with `model`'s costs instead of the wall clock (nullptr:
+  /// the clock). The model must outlive the re-detector.
+  void set_cost_model(const PassCostModel* model) noexcept { cost_model_ = model; }
+  /// Rules 1 and 3 for a candidate at `c` on `frame` now (no state changes;
+  /// for diagnostics and tests). Meaningful only while lost().
+  [[nodiscard]] Assessment assess(const cv::Mat& frame, core::Point2 c, double seconds_lost,
+                                  double ego_px = 0.0) const;
+
   /// Rule 1 gate radius (eq. 23) in px for a target `h_px` tall.
   [[nodiscard]] double gate_radius_px(double h_px, double seconds_lost, double ego_px) const noexcept;
 
@@ -112,6 +146,14 @@ class Redetector {
   /// One probe at `c`; the centre moved onto the response peak.
   [[nodiscard]] Scored probe_once(const cv::Mat& frame, core::Point2 c, double h_px) const;
   [[nodiscard]] Scored relocate(const cv::Mat& frame, const Scored& first, double h_px) const;
+  /// Rule 1 (eq. 23) for a centre, with the gate of this pass.
+  [[nodiscard]] bool in_gate(core::Point2 c, core::Point2 predicted, double radius) const noexcept;
+  /// The rule 3 thresholds (eq. 25) on the frozen memory's peak and PSR.
+  [[nodiscard]] double peak_threshold() const noexcept;
+  [[nodiscard]] double psr_threshold() const noexcept;
+  /// Rule 3 under the reference snapshot and in colour, for a candidate that
+  /// passed it under the frozen memory; fills the figures into `a`.
+  [[nodiscard]] bool rule3_reference_and_colour(const cv::Mat& frame, core::Point2 c, Assessment& a) const;
 
   RedetectParams params_;
   Detector& detector_;
@@ -138,6 +180,8 @@ class Redetector {
     void add(double v) noexcept;
     [[nodiscard]] double bound() const noexcept { return mean + 2.0 * deviation; }
   };
+  const PassCostModel* cost_model_ = nullptr;
+  double charged_ms_ = 0.0;  ///< this pass's cost under cost_model_
   Cost probe_ms_;            ///< one probe's time (plans how many fit a pass)
   Cost detector_ms_per_px_;  ///< the detector's time per strip pixel
   std::int64_t passes_ = 0;

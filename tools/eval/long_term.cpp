@@ -178,7 +178,10 @@ class Entry {
   virtual bool init(const cv::Mat& frame, const core::Box& box) = 0;
   /// `pan_px`: camera offset change since the previous frame (right positive).
   virtual Output step(const cv::Mat& frame, int pan_px) = 0;
-  [[nodiscard]] virtual std::string trace() const { return {}; }
+  /// Diagnostics of the last step; `truth` in `frame` (the crop) may be outside it.
+  [[nodiscard]] virtual std::string trace(const cv::Mat& /*frame*/, const core::Box& /*truth*/) const {
+    return {};
+  }
 };
 
 class PeerEntry final : public Entry {
@@ -204,6 +207,34 @@ class PeerEntry final : public Entry {
   bool lost_ = false;
 };
 
+/// The reproducible budget (LongTermOptions::wall_clock_budget false): a
+/// pass is charged a fixed cost per probe (per cell of the filter's grid)
+/// and per HOG call (per pixel of the resized region and pyramid level)
+/// instead of its wall time. The constants are this machine's unloaded
+/// times (measured 2026-12-12 on the eval sequences: 0.7-0.77 us per grid
+/// cell and probe, 100-140 ns per resized pixel over the 11 pyramid levels).
+class FixedCostModel final : public redetect::PassCostModel {
+ public:
+  static constexpr double kProbeUsPerCell = 0.8;
+  static constexpr double kHogNsPerPixelLevel = 24.0;
+  FixedCostModel(const redetect::HogPeopleDetector& detector, double scale_step)
+      : detector_(detector), scale_step_(scale_step) {}
+  void set_grid_cells(int cells) noexcept { grid_cells_ = cells; }
+  [[nodiscard]] double probe_ms() const override { return 1e-3 * kProbeUsPerCell * grid_cells_; }
+  [[nodiscard]] double detect_ms(const redetect::SearchRegion& region) const override {
+    const auto plan = detector_.plan(region);
+    // Level l of the pyramid holds 1 / scale_step^(2 l) of the pixels.
+    double levels = 0.0;
+    for (int l = 0; l < plan.levels; ++l) levels += std::pow(scale_step_, -2.0 * l);
+    return 1e-6 * kHogNsPerPixelLevel * region.roi.area() * plan.resize * plan.resize * levels;
+  }
+
+ private:
+  const redetect::HogPeopleDetector& detector_;
+  double scale_step_;
+  int grid_cells_ = 0;
+};
+
 /// followd's long-term loop: KcfTracker, LossDetector and Redetector as the
 /// guider runs them.
 class FollowdEntry final : public Entry {
@@ -215,11 +246,16 @@ class FollowdEntry final : public Entry {
         appearance_(kcf),
         detector_(opt.redetect.detector, opt.redetect.rules.max_size_ratio),
         redetector_(opt.redetect, detector_, appearance_),
+        cost_(detector_, opt.redetect.detector.scale_step),
         fps_(opt.fps),
-        use_ego_(use_ego) {}
+        use_ego_(use_ego) {
+    if (!opt.wall_clock_budget) redetector_.set_cost_model(&cost_);
+  }
   bool init(const cv::Mat& frame, const core::Box& box) override {
     if (!kcf_.init(frame, box)) return false;
     redetector_.start(frame, box);
+    // The grid is fixed at init (resume restores a model of the same grid).
+    cost_.set_grid_cells(kcf_.model().grid.area());
     return true;
   }
   Output step(const cv::Mat& frame, int pan_px) override {
@@ -249,18 +285,36 @@ class FollowdEntry final : public Entry {
   }
 
  public:
-  std::string trace() const override {
+  std::string trace(const cv::Mat& frame, const core::Box& truth) const override {
     const auto& p = redetector_.last_pass();
+    // What the rules would say about the true target (a probe there outside
+    // the pass and its budget): separates "never probed" from "rejected".
+    std::string at_truth;
+    if (redetector_.lost() && truth.center().x_px >= 0.0 && truth.center().x_px < frame.cols) {
+      const auto a = redetector_.assess(frame, truth.center(), frames_lost_ / fps_, use_ego_ ? ego_px_ : 0.0);
+      const auto& m = redetector_.memory();
+      at_truth = fmt::format(
+          " | T {:.3f}@{:.0f},{:.0f} psr {:.1f} ref {:.3f} {:.1f} col {:.2f} gate {} r3 {} | L ref {:.3f} "
+          "{:.1f} "
+          "col {:.2f} h {:.0f}",
+          a.peak, a.center.x_px, a.center.y_px, a.psr, a.reference_peak, a.reference_psr, a.colour, a.in_gate,
+          a.rule3, m.reference_peak_level(), m.reference_psr_level(), m.colour_level(),
+          m.frozen_box() ? m.frozen_box()->h_px : 0.0);
+    }
     return fmt::format(
-        "pk {:.2f} psr {:.1f} tl {} | lost {} fl {} ego {:.0f} cand {} det {} best {:.3f}@{:.0f},{:.0f} psr "
-        "{:.1f} thr {:.2f} {:.1f} ref {:.2f} col {:.2f} lvl {:.2f} ms {:.1f} gate {} acc {} strip {},{} "
-        "{}x{} "
-        "last {:.0f},{:.0f} h {:.0f}",
-        last_r_.peak, last_r_.psr, last_r_.lost, redetector_.lost(), frames_lost_, ego_px_, p.candidates,
-        p.detections, p.best_peak, p.best_center.x_px, p.best_center.y_px, p.best_psr, p.threshold,
-        p.psr_threshold, p.reference_peak, p.colour, p.colour_level, p.ms, p.best_in_gate, p.accepted,
-        p.strip.x, p.strip.y, p.strip.width, p.strip.height, redetector_.last_box().center().x_px,
-        redetector_.last_box().center().y_px, redetector_.last_box().h_px);
+               "pk {:.2f} psr {:.1f} tl {} | lost {} fl {} ego {:.0f} cand {} det {} best "
+               "{:.3f}@{:.0f},{:.0f} psr "
+               "{:.1f} thr {:.2f} {:.1f} ref {:.2f} col {:.2f} lvl {:.2f} ms {:.1f} gate {} acc {} strip "
+               "{},{} "
+               "{}x{} "
+               "last {:.0f},{:.0f} h {:.0f}",
+               last_r_.peak, last_r_.psr, last_r_.lost, redetector_.lost(), frames_lost_, ego_px_,
+               p.candidates, p.detections, p.best_peak, p.best_center.x_px, p.best_center.y_px, p.best_psr,
+               p.threshold, p.psr_threshold, p.reference_peak, p.colour, p.colour_level, p.ms, p.best_in_gate,
+               p.accepted, p.strip.x, p.strip.y, p.strip.width, p.strip.height,
+               redetector_.last_box().center().x_px, redetector_.last_box().center().y_px,
+               redetector_.last_box().h_px) +
+           at_truth;
   }
 
  private:
@@ -269,6 +323,7 @@ class FollowdEntry final : public Entry {
   redetect::KcfAppearance appearance_;
   redetect::HogPeopleDetector detector_;
   redetect::Redetector redetector_;
+  FixedCostModel cost_;
   double fps_;
   bool use_ego_;
   int frames_lost_ = 0;
@@ -334,13 +389,17 @@ Tally run_one(Entry& entry, const Sequence& seq, const CameraPlan& plan, const L
         .clone();
   };
   std::vector<std::optional<core::Box>> reported(static_cast<std::size_t>(n));
-  if (!entry.init(crop(0), in_crop(seq.truth[0], plan.offset_px[0]))) return t;
+  const char* trace_name = std::getenv("FOLLOWD_LT_TRACE");
+  const bool tracing = trace_name != nullptr && (seq.name == trace_name || std::string(trace_name) == "all");
+  cv::Mat frame = crop(0);
+  if (!entry.init(frame, in_crop(seq.truth[0], plan.offset_px[0]))) return t;
   reported[0] = in_crop(seq.truth[0], plan.offset_px[0]);
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     const int o = plan.offset_px[ui];
     if (i > 0) {
-      const auto out = entry.step(crop(i), o - plan.offset_px[ui - 1]);
+      frame = crop(i);
+      const auto out = entry.step(frame, o - plan.offset_px[ui - 1]);
       reported[ui] = out.box;
       if (out.redetecting) t.redetect_ms.push_back(out.ms);
     }
@@ -351,12 +410,12 @@ Tally run_one(Entry& entry, const Sequence& seq, const CameraPlan& plan, const L
         truth_crop, {0.0, truth_crop.y_px, static_cast<double>(plan.crop_w), truth_crop.h_px});
     ++t.frames;
     const auto& box = reported[ui];
-    if (const char* tr = std::getenv("FOLLOWD_LT_TRACE"); tr != nullptr && seq.name == tr) {
+    if (tracing) {
       fmt::print(stderr, "{} f{} o{} truth {:.0f},{:.0f} out {} box {} {}\n", seq.name, i + 1, o,
                  truth_crop.center().x_px, truth_crop.center().y_px, fully_outside(truth, o, plan.crop_w),
                  box ? fmt::format("{:.0f},{:.0f} h{:.0f}", box->center().x_px, box->center().y_px, box->h_px)
                      : std::string("-"),
-                 entry.trace());
+                 entry.trace(frame, truth_crop));
     }
     if (fully_outside(truth, o, plan.crop_w)) {
       ++t.absent;
@@ -387,6 +446,13 @@ Tally run_one(Entry& entry, const Sequence& seq, const CameraPlan& plan, const L
   return t;
 }
 
+std::string budget_mode(const LongTermOptions& lt) {
+  if (lt.wall_clock_budget) return "wall clock (the daemon's; decisions vary with the machine's load)";
+  return fmt::format(
+      "cost model, deterministic ({} us per probe and grid cell, {} ns per HOG pixel and level)",
+      FixedCostModel::kProbeUsPerCell, FixedCostModel::kHogNsPerPixelLevel);
+}
+
 std::uint64_t sequence_seed(std::uint64_t seed, const std::string& name) {
   return seed * 0x9E3779B97F4A7C15ULL ^ std::hash<std::string>{}(name);
 }
@@ -406,6 +472,7 @@ int run_long_term_eval(const EvalOptions& opt, const LongTermOptions& lt) {
   int evaluated = 0;
   fmt::print("long-term: seed {}, crop {:.0f} % of the width, K = {} absent frames\n", lt.seed,
              100.0 * lt.crop_fraction, lt.absent_frames);
+  fmt::print("budget: {}; ms columns are wall time\n", budget_mode(lt));
   for (const auto& dir : opt.sequence_dirs) {
     std::string error;
     const auto seq = load_sequence(dir, error);
@@ -478,7 +545,8 @@ int run_long_term_eval(const EvalOptions& opt, const LongTermOptions& lt) {
                     {"crop_fraction", lt.crop_fraction},
                     {"absent_frames", lt.absent_frames},
                     {"pan_fraction_per_frame", lt.pan_fraction_per_frame},
-                    {"recovery_window", lt.recovery_window}};
+                    {"recovery_window", lt.recovery_window},
+                    {"budget", lt.wall_clock_budget ? "wall clock" : "cost model"}};
   if (!opt.json_path.empty()) {
     std::ofstream f(opt.json_path);
     f << out.dump(2) << '\n';

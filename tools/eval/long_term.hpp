@@ -6,7 +6,7 @@
 // pan_speed until the target is fully outside, keeps it outside for
 // absent_frames frames, and pans back: the way a robot's camera loses a
 // person. The pan is the ego-motion the re-detector may use.
-// Diagnostics: FOLLOWD_LT_TRACE=<sequence name> prints one line per frame
+// Diagnostics: FOLLOWD_LT_TRACE=<sequence name> (or all) prints one line per frame
 // of that sequence to stderr (truth, reported box, tracker response, the
 // re-detector's pass: candidates, best response, thresholds, time).
 #include <cstdint>
@@ -29,6 +29,10 @@ struct LongTermOptions {
   double pan_fraction_per_frame = 0.03;  ///< pan speed, fraction of the frame width per frame
   double fps = 30.0;                     ///< frame rate assumed for "seconds lost"
   int recovery_window = 15;              ///< frames after full return allowed for re-acquisition
+  /// false: the re-detector's budget is charged by a fixed cost model, so
+  /// every run makes the same decisions (reproducible figures); true: by
+  /// the wall clock, as the daemon does (results then vary with the load).
+  bool wall_clock_budget = false;
 };
 
 struct OutOfViewEvent {

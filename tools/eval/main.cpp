@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
   cli.add_option("--seed", lt.seed, "--long-term: seed of the events")->capture_default_str();
   cli.add_option("--absent-frames", lt.absent_frames, "--long-term: K, frames fully out of view")
       ->capture_default_str();
+  cli.add_flag("--wall-budget", lt.wall_clock_budget,
+               "--long-term: charge the re-detector's budget by the wall clock (as the daemon does; "
+               "load-dependent) instead of the deterministic cost model");
   CLI11_PARSE(cli, argc, argv);
 
   if (!config_path.empty()) {

@@ -252,6 +252,45 @@ TEST_F(RedetectorScenario, two_look_alikes_are_not_adopted) {
             params.rules.accept_threshold);  // rejected on the margin, not the response
 }
 
+/// Charges 2 ms per probe and nothing for the detector.
+class TwoMsProbes final : public PassCostModel {
+ public:
+  [[nodiscard]] double probe_ms() const override { return 2.0; }
+  [[nodiscard]] double detect_ms(const SearchRegion&) const override { return 0.0; }
+};
+
+TEST_F(RedetectorScenario, a_cost_model_not_the_clock_decides_how_much_a_pass_probes) {
+  params.detector.budget_ms = 10.0;
+  Redetector charged{params, detector, tracker};
+  const TwoMsProbes cost;
+  charged.set_cost_model(&cost);
+  ASSERT_GT(walk_until_lost(scene, target, tracker, charged), 0);
+  const cv::Mat empty = scene.render({});
+  ASSERT_FALSE(charged.search(empty, 0.0).has_value());
+  // Reserved for finishing: 1 re-location probe (relocate_iterations 2) and
+  // the reference check = 4 ms. Row probes go on while charged + 2 + 4 <= 10:
+  // at 0, 2 and 4 ms, so 3 probes; then the re-location of the best (2 ms,
+  // 8 ms charged; the second does not fit: 8 + 4 > 10). Nothing passes on
+  // the empty background, so no reference probe is charged.
+  EXPECT_EQ(charged.last_pass().candidates, 3);
+  EXPECT_DOUBLE_EQ(charged.last_pass().ms, 8.0);
+}
+
+TEST_F(RedetectorScenario, assessment_passes_rule3_on_the_target_and_not_on_a_stranger) {
+  ASSERT_GT(walk_out_left(), 0);
+  target.center = {60.0, 120.0};
+  stranger.center = {150.0, 120.0};
+  const cv::Mat frame = scene.render({target, stranger});
+  const Assessment at_target = rd.assess(frame, target.center, 0.3);
+  const Assessment at_stranger = rd.assess(frame, stranger.center, 0.3);
+  EXPECT_TRUE(at_target.rule3);
+  EXPECT_LE(
+      std::hypot(at_target.center.x_px - target.center.x_px, at_target.center.y_px - target.center.y_px),
+      20.0);
+  EXPECT_FALSE(at_stranger.rule3);
+  EXPECT_LT(at_stranger.peak, at_target.peak);
+}
+
 /// The memory drifted onto a stranger while the tracker still reported
 /// confidence (it slid from the target onto a passer-by): every ring
 /// snapshot is the stranger. Only the reference (the first snapshot, the
