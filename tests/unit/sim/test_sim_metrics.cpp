@@ -26,34 +26,43 @@ guider::VisionOutput lost() {
   return v;
 }
 
-TEST(SimMetrics, robot_driven_into_a_standing_person_counts_one_collision) {
-  // A person stands 2 m ahead; the plant is driven straight at 0.5 m/s for
-  // 10 s (5 m): through the person and out the other side, one contact. The
-  // people's avoidance runs: a standing person does not step aside.
+/// One person walking `waypoints`; the plant (no slip) driven straight along
+/// x at `speed` for `seconds`, the people's avoidance running every 10 ms
+/// tick. Returns the metrics JSON; `end_x` gets the plant's final x.
+nlohmann::json drive_at_person(const std::vector<Waypoint>& waypoints, double speed, double seconds,
+                               double& end_x) {
   Scenario sc;
-  sc.name = "collide";
   PersonSpec p;
   p.role = "target";
-  p.waypoints = {{2.0, 0.0, 0.35, 0.0}};
+  p.waypoints = waypoints;
   sc.people.push_back(p);
   sc.robot.slip_noise = 0.0;
   World world(sc);
   const core::RobotParams geometry;
   DiffDrivePlant plant(sc.robot, geometry, 1);
-  const double wheel = 0.5 / geometry.wheel_radius_m;  // 0.5 m/s
+  const double wheel = speed / geometry.wheel_radius_m;
   plant.command({wheel, wheel});
   Metrics m(2.0, 0.5);
   const double dt = 0.01;
-  for (int i = 1; i <= 1000; ++i) {  // 10 s: 5 m, past the person at 2 m
+  for (int i = 1; i <= static_cast<int>(seconds / dt); ++i) {
     const double t = i * dt;
     plant.advance_to(t);
     const Vec2 xy{plant.pose().x_m, plant.pose().y_m};
     m.tick(plant.pose(), xy, world.person(0, t).position, world.obstacle_clearance_m(xy),
-           world.people_clearance_m(xy, t), 0.5, dt);
+           world.people_clearance_m(xy, t), speed, dt);
     world.avoid_robot(t, xy);
   }
-  const nlohmann::json j = m.json(10.0, 1.0);
-  ASSERT_GT(plant.pose().x_m, 3.0);  // it did drive through
+  end_x = plant.pose().x_m;
+  return m.json(seconds, 1.0);
+}
+
+TEST(SimMetrics, robot_driven_into_a_standing_person_counts_one_collision) {
+  // A person stands 2 m ahead; the plant is driven straight at 0.5 m/s for
+  // 10 s (5 m): through the person and out the other side, one contact. The
+  // people's avoidance runs: a standing person does not step aside.
+  double end_x = 0.0;
+  const nlohmann::json j = drive_at_person({{2.0, 0.0, 0.35, 0.0}}, 0.5, 10.0, end_x);
+  ASSERT_GT(end_x, 3.0);  // it did drive through
   EXPECT_EQ(j["collisions"].get<int>(), 1);
   EXPECT_EQ(j["collisions_at_rest"].get<int>(), 0);  // driven at 0.5 m/s
   EXPECT_LT(j["min_clearance_people_m"].get<double>(), kCollision_m);
@@ -85,28 +94,8 @@ TEST(SimMetrics, robot_driven_into_the_back_of_a_walking_person_still_collides) 
   // The person walks away along x at 0.35 m/s from 1.5 m ahead; the plant
   // follows at 0.8 m/s and closes 0.45 m/s: it reaches them after about
   // (1.5 - 0.52) / 0.45 = 2.2 s. People do not react to a robot behind them.
-  Scenario sc;
-  PersonSpec p;
-  p.role = "target";
-  p.waypoints = {{1.5, 0.0, 0.35, 0.0}, {20.0, 0.0, 0.35, 0.0}};
-  sc.people.push_back(p);
-  sc.robot.slip_noise = 0.0;
-  World world(sc);
-  const core::RobotParams geometry;
-  DiffDrivePlant plant(sc.robot, geometry, 1);
-  const double wheel = 0.8 / geometry.wheel_radius_m;
-  plant.command({wheel, wheel});
-  Metrics m(2.0, 0.5);
-  const double dt = 0.01;
-  for (int i = 1; i <= 500; ++i) {
-    const double t = i * dt;
-    plant.advance_to(t);
-    const Vec2 xy{plant.pose().x_m, plant.pose().y_m};
-    m.tick(plant.pose(), xy, world.person(0, t).position, world.obstacle_clearance_m(xy),
-           world.people_clearance_m(xy, t), 0.8, dt);
-    world.avoid_robot(t, xy);
-  }
-  const nlohmann::json j = m.json(5.0, 1.0);
+  double end_x = 0.0;
+  const nlohmann::json j = drive_at_person({{1.5, 0.0, 0.35, 0.0}, {20.0, 0.0, 0.35, 0.0}}, 0.8, 5.0, end_x);
   EXPECT_EQ(j["collisions"].get<int>(), 1);
   EXPECT_EQ(j["collisions_at_rest"].get<int>(), 0);
 }
