@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "track/sample.hpp"
+
 namespace followd::track {
 namespace {
 
@@ -78,7 +80,7 @@ FilterModel FilterModel::clone() const {
 struct KcfTracker::Scratch {
   cv::Mat bgr;
   cv::Mat patch;
-  cv::Mat resized;
+  SampleScratch sample;
   std::vector<cv::Mat> feats;
   FhogScratch fhog;
   std::vector<cv::Mat> zf;
@@ -146,25 +148,7 @@ void KcfTracker::setup_geometry(const core::Box& box) {
 void KcfTracker::crop(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid,
                       Scratch& s) const {
   const int cell = features_.cell_px;
-  const cv::Size patch_size(grid.width * cell + 2, grid.height * cell + 2);
-  const double sx = window_px.width / (grid.width * cell);
-  const double sy = window_px.height / (grid.height * cell);
-  // Pixel centres sit at integer coordinates; box coordinates at pixel edges.
-  const double cx = center.x_px - 0.5;
-  const double cy = center.y_px - 0.5;
-  if (sx > 1.5 || sy > 1.5) {
-    // Strong down-sampling: crop at full resolution, then area-average to
-    // avoid aliasing in the gradients.
-    const cv::Size src(std::max(1, static_cast<int>(std::lround(patch_size.width * sx))),
-                       std::max(1, static_cast<int>(std::lround(patch_size.height * sy))));
-    cv::getRectSubPix(bgr, src, cv::Point2f(static_cast<float>(cx), static_cast<float>(cy)), s.resized);
-    cv::resize(s.resized, s.patch, patch_size, 0.0, 0.0, cv::INTER_AREA);
-  } else {
-    const cv::Matx23d m(sx, 0.0, cx - sx * 0.5 * (patch_size.width - 1), 0.0, sy,
-                        cy - sy * 0.5 * (patch_size.height - 1));
-    cv::warpAffine(bgr, s.patch, m, patch_size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_REPLICATE);
-  }
+  sample_window(bgr, center, window_px, {grid.width * cell + 2, grid.height * cell + 2}, s.sample, s.patch);
 }
 
 // Colour model from the training patch: foreground = the target box weighted

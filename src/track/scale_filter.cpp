@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "track/sample.hpp"
+
 namespace followd::track {
 namespace {
 
@@ -70,26 +72,19 @@ void ScaleFilter::spectra(const cv::Mat& bgr, core::Point2 center, cv::Size2d ta
   const double hh = 0.5 * padded.height * s0y * fmax + 2.0;
   const cv::Rect region(static_cast<int>(std::floor(cx - hw)), static_cast<int>(std::floor(cy - hh)),
                         static_cast<int>(std::ceil(2.0 * hw)) + 1, static_cast<int>(std::ceil(2.0 * hh)) + 1);
-  const cv::Rect inside = region & cv::Rect(0, 0, bgr.cols, bgr.rows);
-  if (inside.area() == 0) {
-    crop_.create(region.size(), CV_8UC3);
-    crop_.setTo(cv::Scalar::all(0));
-  } else {
-    cv::copyMakeBorder(bgr(inside), crop_, inside.y - region.y, region.br().y - inside.br().y,
-                       inside.x - region.x, region.br().x - inside.br().x, cv::BORDER_REPLICATE);
-  }
+  const cv::Mat crop = crop_region(bgr, region, crop_);
   // Master px per source px (never above 1: small targets are not upsampled here).
   const double mx = std::min(1.0, 1.0 / s0x);
   const double my = std::min(1.0, 1.0 / s0y);
+  cv::Mat master = crop;  // a view: never written to
   if (mx < 1.0 || my < 1.0) {
     const cv::Size master_size(std::max(1, static_cast<int>(std::lround(region.width * mx))),
                                std::max(1, static_cast<int>(std::lround(region.height * my))));
-    cv::resize(crop_, master_, master_size, 0.0, 0.0, cv::INTER_AREA);
-  } else {
-    master_ = crop_;
+    cv::resize(crop, master_, master_size, 0.0, 0.0, cv::INTER_AREA);
+    master = master_;
   }
-  const double ax = static_cast<double>(master_.cols) / region.width;  // exact resize ratios
-  const double ay = static_cast<double>(master_.rows) / region.height;
+  const double ax = static_cast<double>(master.cols) / region.width;  // exact resize ratios
+  const double ay = static_cast<double>(master.rows) / region.height;
   for (int i = 0; i < n; ++i) {
     const double f = factors_[static_cast<std::size_t>(i)];
     // Output px (u, v) of the padded sample -> source px -> master px.
@@ -98,7 +93,7 @@ void ScaleFilter::spectra(const cv::Mat& bgr, core::Point2 center, cv::Size2d ta
     const double ox = ax * (cx - region.x + 0.5) - 0.5 - sx * 0.5 * (padded.width - 1);
     const double oy = ay * (cy - region.y + 0.5) - 0.5 - sy * 0.5 * (padded.height - 1);
     const cv::Matx23d m(sx, 0.0, ox, 0.0, sy, oy);
-    cv::warpAffine(master_, patch_, m, padded, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+    cv::warpAffine(master, patch_, m, padded, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
     extract_features(patch_, grid, cfg, none, feats_, fhog_);
     const float w = window_.at<float>(0, i);
     int row = 0;

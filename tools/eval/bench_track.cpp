@@ -8,6 +8,7 @@
 #include "track/correlation.hpp"
 #include "track/features.hpp"
 #include "track/kcf_tracker.hpp"
+#include "track/sample.hpp"
 #include "track/scale_filter.hpp"
 #include "track/tcb.hpp"
 
@@ -64,6 +65,53 @@ void BM_fft_and_gaussian_correlation(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_fft_and_gaussian_correlation);
+
+// Sampling a KCF window that is down-sampled by more than 1.5 (a person
+// close to the camera). Arg: 0 = window inside the 640x480 frame (target
+// 60x160 px, window 150x400 -> patch 98x258), 1 = a close person (target
+// 110x390, window 275x975 crossing the top and bottom border -> patch
+// 82x322). BM_sample_window_getrectsubpix is the previous implementation
+// (full-resolution sub-pixel copy, then area resize) for the ratio.
+struct WindowCase {
+  followd::core::Point2 center;
+  cv::Size2d window;
+  cv::Size patch;
+};
+WindowCase window_case(int arg) {
+  return arg == 0 ? WindowCase{{320.3, 240.7}, {150.0, 400.0}, {98, 258}}
+                  : WindowCase{{320.3, 250.7}, {275.0, 975.0}, {82, 322}};
+}
+
+void BM_sample_window(benchmark::State& state) {
+  const cv::Mat frame = noise_patch({640, 480});
+  const WindowCase c = window_case(static_cast<int>(state.range(0)));
+  SampleScratch s;
+  cv::Mat patch;
+  for (auto _ : state) {
+    sample_window(frame, c.center, c.window, c.patch, s, patch);
+    benchmark::DoNotOptimize(patch.data);
+  }
+}
+BENCHMARK(BM_sample_window)->Arg(0)->Arg(1);
+
+void BM_sample_window_getrectsubpix(benchmark::State& state) {
+  const cv::Mat frame = noise_patch({640, 480});
+  const WindowCase c = window_case(static_cast<int>(state.range(0)));
+  const double sx = c.window.width / (c.patch.width - 2);
+  const double sy = c.window.height / (c.patch.height - 2);
+  const cv::Size src(static_cast<int>(std::lround(c.patch.width * sx)),
+                     static_cast<int>(std::lround(c.patch.height * sy)));
+  cv::Mat full;
+  cv::Mat patch;
+  for (auto _ : state) {
+    cv::getRectSubPix(
+        frame, src,
+        cv::Point2f(static_cast<float>(c.center.x_px - 0.5), static_cast<float>(c.center.y_px - 0.5)), full);
+    cv::resize(full, patch, c.patch, 0.0, 0.0, cv::INTER_AREA);
+    benchmark::DoNotOptimize(patch.data);
+  }
+}
+BENCHMARK(BM_sample_window_getrectsubpix)->Arg(0)->Arg(1);
 
 /// The TCB's input: a noise patch at twice the grid, in Lab scaled to [0, 1].
 struct TcbInput {

@@ -57,6 +57,53 @@ TEST(KcfTracker, follows_target_growing_by_half_in_scale) {
   EXPECT_LT(core::center_distance_px(r.box, box), 6.0);
 }
 
+// A plain-coloured person (head, shirt, trousers; no texture inside) drawn
+// into `box` over the background; parts outside the frame are clipped.
+cv::Mat draw_person(const cv::Mat& background, const core::Box& box) {
+  cv::Mat frame = background.clone();
+  const auto pt = [&](double fx, double fy) {
+    return cv::Point(static_cast<int>(std::lround(box.x_px + fx * box.w_px)),
+                     static_cast<int>(std::lround(box.y_px + fy * box.h_px)));
+  };
+  cv::ellipse(frame, pt(0.5, 0.07),
+              cv::Size(static_cast<int>(0.2 * box.w_px), static_cast<int>(0.07 * box.h_px)), 0.0, 0.0, 360.0,
+              cv::Scalar(60, 90, 150), cv::FILLED);
+  cv::rectangle(frame, pt(0.0, 0.14), pt(1.0, 0.5), cv::Scalar(40, 40, 200), cv::FILLED);
+  cv::rectangle(frame, pt(0.12, 0.5), pt(0.45, 1.0), cv::Scalar(80, 40, 40), cv::FILLED);
+  cv::rectangle(frame, pt(0.55, 0.5), pt(0.88, 1.0), cv::Scalar(80, 40, 40), cv::FILLED);
+  return frame;
+}
+
+// DISABLED: fails on the shipped tracker (the box ends at 2.3x the person;
+// with kcf_scale_step = 1.03 at 1.28x; measured 2026-12-12). Kept as the
+// acceptance test of the open scale problem (notes/issue-3-s4.md); run it
+// with --gtest_also_run_disabled_tests.
+TEST(KcfTracker, DISABLED_box_follows_a_person_shrinking_from_clipped_to_small) {
+  // The closed-loop simulator's failure: a person close to the camera (feet
+  // below the image: the start box is 70x200 px with 40 px outside the
+  // 240 px frame) walks away. Over 80 frames the person shrinks by 1.2 %
+  // per frame to 0.988^80 = 0.38 of the start (76 px tall, entirely in
+  // view), then stands for 40 frames. Plain colours: the scale shows only in
+  // the outline; the static textured background pulls towards "no change".
+  // The box height must end within 12 % of the person's.
+  const cv::Mat bg = texture(kFrame, 11, 2.0);
+  KcfTracker tracker(TrackerParams{});
+  core::Box box = core::Box::from_center({160.0, 180.0}, 70.0, 200.0);
+  ASSERT_TRUE(tracker.init(draw_person(bg, box), box));
+  TrackResult r;
+  double s = 1.0;
+  for (int k = 1; k <= 120; ++k) {
+    if (k <= 80) s *= 0.988;
+    // The feet rise from y 280 (40 px below the frame) towards the horizon.
+    const double bottom = 280.0 - 80.0 * (1.0 - s) / (1.0 - std::pow(0.988, 80));
+    box = core::Box{160.0 - 35.0 * s, bottom - 200.0 * s, 70.0 * s, 200.0 * s};
+    r = tracker.update(draw_person(bg, box));
+  }
+  EXPECT_NEAR(r.box.h_px / box.h_px, 1.0, 0.12)
+      << "box " << r.box.h_px << " px, person " << box.h_px << " px";
+  EXPECT_LT(core::center_distance_px(r.box, box), 0.25 * box.h_px);
+}
+
 TEST(KcfTracker, noscale_ablation_keeps_its_size) {
   // Same growing target with use_scale off: the box must keep 30x60.
   const cv::Mat bg = texture(kFrame, 3, 2.0);
