@@ -18,6 +18,10 @@ void describe(core::FieldVisitor& f, GuiderParams& p) {
          "time in LOST/SEARCH before the robot stops and reports the target lost (method.md 2.2)");
   f.real("side_velocity_px", p.side_velocity_px, {0.0, 100.0}, "px/frame",
          "horizontal box speed above which its sign, not its position, gives the search side (2.1)");
+  f.real("side_edge_px", p.side_edge_px, {0.0, 100.0}, "px",
+         "a box at most this far from a side edge of the image (or over it) when the target is lost "
+         "gives that side for the search, before the re-detector's side and the box's motion (a box "
+         "stalled at the edge says by its motion nothing about where the person went)");
   f.integer("bus_error_limit", p.bus_error_limit, {1, 1000}, "cycles",
             "consecutive failed drive commands or feedback reads before a latched E-STOP");
   f.check(p.lost_hold_s < p.search_timeout_s, "lost_hold_s", "must be shorter than search_timeout_s");

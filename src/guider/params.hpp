@@ -17,6 +17,7 @@ struct GuiderParams {
   double lost_hold_s = 0.5;       ///< LOST before the active search turn starts
   double search_timeout_s = 8.0;  ///< LOST + SEARCH longer than this -> STOPPED, target reported lost
   double side_velocity_px = 2.0;  ///< |horizontal box velocity| (px/frame) above which it decides the side
+  double side_edge_px = 4.0;      ///< a box this close to (or over) a side edge at the loss: that side
   // Servo stage safety that belongs to the pipeline, not the control law.
   int bus_error_limit = 3;  ///< consecutive drive errors before a latched E-STOP
 };

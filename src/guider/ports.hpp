@@ -33,9 +33,9 @@ class LossJudge {
   virtual ~LossJudge() = default;
   /// A new target is being tracked from `box` (forget the previous one).
   virtual void start(const cv::Mat& image, const core::Box& box) = 0;
-  /// Every tracked frame: nullptr while the target is held, else a static
-  /// reason text.
-  virtual const char* judge(const cv::Mat& image, const track::TrackResult& r) = 0;
+  /// Every tracked frame (`stamp`: its capture time): nullptr while the
+  /// target is held, else a static reason text.
+  virtual const char* judge(const cv::Mat& image, const track::TrackResult& r, core::Timestamp stamp) = 0;
 };
 
 /// Finds the same target again after a loss (method.md 2.2-2.3).

@@ -12,6 +12,16 @@ bool inside_image(const core::Box& b, const cv::Size& image) {
   return c.x_px >= 0.0 && c.y_px >= 0.0 && c.x_px < image.width && c.y_px < image.height;
 }
 
+/// The side edge of the image `b` touches or crosses (within `margin_px`);
+/// kUnknown for neither or both (a box wider than the image).
+core::Side edge_side(const core::Box& b, const cv::Size& image, double margin_px) {
+  if (!b.valid()) return core::Side::kUnknown;
+  const bool left = b.x_px <= margin_px;
+  const bool right = b.right_px() >= image.width - margin_px;
+  if (left == right) return core::Side::kUnknown;
+  return left ? core::Side::kLeft : core::Side::kRight;
+}
+
 }  // namespace
 
 VisionWorker::VisionWorker(const GuiderParams& params, const core::CameraParams& camera, VisionParts parts)
@@ -189,7 +199,7 @@ void VisionWorker::follow_step(const hal::Frame& frame) {
   const cv::Size size = frame.image.size();
   const char* lost_reason = nullptr;
   if (parts_.loss != nullptr) {
-    lost_reason = parts_.loss->judge(frame.image, r);
+    lost_reason = parts_.loss->judge(frame.image, r, frame.stamp);
   } else if (r.lost) {
     lost_reason = "tracker reports the target lost";
   } else if (!r.box.valid()) {
@@ -203,9 +213,7 @@ void VisionWorker::follow_step(const hal::Frame& frame) {
     last_box_ = r.box;
     return;
   }
-  side_ = decide_side(size);
-  if (parts_.reacquirer != nullptr && parts_.reacquirer->search_side() != core::Side::kUnknown)
-    side_ = parts_.reacquirer->search_side();
+  side_ = decide_side(r.box, size);
   lost_since_ = frame.stamp;
   heading_at_loss_rad_ = heading_rad_;
   enter(State::kLost, lost_reason);
@@ -239,7 +247,19 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
   }
 }
 
-core::Side VisionWorker::decide_side(const cv::Size& image) const {
+core::Side VisionWorker::decide_side(const core::Box& at_loss, const cv::Size& image) const {
+  // A box at or over a side edge (on the loss frame, or the last one held):
+  // the person went out there. The strongest evidence, and the one the
+  // motion misses when the box stalled at the edge while the person walked
+  // on (the simulator's quick scenario, 21.6 s: the robot turned right, the
+  // person had left on the left).
+  for (const core::Box& b : {at_loss, last_box_}) {
+    const core::Side edge = edge_side(b, image, params_.side_edge_px);
+    if (edge != core::Side::kUnknown) return edge;
+  }
+  // Then the re-detector's judgement (its smoothed motion and position).
+  if (parts_.reacquirer != nullptr && parts_.reacquirer->search_side() != core::Side::kUnknown)
+    return parts_.reacquirer->search_side();
   // Moving clearly sideways: that way. Otherwise the half it was last in.
   if (std::abs(last_dx_px_) > params_.side_velocity_px)
     return last_dx_px_ < 0.0 ? core::Side::kLeft : core::Side::kRight;

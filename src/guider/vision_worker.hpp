@@ -89,7 +89,9 @@ class VisionWorker {
   void follow_step(const hal::Frame& frame);
   void lost_step(const hal::Frame& frame);
   bool start_tracking(const hal::Frame& frame, const core::Box& box, const char* reason);
-  [[nodiscard]] core::Side decide_side(const cv::Size& image) const;
+  /// The search side: an image edge the box touched at the loss (`at_loss`
+  /// or the last held box), else the re-acquirer's, else the box's motion.
+  [[nodiscard]] core::Side decide_side(const core::Box& at_loss, const cv::Size& image) const;
 
   GuiderParams params_;
   core::CameraParams camera_;

@@ -20,6 +20,8 @@ const char* to_string(LossCause c) noexcept {
       return "position_jump";
     case LossCause::kTrackerLost:
       return "tracker_lost";
+    case LossCause::kNoPerson:
+      return "no_person";
   }
   return "unknown";
 }

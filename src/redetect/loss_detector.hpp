@@ -30,6 +30,8 @@ enum class LossCause : std::uint8_t {
   kScaleJump,     ///< box height changed by more than `max_scale_jump` in one frame
   kPositionJump,  ///< centre moved more than `max_jump_heights` box heights in one frame
   kTrackerLost,   ///< the tracker returned no usable box (invalid or non-finite)
+  kNoPerson,      ///< the people detector found nobody on the box for `presence_misses` checks
+                  ///< (presence_check.hpp)
 };
 
 [[nodiscard]] const char* to_string(LossCause c) noexcept;

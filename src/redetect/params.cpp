@@ -33,6 +33,18 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "update rate of the running peak and PSR levels (frames that are not weak)");
     s.integer("warmup_frames", l.warmup_frames, {0, 1000}, "frames",
               "frames after a start before the levels are learnt (a fresh model overshoots)");
+    s.real("presence_period_s", l.presence_period_s, {0.0, 60.0}, "s",
+           "seconds between two presence checks: the people detector on a region around the tracked box "
+           "(a lock on static background keeps a high peak; 0: off)");
+    s.integer("presence_misses", l.presence_misses, {1, 1000}, "checks",
+              "presence checks in a row that find no person on the box and declare the target lost "
+              "(no_person), once a check has found the person on it since the start (the detector misses "
+              "real people now and then, so span seconds)");
+    s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",
+           "the presence check's region is the box grown by this many box heights on each side");
+    s.real("presence_overlap", l.presence_overlap, {0.0, 1.0}, "1",
+           "a detection is the person on the box when their intersection is this fraction of the "
+           "smaller of the two");
     s.check(l.confident_peak >= l.min_peak, "confident_peak", "must not be below min_peak");
   });
   f.table("memory", "target memory: filter snapshots of confident frames (method.md 2.1)",

@@ -23,6 +23,12 @@ struct LossParams {
   double relative_recover = 0.8;    ///< a weak run ends only on a frame reaching this x both levels
   double level_rate = 0.05;         ///< running-level update rate per accepted frame
   std::int64_t warmup_frames = 10;  ///< frames after a (re)start before the levels are learnt
+  // Presence check (redetect/presence_check.hpp): the people detector on the
+  // tracked box, against a lock on background that the response cannot tell.
+  double presence_period_s = 0.25;    ///< seconds between two checks (0: off)
+  std::int64_t presence_misses = 24;  ///< checks in a row without a person that declare the loss (once armed)
+  double presence_margin = 0.6;       ///< the region is the box grown by this many box heights
+  double presence_overlap = 0.5;      ///< a detection is on the box when they share this of the smaller
 };
 
 /// Ring of snapshots from confident frames (method.md 2.1 "memory").

@@ -20,6 +20,7 @@ Redetector::Redetector(const RedetectParams& params, Detector& detector, Appeara
       detector_(detector),
       appearance_(appearance),
       loss_(params.loss),
+      presence_(params.loss, detector),
       memory_(params.memory, appearance) {
   seen_.reserve(kSeenCapacity);
 }
@@ -27,6 +28,7 @@ Redetector::Redetector(const RedetectParams& params, Detector& detector, Appeara
 void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   memory_.clear();
   loss_.reset();
+  presence_.reset();
   lost_ = false;
   side_ = core::Side::kUnknown;
   last_box_ = memory_box_ = box;
@@ -39,9 +41,14 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   memory_.observe(frame, box, true);
 }
 
-LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResult& result) {
+LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResult& result,
+                                    std::optional<double> now_s) {
   if (lost_) return {true, false, LossCause::kNone};
-  const LossVerdict v = loss_.update(result, frame.size());
+  LossVerdict v = loss_.update(result, frame.size());
+  // (verify3's hook, presence_check.hpp.) A lock on background answers as
+  // strongly as the target: the people detector decides.
+  if (!v.lost && now_s && presence_.update(frame, result.box, *now_s).absent)
+    v = {true, false, LossCause::kNoPerson};
   if (v.lost) {
     // The side is judged on where the target was heading and where it was
     // last seen, so a box that left the image counts too.
@@ -333,6 +340,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       if (appearance_.resume(frame, box)) {
         lost_ = false;
         loss_.restart();
+        presence_.restart();
         last_box_ = box;
         velocity_x_px_ = 0.0;
         pending_.reset();

@@ -47,6 +47,7 @@
 #include "redetect/detector.hpp"
 #include "redetect/loss_detector.hpp"
 #include "redetect/params.hpp"
+#include "redetect/presence_check.hpp"
 #include "redetect/target_memory.hpp"
 #include "track/tracker.hpp"
 
@@ -79,7 +80,10 @@ class Redetector {
   void start(const cv::Mat& frame, const core::Box& box);
   /// Call on every frame the tracker ran, with its result. Decides the loss,
   /// feeds the memory with confident frames; on loss freezes the memory.
-  LossVerdict on_tracking(const cv::Mat& frame, const track::TrackResult& result);
+  /// `now_s`: the frame's time; with it the presence check (people detector
+  /// on the box, presence_check.hpp) runs too, without it only the response.
+  LossVerdict on_tracking(const cv::Mat& frame, const track::TrackResult& result,
+                          std::optional<double> now_s = std::nullopt);
   /// Declares the target lost now (e.g. the guider's own decision).
   void declare_lost(cv::Size frame_size);
   /// One detection pass while lost. `seconds_lost` since the loss; `ego_px`:
@@ -96,6 +100,7 @@ class Redetector {
   [[nodiscard]] const core::Box& last_box() const noexcept { return last_box_; }
   [[nodiscard]] const PassReport& last_pass() const noexcept { return pass_; }
   [[nodiscard]] const TargetMemory& memory() const noexcept { return memory_; }
+  [[nodiscard]] const PresenceCheck& presence() const noexcept { return presence_; }
 
   /// Rule 1 gate radius (eq. 23) in px for a target `h_px` tall.
   [[nodiscard]] double gate_radius_px(double h_px, double seconds_lost, double ego_px) const noexcept;
@@ -117,6 +122,7 @@ class Redetector {
   Detector& detector_;
   Appearance& appearance_;
   LossDetector loss_;
+  PresenceCheck presence_;
   TargetMemory memory_;
 
   bool lost_ = false;

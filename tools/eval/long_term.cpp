@@ -224,11 +224,12 @@ class FollowdEntry final : public Entry {
   }
   Output step(const cv::Mat& frame, int pan_px) override {
     Output out;
+    ++frames_;
     if (!redetector_.lost()) {
       const auto t0 = Clock::now();
       const auto r = kcf_.update(frame);
       last_r_ = r;
-      const auto v = redetector_.on_tracking(frame, r);
+      const auto v = redetector_.on_tracking(frame, r, frames_ / fps_);  // the clock: presence check
       out.ms = ms_since(t0);
       if (!v.lost) {
         out.box = r.box;
@@ -271,6 +272,7 @@ class FollowdEntry final : public Entry {
   redetect::Redetector redetector_;
   double fps_;
   bool use_ego_;
+  int frames_ = 0;
   int frames_lost_ = 0;
   double ego_px_ = 0.0;
   track::TrackResult last_r_{};

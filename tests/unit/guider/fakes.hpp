@@ -66,7 +66,7 @@ class FakeReacquirer final : public Reacquirer {
 class FakeLossJudge final : public LossJudge {
  public:
   void start(const cv::Mat&, const core::Box& b) override { starts.push_back(b); }
-  const char* judge(const cv::Mat&, const track::TrackResult& r) override {
+  const char* judge(const cv::Mat&, const track::TrackResult& r, core::Timestamp) override {
     ++judged;
     return r.peak < 0.3 ? "weak response" : nullptr;
   }

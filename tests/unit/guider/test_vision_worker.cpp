@@ -224,6 +224,45 @@ TEST(VisionWorker, stop_command_stops_from_follow) {
   EXPECT_EQ(out.measurement.state, core::TargetState::kNone);
 }
 
+TEST(VisionWorker, box_stalled_at_the_left_edge_searches_left_whatever_motion_and_reacquirer_say) {
+  // The simulator's quick scenario: the box stalled at the left edge while
+  // the person walked out there; its last motion was to the right and the
+  // re-acquirer (judging by motion) says right. The edge decides: left.
+  Rig rig;
+  rig.reacquirer.side = core::Side::kRight;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {0, 180, 120, 300}}), nullptr);
+  rig.next(w);
+  rig.tracker.script = {{{3, 180, 120, 300}, 0.8, 10, false},  // +3 px/frame > side_velocity_px 2
+                        {{3, 180, 120, 300}, 0.1, 2, true}};   // x 3 <= side_edge_px 4
+  rig.next(w);
+  EXPECT_EQ(rig.next(w).state, State::kLost);
+  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kLeft);
+}
+
+TEST(VisionWorker, box_over_the_right_edge_searches_right_while_moving_left) {
+  Rig rig;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {560, 180, 100, 300}}), nullptr);
+  rig.next(w);
+  // Right edge 560 + 100 = 660 > 640, moving left 10 px/frame, then lost.
+  rig.tracker.script = {{{550, 180, 100, 300}, 0.8, 10, false}, {{550, 180, 100, 300}, 0.1, 2, true}};
+  rig.next(w);
+  EXPECT_EQ(rig.next(w).state, State::kLost);
+  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kRight);
+}
+
+TEST(VisionWorker, box_touching_both_edges_leaves_the_side_to_the_reacquirer) {
+  Rig rig;
+  rig.reacquirer.side = core::Side::kLeft;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {-10, 0, 660, 480}}), nullptr);
+  rig.next(w);
+  rig.tracker.script = {{{-10, 0, 660, 480}, 0.1, 2, true}};  // wider than the 640 px image
+  EXPECT_EQ(rig.next(w).state, State::kLost);
+  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kLeft);
+}
+
 TEST(VisionWorker, box_leaving_the_image_is_a_loss) {
   Rig rig;
   VisionWorker w = rig.make();

@@ -1,0 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
+followd_test(test_presence unit
+  SOURCES test_presence_check.cpp
+  LIBS followd::redetect followd::eval)

@@ -1,0 +1,258 @@
+// SPDX-License-Identifier: Apache-2.0
+// The presence check of the tracked box (redetect/presence_check.hpp): a lock
+// on background is declared lost (no_person) after the configured absence
+// once the person was seen, a tracked person is not, a target the detector
+// never sees is never judged; on scripted detections and on OTB frames with
+// OpenCV's HOG.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "redetect/detector.hpp"
+#include "redetect/presence_check.hpp"
+#include "redetect/redetector.hpp"
+#include "sequence.hpp"
+
+namespace followd::redetect {
+namespace {
+
+constexpr double kFps = 30.0;
+const cv::Mat kFrame(240, 320, CV_8UC3, cv::Scalar::all(90));
+const core::Box kBox{100, 60, 40, 100};
+
+/// Returns `people` on every call (after `first_calls_person` calls that
+/// find the person on kBox) and remembers what it was asked.
+class ScriptedDetector final : public Detector {
+ public:
+  std::vector<Detection> people;
+  int first_calls_person = 0;
+  int calls = 0;
+  SearchRegion last{};
+  void detect(const cv::Mat&, const SearchRegion& region, std::vector<Detection>& out) override {
+    last = region;
+    out = calls++ < first_calls_person ? std::vector<Detection>{{kBox, 1.0}} : people;
+  }
+};
+
+/// Appearance memory that stores nothing and answers nothing.
+class NullAppearance final : public Appearance {
+ public:
+  void store(std::size_t, const cv::Mat&, const core::Box&) override {}
+  void freeze(std::size_t) override {}
+  [[nodiscard]] Probe probe(const cv::Mat&, core::Point2, double) const override { return {}; }
+  [[nodiscard]] Probe probe_snapshot(std::size_t, const cv::Mat&, core::Point2, double) const override {
+    return {};
+  }
+  bool resume(const cv::Mat&, const core::Box&) override { return true; }
+};
+
+double at(int frame) { return frame / kFps; }
+
+TEST(PresenceCheck, box_slid_onto_background_is_absent_after_misses_times_period) {
+  // Defaults: a check every 0.25 s, 24 misses. The first frame (t = 0) starts
+  // the clock; check k runs on the first frame at or after 0.25 k s. Check 1
+  // finds the person (armed), checks 2..25 nobody: the 24th miss is check 25
+  // at 6.25 s, the first frame at or after it is 187.5 -> frame 188 at 30 fps.
+  const LossParams p;
+  ASSERT_DOUBLE_EQ(p.presence_period_s * static_cast<double>(p.presence_misses), 6.0);
+  ScriptedDetector detector;
+  detector.first_calls_person = 1;
+  PresenceCheck presence(p, detector);
+  int absent_at = -1;
+  for (int f = 0; f <= 240 && absent_at < 0; ++f) {
+    if (presence.update(kFrame, kBox, at(f)).absent) absent_at = f;
+  }
+  EXPECT_TRUE(presence.armed());
+  EXPECT_EQ(absent_at, 188);
+  EXPECT_EQ(detector.calls, 25);
+}
+
+TEST(PresenceCheck, target_the_detector_never_found_is_never_judged) {
+  // A head box, a crouching surfer, the simulator's figures: no hit since
+  // the start, so no evidence the detector could see this target at all.
+  ScriptedDetector nobody;
+  PresenceCheck presence(LossParams{}, nobody);
+  for (int f = 0; f < 1800; ++f) ASSERT_FALSE(presence.update(kFrame, kBox, at(f)).absent) << f;
+  EXPECT_FALSE(presence.armed());
+  EXPECT_GT(nobody.calls, 200);  // it did look (one check per 0.25 s for 60 s)
+}
+
+TEST(PresenceCheck, restart_on_the_same_target_keeps_the_arming_reset_forgets_it) {
+  LossParams p;
+  p.presence_misses = 2;
+  ScriptedDetector detector;
+  detector.first_calls_person = 1;
+  PresenceCheck presence(p, detector);
+  int f = 0;
+  for (; !presence.armed(); ++f) (void)presence.update(kFrame, kBox, at(f));
+  presence.restart();  // re-detected: the same person, still armed
+  EXPECT_TRUE(presence.armed());
+  bool absent = false;
+  for (; f < 120 && !absent; ++f) absent = presence.update(kFrame, kBox, at(f)).absent;
+  EXPECT_TRUE(absent);
+  presence.reset();  // a new target
+  EXPECT_FALSE(presence.armed());
+  for (; f < 600; ++f) EXPECT_FALSE(presence.update(kFrame, kBox, at(f)).absent);
+}
+
+TEST(PresenceCheck, a_person_found_ends_the_miss_run) {
+  LossParams p;
+  p.presence_misses = 4;
+  ScriptedDetector detector;
+  PresenceCheck presence(p, detector);
+  const auto checks = [&](int n, int& f) {
+    for (int done = 0; done < n; ++f) {
+      const PresenceVerdict v = presence.update(kFrame, kBox, at(f));
+      if (v.checked) ++done;
+      if (v.absent) return false;
+    }
+    return true;
+  };
+  int f = 0;
+  ASSERT_TRUE(checks(3, f));  // three misses: not yet
+  EXPECT_EQ(presence.misses(), 3);
+  detector.people = {{kBox, 1.0}};
+  ASSERT_TRUE(checks(1, f));  // the person: the run ends
+  EXPECT_EQ(presence.misses(), 0);
+  detector.people.clear();
+  EXPECT_TRUE(checks(3, f));
+  EXPECT_FALSE(checks(1, f));  // the fourth miss in a row
+}
+
+TEST(PresenceCheck, looks_around_the_box_at_its_height_and_never_when_off) {
+  LossParams p;
+  ScriptedDetector detector;
+  PresenceCheck presence(p, detector);
+  // margin 0.6 x 100 px = 60 px each side, clipped at the top (60 - 60 = 0)
+  // and at the right (140 + 60 = 200 < 320, not clipped).
+  const cv::Rect r = presence.region(kBox, kFrame.size());
+  EXPECT_EQ(r, cv::Rect(40, 0, 160, 220));
+  for (int f = 0; f < 30; ++f) (void)presence.update(kFrame, kBox, at(f));
+  EXPECT_EQ(detector.last.roi, r);
+  EXPECT_DOUBLE_EQ(detector.last.person_h_px, kBox.h_px);
+
+  p.presence_period_s = 0.0;
+  ScriptedDetector unused;
+  PresenceCheck off(p, unused);
+  for (int f = 0; f < 600; ++f) EXPECT_FALSE(off.update(kFrame, kBox, at(f)).absent);
+  EXPECT_EQ(unused.calls, 0);
+}
+
+TEST(PresenceCheck, person_in_a_loose_box_or_a_box_on_the_head_counts_but_a_neighbour_does_not) {
+  ScriptedDetector unused;
+  const PresenceCheck presence(LossParams{}, unused);
+  const core::Box person{100, 60, 40, 100};
+  // Track box 1.3x the person, around it: the whole person is inside (1.0 >= 0.5).
+  EXPECT_TRUE(presence.covers({94, 45, 52, 130}, {{person, 1.0}}));
+  // Track box on the head (top 20 px): wholly inside the person.
+  EXPECT_TRUE(presence.covers({110, 60, 20, 20}, {{person, 1.0}}));
+  // Track box beside the person sharing 10 of 40 px of width: 0.25 < 0.5.
+  EXPECT_FALSE(presence.covers({130, 60, 40, 100}, {{person, 1.0}}));
+  EXPECT_FALSE(presence.covers(person, {}));
+}
+
+RedetectParams redetect_params() {
+  RedetectParams p;
+  p.loss.warmup_frames = 0;
+  return p;
+}
+
+TEST(RedetectorPresence, lock_on_background_is_lost_with_no_person) {
+  ScriptedDetector detector;
+  detector.first_calls_person = 1;
+  NullAppearance appearance;
+  Redetector rd(redetect_params(), detector, appearance);
+  rd.start(kFrame, kBox);
+  // A tracker answering strongly on every frame (peak 0.6, PSR 12): only the
+  // presence check can call it. Expected at frame 188 (6.25 s, see above).
+  const track::TrackResult strong{kBox, 0.6, 12.0, false};
+  int lost_at = -1;
+  for (int f = 0; f <= 240 && lost_at < 0; ++f) {
+    const LossVerdict v = rd.on_tracking(kFrame, strong, at(f));
+    if (v.lost) {
+      EXPECT_EQ(v.cause, LossCause::kNoPerson);
+      lost_at = f;
+    }
+  }
+  EXPECT_EQ(lost_at, 188);
+  EXPECT_TRUE(rd.lost());
+}
+
+TEST(RedetectorPresence, without_a_clock_only_the_response_decides) {
+  ScriptedDetector nobody;
+  NullAppearance appearance;
+  Redetector rd(redetect_params(), nobody, appearance);
+  rd.start(kFrame, kBox);
+  const track::TrackResult strong{kBox, 0.6, 12.0, false};
+  for (int f = 0; f < 600; ++f) EXPECT_FALSE(rd.on_tracking(kFrame, strong).lost);
+  EXPECT_EQ(nobody.calls, 0);
+}
+
+std::string data_dir(const char* name) { return std::string(FOLLOWD_DATA_DIR) + "/" + name; }
+
+/// First frame on which the check declares absence for `box_of(frame)`, or
+/// -1; `armed_at`: the frame it was armed on (-1: never).
+template <typename BoxOf>
+int absent_frame(const eval::Sequence& seq, BoxOf box_of, int& armed_at) {
+  HogPeopleDetector hog(DetectorParams{}, RuleParams{}.max_size_ratio);
+  PresenceCheck presence(LossParams{}, hog);
+  armed_at = -1;
+  for (std::size_t f = 0; f < seq.frames.size(); ++f) {
+    const bool absent = presence.update(seq.frames[f], box_of(f), at(static_cast<int>(f))).absent;
+    if (armed_at < 0 && presence.armed()) armed_at = static_cast<int>(f);
+    if (absent) return static_cast<int>(f);
+  }
+  return -1;
+}
+
+TEST(PresenceCheckRealFrames, tracked_walkers_are_never_declared_absent) {
+  // The OTB/PETS sequences whose target is a whole person (Football1 and
+  // Surfer track a head: not what the guider follows). Measured with
+  // followd-presence-eval: the longest HOG miss on these is 3.3 s
+  // (Basketball), under the 6 s of the defaults.
+  for (const char* name : {"Basketball", "Bolt", "Couple", "Crossing", "Woman", "PETS09-S2L1-id15"}) {
+    const std::string dir = data_dir(name);
+    if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+    std::string error;
+    const auto seq = eval::load_sequence(dir, error);
+    ASSERT_TRUE(seq) << error;
+    int armed_at = -1;
+    EXPECT_EQ(absent_frame(
+                  *seq, [&](std::size_t f) { return seq->truth[f]; }, armed_at),
+              -1)
+        << name;
+    EXPECT_GE(armed_at, 0) << name << ": the check never found the walker, so it judged nothing";
+  }
+}
+
+TEST(PresenceCheckRealFrames, box_slid_beside_the_walker_is_declared_absent_within_the_configured_time) {
+  // Woman (20 s): the true box for the first 2 s (frames 0-59), then a box
+  // of her size 1.5 widths to her right, on the cars and the street behind
+  // her, as a tracker that slid off her would hold. Declared at most 6 s
+  // (24 misses x 0.25 s) plus one period after the slide, unless HOG finds
+  // a person there: frame 60 + 6.25 x 30 = 247.5, so by frame 248.
+  const std::string dir = data_dir("Woman");
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+  std::string error;
+  const auto seq = eval::load_sequence(dir, error);
+  ASSERT_TRUE(seq) << error;
+  constexpr std::size_t kSlide = 60;
+  int armed_at = -1;
+  const int f = absent_frame(
+      *seq,
+      [&](std::size_t i) {
+        core::Box b = seq->truth[i];
+        if (i >= kSlide) b.x_px += 1.5 * b.w_px;
+        return b;
+      },
+      armed_at);
+  ASSERT_GE(armed_at, 0);
+  EXPECT_LT(armed_at, static_cast<int>(kSlide));
+  EXPECT_GT(f, static_cast<int>(kSlide));
+  EXPECT_LE(f, 248);
+}
+
+}  // namespace
+}  // namespace followd::redetect
