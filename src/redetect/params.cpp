@@ -65,8 +65,15 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
     s.real("accept_threshold", r.accept_threshold, {0.0, 1.0}, "1",
            "rule 3 epsilon_j: minimum memory response of the accepted candidate (eq. 25)");
     s.real("accept_relative", r.accept_relative, {0.0, 2.0}, "1",
-           "rule 3 also: minimum response as a fraction of the tracker's peak level on confident "
-           "frames before the loss (0: off)");
+           "rule 3 also: minimum response (peak and PSR) as a fraction of the level the true target "
+           "reaches under a memory: the tracker's level on confident frames before the loss, or the "
+           "aged level (aged_levels) when lower (0: off)");
+    s.boolean("aged_levels", r.aged_levels,
+              "rule 3 relative to how a memory as old as the ring answers the tracked target (the oldest "
+              "snapshot probed at every new one), when that is lower than the tracker's frame-to-frame "
+              "level: a target found again after a while answers an old memory, not a fresh one. Off: "
+              "measured in followd-eval --long-term it let other pedestrians pass on PETS (false "
+              "acquisitions 0.0015 -> 0.034) without recovering more events (0.308 both)");
     s.boolean("check_reference", r.check_reference,
               "rule 3 also under the reference snapshot (the first confident one after the start), "
               "relative to its own level on the tracked target");

@@ -46,11 +46,13 @@ struct DetectorParams {
 /// Verification rules 1-3 and re-location (method.md 2.2-2.3, paper eq. 23-27).
 struct RuleParams {
   double accept_threshold = 0.30;  ///< rule 3 epsilon_j: minimum memory response (eq. 25)
-  double accept_relative = 0.85;   ///< rule 3 also: response >= this x the tracker's confident peak level
-  bool check_reference = true;     ///< rule 3 also under the reference snapshot (first confident one)
-  double colour_relative = 0.7;    ///< rule 3 also: colour similarity >= this x the target's own level
-  double unique_ratio = 1.2;       ///< rule 2 margin: best >= this x the best response elsewhere
-  double unique_window_s = 0.3;    ///< rule 2 compares with every response of the passes this recent
+  double accept_relative =
+      0.85;                  ///< rule 3 also: response >= this x the target's level under a memory (below)
+  bool aged_levels = false;  ///< that level: the aged memory's (ring span old) when lower than the tracker's
+  bool check_reference = true;          ///< rule 3 also under the reference snapshot (first confident one)
+  double colour_relative = 0.7;         ///< rule 3 also: colour similarity >= this x the target's own level
+  double unique_ratio = 1.2;            ///< rule 2 margin: best >= this x the best response elsewhere
+  double unique_window_s = 0.3;         ///< rule 2 compares with every response of the passes this recent
   double unique_speed_heights_s = 1.0;  ///< how far a person may have walked since, heights per second
   double probe_step_widths = 0.75;     ///< spacing of the verifier's probe row across the gate, target widths
   double gate_heights = 1.0;           ///< rule 1: gate radius at loss, in target heights (eq. 23)

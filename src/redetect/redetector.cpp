@@ -173,11 +173,31 @@ bool Redetector::in_gate(core::Point2 c, core::Point2 predicted, double radius) 
          std::abs(c.y_px - predicted.y_px) <= 0.75 * memory_box_.h_px + 0.25 * radius;
 }
 
-double Redetector::peak_threshold() const noexcept {
-  return std::max(params_.rules.accept_threshold, params_.rules.accept_relative * memory_peak_);
+bool Redetector::levels_learnt() const noexcept {
+  const auto& rules = params_.rules;
+  return memory_peak_ > 0.0 && memory_psr_ > 0.0 &&
+         (!rules.check_reference || memory_.reference_peak_level() > 0.0) &&
+         (rules.colour_relative <= 0.0 || memory_.colour_level() > 0.0);
 }
 
-double Redetector::psr_threshold() const noexcept { return params_.rules.accept_relative * memory_psr_; }
+namespace {
+/// The level rule 3 is relative to: the tracker's, or the aged memory's when
+/// known and lower (a memory a ring's span old answering the tracked target).
+double level_for_rule3(bool aged_levels, double tracker_level, double aged_level) noexcept {
+  return aged_levels && aged_level > 0.0 ? std::min(tracker_level, aged_level) : tracker_level;
+}
+}  // namespace
+
+double Redetector::peak_threshold() const noexcept {
+  const auto& r = params_.rules;
+  return std::max(r.accept_threshold, r.accept_relative * level_for_rule3(r.aged_levels, memory_peak_,
+                                                                          memory_.aged_peak_level()));
+}
+
+double Redetector::psr_threshold() const noexcept {
+  const auto& r = params_.rules;
+  return r.accept_relative * level_for_rule3(r.aged_levels, memory_psr_, memory_.aged_psr_level());
+}
 
 bool Redetector::rule3_reference_and_colour(const cv::Mat& frame, core::Point2 c, Assessment& a) const {
   const auto& rules = params_.rules;
@@ -215,7 +235,7 @@ Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double secon
   a.psr = s.psr;
   a.center = s.center;
   a.in_gate = in_gate(s.center, predicted, gate_radius_px(h, seconds_lost, ego_px));
-  a.rule3 = s.peak >= peak_threshold() && s.psr >= psr_threshold();
+  a.rule3 = levels_learnt() && s.peak >= peak_threshold() && s.psr >= psr_threshold();
   a.rule3 = rule3_reference_and_colour(frame, s.center, a) && a.rule3;
   return a;
 }
@@ -357,7 +377,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   pass_.threshold = peak_threshold();
   pass_.psr_threshold = psr_threshold();
   pass_.best_in_gate = in_gate(best.center, predicted, radius);
-  pass_.accepted = refine > 0 && pass_.best_in_gate && best.peak >= pass_.threshold &&
+  // Without learnt levels (lost right after the start) nothing can be
+  // verified as the target, and the target is unique: keep searching.
+  pass_.accepted = refine > 0 && levels_learnt() && pass_.best_in_gate && best.peak >= pass_.threshold &&
                    best.psr >= pass_.psr_threshold && best.peak >= params_.rules.unique_ratio * elsewhere;
   if (pass_.accepted) {
     Assessment a;

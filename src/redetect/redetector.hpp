@@ -148,6 +148,9 @@ class Redetector {
   [[nodiscard]] Scored relocate(const cv::Mat& frame, const Scored& first, double h_px) const;
   /// Rule 1 (eq. 23) for a centre, with the gate of this pass.
   [[nodiscard]] bool in_gate(core::Point2 c, core::Point2 predicted, double radius) const noexcept;
+  /// Rule 3 is relative to how this target answers its memory: false while
+  /// those levels are not learnt yet (a loss right after the start).
+  [[nodiscard]] bool levels_learnt() const noexcept;
   /// The rule 3 thresholds (eq. 25) on the frozen memory's peak and PSR.
   [[nodiscard]] double peak_threshold() const noexcept;
   [[nodiscard]] double psr_threshold() const noexcept;

@@ -14,6 +14,8 @@ void TargetMemory::clear() noexcept {
   has_reference_ = false;
   ref_updates_ = 0;
   ref_peak_ = ref_psr_ = 0.0;
+  aged_updates_ = 0;
+  aged_peak_ = aged_psr_ = 0.0;
   frozen_colour_ = ColourSignature{};
   colour_updates_ = 0;
   colour_level_ = 0.0;
@@ -46,6 +48,14 @@ void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool conf
     const double rate = std::max(0.1, 1.0 / static_cast<double>(ref_updates_));
     ref_peak_ += rate * (p.peak - ref_peak_);
     ref_psr_ += rate * (p.psr - ref_psr_);
+  }
+  if (count_ == slots_.size()) {
+    // slots_[next_] is the oldest, about to be overwritten.
+    const Probe p = appearance_.probe_snapshot(next_, frame, box.center(), box.h_px);
+    ++aged_updates_;
+    const double rate = std::max(0.1, 1.0 / static_cast<double>(aged_updates_));
+    aged_peak_ += rate * (p.peak - aged_peak_);
+    aged_psr_ += rate * (p.psr - aged_psr_);
   }
   appearance_.store(next_, frame, box);
   slots_[next_] = {box, frame_, colour};

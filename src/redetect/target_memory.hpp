@@ -39,6 +39,13 @@ class TargetMemory {
   /// later snapshots: how the reference answers the target as it changes.
   [[nodiscard]] double reference_peak_level() const noexcept { return ref_peak_; }
   [[nodiscard]] double reference_psr_level() const noexcept { return ref_psr_; }
+  /// Running mean of the oldest ring snapshot's peak and PSR on the tracked
+  /// target at each later snapshot once the ring is full: how a memory about
+  /// a ring's span old (kSlots x snapshot_every confident frames) answers the
+  /// true target, the age a re-found target has under the frozen memory.
+  /// 0 until the ring is full.
+  [[nodiscard]] double aged_peak_level() const noexcept { return aged_peak_; }
+  [[nodiscard]] double aged_psr_level() const noexcept { return aged_psr_; }
   /// Colour signature of the target at the frozen snapshot (invalid before freeze()).
   [[nodiscard]] const ColourSignature& frozen_colour() const noexcept { return frozen_colour_; }
   /// Running mean of the colour similarity of the target at each snapshot to
@@ -64,6 +71,9 @@ class TargetMemory {
   std::int64_t ref_updates_ = 0;
   double ref_peak_ = 0.0;
   double ref_psr_ = 0.0;
+  std::int64_t aged_updates_ = 0;
+  double aged_peak_ = 0.0;
+  double aged_psr_ = 0.0;
   ColourSignature frozen_colour_;
   std::int64_t colour_updates_ = 0;
   double colour_level_ = 0.0;

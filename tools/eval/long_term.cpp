@@ -290,16 +290,25 @@ class FollowdEntry final : public Entry {
     // What the rules would say about the true target (a probe there outside
     // the pass and its budget): separates "never probed" from "rejected".
     std::string at_truth;
-    if (redetector_.lost() && truth.center().x_px >= 0.0 && truth.center().x_px < frame.cols) {
-      const auto a = redetector_.assess(frame, truth.center(), frames_lost_ / fps_, use_ego_ ? ego_px_ : 0.0);
+    if (redetector_.lost()) {
+      const double seconds = frames_lost_ / fps_;
+      const double ego = use_ego_ ? ego_px_ : 0.0;
+      const auto show = [](const redetect::Assessment& a) {
+        return fmt::format("{:.3f}@{:.0f},{:.0f} psr {:.1f} ref {:.3f} {:.1f} col {:.2f} gate {} r3 {}",
+                           a.peak, a.center.x_px, a.center.y_px, a.psr, a.reference_peak, a.reference_psr,
+                           a.colour, a.in_gate, a.rule3);
+      };
+      if (truth.center().x_px >= 0.0 && truth.center().x_px < frame.cols) {
+        at_truth += " | T " + show(redetector_.assess(frame, truth.center(), seconds, ego));
+      }
+      if (p.candidates > 0)
+        at_truth += " | B " + show(redetector_.assess(frame, p.best_center, seconds, ego));
       const auto& m = redetector_.memory();
-      at_truth = fmt::format(
-          " | T {:.3f}@{:.0f},{:.0f} psr {:.1f} ref {:.3f} {:.1f} col {:.2f} gate {} r3 {} | L ref {:.3f} "
-          "{:.1f} "
-          "col {:.2f} h {:.0f}",
-          a.peak, a.center.x_px, a.center.y_px, a.psr, a.reference_peak, a.reference_psr, a.colour, a.in_gate,
-          a.rule3, m.reference_peak_level(), m.reference_psr_level(), m.colour_level(),
-          m.frozen_box() ? m.frozen_box()->h_px : 0.0);
+      at_truth +=
+          fmt::format(" | L ref {:.3f} {:.1f} col {:.2f} h {:.0f} aged {:.3f} {:.1f} loss {:.3f} {:.1f}",
+                      m.reference_peak_level(), m.reference_psr_level(), m.colour_level(),
+                      m.frozen_box() ? m.frozen_box()->h_px : 0.0, m.aged_peak_level(), m.aged_psr_level(),
+                      p.threshold, p.psr_threshold);
     }
     return fmt::format(
                "pk {:.2f} psr {:.1f} tl {} | lost {} fl {} ego {:.0f} cand {} det {} best "

@@ -163,6 +163,26 @@ TEST_F(RedetectorScenario, look_alike_in_other_clothes_is_acquired_without_the_c
   EXPECT_TRUE(found.has_value());
 }
 
+TEST_F(RedetectorScenario, look_alike_right_after_the_start_is_not_adopted_without_learnt_levels) {
+  // Lost 3 frames after the start: the loss detector's levels (warm-up
+  // 10 frames), the reference's and the colour level (one snapshot so far)
+  // are not learnt, so rule 3 has nothing relative to check. An impostor
+  // with the target's luminance (NCC ~1, above accept_threshold) in other
+  // clothes would pass the absolute floor alone; it must not be adopted.
+  const cv::Mat first = scene.render({target});
+  ASSERT_TRUE(tracker.init(first, target.box()));
+  rd.start(first, target.box());
+  for (int i = 0; i < 3; ++i) ASSERT_FALSE(rd.on_tracking(first, tracker.update(first)).lost);
+  rd.declare_lost(first.size());
+  ASSERT_EQ(rd.memory().colour_level(), 0.0);
+  const Figure impostor = in_other_clothes(target, {target.center.x_px + 30.0, 120.0});
+  detector.visible = {impostor};
+  const cv::Mat frame = scene.render({impostor});
+  for (int i = 0; i < 30; ++i) EXPECT_FALSE(rd.search(frame, 0.2 + i / kFps).has_value()) << "pass " << i;
+  EXPECT_GE(rd.last_pass().best_peak, params.rules.accept_threshold);  // it did answer like the target
+  EXPECT_EQ(tracker.resumes, 0);
+}
+
 TEST_F(RedetectorScenario, returning_target_is_reacquired_within_20_px) {
   ASSERT_GT(walk_out_left(), 0);
   // Away for a second, then it walks back in from the left at 3 px/frame.
