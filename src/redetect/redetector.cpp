@@ -174,9 +174,11 @@ bool Redetector::in_gate(core::Point2 c, core::Point2 predicted, double radius) 
 }
 
 bool Redetector::levels_learnt() const noexcept {
+  // The memory's own levels need two snapshots; the loss detector's may
+  // still be warming up after a short track (rule 3 then falls back to the
+  // accept_threshold floor for the peak, the reference and colour still apply).
   const auto& rules = params_.rules;
-  return memory_peak_ > 0.0 && memory_psr_ > 0.0 &&
-         (!rules.check_reference || memory_.reference_peak_level() > 0.0) &&
+  return (!rules.check_reference || memory_.reference_peak_level() > 0.0) &&
          (rules.colour_relative <= 0.0 || memory_.colour_level() > 0.0);
 }
 

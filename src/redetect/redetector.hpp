@@ -149,7 +149,8 @@ class Redetector {
   /// Rule 1 (eq. 23) for a centre, with the gate of this pass.
   [[nodiscard]] bool in_gate(core::Point2 c, core::Point2 predicted, double radius) const noexcept;
   /// Rule 3 is relative to how this target answers its memory: false while
-  /// those levels are not learnt yet (a loss right after the start).
+  /// the memory's levels (reference, colour) are not learnt yet, i.e. fewer
+  /// than two confident snapshots (a loss right after the start).
   [[nodiscard]] bool levels_learnt() const noexcept;
   /// The rule 3 thresholds (eq. 25) on the frozen memory's peak and PSR.
   [[nodiscard]] double peak_threshold() const noexcept;

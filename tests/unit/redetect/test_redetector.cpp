@@ -164,9 +164,10 @@ TEST_F(RedetectorScenario, look_alike_in_other_clothes_is_acquired_without_the_c
 }
 
 TEST_F(RedetectorScenario, look_alike_right_after_the_start_is_not_adopted_without_learnt_levels) {
-  // Lost 3 frames after the start: the loss detector's levels (warm-up
-  // 10 frames), the reference's and the colour level (one snapshot so far)
-  // are not learnt, so rule 3 has nothing relative to check. An impostor
+  // Lost 3 frames after the start: one snapshot so far (the next is taken
+  // after snapshot_every 5 confident frames), so neither the reference's
+  // level nor the colour level is learnt and rule 3 has nothing relative to
+  // check. An impostor
   // with the target's luminance (NCC ~1, above accept_threshold) in other
   // clothes would pass the absolute floor alone; it must not be adopted.
   const cv::Mat first = scene.render({target});
