@@ -38,14 +38,13 @@ TEST(CrossingScenario, passers_by_are_never_followed_and_never_hit) {
   // default) the re-detector found it again both times: within_band 0.987 on
   // main 7eb0a7c, 0.932 on 8f20563, lost 2 recovered 2. With the default
   // wide lens (fy 450) it is lost at 8.34 s and never found again, searched
-  // the wrong way (left) and STOPPED: within_band 0.499, lost 1, recovered 0
-  // (finding for re-detection in /work/notes/issue-8.md: the target passes
-  // rule 3 for 0.3 s, 0.46-0.73 s after the loss, then its PSR drops under
-  // 0.85 x the memory's before confirmation; HOG finds nobody). The band
-  // bound is that run less 1 s (0.05); restore `recovered_events ==
-  // lost_events` and >= 0.93 when re-detection recovers this crossing.
+  // the wrong way (left) and STOPPED on 28ef9be (0.499, lost 1, recovered
+  // 0); with the re-detection of main 5c9e0b0 both losses are recovered
+  // again: within_band 0.987, lost 2, recovered 2. Every loss must be
+  // recovered; the band bound is that run less 1 s (0.05).
   EXPECT_GE(m["lost_events"].get<int>(), 1);  // the crossing is hard enough to lose it
-  EXPECT_GE(m["within_band"].get<double>(), 0.45);
+  EXPECT_EQ(m["recovered_events"].get<int>(), m["lost_events"].get<int>());
+  EXPECT_GE(m["within_band"].get<double>(), 0.93);
 }
 
 // The target stops twice (4 s, 3 s) in front of the robot (stop_and_go.toml).
