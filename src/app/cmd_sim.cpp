@@ -27,6 +27,8 @@ struct SimOptions {
   std::string video_path;
   std::string trace_path;
   double speed = 0.0;
+  double until_s = 0.0;
+  bool wall_budget = false;
   bool quiet = false;
   bool serial = false;
 };
@@ -48,11 +50,15 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   sim::RunOptions run;
   run.speed = o.speed;
   run.pipelined = !o.serial;
+  run.until_s = o.until_s;
+  run.wall_clock_budget = o.wall_budget;
   run.video_path = o.video_path;
   run.plot_path = o.plot_path;
   run.trace_path = o.trace_path;
   if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
   spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
+  spdlog::info("sim: re-detection budget: {}", sim::budget_mode(run));
+  if (o.until_s > 0.0) spdlog::info("sim: stopping at {:.1f} s simulated", o.until_s);
   const sim::RunResult r = sim::run_scenario(scenario, config, run);
   const std::string text = r.metrics.dump(2);
   if (!o.json_path.empty()) {
@@ -65,13 +71,13 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   std::cout << fmt::format(
       "sim {}: {:.0f} s simulated in {:.1f} s wall ({:.1f}x); within {:.1f}+-{:.1f} m {:.1f} % of the "
       "time; distance mean {:.2f} m, p95 {:.2f} m; collisions {}; distractor frames {}; lost {} "
-      "recovered {}; path {:.1f} m; final state {}\n",
+      "recovered {}; path {:.1f} m; final state {}; budget {}\n",
       scenario.name, m["sim_seconds"].get<double>(), m["wall_seconds"].get<double>(),
       m["speedup"].get<double>(), config.servo.follow_distance_m, config.servo.follow_band_m,
       100.0 * m["within_band"].get<double>(), m["distance_mean_m"].get<double>(),
       m["distance_p95_m"].get<double>(), m["collisions"].get<int>(), m["distractor_frames"].get<int>(),
       m["lost_events"].get<int>(), m["recovered_events"].get<int>(), m["path_m"].get<double>(),
-      m["final_state"].get<std::string>());
+      m["final_state"].get<std::string>(), m["budget"].get<std::string>());
   return 0;
 }
 
@@ -91,6 +97,12 @@ void add_sim_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run) 
   sub->add_option("--speed", opts->speed, "0: as fast as possible, 1: real time, x: x times real time")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sub->add_option("--until", opts->until_s,
+                  "stop at this simulated time (s) and report the metrics of the run so far (0: the end)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--wall-budget", opts->wall_budget,
+                "plan re-detection passes by the wall clock as the daemon does (default: a fixed cost "
+                "model, so the run does not depend on the machine's load)");
   sub->add_flag("--quiet", opts->quiet, "no progress lines");
   sub->add_flag("--serial", opts->serial,
                 "one thread, zero capture-to-servo latency (default: vision on a second thread, "

@@ -11,6 +11,7 @@
 #include "app/config.hpp"
 #include "guider/vision_worker.hpp"
 #include "redetect/detector.hpp"
+#include "redetect/fixed_cost_model.hpp"
 #include "redetect/kcf_appearance.hpp"
 #include "redetect/redetector.hpp"
 #include "track/kcf_tracker.hpp"
@@ -48,17 +49,23 @@ class Redetection {
       : hog_(params.detector, params.rules.max_size_ratio),
         appearance_(tracker),
         redetector_(params, hog_, appearance_),
+        fixed_costs_(hog_, params.detector.scale_step, appearance_),
         ports_(redetector_) {}
   Redetection(const Redetection&) = delete;
   Redetection& operator=(const Redetection&) = delete;
 
   [[nodiscard]] RedetectorPorts& ports() noexcept { return ports_; }
   [[nodiscard]] const redetect::Redetector& redetector() const noexcept { return redetector_; }
+  /// Charges search passes by redetect::FixedCostModel instead of the wall
+  /// clock, so a run's decisions do not depend on the machine's load (the
+  /// simulator's default). Before the threads start.
+  void use_fixed_cost_budget() noexcept { redetector_.set_cost_model(&fixed_costs_); }
 
  private:
   redetect::HogPeopleDetector hog_;
   redetect::KcfAppearance appearance_;
   redetect::Redetector redetector_;
+  redetect::FixedCostModel fixed_costs_;
   RedetectorPorts ports_;
 };
 

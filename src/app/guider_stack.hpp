@@ -34,6 +34,8 @@ class GuiderStack {
   [[nodiscard]] const redetect::Redetector& redetector() const noexcept {
     return parts_.redetection->redetector();
   }
+  /// Re-detection budget by a fixed cost model (Redetection::use_fixed_cost_budget).
+  void use_fixed_cost_budget() noexcept { parts_.redetection->use_fixed_cost_budget(); }
 
  private:
   GuiderParts parts_;

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "redetect/detector.hpp"
+#include "redetect/fixed_cost_model.hpp"
 #include "redetect/kcf_appearance.hpp"
 #include "redetect/redetector.hpp"
 #include "sequence.hpp"
@@ -207,34 +208,6 @@ class PeerEntry final : public Entry {
   bool lost_ = false;
 };
 
-/// The reproducible budget (LongTermOptions::wall_clock_budget false): a
-/// pass is charged a fixed cost per probe (per cell of the filter's grid)
-/// and per HOG call (per pixel of the resized region and pyramid level)
-/// instead of its wall time. The constants are this machine's unloaded
-/// times (measured 2026-12-12 on the eval sequences: 0.7-0.77 us per grid
-/// cell and probe, 100-140 ns per resized pixel over the 11 pyramid levels).
-class FixedCostModel final : public redetect::PassCostModel {
- public:
-  static constexpr double kProbeUsPerCell = 0.8;
-  static constexpr double kHogNsPerPixelLevel = 24.0;
-  FixedCostModel(const redetect::HogPeopleDetector& detector, double scale_step)
-      : detector_(detector), scale_step_(scale_step) {}
-  void set_grid_cells(int cells) noexcept { grid_cells_ = cells; }
-  [[nodiscard]] double probe_ms() const override { return 1e-3 * kProbeUsPerCell * grid_cells_; }
-  [[nodiscard]] double detect_ms(const redetect::SearchRegion& region) const override {
-    const auto plan = detector_.plan(region);
-    // Level l of the pyramid holds 1 / scale_step^(2 l) of the pixels.
-    double levels = 0.0;
-    for (int l = 0; l < plan.levels; ++l) levels += std::pow(scale_step_, -2.0 * l);
-    return 1e-6 * kHogNsPerPixelLevel * region.roi.area() * plan.resize * plan.resize * levels;
-  }
-
- private:
-  const redetect::HogPeopleDetector& detector_;
-  double scale_step_;
-  int grid_cells_ = 0;
-};
-
 /// followd's long-term loop: KcfTracker, LossDetector and Redetector as the
 /// guider runs them.
 class FollowdEntry final : public Entry {
@@ -246,7 +219,7 @@ class FollowdEntry final : public Entry {
         appearance_(kcf),
         detector_(opt.redetect.detector, opt.redetect.rules.max_size_ratio),
         redetector_(opt.redetect, detector_, appearance_),
-        cost_(detector_, opt.redetect.detector.scale_step),
+        cost_(detector_, opt.redetect.detector.scale_step, appearance_),
         fps_(opt.fps),
         use_ego_(use_ego) {
     if (!opt.wall_clock_budget) redetector_.set_cost_model(&cost_);
@@ -254,8 +227,6 @@ class FollowdEntry final : public Entry {
   bool init(const cv::Mat& frame, const core::Box& box) override {
     if (!kcf_.init(frame, box)) return false;
     redetector_.start(frame, box);
-    // The grid is fixed at init (resume restores a model of the same grid).
-    cost_.set_grid_cells(kcf_.model().grid.area());
     return true;
   }
   Output step(const cv::Mat& frame, int pan_px) override {
@@ -333,7 +304,7 @@ class FollowdEntry final : public Entry {
   redetect::KcfAppearance appearance_;
   redetect::HogPeopleDetector detector_;
   redetect::Redetector redetector_;
-  FixedCostModel cost_;
+  redetect::FixedCostModel cost_;
   double fps_;
   bool use_ego_;
   int frames_ = 0;
@@ -459,9 +430,7 @@ Tally run_one(Entry& entry, const Sequence& seq, const CameraPlan& plan, const L
 
 std::string budget_mode(const LongTermOptions& lt) {
   if (lt.wall_clock_budget) return "wall clock (the daemon's; decisions vary with the machine's load)";
-  return fmt::format(
-      "cost model, deterministic ({} us per probe and grid cell, {} ns per HOG pixel and level)",
-      FixedCostModel::kProbeUsPerCell, FixedCostModel::kHogNsPerPixelLevel);
+  return redetect::FixedCostModel::describe();
 }
 
 std::uint64_t sequence_seed(std::uint64_t seed, const std::string& name) {

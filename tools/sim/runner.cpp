@@ -16,6 +16,7 @@
 #include "app/guider_stack.hpp"
 #include "hal/sim/range_sensor.hpp"
 #include "hal/sim/stepped_clock.hpp"
+#include "redetect/fixed_cost_model.hpp"
 #include "sim/metrics.hpp"
 
 namespace followd::sim {
@@ -61,6 +62,11 @@ void write_plot(const std::string& path, const World& world, const Trajectories&
   cv::imwrite(path, img);
 }
 
+std::string budget_mode(const RunOptions& options) {
+  return options.wall_clock_budget ? "wall clock (the daemon's; decisions vary with the machine's load)"
+                                   : redetect::FixedCostModel::describe();
+}
+
 RunResult run_scenario(const Scenario& scenario, const app::Config& config, const RunOptions& options) {
   const core::CameraParams& camera = config.camera;
   const core::RobotParams& robot = config.robot;
@@ -76,6 +82,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   });
   // The daemon's guider, built exactly as `followd run` builds it.
   app::GuiderStack guider(config, {cam, drive, &range, clock});
+  if (!options.wall_clock_budget) guider.use_fixed_cost_budget();
   app::Pipeline& pipeline = guider.pipeline();
   pipeline.set_pipelined_vision(options.pipelined);
   std::string error;
@@ -132,7 +139,9 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   double step_wall_s = 0.0, search_wall_s = 0.0;
   double prev_t = 0.0, next_sample = 0.0, next_progress = 10.0;
   std::string state = "IDLE";
-  while (time.now_s() < world.duration_s()) {
+  const double end_s =
+      options.until_s > 0.0 ? std::min(options.until_s, world.duration_s()) : world.duration_s();
+  while (time.now_s() < end_s) {
     const auto step_start = std::chrono::steady_clock::now();
     const app::StepResult step = pipeline.step();  // advances the clock one servo period
     step_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
@@ -256,6 +265,8 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   // Process CPU time (all threads): the machine is shared, so wall time alone misleads.
   result.metrics["cpu_seconds"] = cpu_s;
   result.metrics["vision_latency"] = options.pipelined ? "one frame" : "zero";
+  result.metrics["budget"] = options.wall_clock_budget ? "wall clock" : "cost model";
+  result.metrics["scenario_seconds"] = world.duration_s();
   // Where the wall time went: rendering, the guider (vision worker, servo,
   // devices), and the rest (ground truth, trace, video, plot samples).
   result.metrics["time_split_s"] = {{"render", cam.render_wall_s()},

@@ -18,10 +18,36 @@ namespace {
 
 const std::filesystem::path kSource(FOLLOWD_SOURCE_DIR);
 
-nlohmann::json run(const std::string& scenario) {
+nlohmann::json run(const std::string& scenario, const RunOptions& options = {}) {
   const app::Config cfg = app::load_config(kSource / "config/followd.toml");
   const Scenario s = load_scenario(kSource / "tools/sim/scenarios" / (scenario + ".toml"));
-  return run_scenario(s, cfg, RunOptions{}).metrics;
+  return run_scenario(s, cfg, options).metrics;
+}
+
+// `--until` stops the scenario at that simulated time with the metrics of
+// the run so far; with the default (cost-model) re-detection budget two runs
+// make the same decisions, so every metric but the wall and CPU times is
+// the same.
+TEST(RunUntil, stops_at_the_given_time_and_two_runs_agree) {
+  RunOptions o;
+  o.until_s = 9.0;
+  const nlohmann::json a = run("crossing", o);
+  const nlohmann::json b = run("crossing", o);
+  // The loop stops on the first servo step (10 ms) at or after 9 s; the
+  // scenario itself lasts 19 s.
+  EXPECT_NEAR(a["sim_seconds"].get<double>(), 9.0, 0.011);
+  EXPECT_GT(a["scenario_seconds"].get<double>(), 18.0);
+  // 30 Hz camera (config/followd.toml): 9 s hold 270 frames.
+  EXPECT_NEAR(a["frames"].get<int>(), 270, 1);
+  // The first passer-by's loss (8.34 s) and its recovery (8.67 s) in the
+  // full run fall inside the 9 s: the window includes a re-detection search.
+  EXPECT_EQ(a["lost_events"].get<int>(), 1);
+  EXPECT_EQ(a["recovered_events"].get<int>(), 1);
+  EXPECT_EQ(a["budget"].get<std::string>(), "cost model");
+  for (const auto& [key, value] : a.items()) {
+    if (key == "wall_seconds" || key == "cpu_seconds" || key == "speedup" || key == "time_split_s") continue;
+    EXPECT_EQ(value, b[key]) << key;
+  }
 }
 
 // Two passers-by walk between the robot and the target (crossing.toml).

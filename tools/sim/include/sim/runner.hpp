@@ -26,6 +26,13 @@ struct RunOptions {
   /// measurement reaches the servo one camera period after capture (see
   /// app::Pipeline::set_pipelined_vision). false: zero latency, one thread.
   bool pipelined = true;
+  /// Stop at this simulated time (s) and report the run so far (0: the
+  /// scenario's end; a later time than the end is the end).
+  double until_s = 0.0;
+  /// false: re-detection passes are charged by redetect::FixedCostModel, so
+  /// a run's decisions do not depend on the machine's load (reproducible
+  /// metrics); true: by the wall clock, as the daemon plans them.
+  bool wall_clock_budget = false;
   std::string video_path;  ///< camera video with overlays (empty: none)
   std::string plot_path;   ///< top-down PNG of the trajectories (empty: none)
   /// One JSON line per frame: time, state, the guider's box, the target's
@@ -46,7 +53,10 @@ struct RunResult {
   Trajectories paths;
 };
 
-/// Runs `scenario` to its end with the guider built from `config` (camera
+/// The budget mode of `options` in words (printed by `followd sim`).
+[[nodiscard]] std::string budget_mode(const RunOptions& options);
+
+/// Runs `scenario` to its end (or options.until_s) with the guider built from `config` (camera
 /// intrinsics and mounting, robot geometry, range sensors, the servo's
 /// follow band for the metrics: all from the same configuration).
 [[nodiscard]] RunResult run_scenario(const Scenario& scenario, const app::Config& config,
