@@ -21,6 +21,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "core/statistics.hpp"
 #include "redetect/detector.hpp"
 
 namespace {
@@ -89,12 +90,6 @@ void score(const std::vector<Detection>& dets, const std::vector<const GtBox*>& 
       if (!g->care && followd::core::iou(dets[d].box, g->box) > 0.3) on_ignored = true;
     if (!on_ignored) ++c.fp;
   }
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
 }
 
 }  // namespace
@@ -229,8 +224,8 @@ int main(int argc, char** argv) {
       {"recall", recall},
       {"target_recall",
        targets > 0 ? static_cast<double>(targets_found) / static_cast<double>(targets) : recall},
-      {"ms_per_pass_p50", percentile(ms, 0.5)},
-      {"ms_per_pass_p95", percentile(ms, 0.95)}};
+      {"ms_per_pass_p50", followd::core::percentile(ms, 0.5)},
+      {"ms_per_pass_p95", followd::core::percentile(ms, 0.95)}};
   std::printf("%s\n", j.dump(2).c_str());
   if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << '\n';
   return 0;

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "core/statistics.hpp"
 #include "redetect/detector.hpp"
 #include "redetect/kcf_appearance.hpp"
 #include "redetect/redetector.hpp"
@@ -370,20 +371,14 @@ struct Tally {
 
 double ratio(long a, long b) { return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : 0.0; }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
-}
-
 nlohmann::json metrics(const Tally& t) {
   return {{"absent_tnr", ratio(t.absent_lost, t.absent)},
           {"recovery_rate", ratio(t.recovered, t.events)},
-          {"recovery_frames_median", percentile(t.recovery_frames, 0.5)},
+          {"recovery_frames_median", followd::core::percentile(t.recovery_frames, 0.5)},
           {"false_acquisition_rate", ratio(t.false_acq, t.frames)},
           {"prec20_present", ratio(t.present_hit20, t.present)},
-          {"ms_per_redetect_p50", percentile(t.redetect_ms, 0.5)},
-          {"ms_per_redetect_p95", percentile(t.redetect_ms, 0.95)},
+          {"ms_per_redetect_p50", followd::core::percentile(t.redetect_ms, 0.5)},
+          {"ms_per_redetect_p95", followd::core::percentile(t.redetect_ms, 0.95)},
           {"frames", t.frames},
           {"absent_frames", t.absent},
           {"events", t.events}};

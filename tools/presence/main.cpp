@@ -23,6 +23,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/statistics.hpp"
 #include "redetect/detector.hpp"
 #include "redetect/presence_check.hpp"
 #include "sequence.hpp"
@@ -63,12 +64,6 @@ double loss_events(const std::vector<bool>& hit, int step, int misses) {
     }
   }
   return total / step;
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
 }
 
 /// The scenario's target seen from `distance_m` behind it (facing it), one
@@ -185,12 +180,16 @@ int main(int argc, char** argv) {
     const double bg_rate =
         bg_checks > 0 ? static_cast<double>(bg_hits) / static_cast<double>(bg_checks) : 0.0;
     fmt::print("{:<18} {:>6} {:>9.3f} {:>10.1f} s {:>11.3f} {:>10} {:>11.2f} {:>8.1f} {:>8.1f}\n", seq->name,
-               hit.size(), person_rate, longest / fps, bg_rate, bg_checks, events, percentile(ms, 0.5),
-               percentile(ms, 0.95));
-    out["sequences"][seq->name] = {
-        {"frames", hit.size()},           {"person_hit_rate", person_rate}, {"longest_miss_s", longest / fps},
-        {"background_hit_rate", bg_rate}, {"background_checks", bg_checks}, {"false_losses", events},
-        {"ms_p50", percentile(ms, 0.5)},  {"ms_p95", percentile(ms, 0.95)}};
+               hit.size(), person_rate, longest / fps, bg_rate, bg_checks, events,
+               followd::core::percentile(ms, 0.5), followd::core::percentile(ms, 0.95));
+    out["sequences"][seq->name] = {{"frames", hit.size()},
+                                   {"person_hit_rate", person_rate},
+                                   {"longest_miss_s", longest / fps},
+                                   {"background_hit_rate", bg_rate},
+                                   {"background_checks", bg_checks},
+                                   {"false_losses", events},
+                                   {"ms_p50", followd::core::percentile(ms, 0.5)},
+                                   {"ms_p95", followd::core::percentile(ms, 0.95)}};
   }
   fmt::print("false losses: {:.2f} in {:.1f} min of video ({:.2f} per min)\n", events_all, minutes_all,
              events_all / minutes_all);

@@ -4,18 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/statistics.hpp"
+
 namespace followd::sim {
-namespace {
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(
-      std::clamp(p * static_cast<double>(v.size() - 1), 0.0, static_cast<double>(v.size() - 1)));
-  return v[i];
-}
-
-}  // namespace
 
 bool Metrics::whole_in_image(const core::Box& b) const {
   // True boxes arrive clipped to the image: a clipped one touches the border.
@@ -143,17 +134,17 @@ nlohmann::json Metrics::json(double sim_s, double wall_s) const {
       {"short_out_of_view_events", short_events},
       {"short_out_of_view_recovered", short_recovered},
       {"distance_mean_m", distances_.empty() ? 0.0 : sum / static_cast<double>(distances_.size())},
-      {"distance_p95_m", percentile(distances_, 0.95)},
-      {"distance_max_m", percentile(distances_, 1.0)},
+      {"distance_p95_m", core::percentile(distances_, 0.95)},
+      {"distance_max_m", core::percentile(distances_, 1.0)},
       {"min_clearance_obstacles_m", min_obstacle_},
       {"min_clearance_people_m", min_people_},
       {"peak_accel_m_s2", peak_accel_},
       {"peak_jerk_m_s3", peak_jerk_},
       {"path_m", path_m_},
       {"box_height_ratio_frames", height_ratios_.size()},
-      {"box_height_ratio_median", percentile(height_ratios_, 0.5)},
-      {"box_height_ratio_p05", percentile(height_ratios_, 0.05)},
-      {"box_height_ratio_p95", percentile(height_ratios_, 0.95)},
+      {"box_height_ratio_median", core::percentile(height_ratios_, 0.5)},
+      {"box_height_ratio_p05", core::percentile(height_ratios_, 0.05)},
+      {"box_height_ratio_p95", core::percentile(height_ratios_, 0.95)},
       {"frames_by_state", state_frames_},
       {"final_speed_m_s", final_speed_},
       {"final_turn_rad_s", final_turn_},
