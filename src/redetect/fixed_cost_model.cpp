@@ -21,8 +21,9 @@ double FixedCostModel::detect_ms(const SearchRegion& region) const {
 }
 
 std::string FixedCostModel::describe() {
-  return fmt::format("cost model, deterministic ({} us per probe and grid cell, {} ns per HOG pixel and level)",
-                     kProbeUsPerCell, kHogNsPerPixelLevel);
+  return fmt::format(
+      "cost model, deterministic ({} us per probe and grid cell, {} ns per HOG pixel and level)",
+      kProbeUsPerCell, kHogNsPerPixelLevel);
 }
 
 }  // namespace followd::redetect
