@@ -9,7 +9,6 @@
 namespace followd::sim {
 namespace {
 
-constexpr double kStride_m = 1.4;  // one gait cycle (two steps) of a walking adult
 
 double deg2rad(double d) { return d * std::numbers::pi / 180.0; }
 
@@ -126,7 +125,7 @@ PersonState PersonWalk::at(double t_s) const {
   s.position = {leg.from.x + a * (leg.to.x - leg.from.x), leg.from.y + a * (leg.to.y - leg.from.y)};
   const double leg_len = std::hypot(leg.to.x - leg.from.x, leg.to.y - leg.from.y);
   const double walked = lap_dist + leg.dist0 + a * leg_len;
-  s.walk_phase_rad = 2.0 * std::numbers::pi * walked / kStride_m;
+  s.walk_phase_rad = 2.0 * std::numbers::pi * walked / PersonWalk::kStride_m;
   s.heading_rad = leg.heading;
   const bool moving = leg_len > 1e-9 && a < 1.0 && tau >= leg.t0 && (t_s - start_s_) >= 0.0;
   s.speed_m_s = moving && span > 0.0 ? leg_len / span : 0.0;

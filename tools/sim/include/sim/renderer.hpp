@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Renders what the robot's camera sees: a textured ground plane, sky, and
-// textured vertical quads (walls, boxes, trees, posters, the body parts of
-// articulated people) by perspective projection with the configured
+// textured vertical quads (walls, boxes, trees, posters) and articulated
+// people (figure.hpp) by perspective projection with the configured
 // intrinsics (core::CameraParams), painter's algorithm (far to near).
 //
 // Speed: the ground is sampled row by row (each image row below the horizon
@@ -16,6 +16,7 @@
 
 #include "core/camera_model.hpp"
 #include "core/geometry.hpp"
+#include "sim/figure.hpp"
 #include "sim/world.hpp"
 
 namespace followd::sim {
@@ -64,12 +65,8 @@ class Renderer {
     bool vertical;           ///< static wall face: clipped at the near plane instead of culled
     bool two_sided;
   };
-  struct Clothes {
-    cv::Mat shirt[3], trousers[3], head_back[3], head_front[3], skin[3];  ///< 3 shade levels
-  };
 
   void build_static();
-  void add_person(std::vector<Quad>& out, std::size_t i, const PersonState& s, const CameraPose& pose);
   void draw_ground(const CameraPose& pose, cv::Mat& img);
   void draw_quad(const Quad& q, const CameraPose& pose, cv::Mat& img);
   void apply_effects(const Pose2& robot, double t_s, cv::Mat& img);
@@ -81,8 +78,9 @@ class Renderer {
   double ground_px_per_m_ = 64.0;
   std::vector<cv::Mat> textures_;  ///< owns static textures (stable addresses: reserved)
   std::vector<Quad> static_quads_;
-  std::vector<Clothes> clothes_;                       ///< per person
-  std::vector<Quad> frame_quads_;                      ///< scratch
+  FigurePainter figure_;                               ///< draws the people (figure.hpp)
+  std::vector<Outfit> outfits_;                        ///< per person
+  std::vector<PersonState> people_;                    ///< scratch: this frame's people
   std::vector<std::pair<double, std::size_t>> order_;  ///< scratch: depth, index
   std::vector<cv::Mat> noise_pos_, noise_neg_;
   std::mt19937 rng_;

@@ -47,6 +47,7 @@ struct PersonState {
 /// One person's walk as a timeline: position, heading and gait at any time.
 class PersonWalk {
  public:
+  static constexpr double kStride_m = 1.4;  ///< one gait cycle (two steps) of a walking adult
   explicit PersonWalk(const PersonSpec& spec);
   [[nodiscard]] PersonState at(double t_s) const;
   /// When the walk ends (infinity for laps = 0).
