@@ -37,6 +37,8 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   probe_x_.clear();
   pending_.reset();
   memory_peak_ = memory_psr_ = 0.0;
+  person_peak_level_ = person_psr_level_ = 0.0;
+  require_person_ = false;
   // The initial box is the user's (or the detector's) choice: trusted.
   memory_.observe(frame, box, true);
 }
@@ -45,9 +47,9 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
                                     std::optional<double> now_s) {
   if (lost_) return {true, false, LossCause::kNone};
   LossVerdict v = loss_.update(result, frame.size());
-  // (verify3's hook, presence_check.hpp.) A lock on background answers as
-  // strongly as the target: the people detector decides.
-  if (!v.lost && now_s && presence_.update(frame, result.box, *now_s).absent)
+  // A lock on background answers as strongly as the target: the people
+  // detector decides (presence_check.hpp).
+  if (!v.lost && now_s && presence_changes_verdict(frame, result.box, *now_s))
     v = {true, false, LossCause::kNoPerson};
   if (v.lost) {
     // The side is judged on where the target was heading and where it was
@@ -56,12 +58,49 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
       velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * (result.box.center().x_px - last_box_.center().x_px);
     }
     on_loss(frame.size());
+    after_loss(v.cause);
     return v;
   }
   velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * (result.box.center().x_px - last_box_.center().x_px);
   last_box_ = result.box;
   memory_.observe(frame, result.box, v.confident);
   return v;
+}
+
+bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s) {
+  const PresenceVerdict p = presence_.update(frame, box, now_s);
+  if (p.person) {
+    // The box is on the person now: what the memory holds so far, and the
+    // loss detector's levels, are of the person.
+    memory_.confirm();
+    person_peak_level_ = loss_.peak_level();
+    person_psr_level_ = loss_.psr_level();
+  }
+  return p.absent;
+}
+
+void Redetector::after_loss(LossCause cause) {
+  require_person_ = cause == LossCause::kNoPerson;
+  if (!require_person_) return;
+  // The box was on the background for the whole miss run (seconds): the
+  // snapshots and levels learnt since the last hit are the background's, and
+  // the background still answers them (the long walk re-adopted it 46 times).
+  if (memory_.freeze_confirmed()) memory_box_ = *memory_.frozen_box();
+  if (person_peak_level_ > 0.0) {
+    memory_peak_ = person_peak_level_;
+    memory_psr_ = person_psr_level_;
+  }
+}
+
+bool Redetector::person_confirms(const cv::Mat& frame, const core::Box& box) {
+  if (!require_person_) return true;
+  // After a no_person loss the memory may still answer the background it
+  // was lost on; only the people detector tells them apart.
+  const SearchRegion region{presence_.region(box, frame.size()), box.h_px};
+  detector_.detect(frame, region, detections_);
+  if (cost_model_ != nullptr) charged_ms_ += cost_model_->detect_ms(region);
+  pass_.person_check = presence_.covers(box, detections_) ? 1 : 0;
+  return pass_.person_check == 1;
 }
 
 void Redetector::declare_lost(cv::Size frame_size) {
@@ -413,7 +452,11 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     const bool gate_swept = row_probes_ - pending_since_probe_ >= pending_row_;
     if (confirmations_ >= params_.rules.confirm_passes && gate_swept) {
       const core::Box box = core::Box::from_center(best.center, memory_box_.w_px, h);
-      if (appearance_.resume(frame, box)) {
+      if (!person_confirms(frame, box)) {
+        pending_.reset();
+        confirmations_ = 0;
+      } else if (appearance_.resume(frame, box)) {
+        require_person_ = false;
         lost_ = false;
         loss_.restart();
         presence_.restart();

@@ -32,7 +32,10 @@
 // target, and (check_reference) the same fraction of the reference
 // snapshot's own level under the reference; it must
 // be found again in `confirm_passes` consecutive passes before tracking is
-// resumed. Otherwise nothing is adopted: the target is unique.
+// resumed. Otherwise nothing is adopted: the target is unique. After a
+// no_person loss (presence check) the memory is the one from the last
+// presence hit and a candidate is adopted only when the people detector also
+// finds a person on it (the background the box was on still answers).
 //
 // Not thread safe; runs in the vision worker. Allocation: the HOG pyramid.
 #include <chrono>
@@ -69,6 +72,7 @@ struct PassReport {
   double colour_level = 0.0;    ///< the target's colour similarity to itself between snapshots
   bool best_in_gate = false;    ///< rule 1 held for the best
   bool accepted = false;        ///< all rules held (possibly awaiting confirmation)
+  int person_check = -1;        ///< after a no_person loss, the detector on the box to adopt: 1 found, 0 not
   cv::Rect strip;               ///< the detection region of this pass
 };
 
@@ -146,6 +150,15 @@ class Redetector {
     double psr = 0.0;
   };
   void on_loss(cv::Size frame_size);
+  /// The presence check on a tracked frame; true when it declares the
+  /// target absent. A hit marks the memory and levels as the person's.
+  bool presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s);
+  /// After a no_person loss: the memory and levels from the last presence
+  /// hit, and adoption only of a box the people detector confirms.
+  void after_loss(LossCause cause);
+  /// Whether a box about to be adopted may be: after a no_person loss only
+  /// when the people detector finds the person on it (one detector call).
+  bool person_confirms(const cv::Mat& frame, const core::Box& box);
   void plan_strips(cv::Size frame, core::Point2 gate_center, double radius, double h_px);
   void plan_probes(cv::Size frame, core::Point2 gate_center, double radius);
   /// One probe at `c`; the centre moved onto the response peak.
@@ -178,6 +191,9 @@ class Redetector {
   double velocity_x_px_ = 0.0;    ///< smoothed horizontal image velocity, px/frame
   double memory_peak_ = 0.0;      ///< the loss detector's peak level at the loss (rule 3 reference)
   double memory_psr_ = 0.0;       ///< and its PSR level
+  double person_peak_level_ = 0.0;  ///< the loss detector's peak level at the last presence hit
+  double person_psr_level_ = 0.0;   ///< and its PSR level
+  bool require_person_ = false;     ///< lost by no_person: adopt only what the detector confirms
   std::vector<cv::Rect> strips_;  ///< detection regions still to scan this round
   std::size_t next_strip_ = 0;
   std::vector<double> probe_x_;  ///< probe row (x, nearest the predicted centre first) still to probe

@@ -6,7 +6,8 @@
 namespace followd::redetect {
 
 void TargetMemory::clear() noexcept {
-  next_ = count_ = 0;
+  next_ = count_ = newest_ = 0;
+  kept_.reset();
   frame_ = 0;
   confident_run_ = 0;
   decline_start_ = -1;
@@ -32,9 +33,10 @@ void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool conf
   // The first confident frame of a run is stored at once so that even a short
   // confident stretch leaves a memory; then one every `snapshot_every`.
   if (confident_run_++ % params_.snapshot_every != 0) return;
+  if (kept_ && *kept_ == next_) next_ = (next_ + 1) % slots_.size();  // the kept one stays
   const ColourSignature colour = ColourSignature::of(frame, box);
   if (count_ > 0) {
-    const auto& previous = slots_[(next_ + slots_.size() - 1) % slots_.size()].colour;
+    const auto& previous = slots_[newest_].colour;
     ++colour_updates_;
     const double rate = std::max(0.1, 1.0 / static_cast<double>(colour_updates_));
     colour_level_ += rate * (colour.similarity(previous) - colour_level_);
@@ -50,7 +52,7 @@ void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool conf
     ref_psr_ += rate * (p.psr - ref_psr_);
   }
   if (count_ == slots_.size()) {
-    // slots_[next_] is the oldest, about to be overwritten.
+    // slots_[next_] is the oldest (but the kept one), about to be overwritten.
     const Probe p = appearance_.probe_snapshot(next_, frame, box.center(), box.h_px);
     ++aged_updates_;
     const double rate = std::max(0.1, 1.0 / static_cast<double>(aged_updates_));
@@ -59,6 +61,7 @@ void TargetMemory::observe(const cv::Mat& frame, const core::Box& box, bool conf
   }
   appearance_.store(next_, frame, box);
   slots_[next_] = {box, frame_, colour};
+  newest_ = next_;
   next_ = (next_ + 1) % slots_.size();
   if (count_ < slots_.size()) ++count_;
 }
@@ -67,24 +70,40 @@ bool TargetMemory::freeze() {
   if (count_ == 0) return false;
   // Newest first: skip snapshots taken at or after the decline began, then
   // `freeze_lag` more (they were trained while the drift was building up).
+  // By frame, not by ring position: the kept slot breaks the ring's order.
+  // Slots 0..count_-1 are the written ones (the ring fills from 0).
   const std::int64_t limit = decline_start_ < 0 ? frame_ + 1 : decline_start_;
+  std::array<std::size_t, Appearance::kSlots> order{};
+  for (std::size_t i = 0; i < count_; ++i) order[i] = i;
+  const auto end = order.begin() + static_cast<std::ptrdiff_t>(count_);
+  std::sort(order.begin(), end, [&](std::size_t a, std::size_t b) { return slots_[a].frame > slots_[b].frame; });
   std::int64_t lag = params_.freeze_lag;
   std::optional<std::size_t> chosen;
-  std::size_t oldest = 0;
-  for (std::size_t k = 0; k < count_; ++k) {
-    const std::size_t i = (next_ + slots_.size() - 1 - k) % slots_.size();
-    oldest = i;
-    if (slots_[i].frame >= limit) continue;
+  for (auto it = order.begin(); it != end; ++it) {
+    if (slots_[*it].frame >= limit) continue;
     if (lag-- > 0) continue;
-    chosen = i;
+    chosen = *it;
     break;
   }
   // Fewer snapshots than the lag asks for: the oldest one is the safest.
-  const std::size_t slot = chosen.value_or(oldest);
+  freeze_slot(chosen.value_or(*(end - 1)));
+  return true;
+}
+
+void TargetMemory::confirm() noexcept {
+  if (count_ > 0) kept_ = newest_;
+}
+
+bool TargetMemory::freeze_confirmed() {
+  if (!kept_) return freeze();
+  freeze_slot(*kept_);
+  return true;
+}
+
+void TargetMemory::freeze_slot(std::size_t slot) {
   appearance_.freeze(slot);
   frozen_ = slots_[slot].box;
   frozen_colour_ = slots_[slot].colour;
-  return true;
 }
 
 std::optional<core::Box> TargetMemory::frozen_box() const noexcept { return frozen_; }

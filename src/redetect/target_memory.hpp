@@ -30,6 +30,13 @@ class TargetMemory {
   void observe(const cv::Mat& frame, const core::Box& box, bool confident);
   /// Freezes the memory; false when no confident snapshot exists.
   bool freeze();
+  /// The people detector found the person on the box of the latest observe():
+  /// the newest snapshot (taken at or before it) is kept until the next
+  /// confirmation, whatever the ring overwrites meanwhile.
+  void confirm() noexcept;
+  /// Freezes the snapshot kept by the last confirm() (the box was on the
+  /// person then); without one, as freeze().
+  bool freeze_confirmed();
   /// Box (size) of the target when the frozen snapshot was taken.
   [[nodiscard]] std::optional<core::Box> frozen_box() const noexcept;
   [[nodiscard]] std::size_t snapshots() const noexcept { return count_; }
@@ -58,10 +65,15 @@ class TargetMemory {
     std::int64_t frame = 0;
     ColourSignature colour;
   };
+  /// Freezes `slot` as the memory.
+  void freeze_slot(std::size_t slot);
+
   MemoryParams params_;
   Appearance& appearance_;
   std::array<Slot, Appearance::kSlots> slots_{};
   std::size_t next_ = 0;   ///< ring write position
+  std::size_t newest_ = 0;  ///< the last slot written
+  std::optional<std::size_t> kept_;  ///< slot kept by confirm(), out of the rotation
   std::size_t count_ = 0;  ///< valid snapshots
   std::int64_t frame_ = 0;
   std::int64_t confident_run_ = 0;

@@ -10,10 +10,13 @@
 
 #include <gtest/gtest.h>
 
+#include "../redetect/fakes.hpp"
 #include "redetect/detector.hpp"
+#include "redetect/kcf_appearance.hpp"
 #include "redetect/presence_check.hpp"
 #include "redetect/redetector.hpp"
 #include "sequence.hpp"
+#include "track/kcf_tracker.hpp"
 
 namespace followd::redetect {
 namespace {
@@ -190,6 +193,93 @@ TEST(RedetectorPresence, without_a_clock_only_the_response_decides) {
   EXPECT_EQ(nobody.calls, 0);
 }
 
+TEST(RedetectorPresence, memory_after_no_person_is_from_before_the_last_hit) {
+  // The box grows 0.1 px a frame, so its height tells the frame a snapshot
+  // was taken on: h = 100 + 0.1 f. The only hit is the first check (frame 8,
+  // t >= 0.25 s); no_person comes at frame 188 (see above). Every snapshot
+  // after frame 8 was taken with the box (in the long walk) on background:
+  // the frozen one must be from frame 8 or before. (The plain freeze takes
+  // one about 2 snapshots before the loss, h ~ 118.)
+  ScriptedDetector detector;
+  detector.first_calls_person = 1;
+  NullAppearance appearance;
+  Redetector rd(redetect_params(), detector, appearance);
+  const auto box_at = [](int f) { return core::Box{100, 60, 40, 100 + 0.1 * f}; };
+  rd.start(kFrame, box_at(0));
+  int lost_at = -1;
+  for (int f = 0; f <= 240 && lost_at < 0; ++f) {
+    const LossVerdict v = rd.on_tracking(kFrame, {box_at(f), 0.6, 12.0, false}, at(f));
+    if (v.lost) {
+      ASSERT_EQ(v.cause, LossCause::kNoPerson);
+      lost_at = f;
+    }
+  }
+  ASSERT_EQ(lost_at, 188);
+  ASSERT_TRUE(rd.memory().frozen_box().has_value());
+  const double frozen_frame = (rd.memory().frozen_box()->h_px - 100.0) / 0.1;
+  EXPECT_LE(frozen_frame, 8.0 + 1e-6);
+}
+
+/// A textured figure the tracker holds while the people detector is told
+/// whether it is a person: a person first, then "nobody" (what a lock on a
+/// poster or a wall looks like to the presence check), until no_person.
+class AfterNoPerson : public ::testing::Test {
+ protected:
+  testing::Scene scene{320, 240, 3};
+  testing::Figure figure{testing::textured_figure(40, 100, 11), {160, 120}};
+  testing::NccTracker tracker;
+  testing::OracleDetector detector;
+  cv::Mat frame = scene.render({figure});
+  std::unique_ptr<Redetector> rd;
+
+  void SetUp() override {
+    RedetectParams p;
+    // The NCC fake's response scale (as test_redetector.cpp's ncc_params).
+    p.loss.min_peak = 0.5;
+    p.loss.confident_peak = 0.8;
+    p.loss.min_psr = 3.0;
+    p.loss.confident_psr = 4.0;
+    p.rules.accept_threshold = 0.6;
+    p.detector.budget_ms = 1000.0;
+    rd = std::make_unique<Redetector>(p, detector, tracker);
+    ASSERT_TRUE(tracker.init(frame, figure.box()));
+    rd->start(frame, figure.box());
+    detector.visible = {figure};
+    int f = 1;
+    for (; f <= 30; ++f) ASSERT_FALSE(rd->on_tracking(frame, tracker.update(frame), at(f)).lost);
+    ASSERT_TRUE(rd->presence().armed());
+    detector.visible.clear();
+    LossVerdict v;
+    for (; f < 600 && !v.lost; ++f) v = rd->on_tracking(frame, tracker.update(frame), at(f));
+    ASSERT_TRUE(v.lost);
+    ASSERT_EQ(v.cause, LossCause::kNoPerson);
+  }
+  /// Search passes on the unchanged frame; whether one adopted a box.
+  bool adopted_within(int passes) {
+    for (int i = 0; i < passes; ++i) {
+      if (rd->search(frame, i / kFps).has_value()) return true;
+    }
+    return false;
+  }
+};
+
+TEST_F(AfterNoPerson, what_the_box_was_lost_on_is_not_adopted_while_the_detector_finds_nobody_there) {
+  // The memory answers the figure with NCC ~1 (rules 1-3 hold: the old
+  // code re-adopted it within a few passes); the detector does not confirm it.
+  EXPECT_FALSE(adopted_within(60));
+  EXPECT_EQ(tracker.resumes, 0);
+  EXPECT_EQ(rd->last_pass().person_check, 0);
+}
+
+TEST_F(AfterNoPerson, a_candidate_the_detector_confirms_is_adopted) {
+  // Control: the same candidate, now found by the detector, is adopted
+  // (the refusal above is the detector's, not the rules').
+  detector.visible = {figure};
+  EXPECT_TRUE(adopted_within(60));
+  EXPECT_EQ(tracker.resumes, 1);
+  EXPECT_EQ(rd->last_pass().person_check, 1);
+}
+
 std::string data_dir(const char* name) { return std::string(FOLLOWD_DATA_DIR) + "/" + name; }
 
 /// First frame on which the check declares absence for `box_of(frame)`, or
@@ -252,6 +342,75 @@ TEST(PresenceCheckRealFrames, box_slid_beside_the_walker_is_declared_absent_with
   EXPECT_LT(armed_at, static_cast<int>(kSlide));
   EXPECT_GT(f, static_cast<int>(kSlide));
   EXPECT_LE(f, 248);
+}
+
+/// Charges a fixed cost per probe and detector call, so that what a search
+/// pass does is the same on a loaded machine (as followd-eval --long-term).
+class FixedCost final : public PassCostModel {
+ public:
+  [[nodiscard]] double probe_ms() const override { return 1.0; }
+  [[nodiscard]] double detect_ms(const SearchRegion& r) const override { return 1e-4 * r.roi.area(); }
+};
+
+TEST(PresenceCheckRealFrames, tracker_moved_onto_the_street_is_lost_and_the_street_is_never_readopted) {
+  // Woman: followd's tracker on her for 2 s (frames 0-59), then restarted
+  // on every frame on a box of her size 1.5 widths to her right (the cars
+  // and the street), answering strongly, as a filter locked on background
+  // does (a free-running one loses this moving street by its response,
+  // frame 102: another cause). The presence check calls it (no_person, by
+  // frame 248: see above); the memory is then from the frames on her, and
+  // no box away from her is adopted for the rest of the sequence (measured
+  // without the fix: the street frozen, IoU 0.18 with her, and re-adopted
+  // 3 frames after the loss, as in the long walk).
+  const std::string dir = data_dir("Woman");
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+  std::string error;
+  const auto seq = eval::load_sequence(dir, error);
+  ASSERT_TRUE(seq) << error;
+  constexpr std::size_t kSlide = 60;
+  track::KcfTracker kcf(track::TrackerParams{});
+  KcfAppearance appearance(kcf);
+  const RedetectParams params;
+  HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
+  Redetector rd(params, hog, appearance);
+  const FixedCost cost;
+  rd.set_cost_model(&cost);
+  ASSERT_TRUE(kcf.init(seq->frames[0], seq->truth[0]));
+  rd.start(seq->frames[0], seq->truth[0]);
+  int lost_at = -1;
+  for (std::size_t f = 1; f < seq->frames.size(); ++f) {
+    const cv::Mat& frame = seq->frames[f];
+    const double t = at(static_cast<int>(f));
+    if (!rd.lost()) {
+      track::TrackResult r = kcf.update(frame);
+      if (f >= kSlide) {
+        // The street beside her, learnt by the filter on every frame and
+        // answering strongly: what a lock on background looks like.
+        core::Box street = seq->truth[f];
+        street.x_px += 1.5 * street.w_px;
+        ASSERT_TRUE(kcf.init(frame, street));
+        r = {street, 0.6, 12.0, false};
+      }
+      const LossVerdict v = rd.on_tracking(frame, r, t);
+      if (v.lost && lost_at < 0) {
+        ASSERT_EQ(v.cause, LossCause::kNoPerson) << "frame " << f;
+        lost_at = static_cast<int>(f);
+        ASSERT_TRUE(rd.memory().frozen_box().has_value());
+        double best_iou = 0.0;
+        for (std::size_t g = 0; g < kSlide; ++g) {
+          best_iou = std::max(best_iou, core::iou(*rd.memory().frozen_box(), seq->truth[g]));
+        }
+        EXPECT_GE(best_iou, 0.5) << "the frozen memory is not from the frames on her";
+      }
+      continue;
+    }
+    const auto box = rd.search(frame, t - at(lost_at));
+    if (box) {
+      EXPECT_GE(core::iou(*box, seq->truth[f]), 0.1) << "adopted something that is not her at frame " << f;
+    }
+  }
+  ASSERT_GT(lost_at, static_cast<int>(kSlide));
+  EXPECT_LE(lost_at, 248);
 }
 
 }  // namespace

@@ -74,5 +74,36 @@ TEST(TargetMemory, without_a_confident_frame_nothing_can_be_frozen) {
   EXPECT_FALSE(m.frozen_box().has_value());
 }
 
+TEST(TargetMemory, snapshot_kept_at_a_confirmation_outlives_the_ring) {
+  // Snapshot every frame, the ring of 8. The person detector confirmed the
+  // box at frame 10 (newest snapshot: frame 10); frames 11..100 (the box on
+  // background, still confident) overwrite the ring many times, all but the
+  // kept slot.
+  AfterConfidentRun run(/*snapshot_every=*/1, /*freeze_lag=*/2, 10);
+  TargetMemory& m = run.memory;
+  m.confirm();
+  for (int f = 11; f <= 100; ++f) m.observe(cv::Mat(), box_of_frame(f), true);
+  ASSERT_TRUE(m.freeze_confirmed());
+  EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 10.0);
+  // The ordinary freeze still counts back from the newest: the 7 rotating
+  // slots hold 94..100, lag 2 from 100 is 98 (the kept 10 is older).
+  ASSERT_TRUE(m.freeze());
+  EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 98.0);
+  EXPECT_EQ(m.snapshots(), 8U);
+}
+
+TEST(TargetMemory, a_later_confirmation_moves_the_kept_snapshot_and_none_freezes_as_usual) {
+  AfterConfidentRun run(/*snapshot_every=*/1, /*freeze_lag=*/2, 10);
+  TargetMemory& m = run.memory;
+  ASSERT_TRUE(m.freeze_confirmed());  // never confirmed: as freeze(), 10 - 2
+  EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 8.0);
+  m.confirm();
+  for (int f = 11; f <= 30; ++f) m.observe(cv::Mat(), box_of_frame(f), true);
+  m.confirm();  // at 30
+  for (int f = 31; f <= 60; ++f) m.observe(cv::Mat(), box_of_frame(f), true);
+  ASSERT_TRUE(m.freeze_confirmed());
+  EXPECT_DOUBLE_EQ(m.frozen_box()->h_px, 30.0);
+}
+
 }  // namespace
 }  // namespace followd::redetect
