@@ -186,15 +186,15 @@ class Redetector {
 
   bool lost_ = false;
   core::Side side_ = core::Side::kUnknown;
-  core::Box last_box_{};          ///< last box of a non-lost frame
-  core::Box memory_box_{};        ///< target size at the frozen snapshot
-  double velocity_x_px_ = 0.0;    ///< smoothed horizontal image velocity, px/frame
-  double memory_peak_ = 0.0;      ///< the loss detector's peak level at the loss (rule 3 reference)
-  double memory_psr_ = 0.0;       ///< and its PSR level
+  core::Box last_box_{};            ///< last box of a non-lost frame
+  core::Box memory_box_{};          ///< target size at the frozen snapshot
+  double velocity_x_px_ = 0.0;      ///< smoothed horizontal image velocity, px/frame
+  double memory_peak_ = 0.0;        ///< the loss detector's peak level at the loss (rule 3 reference)
+  double memory_psr_ = 0.0;         ///< and its PSR level
   double person_peak_level_ = 0.0;  ///< the loss detector's peak level at the last presence hit
   double person_psr_level_ = 0.0;   ///< and its PSR level
   bool require_person_ = false;     ///< lost by no_person: adopt only what the detector confirms
-  std::vector<cv::Rect> strips_;  ///< detection regions still to scan this round
+  std::vector<cv::Rect> strips_;    ///< detection regions still to scan this round
   std::size_t next_strip_ = 0;
   std::vector<double> probe_x_;  ///< probe row (x, nearest the predicted centre first) still to probe
   std::size_t next_probe_ = 0;

@@ -76,7 +76,8 @@ bool TargetMemory::freeze() {
   std::array<std::size_t, Appearance::kSlots> order{};
   for (std::size_t i = 0; i < count_; ++i) order[i] = i;
   const auto end = order.begin() + static_cast<std::ptrdiff_t>(count_);
-  std::sort(order.begin(), end, [&](std::size_t a, std::size_t b) { return slots_[a].frame > slots_[b].frame; });
+  std::sort(order.begin(), end,
+            [&](std::size_t a, std::size_t b) { return slots_[a].frame > slots_[b].frame; });
   std::int64_t lag = params_.freeze_lag;
   std::optional<std::size_t> chosen;
   for (auto it = order.begin(); it != end; ++it) {

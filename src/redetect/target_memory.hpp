@@ -71,10 +71,10 @@ class TargetMemory {
   MemoryParams params_;
   Appearance& appearance_;
   std::array<Slot, Appearance::kSlots> slots_{};
-  std::size_t next_ = 0;   ///< ring write position
-  std::size_t newest_ = 0;  ///< the last slot written
+  std::size_t next_ = 0;             ///< ring write position
+  std::size_t newest_ = 0;           ///< the last slot written
   std::optional<std::size_t> kept_;  ///< slot kept by confirm(), out of the rotation
-  std::size_t count_ = 0;  ///< valid snapshots
+  std::size_t count_ = 0;            ///< valid snapshots
   std::int64_t frame_ = 0;
   std::int64_t confident_run_ = 0;
   std::int64_t decline_start_ = -1;  ///< first frame of the current non-confident run
