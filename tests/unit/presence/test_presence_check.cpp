@@ -12,6 +12,7 @@
 
 #include "../redetect/fakes.hpp"
 #include "redetect/detector.hpp"
+#include "redetect/fixed_cost_model.hpp"
 #include "redetect/kcf_appearance.hpp"
 #include "redetect/presence_check.hpp"
 #include "redetect/redetector.hpp"
@@ -344,14 +345,6 @@ TEST(PresenceCheckRealFrames, box_slid_beside_the_walker_is_declared_absent_with
   EXPECT_LE(f, 248);
 }
 
-/// Charges a fixed cost per probe and detector call, so that what a search
-/// pass does is the same on a loaded machine (as followd-eval --long-term).
-class FixedCost final : public PassCostModel {
- public:
-  [[nodiscard]] double probe_ms() const override { return 1.0; }
-  [[nodiscard]] double detect_ms(const SearchRegion& r) const override { return 1e-4 * r.roi.area(); }
-};
-
 TEST(PresenceCheckRealFrames, tracker_moved_onto_the_street_is_lost_and_the_street_is_never_readopted) {
   // Woman: followd's tracker on her for 2 s (frames 0-59), then restarted
   // on every frame on a box of her size 1.5 widths to her right (the cars
@@ -373,7 +366,8 @@ TEST(PresenceCheckRealFrames, tracker_moved_onto_the_street_is_lost_and_the_stre
   const RedetectParams params;
   HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
   Redetector rd(params, hog, appearance);
-  const FixedCost cost;
+  // What a search pass does must not depend on the machine's load.
+  const FixedCostModel cost(hog, params.detector.scale_step, appearance);
   rd.set_cost_model(&cost);
   ASSERT_TRUE(kcf.init(seq->frames[0], seq->truth[0]));
   rd.start(seq->frames[0], seq->truth[0]);
