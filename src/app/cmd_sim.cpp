@@ -26,6 +26,7 @@ struct SimOptions {
   std::string plot_path;
   std::string video_path;
   std::string trace_path;
+  std::string figures;  ///< empty: the scenario's
   double speed = 0.0;
   double until_s = 0.0;
   bool wall_budget = false;
@@ -46,7 +47,8 @@ std::filesystem::path resolve_scenario(const std::string& name) {
 
 int run_sim(const GlobalOptions& g, const SimOptions& o) {
   const Config config = load_effective_config(g);
-  const sim::Scenario scenario = sim::load_scenario(resolve_scenario(o.scenario));
+  sim::Scenario scenario = sim::load_scenario(resolve_scenario(o.scenario));
+  if (!o.figures.empty()) scenario.figures = o.figures;
   sim::RunOptions run;
   run.speed = o.speed;
   run.pipelined = !o.serial;
@@ -57,7 +59,7 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   run.trace_path = o.trace_path;
   if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
   spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
-  spdlog::info("sim: re-detection budget: {}", sim::budget_mode(run));
+  spdlog::info("sim: re-detection budget: {}; people drawn as {}", sim::budget_mode(run), scenario.figures);
   if (o.until_s > 0.0) spdlog::info("sim: stopping at {:.1f} s simulated", o.until_s);
   const sim::RunResult r = sim::run_scenario(scenario, config, run);
   const std::string text = r.metrics.dump(2);
@@ -103,6 +105,9 @@ void add_sim_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run) 
   sub->add_flag("--wall-budget", opts->wall_budget,
                 "plan re-detection passes by the wall clock as the daemon does (default: a fixed cost "
                 "model, so the run does not depend on the machine's load)");
+  sub->add_option("--figures", opts->figures,
+                  "draw people as 'blocks' or 'human' figures (default: the scenario's figures key)")
+      ->check(CLI::IsMember({"blocks", "human"}));
   sub->add_flag("--quiet", opts->quiet, "no progress lines");
   sub->add_flag("--serial", opts->serial,
                 "one thread, zero capture-to-servo latency (default: vision on a second thread, "

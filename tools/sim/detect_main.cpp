@@ -7,7 +7,8 @@
 // detector runs as the presence check and as a re-detection strip
 // (sim/people_check.hpp). Prints the hit rates per distance.
 //
-//   followd-sim-detect [--config F] [--scenario NAME ...] [--distance 2 ...] [--save DIR] [--json F]
+//   followd-sim-detect [--config F] [--figures blocks human] [--scenario NAME ...] [--distance 2 ...]
+//                      [--save DIR] [--json PREFIX]
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -40,8 +41,9 @@ struct Tally {
   [[nodiscard]] double rate(int k) const { return n > 0 ? static_cast<double>(k) / n : 0.0; }
 };
 
-void run(const followd::app::Config& config, const std::vector<std::string>& scenarios,
-         const std::vector<double>& distances, const std::string& save_dir, const std::string& json_path) {
+void run(const followd::app::Config& config, const std::string& figures,
+         const std::vector<std::string>& scenarios, const std::vector<double>& distances,
+         const std::string& save_dir, const std::string& json_path) {
   using namespace followd;
   if (!save_dir.empty()) std::filesystem::create_directories(save_dir);
   struct Motion {
@@ -49,7 +51,7 @@ void run(const followd::app::Config& config, const std::vector<std::string>& sce
     double speed, phase;
     bool towards;
   };
-  const std::vector<Motion> motions{{"stand", 0.0, 0.0, false},  {"away0", 1.2, 0.0, false},
+  const std::vector<Motion> motions{{"stand", 0.0, 0.0, false},   {"away0", 1.2, 0.0, false},
                                     {"away25", 1.2, 0.25, false}, {"away50", 1.2, 0.5, false},
                                     {"away75", 1.2, 0.75, false}, {"towards0", 1.2, 0.0, true},
                                     {"towards50", 1.2, 0.5, true}};
@@ -94,6 +96,7 @@ void run(const followd::app::Config& config, const std::vector<std::string>& sce
           }
         }
   }
+  fmt::print("people drawn as {}\n", figures);
   fmt::print("{:<10} {:>6} {:>5} {:>9} {:>7} {:>11}\n", "role", "dist_m", "n", "presence", "strip",
              "false_strip");
   for (const auto& [key, t] : by_role)
@@ -105,7 +108,7 @@ void run(const followd::app::Config& config, const std::vector<std::string>& sce
                t.rate(t.strip));
   fmt::print("render {:.2f} ms per frame (mean of {}, wall)\n", renders > 0 ? render_ms / renders : 0.0,
              renders);
-  if (!json_path.empty()) std::ofstream(json_path) << trials.dump(1) << '\n';
+  if (!json_path.empty()) std::ofstream(json_path + "." + figures + ".json") << trials.dump(1) << '\n';
 }
 
 }  // namespace
@@ -118,16 +121,19 @@ int main(int argc, char** argv) {
                            "lookalike", "lighting", "gone"})
     scenarios.emplace_back(name);
   std::vector<double> distances{1.5, 2.0, 3.0, 4.0, 6.0, 8.0};
+  std::vector<std::string> figures{"blocks", "human"};
   app.add_option("--config", config_path, "daemon configuration (default: the built-in defaults)");
   app.add_option("--scenario", scenarios, "scenario names (tools/sim/scenarios/NAME.toml)");
   app.add_option("--distance", distances, "distances ahead of the camera, m");
   app.add_option("--save", save_dir, "write every rendered image with the boxes to this folder");
-  app.add_option("--json", json_path, "write every trial to this JSON file");
+  app.add_option("--figures", figures, "figure models to measure, each in turn (blocks, human)")
+      ->check(CLI::IsMember({"blocks", "human"}));
+  app.add_option("--json", json_path, "write every trial to JSON-PREFIX.<figures>.json");
   CLI11_PARSE(app, argc, argv);
   try {
     followd::app::Config config;  // the built-in defaults (= the shipped config/followd.toml)
     if (!config_path.empty()) config = followd::app::load_config(config_path);
-    run(config, scenarios, distances, save_dir, json_path);
+    for (const auto& f : figures) run(config, f, scenarios, distances, save_dir, json_path);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -120,8 +120,8 @@ void FigurePainter::add_stack(const std::vector<std::array<double, 3>>& levels, 
   parts_.push_back(std::move(part));
 }
 
-void FigurePainter::fill(const std::vector<cv::Point>& outline, const cv::Mat& texture, const cv::Rect& bounds,
-                         cv::Mat& img) {
+void FigurePainter::fill(const std::vector<cv::Point>& outline, const cv::Mat& texture,
+                         const cv::Rect& bounds, cv::Mat& img) {
   const cv::Rect fixed = cv::boundingRect(outline);
   const cv::Rect roi = cv::Rect(fixed.x >> kShift, fixed.y >> kShift, (fixed.width >> kShift) + 2,
                                 (fixed.height >> kShift) + 2) &
@@ -129,7 +129,8 @@ void FigurePainter::fill(const std::vector<cv::Point>& outline, const cv::Mat& t
   if (roi.width < 1 || roi.height < 1) return;
   std::vector<cv::Point> local(outline.size());
   const cv::Point offset(roi.x << kShift, roi.y << kShift);
-  std::transform(outline.begin(), outline.end(), local.begin(), [&](const cv::Point& p) { return p - offset; });
+  std::transform(outline.begin(), outline.end(), local.begin(),
+                 [&](const cv::Point& p) { return p - offset; });
   mask_.create(roi.size(), CV_8UC1);
   mask_.setTo(0);
   const cv::Point* pts[1] = {local.data()};
@@ -155,8 +156,8 @@ void FigurePainter::draw_part(const Part& part, cv::Mat& img) {
   cv::polylines(img, part.outline, true, rim, thickness, cv::LINE_AA, kShift);
 }
 
-void FigurePainter::draw(const PersonSpec& spec, const PersonState& s, const Outfit& o, const CameraPose& pose,
-                         cv::Mat& img) {
+void FigurePainter::draw(const PersonSpec& spec, const PersonState& s, const Outfit& o,
+                         const CameraPose& pose, cv::Mat& img) {
   parts_.clear();
   const double H = spec.height_m;
   const Vec2 f{std::cos(s.heading_rad), std::sin(s.heading_rad)};
@@ -225,7 +226,8 @@ void FigurePainter::draw(const PersonSpec& spec, const PersonState& s, const Out
     const Vec3 elbow{side * 0.13 * H, 0.186 * H * std::sin(sh_a), shoulder.z - 0.186 * H * std::cos(sh_a)};
     const Vec3 wrist{side * 0.136 * H, elbow.y + 0.146 * H * std::sin(sh_a + el_a),
                      elbow.z - 0.146 * H * std::cos(sh_a + el_a)};
-    const Vec3 hand{wrist.x, wrist.y + 0.06 * H * std::sin(sh_a + el_a), wrist.z - 0.06 * H * std::cos(sh_a + el_a)};
+    const Vec3 hand{wrist.x, wrist.y + 0.06 * H * std::sin(sh_a + el_a),
+                    wrist.z - 0.06 * H * std::cos(sh_a + el_a)};
     const std::size_t sh = side_shade(side);
     add_capsule(pt(shoulder), pt(elbow), 0.03 * H, 0.026 * H, Cloth{&o.shirt, sh}, pose);
     add_capsule(pt(elbow), pt(wrist), 0.025 * H, 0.02 * H, Cloth{&o.shirt, sh}, pose);
@@ -278,7 +280,8 @@ void FigurePainter::draw(const PersonSpec& spec, const PersonState& s, const Out
   const auto key = [&](std::size_t i) {
     return i < n_limbs ? parts_[i].depth_m : parts_[i].depth_m + 0.06 - 0.001 * static_cast<double>(i);
   };
-  std::stable_sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) { return key(a) > key(b); });
+  std::stable_sort(order_.begin(), order_.end(),
+                   [&](std::size_t a, std::size_t b) { return key(a) > key(b); });
   for (std::size_t i : order_) draw_part(parts_[i], img);
 }
 

@@ -46,6 +46,7 @@ Vec3 lerp(const Vec3& a, const Vec3& b, double t) {
   return {a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.z + t * (b.z - a.z)};
 }
 
+cv::Scalar rgb_to_bgr(const std::vector<double>& rgb) { return {rgb[2], rgb[1], rgb[0]}; }
 
 /// Shade level (0 lit .. 2 dark) of a face with outward normal n, sun from the south-west.
 int shade_level(Vec2 n) {
@@ -115,7 +116,11 @@ double person_visibility(const core::CameraParams& cam, const CameraPose& pose, 
 // --------------------------------------------------------------- Renderer --
 
 Renderer::Renderer(const World& world, const core::CameraParams& cam)
-    : world_(world), cam_(cam), figure_(cam), rng_(static_cast<std::uint32_t>(world.scenario().seed)) {
+    : world_(world),
+      cam_(cam),
+      human_(world.scenario().figures == "human"),
+      figure_(cam),
+      rng_(static_cast<std::uint32_t>(world.scenario().seed)) {
   // Sky: a vertical gradient over the whole frame; the ground overwrites the lower part.
   sky_.create(cam_.height_px, cam_.width_px, CV_8UC3);
   for (int v = 0; v < cam_.height_px; ++v) {
@@ -128,7 +133,27 @@ Renderer::Renderer(const World& world, const core::CameraParams& cam)
     cv::pyrDown(ground_mips_.back(), down);
     ground_mips_.push_back(down);
   }
-  for (const auto& p : world_.scenario().people) outfits_.push_back(Outfit::make(p, rng_));
+  if (human_) {
+    for (const auto& p : world_.scenario().people) outfits_.push_back(Outfit::make(p, rng_));
+  } else {
+    // Clothes per person, three shade levels each.
+    for (const auto& p : world_.scenario().people) {
+      Clothes c;
+      const cv::Mat shirt = make_cloth(rgb_to_bgr(p.shirt_rgb), p.pattern, {48, 64}, rng_);
+      const cv::Mat trousers = make_cloth(rgb_to_bgr(p.trousers_rgb), "plain", {24, 64}, rng_);
+      const cv::Scalar hair(std::uniform_real_distribution<double>(10, 60)(rng_), 40, 60);
+      const cv::Scalar skin(110, 150, 200);
+      const cv::Mat back = make_head(false, hair, skin, rng_);
+      const cv::Mat front = make_head(true, hair, skin, rng_);
+      for (int k = 0; k < 3; ++k) {
+        c.shirt[k] = shaded(shirt, kShade[static_cast<std::size_t>(k)]);
+        c.trousers[k] = shaded(trousers, kShade[static_cast<std::size_t>(k)]);
+        c.head_back[k] = shaded(back, kShade[static_cast<std::size_t>(k)]);
+        c.head_front[k] = shaded(front, kShade[static_cast<std::size_t>(k)]);
+      }
+      clothes_.push_back(std::move(c));
+    }
+  }
   // Image noise bank: a few frames of positive and negative noise, cycled.
   const double sigma = world_.scenario().camera.noise_sigma;
   for (int i = 0; i < 4 && sigma > 0.0; ++i) {
@@ -197,6 +222,60 @@ void Renderer::build_static() {
     box_with_textures({t.x_m, t.y_m, crown, crown, t.height_m, 30.0, "leaves"}, "leaves", 0.45 * t.height_m,
                       true);
   }
+}
+
+void Renderer::add_person(std::vector<Quad>& out, std::size_t i, const PersonState& s,
+                          const CameraPose& pose) {
+  const PersonSpec& spec = world_.scenario().people[i];
+  const Clothes& cl = clothes_[i];
+  const double k = spec.height_m / 1.75;
+  const Vec2 f{std::cos(s.heading_rad), std::sin(s.heading_rad)};
+  const Vec2 l{-f.y, f.x};
+  const double gait = std::min(1.0, s.speed_m_s / 0.6);
+  const double swing = 0.28 * k * gait * std::sin(s.walk_phase_rad);
+  const double sway = 0.025 * k * std::sin(s.walk_phase_rad) * (gait > 0 ? 1.0 : 0.3);
+  const Vec2 p{s.position.x + sway * l.x, s.position.y + sway * l.y};
+  auto at = [&](double lat, double fwd, double z) {
+    return Vec3{p.x + lat * l.x + fwd * f.x, p.y + lat * l.y + fwd * f.y, z};
+  };
+  // A box from `bottom` to `top` (centres), half sizes `a` (lateral) and `b` (forward).
+  enum Part { kShirt, kTrousers, kHead };
+  auto add_part = [&](Vec3 bottom, Vec3 top, double a, double b, Part part) {
+    const Vec2 off[4] = {{b * f.x - a * l.x, b * f.y - a * l.y},
+                         {b * f.x + a * l.x, b * f.y + a * l.y},
+                         {-b * f.x + a * l.x, -b * f.y + a * l.y},
+                         {-b * f.x - a * l.x, -b * f.y - a * l.y}};
+    for (std::size_t e = 0; e < 4; ++e) {
+      const Vec2 o0 = off[e], o1 = off[(e + 1) % 4];
+      const Vec2 normal{(o1.y - o0.y), -(o1.x - o0.x)};
+      const double nl = std::hypot(normal.x, normal.y);
+      const Vec2 n{normal.x / nl, normal.y / nl};
+      const Vec2 mid{0.5 * (bottom.x + top.x) + 0.5 * (o0.x + o1.x),
+                     0.5 * (bottom.y + top.y) + 0.5 * (o0.y + o1.y)};
+      // Back-face culling here already saves building quads that draw_quad would drop.
+      if (n.x * (pose.position.x - mid.x) + n.y * (pose.position.y - mid.y) <= 0.0) continue;
+      const auto lvl = static_cast<std::size_t>(shade_level(n));
+      const cv::Mat* tex = part == kShirt      ? &cl.shirt[lvl]
+                           : part == kTrousers ? &cl.trousers[lvl]
+                                               : (e == 0 ? &cl.head_front[lvl] : &cl.head_back[lvl]);
+      out.push_back({{{bottom.x + o0.x, bottom.y + o0.y, bottom.z},
+                      {bottom.x + o1.x, bottom.y + o1.y, bottom.z},
+                      {top.x + o1.x, top.y + o1.y, top.z},
+                      {top.x + o0.x, top.y + o0.y, top.z}},
+                     tex,
+                     false,
+                     false});
+    }
+  };
+  const double hip = 0.49 * spec.height_m, shoulder = 0.81 * spec.height_m;
+  add_part(at(0.09 * k, swing, 0.0), at(0.09 * k, 0.0, hip), 0.065 * k, 0.07 * k, kTrousers);
+  add_part(at(-0.09 * k, -swing, 0.0), at(-0.09 * k, 0.0, hip), 0.065 * k, 0.07 * k, kTrousers);
+  add_part(at(0.0, 0.0, hip - 0.04 * k), at(0.0, 0.0, shoulder), 0.18 * k, 0.11 * k, kShirt);
+  add_part(at(0.23 * k, -0.6 * swing, 0.46 * spec.height_m), at(0.23 * k, 0.0, shoulder), 0.045 * k, 0.05 * k,
+           kShirt);
+  add_part(at(-0.23 * k, 0.6 * swing, 0.46 * spec.height_m), at(-0.23 * k, 0.0, shoulder), 0.045 * k,
+           0.05 * k, kShirt);
+  add_part(at(0.0, 0.01, shoulder), at(0.0, 0.01, spec.height_m), 0.08 * k, 0.1 * k, kHead);
 }
 
 void Renderer::draw_ground(const CameraPose& pose, cv::Mat& img) {
@@ -320,7 +399,11 @@ void Renderer::render(const Pose2& robot, double t_s, cv::Mat& out) {
   sky_.copyTo(out);
   draw_ground(pose, out);
   people_.clear();
-  for (std::size_t i = 0; i < world_.person_count(); ++i) people_.push_back(world_.person(i, t_s));
+  frame_quads_.clear();
+  for (std::size_t i = 0; i < world_.person_count(); ++i) {
+    people_.push_back(world_.person(i, t_s));
+    if (!human_) add_person(frame_quads_, i, people_.back(), pose);
+  }
   order_.clear();
   auto key = [&](const Quad& q) {
     const double mx = 0.25 * (q.corner[0].x + q.corner[1].x + q.corner[2].x + q.corner[3].x);
@@ -329,19 +412,27 @@ void Renderer::render(const Pose2& robot, double t_s, cv::Mat& out) {
   };
   const std::size_t n_static = static_quads_.size();
   for (std::size_t i = 0; i < n_static; ++i) order_.emplace_back(key(static_quads_[i]), i);
-  // A person is one item of the painter's order (the body orders its own parts).
-  for (std::size_t i = 0; i < people_.size(); ++i)
-    order_.emplace_back(
-        std::hypot(people_[i].position.x - pose.position.x, people_[i].position.y - pose.position.y),
-        n_static + i);
+  // A human figure is one item of the painter's order (the body orders its
+  // own parts); a block figure is a set of quads.
+  if (human_) {
+    for (std::size_t i = 0; i < people_.size(); ++i)
+      order_.emplace_back(
+          std::hypot(people_[i].position.x - pose.position.x, people_[i].position.y - pose.position.y),
+          n_static + i);
+  } else {
+    for (std::size_t i = 0; i < frame_quads_.size(); ++i)
+      order_.emplace_back(key(frame_quads_[i]), n_static + i);
+  }
   std::sort(order_.begin(), order_.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   for (const auto& [d, i] : order_) {
     if (d > kHazeFull_m) continue;
     if (i < n_static) {
       draw_quad(static_quads_[i], pose, out);
-    } else {
+    } else if (human_) {
       const std::size_t k = i - n_static;
       figure_.draw(world_.scenario().people[k], people_[k], outfits_[k], pose, out);
+    } else {
+      draw_quad(frame_quads_[i - n_static], pose, out);
     }
   }
   apply_effects(robot, t_s, out);

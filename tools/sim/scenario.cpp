@@ -106,6 +106,8 @@ void describe(core::FieldVisitor& f, Scenario& s) {
          "simulated time (0: until the target's walk ends, plus 3 s)");
   f.integer("seed", s.seed, {0, 1'000'000'000}, "1", "random seed (textures, noise)");
   f.choice("ground", s.ground, {"paving", "grass", "asphalt"}, "ground texture");
+  f.choice("figures", s.figures, {"blocks", "human"},
+           "people as boxes, or as human figures the people detector finds (sim/figure.hpp)");
   f.table("robot", "simulated robot plant and ultrasonic sensors",
           [&](core::FieldVisitor& t) { describe(t, s.robot); });
   f.table("camera", "camera effects", [&](core::FieldVisitor& t) {

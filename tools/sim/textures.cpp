@@ -160,4 +160,18 @@ cv::Mat make_cloth(cv::Scalar bgr, std::string_view pattern, cv::Size size, std:
   return img;
 }
 
+cv::Mat make_head(bool front, cv::Scalar hair_bgr, cv::Scalar skin_bgr, std::mt19937& rng) {
+  cv::Mat img(32, 24, CV_8UC3, skin_bgr);
+  if (front) {
+    cv::rectangle(img, {0, 0}, {23, 7}, hair_bgr, cv::FILLED);
+    cv::circle(img, {8, 13}, 1, cv::Scalar(30, 30, 30), cv::FILLED);
+    cv::circle(img, {15, 13}, 1, cv::Scalar(30, 30, 30), cv::FILLED);
+    cv::line(img, {9, 23}, {14, 23}, cv::Scalar(60, 60, 140), 1);
+  } else {
+    cv::rectangle(img, {0, 0}, {23, 24}, hair_bgr, cv::FILLED);
+  }
+  add_noise(img, 4, 3, 2, rng);
+  return img;
+}
+
 }  // namespace followd::sim

@@ -16,7 +16,9 @@ namespace followd::sim {
 [[nodiscard]] cv::Mat make_ground(std::string_view kind, int side_px, std::mt19937& rng);
 /// Cloth with a pattern (plain | stripes | checks) in colour `bgr`.
 [[nodiscard]] cv::Mat make_cloth(cv::Scalar bgr, std::string_view pattern, cv::Size size, std::mt19937& rng);
-/// The texture scaled by a brightness factor (shading).
+/// A head seen from behind (hair) or the front (face).
+[[nodiscard]] cv::Mat make_head(bool front, cv::Scalar hair_bgr, cv::Scalar skin_bgr, std::mt19937& rng);
+/// The texture scaled by a brightness factor (face shading).
 [[nodiscard]] cv::Mat shaded(const cv::Mat& tex, double factor);
 
 }  // namespace followd::sim

@@ -9,7 +9,6 @@
 namespace followd::sim {
 namespace {
 
-
 double deg2rad(double d) { return d * std::numbers::pi / 180.0; }
 
 double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }

@@ -5,3 +5,5 @@ followd_test(test_sim_world integration SOURCES test_sim_world.cpp
              LIBS followd::simworld followd::app)
 followd_test(test_sim_scenarios integration SOURCES test_sim_scenarios.cpp
              LIBS followd::simworld followd::app)
+followd_test(test_sim_people_detect integration SOURCES test_sim_people_detect.cpp
+             LIBS followd::simworld followd::app)

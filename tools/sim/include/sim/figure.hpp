@@ -60,7 +60,8 @@ class FigurePainter {
   void add_capsule(const Vec3& a, const Vec3& b, double ra, double rb, Cloth cloth, const CameraPose& pose);
   void add_stack(const std::vector<std::array<double, 3>>& levels, Vec2 at, Vec2 fwd, Vec2 left, Cloth cloth,
                  const CameraPose& pose);
-  void fill(const std::vector<cv::Point>& outline, const cv::Mat& texture, const cv::Rect& bounds, cv::Mat& img);
+  void fill(const std::vector<cv::Point>& outline, const cv::Mat& texture, const cv::Rect& bounds,
+            cv::Mat& img);
   void draw_part(const Part& part, cv::Mat& img);
 
   core::CameraParams cam_;

@@ -31,14 +31,14 @@ struct Placement {
 };
 
 struct PeopleCheckResult {
-  core::Box truth{};         ///< the person's true box in the image
-  bool clipped = false;      ///< the person reaches out of the image (e.g. the feet at 1.5 m)
-  double visibility = 0.0;   ///< of the person (sim::person_visibility)
-  bool presence = false;     ///< the presence check found a person on the true box
-  bool strip = false;        ///< a re-detection strip found the person (a detection that covers() it)
+  core::Box truth{};            ///< the person's true box in the image
+  bool clipped = false;         ///< the person reaches out of the image (e.g. the feet at 1.5 m)
+  double visibility = 0.0;      ///< of the person (sim::person_visibility)
+  bool presence = false;        ///< the presence check found a person on the true box
+  bool strip = false;           ///< a re-detection strip found the person (a detection that covers() it)
   double strip_best_iou = 0.0;  ///< the best IoU of a strip detection with the true box
   int strip_false = 0;          ///< strip detections elsewhere (not on the person)
-  double render_ms = 0.0;    ///< wall time of the render (not for pass/fail)
+  double render_ms = 0.0;       ///< wall time of the render (not for pass/fail)
 };
 
 /// Renders `person` alone in `background`'s static world (its walls, boxes,
@@ -47,8 +47,7 @@ struct PeopleCheckResult {
 /// not in the image or less than 90 % visible (a wall in the way).
 /// `image`: if given, receives the rendered frame.
 [[nodiscard]] std::optional<PeopleCheckResult> check_person(const Scenario& background,
-                                                            const PersonSpec& person,
-                                                            const Placement& where,
+                                                            const PersonSpec& person, const Placement& where,
                                                             const app::Config& config,
                                                             cv::Mat* image = nullptr);
 

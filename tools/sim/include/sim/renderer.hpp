@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Renders what the robot's camera sees: a textured ground plane, sky, and
-// textured vertical quads (walls, boxes, trees, posters) and articulated
-// people (figure.hpp) by perspective projection with the configured
+// textured vertical quads (walls, boxes, trees, posters) and people
+// (articulated human figures, figure.hpp, or block figures made of quads)
+// by perspective projection with the configured
 // intrinsics (core::CameraParams), painter's algorithm (far to near).
 //
 // Speed: the ground is sampled row by row (each image row below the horizon
@@ -66,21 +67,30 @@ class Renderer {
     bool two_sided;
   };
 
+  struct Clothes {  ///< block figures: per person, 3 shade levels
+    cv::Mat shirt[3], trousers[3], head_back[3], head_front[3], skin[3];
+  };
+
   void build_static();
+  /// Block figures (Scenario::figures "blocks"): boxes for legs, torso, arms, head.
+  void add_person(std::vector<Quad>& out, std::size_t i, const PersonState& s, const CameraPose& pose);
   void draw_ground(const CameraPose& pose, cv::Mat& img);
   void draw_quad(const Quad& q, const CameraPose& pose, cv::Mat& img);
   void apply_effects(const Pose2& robot, double t_s, cv::Mat& img);
 
   const World& world_;
   core::CameraParams cam_;
+  bool human_;                        ///< Scenario::figures: "human" (figure.hpp) or "blocks"
   cv::Mat sky_;                       ///< background, sky gradient
   std::vector<cv::Mat> ground_mips_;  ///< tileable ground texture pyramid
   double ground_px_per_m_ = 64.0;
   std::vector<cv::Mat> textures_;  ///< owns static textures (stable addresses: reserved)
   std::vector<Quad> static_quads_;
-  FigurePainter figure_;                               ///< draws the people (figure.hpp)
-  std::vector<Outfit> outfits_;                        ///< per person
+  FigurePainter figure_;                               ///< human figures (figure.hpp)
+  std::vector<Outfit> outfits_;                        ///< per person (human figures)
+  std::vector<Clothes> clothes_;                       ///< per person (block figures)
   std::vector<PersonState> people_;                    ///< scratch: this frame's people
+  std::vector<Quad> frame_quads_;                      ///< scratch: block figures' quads
   std::vector<std::pair<double, std::size_t>> order_;  ///< scratch: depth, index
   std::vector<cv::Mat> noise_pos_, noise_neg_;
   std::mt19937 rng_;

@@ -99,6 +99,10 @@ struct Scenario {
   double duration_s = 30.0;  ///< 0: until the target's walk ends (+ 3 s)
   std::int64_t seed = 1;
   std::string ground = "paving";  ///< paving | grass | asphalt
+  /// How people are drawn: "blocks" (boxes; OpenCV's HOG people detector
+  /// almost never finds them) or "human" (sim/figure.hpp: human proportions,
+  /// found as real people are). `followd sim --figures` overrides it.
+  std::string figures = "blocks";
   RobotSimSpec robot;
   CameraEffects camera;
   std::vector<PersonSpec> people;
