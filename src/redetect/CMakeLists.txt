@@ -1,4 +1,4 @@
 # SPDX-License-Identifier: Apache-2.0
 followd_library(redetect
-  SOURCES params.cpp colour_signature.cpp detector.cpp loss_detector.cpp presence_check.cpp target_memory.cpp redetector.cpp kcf_appearance.cpp
+  SOURCES params.cpp colour_signature.cpp context_colours.cpp detector.cpp loss_detector.cpp presence_check.cpp target_memory.cpp redetector.cpp kcf_appearance.cpp
   PUBLIC_LIBS followd::track opencv_objdetect opencv_imgproc)

@@ -93,6 +93,17 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "rule 3 also: the candidate's colour signature (RGB histogram of the middle of the box) "
            "must be this alike to the frozen snapshot's, as a fraction of how alike the tracked "
            "target stayed to itself between snapshots (0: off)");
+    s.real("colour_tier_relative", r.colour_tier_relative, {0.0, 2.0}, "1",
+           "rule 3 colour tier: a returning target answers an old memory weakly (peak and PSR about "
+           "0.5-0.7 of the tracked levels in followd-eval --long-term), so a candidate whose colour "
+           "vouches for it (colour_tier_colour) needs only this fraction of the peak levels under the "
+           "memory and the reference, its PSR only the loss floor min_psr (the accept_threshold floor "
+           "still applies; 0: no tier)");
+    s.real("colour_tier_colour", r.colour_tier_colour, {0.0, 1.0}, "1",
+           "the colour tier's colour test: similarity to the frozen snapshot >= this x the target's "
+           "own level and to the colours at the start x their level, and higher than to every hard "
+           "negative (the patches in view most like the target while it was tracked: another player "
+           "in the same kit, the background) by more than the target's own variation");
     s.real("unique_ratio", r.unique_ratio, {1.0, 5.0}, "1",
            "rule 2 margin: the best response must reach this multiple of the best response found "
            "more than a target width away in the recent passes (two look-alikes: adopt neither)");

@@ -27,6 +27,11 @@ Redetector::Redetector(const RedetectParams& params, Detector& detector, Appeara
 
 void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   memory_.clear();
+  context_.clear();
+  confident_frames_ = 0;
+  start_colour_ = ColourSignature::of(frame, box);
+  start_colour_level_ = 0.0;
+  start_colour_updates_ = 0;
   loss_.reset();
   presence_.reset();
   lost_ = false;
@@ -61,6 +66,15 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
   velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * (result.box.center().x_px - last_box_.center().x_px);
   last_box_ = result.box;
   memory_.observe(frame, result.box, v.confident);
+  if (v.confident && confident_frames_++ % std::max<std::int64_t>(1, params_.memory.snapshot_every) == 0) {
+    const ColourSignature colour = ColourSignature::of(frame, result.box);
+    context_.observe(frame, result.box, colour);
+    if (colour.valid() && start_colour_.valid()) {
+      ++start_colour_updates_;
+      const double rate = std::max(0.1, 1.0 / static_cast<double>(start_colour_updates_));
+      start_colour_level_ += rate * (colour.similarity(start_colour_) - start_colour_level_);
+    }
+  }
   return v;
 }
 
@@ -197,39 +211,73 @@ double level_for_rule3(bool aged_levels, double tracker_level, double aged_level
 }
 }  // namespace
 
+double Redetector::peak_level() const noexcept {
+  return level_for_rule3(params_.rules.aged_levels, memory_peak_, memory_.aged_peak_level());
+}
+
+double Redetector::psr_level() const noexcept {
+  return level_for_rule3(params_.rules.aged_levels, memory_psr_, memory_.aged_psr_level());
+}
+
 double Redetector::peak_threshold() const noexcept {
   const auto& r = params_.rules;
-  return std::max(r.accept_threshold, r.accept_relative * level_for_rule3(r.aged_levels, memory_peak_,
-                                                                          memory_.aged_peak_level()));
+  return std::max(r.accept_threshold, r.accept_relative * peak_level());
 }
 
-double Redetector::psr_threshold() const noexcept {
-  const auto& r = params_.rules;
-  return r.accept_relative * level_for_rule3(r.aged_levels, memory_psr_, memory_.aged_psr_level());
-}
+double Redetector::psr_threshold() const noexcept { return params_.rules.accept_relative * psr_level(); }
 
-bool Redetector::rule3_reference_and_colour(const cv::Mat& frame, core::Point2 c, Assessment& a) const {
+bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) const {
   const auto& rules = params_.rules;
+  // Without learnt levels (lost right after the start) nothing can be
+  // verified as the target, and the target is unique: keep searching.
+  if (!levels_learnt()) return false;
   const double h = memory_box_.h_px;
-  bool holds = true;
   // Rule 3 again under the reference (the target as it was chosen): a
   // look-alike of the recent appearance that is not the person chosen fails.
-  if (rules.check_reference && memory_.reference_peak_level() > 0.0) {
-    const Probe ref = appearance_.probe_snapshot(Appearance::kReference, frame, c, h);
+  const bool reference = rules.check_reference && memory_.reference_peak_level() > 0.0;
+  if (reference) {
+    const Probe ref = appearance_.probe_snapshot(Appearance::kReference, frame, s.center, h);
     a.reference_peak = ref.peak;
     a.reference_psr = ref.psr;
-    const double rel = rules.accept_relative;
-    holds =
-        ref.peak >= rel * memory_.reference_peak_level() && ref.psr >= rel * memory_.reference_psr_level();
   }
   // Rule 3 in colour: the filter answers to shape and pose, the colour
   // signature to the clothes; a look-alike in other clothes fails here.
-  if (rules.colour_relative > 0.0 && memory_.colour_level() > 0.0) {
-    const auto colour = ColourSignature::of(frame, core::Box::from_center(c, memory_box_.w_px, h));
+  const double colour_level = memory_.colour_level();
+  const bool tier = rules.colour_tier_relative > 0.0 && colour_level > 0.0;
+  if ((rules.colour_relative > 0.0 || tier) && colour_level > 0.0) {
+    const auto colour = ColourSignature::of(frame, core::Box::from_center(s.center, memory_box_.w_px, h));
     a.colour = colour.similarity(memory_.frozen_colour());
-    holds = holds && a.colour >= rules.colour_relative * memory_.colour_level();
+    a.start_colour = colour.similarity(start_colour_);
+    a.context = context_.closest(colour);
   }
-  return holds;
+  // The peaks at `rel` x their levels; the PSRs too, or (psr_floor) at the
+  // loss detector's weak-frame floor: the PSR of a target found again after
+  // a while falls further below the tracked level than its peak (about 0.45
+  // of it against 0.65 in followd-eval --long-term), a sharp peak is not what
+  // identifies it.
+  const auto response_holds = [&](double rel, bool psr_floor) {
+    const double min_psr = params_.loss.min_psr;
+    return s.peak >= std::max(rules.accept_threshold, rel * peak_level()) &&
+           s.psr >= (psr_floor ? min_psr : rel * psr_level()) &&
+           (!reference || (a.reference_peak >= rel * memory_.reference_peak_level() &&
+                           a.reference_psr >= (psr_floor ? min_psr : rel * memory_.reference_psr_level())));
+  };
+  const bool strict =
+      response_holds(rules.accept_relative, false) &&
+      (rules.colour_relative <= 0.0 || colour_level <= 0.0 || a.colour >= rules.colour_relative * colour_level);
+  // The colour tier: the clothes vouch for a candidate the (pose-sensitive)
+  // memory answers weakly, if they are the target's, now and as chosen at
+  // the start (a memory drifted onto someone else has his colours), and
+  // nearer the target than anything seen in view while tracking (the hard
+  // negatives) by more than the target's own variation between snapshots
+  // (1 - colour level): a smaller difference is noise, a twin in the same
+  // clothes is not told apart.
+  const double start_level = start_colour_level_;
+  a.colour_tier = !strict && tier && start_level > 0.0 && response_holds(rules.colour_tier_relative, true) &&
+                  a.colour >= rules.colour_tier_colour * colour_level &&
+                  a.start_colour >= rules.colour_tier_colour * start_level &&
+                  a.colour > a.context + (1.0 - colour_level);
+  return strict || a.colour_tier;
 }
 
 Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double seconds_lost,
@@ -244,8 +292,7 @@ Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double secon
   a.psr = s.psr;
   a.center = s.center;
   a.in_gate = in_gate(s.center, predicted, gate_radius_px(h, seconds_lost, ego_px));
-  a.rule3 = levels_learnt() && s.peak >= peak_threshold() && s.psr >= psr_threshold();
-  a.rule3 = rule3_reference_and_colour(frame, s.center, a) && a.rule3;
+  a.rule3 = rule3(frame, s, a);
   return a;
 }
 
@@ -386,16 +433,21 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   pass_.threshold = peak_threshold();
   pass_.psr_threshold = psr_threshold();
   pass_.best_in_gate = in_gate(best.center, predicted, radius);
-  // Without learnt levels (lost right after the start) nothing can be
-  // verified as the target, and the target is unique: keep searching.
-  pass_.accepted = refine > 0 && levels_learnt() && pass_.best_in_gate && best.peak >= pass_.threshold &&
-                   best.psr >= pass_.psr_threshold && best.peak >= params_.rules.unique_ratio * elsewhere;
+  // (The weakest peak rule 3 can take, before its probes are spent.)
+  const double weakest = rules.colour_tier_relative > 0.0
+                             ? std::min(rules.accept_relative, rules.colour_tier_relative)
+                             : rules.accept_relative;
+  pass_.accepted = refine > 0 && levels_learnt() && pass_.best_in_gate &&
+                   best.peak >= std::max(rules.accept_threshold, weakest * peak_level()) &&
+                   best.peak >= params_.rules.unique_ratio * elsewhere;
   if (pass_.accepted) {
     Assessment a;
-    pass_.accepted = rule3_reference_and_colour(frame, best.center, a);
+    pass_.accepted = rule3(frame, best, a);
     if (rules.check_reference && memory_.reference_peak_level() > 0.0) charge_probes(1.0);
     pass_.reference_peak = a.reference_peak;
     pass_.colour = a.colour;
+    pass_.context = a.context;
+    pass_.colour_tier = a.colour_tier;
     pass_.colour_level = memory_.colour_level();
   }
   std::optional<core::Box> found;

@@ -30,7 +30,12 @@
 // inside the gate, rule 3 wants it at `accept_threshold` and at
 // `accept_relative` x the loss detector's peak and PSR levels on this
 // target, and (check_reference) the same fraction of the reference
-// snapshot's own level under the reference; it must
+// snapshot's own level under the reference. A target found again after a
+// while answers its old memory weakly (a new pose), so rule 3 has a colour
+// tier: `colour_tier_relative` x the levels (PSR at the loss floor) is
+// enough when the candidate's colours are the target's (frozen and as chosen
+// at the start) and nearer it than any hard negative (context_colours.hpp:
+// the things in view most like the target while it was tracked). It must
 // be found again in `confirm_passes` consecutive passes before tracking is
 // resumed. Otherwise nothing is adopted: the target is unique.
 //
@@ -44,6 +49,7 @@
 #include "core/geometry.hpp"
 #include "core/message.hpp"
 #include "redetect/appearance.hpp"
+#include "redetect/context_colours.hpp"
 #include "redetect/detector.hpp"
 #include "redetect/loss_detector.hpp"
 #include "redetect/params.hpp"
@@ -67,6 +73,8 @@ struct PassReport {
   double runner_up = 0.0;       ///< best response more than a target width away from the best
   double colour = 0.0;          ///< colour similarity of the best to the frozen snapshot (0: not compared)
   double colour_level = 0.0;    ///< the target's colour similarity to itself between snapshots
+  double context = 0.0;         ///< its highest colour similarity to the patches seen beside the target
+  bool colour_tier = false;     ///< rule 3 held on the colour tier only
   bool best_in_gate = false;    ///< rule 1 held for the best
   bool accepted = false;        ///< all rules held (possibly awaiting confirmation)
   cv::Rect strip;               ///< the detection region of this pass
@@ -93,9 +101,12 @@ struct Assessment {
   core::Point2 center{};        ///< re-located centre
   double reference_peak = 0.0;  ///< the reference snapshot's response there
   double reference_psr = 0.0;
-  double colour = 0.0;   ///< colour similarity to the frozen snapshot
-  bool in_gate = false;  ///< rule 1
-  bool rule3 = false;    ///< every part of rule 3 held
+  double colour = 0.0;         ///< colour similarity to the frozen snapshot
+  double start_colour = 0.0;   ///< colour similarity to the target as chosen at the start
+  double context = 0.0;        ///< highest colour similarity to the patches seen beside the target
+  bool in_gate = false;        ///< rule 1
+  bool rule3 = false;          ///< rule 3 held (strictly or on the colour tier)
+  bool colour_tier = false;    ///< rule 3 held on the colour tier only
 };
 
 class Redetector {
@@ -157,12 +168,19 @@ class Redetector {
   /// the memory's levels (reference, colour) are not learnt yet, i.e. fewer
   /// than two confident snapshots (a loss right after the start).
   [[nodiscard]] bool levels_learnt() const noexcept;
-  /// The rule 3 thresholds (eq. 25) on the frozen memory's peak and PSR.
+  /// The levels rule 3 is relative to: how the target answered the memory
+  /// while tracked (peak and PSR).
+  [[nodiscard]] double peak_level() const noexcept;
+  [[nodiscard]] double psr_level() const noexcept;
+  /// The strict rule 3 thresholds (eq. 25) on the frozen memory's peak and PSR.
   [[nodiscard]] double peak_threshold() const noexcept;
   [[nodiscard]] double psr_threshold() const noexcept;
-  /// Rule 3 under the reference snapshot and in colour, for a candidate that
-  /// passed it under the frozen memory; fills the figures into `a`.
-  [[nodiscard]] bool rule3_reference_and_colour(const cv::Mat& frame, core::Point2 c, Assessment& a) const;
+  /// Rule 3 (eq. 25) for the re-located candidate `s`: its response under the
+  /// frozen memory and the reference, and its colour, either all at the strict
+  /// fractions of the target's levels, or (colour tier) the response at a
+  /// lower fraction when the colour is close to the target's and nearer it
+  /// than to anything seen beside the target. Fills the figures into `a`.
+  [[nodiscard]] bool rule3(const cv::Mat& frame, const Scored& s, Assessment& a) const;
 
   RedetectParams params_;
   Detector& detector_;
@@ -170,6 +188,15 @@ class Redetector {
   LossDetector loss_;
   PresenceCheck presence_;
   TargetMemory memory_;
+  ContextColours context_;             ///< hard negatives for the colour tier of rule 3
+  std::int64_t confident_frames_ = 0;  ///< since start(): paces the colour observations like the snapshots
+  /// The colours of the target as chosen at start() (the user's or the
+  /// detector's box), and the running mean of the tracked target's
+  /// similarity to them: the colour tier's reference, which a memory that
+  /// drifted onto someone else cannot move.
+  ColourSignature start_colour_;
+  double start_colour_level_ = 0.0;
+  std::int64_t start_colour_updates_ = 0;
 
   bool lost_ = false;
   core::Side side_ = core::Side::kUnknown;

@@ -28,6 +28,27 @@ inline cv::Mat textured_figure(int w, int h, unsigned seed) {
   return fig;
 }
 
+/// A person in clothes: a shirt (upper half) and trousers (lower half) of
+/// the given BGR colours, shaded by a seeded random block pattern (the
+/// luminance texture the NCC fake, like the filter, answers to).
+inline cv::Mat dressed_figure(int w, int h, unsigned seed, cv::Vec3b shirt, cv::Vec3b trousers) {
+  cv::RNG rng(seed);
+  // Fine blocks: any large part of a cloth has the cloth's colour signature.
+  cv::Mat small(h / 2 + 1, w / 2 + 1, CV_32F);
+  rng.fill(small, cv::RNG::UNIFORM, 0.5, 1.0);
+  cv::Mat shade;
+  cv::resize(small, shade, cv::Size(w, h), 0, 0, cv::INTER_NEAREST);
+  cv::Mat fig(h, w, CV_8UC3);
+  for (int r = 0; r < h; ++r) {
+    const cv::Vec3b& cloth = r < h / 2 ? shirt : trousers;
+    for (int c = 0; c < w; ++c) {
+      const float k = shade.at<float>(r, c);
+      for (int ch = 0; ch < 3; ++ch) fig.at<cv::Vec3b>(r, c)[ch] = cv::saturate_cast<uchar>(k * cloth[ch]);
+    }
+  }
+  return fig;
+}
+
 struct Figure {
   cv::Mat texture;
   core::Point2 center;  ///< may lie outside the frame

@@ -4,6 +4,8 @@
 // people detector (the rules, not the detector, are under test here).
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include "fakes.hpp"
 #include "redetect/redetector.hpp"
 
@@ -310,6 +312,88 @@ TEST_F(RedetectorScenario, assessment_passes_rule3_on_the_target_and_not_on_a_st
       20.0);
   EXPECT_FALSE(at_stranger.rule3);
   EXPECT_LT(at_stranger.peak, at_target.peak);
+}
+
+/// The same person in a new pose: the lower half mirrored. The colours are
+/// the same pixels; the NCC fake (like the filter) answers well under the
+/// tracked level.
+Figure in_a_new_pose(const Figure& f, core::Point2 at) {
+  Figure moved{f.texture.clone(), at};
+  const int legs = f.texture.rows / 2;
+  cv::Mat lower = moved.texture.rowRange(legs, f.texture.rows);
+  cv::flip(lower.clone(), lower, 1);
+  return moved;
+}
+
+/// A target in a red shirt and blue trousers walks out on the left; a figure
+/// in its clothes and in a new pose then stands where it left. With
+/// `twin_in_view` that figure (another player in the same kit) stood in view
+/// on the right the whole time the target was tracked. Returns the adopted
+/// box (nullopt: none in 30 passes) and the figure's place.
+struct TierOutcome {
+  std::optional<core::Box> found;
+  core::Box figure;
+  PassReport last;  ///< the last pass
+};
+TierOutcome returns_in_a_new_pose(double colour_tier_relative, bool twin_in_view) {
+  Scene scene{320, 240, 3};
+  const cv::Vec3b red_shirt(30, 30, 200);
+  const cv::Vec3b blue_trousers(200, 60, 30);
+  Figure target{testing::dressed_figure(40, 100, 11, red_shirt, blue_trousers), {160, 120}};
+  const Figure twin = in_a_new_pose(target, {280.0, 120.0});
+  NccTracker tracker;
+  OracleDetector detector;
+  RedetectParams params = ncc_params();
+  params.rules.colour_tier_relative = colour_tier_relative;
+  Redetector rd{params, detector, tracker};
+  const auto render = [&](const Figure& f) { return twin_in_view ? scene.render({f, twin}) : scene.render({f}); };
+  const cv::Mat first = render(target);
+  EXPECT_TRUE(tracker.init(first, target.box()));
+  rd.start(first, target.box());
+  bool lost = false;
+  for (int i = 1; i < 100 && !lost; ++i) {
+    target.center.x_px -= 5.0;
+    const cv::Mat frame = render(target);
+    lost = rd.on_tracking(frame, tracker.update(frame)).lost;
+  }
+  EXPECT_TRUE(lost);
+  const Figure back = in_a_new_pose(target, {40.0, 120.0});
+  detector.visible = {back};
+  const cv::Mat frame = scene.render({back});
+  TierOutcome out;
+  out.figure = back.box();
+  for (int i = 0; i < 30 && !out.found; ++i) out.found = rd.search(frame, 0.2 + i / kFps);
+  out.last = rd.last_pass();
+  return out;
+}
+
+TEST(RedetectorColourTier, target_back_in_a_new_pose_is_reacquired_on_its_clothes) {
+  // Strict rule 3 alone (tier off, the rule before the tier): the new pose
+  // answers the memory below accept_relative x the tracked level, nobody is
+  // adopted.
+  const TierOutcome strict = returns_in_a_new_pose(0.0, false);
+  EXPECT_FALSE(strict.found.has_value());
+  // It answered above the floor (accept_threshold 0.6) and under the strict
+  // threshold (0.85 x a tracked NCC level of about 1): 0.65 here.
+  EXPECT_GE(strict.last.best_peak, 0.6);
+  EXPECT_LT(strict.last.best_peak, strict.last.threshold);
+  // With the tier (default 0.5): the clothes vouch for it; it is the target.
+  const TierOutcome tier = returns_in_a_new_pose(RedetectParams{}.rules.colour_tier_relative, false);
+  ASSERT_TRUE(tier.found.has_value());
+  EXPECT_LE(core::center_distance_px(*tier.found, tier.figure), 20.0);
+}
+
+TEST(RedetectorColourTier, figure_in_the_target_clothes_seen_while_tracking_is_not_adopted) {
+  // The same figure in the same place, but it was in view (another person
+  // in the same kit) while the target was tracked: its colours are among the
+  // hard negatives, so they cannot vouch for it; strict rule 3 still refuses
+  // it (the control above: the same figure is adopted when never seen).
+  const TierOutcome seen = returns_in_a_new_pose(RedetectParams{}.rules.colour_tier_relative, true);
+  EXPECT_FALSE(seen.found.has_value());
+  // Refused on the negatives: its colours are the target's (as alike as
+  // the target to itself) and as alike to a patch seen in view.
+  EXPECT_GE(seen.last.colour, seen.last.colour_level - 0.01);
+  EXPECT_GE(seen.last.context, seen.last.colour - 0.01);
 }
 
 /// The memory drifted onto a stranger while the tracker still reported
