@@ -55,10 +55,11 @@ struct RuleParams {
   double accept_relative =
       0.85;                  ///< rule 3 also: response >= this x the target's level under a memory (below)
   bool aged_levels = false;  ///< that level: the aged memory's (ring span old) when lower than the tracker's
-  bool check_reference = true;          ///< rule 3 also under the reference snapshot (first confident one)
-  double colour_relative = 0.7;         ///< rule 3 also: colour similarity >= this x the target's own level
-  double colour_tier_relative = 0.5;    ///< rule 3 colour tier: response >= this x the levels (0: no tier) ...
-  double colour_tier_colour = 0.85;     ///< ... when the colour is >= this x its level and nearer the target than the context
+  bool check_reference = true;        ///< rule 3 also under the reference snapshot (first confident one)
+  double colour_relative = 0.7;       ///< rule 3 also: colour similarity >= this x the target's own level
+  double colour_tier_relative = 0.5;  ///< rule 3 colour tier: response >= this x the levels (0: no tier) ...
+  double colour_tier_colour =
+      0.85;  ///< ... when the colour is >= this x its level and nearer the target than the context
   double unique_ratio = 1.2;            ///< rule 2 margin: best >= this x the best response elsewhere
   double unique_window_s = 0.3;         ///< rule 2 compares with every response of the passes this recent
   double unique_speed_heights_s = 1.0;  ///< how far a person may have walked since, heights per second

@@ -302,8 +302,8 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
                            a.reference_psr >= (psr_floor ? min_psr : rel * memory_.reference_psr_level())));
   };
   const bool strict =
-      response_holds(rules.accept_relative, false) &&
-      (rules.colour_relative <= 0.0 || colour_level <= 0.0 || a.colour >= rules.colour_relative * colour_level);
+      response_holds(rules.accept_relative, false) && (rules.colour_relative <= 0.0 || colour_level <= 0.0 ||
+                                                       a.colour >= rules.colour_relative * colour_level);
   // The colour tier: the clothes vouch for a candidate the (pose-sensitive)
   // memory answers weakly, if they are the target's, now and as chosen at
   // the start (a memory drifted onto someone else has his colours), and

@@ -105,12 +105,12 @@ struct Assessment {
   core::Point2 center{};        ///< re-located centre
   double reference_peak = 0.0;  ///< the reference snapshot's response there
   double reference_psr = 0.0;
-  double colour = 0.0;         ///< colour similarity to the frozen snapshot
-  double start_colour = 0.0;   ///< colour similarity to the target as chosen at the start
-  double context = 0.0;        ///< highest colour similarity to the patches seen beside the target
-  bool in_gate = false;        ///< rule 1
-  bool rule3 = false;          ///< rule 3 held (strictly or on the colour tier)
-  bool colour_tier = false;    ///< rule 3 held on the colour tier only
+  double colour = 0.0;        ///< colour similarity to the frozen snapshot
+  double start_colour = 0.0;  ///< colour similarity to the target as chosen at the start
+  double context = 0.0;       ///< highest colour similarity to the patches seen beside the target
+  bool in_gate = false;       ///< rule 1
+  bool rule3 = false;         ///< rule 3 held (strictly or on the colour tier)
+  bool colour_tier = false;   ///< rule 3 held on the colour tier only
 };
 
 class Redetector {

@@ -268,9 +268,10 @@ class FollowdEntry final : public Entry {
       const double ego = use_ego_ ? ego_px_ : 0.0;
       const auto show = [](const redetect::Assessment& a) {
         return fmt::format(
-            "{:.3f}@{:.0f},{:.0f} psr {:.1f} ref {:.3f} {:.1f} col {:.2f} gate {} r3 {} ctx {:.2f} start {:.2f} tier {}",
-            a.peak, a.center.x_px, a.center.y_px, a.psr, a.reference_peak, a.reference_psr, a.colour, a.in_gate,
-            a.rule3, a.context, a.start_colour, a.colour_tier);
+            "{:.3f}@{:.0f},{:.0f} psr {:.1f} ref {:.3f} {:.1f} col {:.2f} gate {} r3 {} ctx {:.2f} start "
+            "{:.2f} tier {}",
+            a.peak, a.center.x_px, a.center.y_px, a.psr, a.reference_peak, a.reference_psr, a.colour,
+            a.in_gate, a.rule3, a.context, a.start_colour, a.colour_tier);
       };
       if (truth.center().x_px >= 0.0 && truth.center().x_px < frame.cols) {
         at_truth += " | T " + show(redetector_.assess(frame, truth.center(), seconds, ego));

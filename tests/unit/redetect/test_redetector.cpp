@@ -346,7 +346,9 @@ TierOutcome returns_in_a_new_pose(double colour_tier_relative, bool twin_in_view
   RedetectParams params = ncc_params();
   params.rules.colour_tier_relative = colour_tier_relative;
   Redetector rd{params, detector, tracker};
-  const auto render = [&](const Figure& f) { return twin_in_view ? scene.render({f, twin}) : scene.render({f}); };
+  const auto render = [&](const Figure& f) {
+    return twin_in_view ? scene.render({f, twin}) : scene.render({f});
+  };
   const cv::Mat first = render(target);
   EXPECT_TRUE(tracker.init(first, target.box()));
   rd.start(first, target.box());
