@@ -502,7 +502,11 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     }
     pending_ = best.center;
     const bool gate_swept = row_probes_ - pending_since_probe_ >= pending_row_;
-    if (confirmations_ >= params_.rules.confirm_passes && gate_swept) {
+    // Weaker evidence under the memory (the colour tier) must hold for
+    // twice as many passes: the target walking fully back into view, not a
+    // glimpse of it (or of someone in its clothes) past an occluder.
+    const std::int64_t needed = params_.rules.confirm_passes * (pass_.colour_tier ? 2 : 1);
+    if (confirmations_ >= needed && gate_swept) {
       const core::Box box = core::Box::from_center(best.center, memory_box_.w_px, h);
       if (!person_confirms(frame, box)) {
         pending_.reset();
