@@ -61,8 +61,8 @@ void run(const followd::app::Config& config, const std::string& figures,
   double render_ms = 0.0;
   int renders = 0;
   for (const auto& name : scenarios) {
-    const sim::Scenario sc =
-        sim::load_scenario(std::filesystem::path(FOLLOWD_SCENARIO_DIR) / (name + ".toml"));
+    sim::Scenario sc = sim::load_scenario(std::filesystem::path(FOLLOWD_SCENARIO_DIR) / (name + ".toml"));
+    sc.figures = figures;
     for (const auto& person : sc.people)
       for (double d : distances)
         for (const auto& m : motions) {
@@ -75,7 +75,8 @@ void run(const followd::app::Config& config, const std::string& figures,
           const std::pair<std::string, double> key(person.role, d);
           by_role[key].add(*r);
           if (d >= 2.0 && d <= 6.0) by_motion[m.name].add(*r);
-          trials.push_back({{"scenario", name},
+          trials.push_back({{"figures", figures},
+                            {"scenario", name},
                             {"person", person.name},
                             {"role", person.role},
                             {"distance_m", d},
@@ -90,7 +91,7 @@ void run(const followd::app::Config& config, const std::string& figures,
             cv::rectangle(img, cv::Rect2d(r->truth.x_px, r->truth.y_px, r->truth.w_px, r->truth.h_px),
                           r->presence ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255), 1);
             cv::imwrite((std::filesystem::path(save_dir) /
-                         fmt::format("{}_{}_{:.1f}m_{}.png", name, person.name, d, m.name))
+                         fmt::format("{}_{}_{}_{:.1f}m_{}.png", figures, name, person.name, d, m.name))
                             .string(),
                         img);
           }
