@@ -44,9 +44,10 @@ Rate presence_rate(const std::string& figures, std::size_t person, double distan
 // Real people: presence hit rates 0.26-0.83 on OTB (followd-presence-eval,
 // closing note of session 4). Measured here on main (followd-sim-detect,
 // all ten scenarios' backgrounds and people, 7 poses each): human figures
-// 0.89 at 2 m (standing/walking, feet just inside the image), 1.00 at 3, 4,
-// 6 and 8 m; block figures 0.00-0.29. The bound is the low end of real
-// people's range that the brief asks for (>= 0.5) at every distance.
+// 0.90 (target) and 0.93 (distractors) at 2 m (feet just inside the
+// image), 1.00 at 3, 4, 6 and 8 m, 0.00 at 1.5 m (feet cut off: HOG needs
+// the whole person); block figures 0.00-0.11. The bound is the low end of
+// real people's range that the brief asks for (>= 0.5) at every distance.
 TEST(PeopleDetector, finds_human_figures_at_2_to_6_m_as_it_finds_real_people) {
   for (std::size_t person : {std::size_t{0}, std::size_t{1}})  // the target and the passer-by
     for (double d : {2.0, 3.0, 4.0, 6.0}) {
