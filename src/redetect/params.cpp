@@ -37,9 +37,23 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "seconds between two presence checks: the people detector on a region around the tracked box "
            "(a lock on static background keeps a high peak; 0: off)");
     s.integer("presence_misses", l.presence_misses, {1, 1000}, "checks",
-              "presence checks in a row that find no person on the box and declare the target lost "
+              "fewest presence checks in a row that find no person on the box and declare the target lost "
               "(no_person), once a check has found the person on it since the start (the detector misses "
               "real people now and then, so span seconds)");
+    s.integer("presence_max_misses", l.presence_max_misses, {1, 10000}, "checks",
+              "most misses in a row a loss ever needs: the run needed grows as the detector's hit rate on "
+              "this target falls (presence_false_loss), up to this bound");
+    s.real("presence_false_loss", l.presence_false_loss, {1e-9, 0.5}, "1",
+           "the miss run that declares the loss is the shortest one a target still in view, found at "
+           "the hit rate observed on it (hits / checks up to the last hit, independent checks), would "
+           "give with at most this chance: n = ln(p) / ln(1 - rate), within [presence_misses, "
+           "presence_max_misses]");
+    s.real("presence_budget_ms", l.presence_budget_ms, {0.1, 1000.0}, "ms",
+           "longest one presence check's detector call may take: the region's margin shrinks (to 0.2 box "
+           "heights) to fit the expected time, and a check that does not fit even then is skipped "
+           "(neither hit nor miss)");
+    s.check(l.presence_max_misses >= l.presence_misses, "presence_max_misses",
+            "must not be below presence_misses");
     s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",
            "the presence check's region is the box grown by this many box heights on each side");
     s.real("presence_overlap", l.presence_overlap, {0.0, 1.0}, "1",

@@ -25,10 +25,14 @@ struct LossParams {
   std::int64_t warmup_frames = 10;  ///< frames after a (re)start before the levels are learnt
   // Presence check (redetect/presence_check.hpp): the people detector on the
   // tracked box, against a lock on background that the response cannot tell.
-  double presence_period_s = 0.25;    ///< seconds between two checks (0: off)
-  std::int64_t presence_misses = 24;  ///< checks in a row without a person that declare the loss (once armed)
-  double presence_margin = 0.6;       ///< the region is the box grown by this many box heights
-  double presence_overlap = 0.5;      ///< a detection is on the box when they share this of the smaller
+  double presence_period_s = 0.25;  ///< seconds between two checks (0: off)
+  std::int64_t presence_misses =
+      24;  ///< fewest checks in a row without a person that declare the loss (once armed)
+  std::int64_t presence_max_misses = 120;  ///< most misses in a row ever needed (a rarely found target)
+  double presence_false_loss = 0.001;      ///< chance of such a miss run for a target found at its hit rate
+  double presence_budget_ms = 20.0;  ///< longest one check's detector call may take (the region shrinks)
+  double presence_margin = 0.6;      ///< the region is the box grown by this many box heights
+  double presence_overlap = 0.5;     ///< a detection is on the box when they share this of the smaller
 };
 
 /// Ring of snapshots from confident frames (method.md 2.1 "memory").

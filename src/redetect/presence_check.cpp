@@ -5,7 +5,31 @@
 #include <chrono>
 #include <cmath>
 
+#include "redetect/redetector.hpp"
+
 namespace followd::redetect {
+
+namespace {
+/// The least margin: the detector's window (about 1.33 person heights tall,
+/// 0.67 wide) still fits around a person of the box's height.
+constexpr double kLeastMarginHeights = 0.2;
+
+/// Region area in box heights squared: the detector magnifies the region to
+/// the box's height, so its time per such unit is about constant.
+double area_units(const cv::Rect& roi, double h_px) noexcept {
+  return static_cast<double>(roi.area()) / std::max(1.0, h_px * h_px);
+}
+}  // namespace
+
+std::int64_t misses_needed(const LossParams& p, std::int64_t hits, std::int64_t checks_to_last_hit) noexcept {
+  if (hits <= 0 || checks_to_last_hit <= 0) return p.presence_max_misses;
+  const double rate = std::min(1.0, static_cast<double>(hits) / static_cast<double>(checks_to_last_hit));
+  if (rate >= 1.0) return p.presence_misses;
+  // (1 - rate)^n <= false_loss
+  const double n = std::ceil(std::log(p.presence_false_loss) / std::log(1.0 - rate));
+  if (!(n < static_cast<double>(p.presence_max_misses))) return p.presence_max_misses;
+  return std::max(p.presence_misses, static_cast<std::int64_t>(n));
+}
 
 PresenceCheck::PresenceCheck(const LossParams& params, Detector& detector)
     : params_(params), detector_(detector) {
@@ -15,6 +39,16 @@ PresenceCheck::PresenceCheck(const LossParams& params, Detector& detector)
 void PresenceCheck::reset() noexcept {
   restart();
   armed_ = false;
+  checks_ = hits_ = checks_to_last_hit_ = skipped_ = 0;
+}
+
+std::int64_t PresenceCheck::misses_needed() const noexcept {
+  return redetect::misses_needed(params_, hits_, checks_to_last_hit_);
+}
+
+double PresenceCheck::hit_rate() const noexcept {
+  return checks_to_last_hit_ > 0 ? static_cast<double>(hits_) / static_cast<double>(checks_to_last_hit_)
+                                 : 0.0;
 }
 
 void PresenceCheck::restart() noexcept {
@@ -22,11 +56,11 @@ void PresenceCheck::restart() noexcept {
   started_ = false;
 }
 
-cv::Rect PresenceCheck::region(const core::Box& box, cv::Size frame) const noexcept {
-  // HOG's window holds the person with a margin (about 1.25x its height), so
+cv::Rect PresenceCheck::region(const core::Box& box, cv::Size frame, double margin_heights) const noexcept {
+  // HOG's window holds the person with a margin (about 1.33x its height), so
   // the region must reach beyond the box for a person of the box's size to
   // fit a window at all.
-  const double m = params_.presence_margin * box.h_px;
+  const double m = (margin_heights < 0.0 ? params_.presence_margin : margin_heights) * box.h_px;
   const cv::Rect grown(
       cv::Point(static_cast<int>(std::floor(box.x_px - m)), static_cast<int>(std::floor(box.y_px - m))),
       cv::Point(static_cast<int>(std::ceil(box.right_px() + m)),
@@ -46,6 +80,21 @@ bool PresenceCheck::covers(const core::Box& box, const std::vector<Detection>& p
   return false;
 }
 
+double PresenceCheck::expected_ms(const cv::Rect& roi, double h_px) const {
+  if (cost_model_ != nullptr) return cost_model_->detect_ms({roi, h_px});
+  return (ms_per_unit_ + 2.0 * ms_per_unit_dev_) * area_units(roi, h_px);
+}
+
+cv::Rect PresenceCheck::budgeted_region(const core::Box& box, cv::Size frame) const {
+  // Shrink the margin until the expected time fits; unknown (the first
+  // check without a cost model) is taken as fitting, and measured.
+  for (double m = params_.presence_margin;; m = std::max(kLeastMarginHeights, 0.8 * m)) {
+    const cv::Rect r = region(box, frame, m);
+    if (expected_ms(r, box.h_px) <= params_.presence_budget_ms) return r;
+    if (m <= kLeastMarginHeights) return {};
+  }
+}
+
 PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box, double now_s) {
   PresenceVerdict v;
   if (!started_) {
@@ -57,14 +106,39 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
   // by seconds) does not make up for the checks it skipped.
   next_check_s_ += params_.presence_period_s;
   if (next_check_s_ <= now_s) next_check_s_ = now_s + params_.presence_period_s;
+  const cv::Rect roi = budgeted_region(box, frame.size());
+  if (roi.empty()) {
+    ++skipped_;
+    v.skipped = true;
+    // A measured figure can be one slow call's (the machine was busy):
+    // lower it a little on each skip so a later check is tried and measured.
+    ms_per_unit_ *= 0.8;
+    ms_per_unit_dev_ *= 0.8;
+    return v;
+  }
   const auto t0 = std::chrono::steady_clock::now();
-  detector_.detect(frame, {region(box, frame.size()), box.h_px}, found_);
+  detector_.detect(frame, {roi, box.h_px}, found_);
   last_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (cost_model_ == nullptr) {
+    const double per_unit = last_ms_ / std::max(1e-9, area_units(roi, box.h_px));
+    if (ms_per_unit_ <= 0.0) {
+      ms_per_unit_ = per_unit;
+    } else {
+      constexpr double kRate = 0.2;
+      ms_per_unit_dev_ += kRate * (std::abs(per_unit - ms_per_unit_) - ms_per_unit_dev_);
+      ms_per_unit_ += kRate * (per_unit - ms_per_unit_);
+    }
+  }
   v.checked = true;
   v.person = covers(box, found_);
+  ++checks_;
+  if (v.person) {
+    ++hits_;
+    checks_to_last_hit_ = checks_;
+  }
   armed_ = armed_ || v.person;
   misses_ = v.person ? 0 : misses_ + 1;
-  v.absent = armed_ && misses_ >= params_.presence_misses;
+  v.absent = armed_ && misses_ >= misses_needed();
   return v;
 }
 

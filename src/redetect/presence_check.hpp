@@ -8,10 +8,17 @@
 // around the box (the box grown by `presence_margin` box heights, the person
 // expected at the box's height, so small people are magnified); a detection
 // covering the box (or covered by it) by `presence_overlap` of the smaller of
-// the two is a hit. `presence_misses` checks in a row without a hit declare
-// the target absent. The detector misses real people (pose, partial view,
-// size), so a single miss says little; the run of misses spanning seconds is
-// what is trusted, and a hit ends the run. The check is armed by its first
+// the two is a hit. A run of checks without a hit declares the target
+// absent. The detector misses real people (pose, partial view, size), so a
+// single miss says little; the run of misses spanning seconds is what is
+// trusted, and a hit ends the run. How long a run must be depends on how
+// often the detector has been finding this target: at the hit rate r
+// observed on it (hits / checks up to the last hit), a target still in view
+// gives n misses in a row with chance (1 - r)^n, so n is the shortest run
+// with that chance under `presence_false_loss`, at least `presence_misses`
+// and at most `presence_max_misses` (the simulator's quick scenario: a
+// figure found in a few checks of a hundred was declared absent three times
+// in full view with a fixed 24). The check is armed by its first
 // hit on a target: a target the detector has never once found on its box (a
 // head, a crouching surfer, a figure it cannot see at all such as the
 // simulator's) gives no evidence that the detector could see it, so its
@@ -24,7 +31,12 @@
 //     if (presence.update(frame, box, now_s).absent) -> lost, LossCause::kNoPerson
 //
 // Real-time: frames without a check cost nothing; a check is one detector
-// pass on the region (the HOG pyramid allocates inside OpenCV).
+// pass on the region (the HOG pyramid allocates inside OpenCV), bounded by
+// `presence_budget_ms`: the region's margin shrinks until the expected time
+// fits (expected: the cost model's figure when one is set, else the measured
+// time per region area in box heights squared, which the detector's
+// magnification to the box's height keeps about constant); a check that
+// cannot fit is skipped.
 #include <cstdint>
 #include <vector>
 
@@ -35,12 +47,22 @@
 #include "redetect/params.hpp"
 
 namespace followd::redetect {
+class PassCostModel;
+}
+
+namespace followd::redetect {
 
 struct PresenceVerdict {
   bool checked = false;  ///< the detector ran on this frame
   bool person = false;   ///< it found a person on the box (only when checked)
-  bool absent = false;   ///< armed, and `presence_misses` checks in a row found nobody
+  bool absent = false;   ///< armed, and misses_needed() checks in a row found nobody
+  bool skipped = false;  ///< a check was due but did not fit the budget
 };
+
+/// The miss run that declares a target absent after `hits` hits in the
+/// `checks_to_last_hit` checks up to the last one (see the top).
+[[nodiscard]] std::int64_t misses_needed(const LossParams& params, std::int64_t hits,
+                                         std::int64_t checks_to_last_hit) noexcept;
 
 class PresenceCheck {
  public:
@@ -59,11 +81,25 @@ class PresenceCheck {
   [[nodiscard]] bool armed() const noexcept { return armed_; }
   /// Checks in a row without a person (0 after a hit).
   [[nodiscard]] std::int64_t misses() const noexcept { return misses_; }
+  /// The miss run that would declare the target absent now.
+  [[nodiscard]] std::int64_t misses_needed() const noexcept;
+  /// Hit rate observed on this target: hits / checks up to the last hit (0 before one).
+  [[nodiscard]] double hit_rate() const noexcept;
+  /// Checks skipped because they did not fit the budget, since reset().
+  [[nodiscard]] std::int64_t skipped() const noexcept { return skipped_; }
+  /// Charges the detector call by `model` instead of the clock (nullptr:
+  /// the clock); the model must outlive the check.
+  void set_cost_model(const PassCostModel* model) noexcept { cost_model_ = model; }
   /// Wall time of the last check in ms.
   [[nodiscard]] double last_check_ms() const noexcept { return last_ms_; }
 
-  /// Where the detector looks for the person on `box`, clipped to `frame`.
-  [[nodiscard]] cv::Rect region(const core::Box& box, cv::Size frame) const noexcept;
+  /// Where the detector looks for the person on `box`, clipped to `frame`:
+  /// the box grown by `margin_heights` (default `presence_margin`).
+  [[nodiscard]] cv::Rect region(const core::Box& box, cv::Size frame,
+                                double margin_heights = -1.0) const noexcept;
+  /// The region of a check now, its margin fitted to the budget; empty when
+  /// even the least margin would not fit.
+  [[nodiscard]] cv::Rect budgeted_region(const core::Box& box, cv::Size frame) const;
   /// Whether one of `people` is the person on `box`.
   [[nodiscard]] bool covers(const core::Box& box, const std::vector<Detection>& people) const noexcept;
 
@@ -72,10 +108,22 @@ class PresenceCheck {
   Detector& detector_;
   std::vector<Detection> found_;
   bool started_ = false;  ///< a frame was seen since reset()/restart()
+  /// Expected ms of a detector call on `roi` for a box `h_px` tall (0: unknown).
+  [[nodiscard]] double expected_ms(const cv::Rect& roi, double h_px) const;
+
   bool armed_ = false;
   double next_check_s_ = 0.0;
   std::int64_t misses_ = 0;
+  std::int64_t checks_ = 0;              ///< since reset()
+  std::int64_t hits_ = 0;                ///< since reset()
+  std::int64_t checks_to_last_hit_ = 0;  ///< checks_ at the last hit
+  std::int64_t skipped_ = 0;
   double last_ms_ = 0.0;
+  const PassCostModel* cost_model_ = nullptr;
+  /// Running mean and mean deviation of the measured ms per unit of region
+  /// area (box heights squared).
+  double ms_per_unit_ = 0.0;
+  double ms_per_unit_dev_ = 0.0;
 };
 
 }  // namespace followd::redetect

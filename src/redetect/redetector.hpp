@@ -134,7 +134,10 @@ class Redetector {
 
   /// Plans passes with `model`'s costs instead of the wall clock (nullptr:
   /// the clock). The model must outlive the re-detector.
-  void set_cost_model(const PassCostModel* model) noexcept { cost_model_ = model; }
+  void set_cost_model(const PassCostModel* model) noexcept {
+    cost_model_ = model;
+    presence_.set_cost_model(model);
+  }
   /// Rules 1 and 3 for a candidate at `c` on `frame` now (no state changes;
   /// for diagnostics and tests). Meaningful only while lost().
   [[nodiscard]] Assessment assess(const cv::Mat& frame, core::Point2 c, double seconds_lost,

@@ -45,19 +45,26 @@ bool check(rd::PresenceCheck& presence, rd::Detector& detector, const cv::Mat& f
   return presence.covers(box, found);
 }
 
-/// Loss events when a check runs every `step` frames and `misses` misses in a
-/// row after a first hit declare the loss (the run restarts after one),
-/// averaged over the phases of the period.
-double loss_events(const std::vector<bool>& hit, int step, int misses) {
+/// Loss events when a check runs every `step` frames and, after a first hit,
+/// the miss run PresenceCheck needs at the hit rate seen so far (at least
+/// `params.presence_misses`, redetect::misses_needed) declares the loss (the
+/// run restarts after one), averaged over the phases of the period.
+double loss_events(const std::vector<bool>& hit, int step, const rd::LossParams& params) {
   double total = 0.0;
   for (int phase = 0; phase < step; ++phase) {
-    int run = 0;
-    bool armed = false;  // as PresenceCheck: only after a first hit
+    std::int64_t run = 0;
+    std::int64_t checks = 0;
+    std::int64_t hits = 0;
+    std::int64_t checks_to_last_hit = 0;
     for (std::size_t f = static_cast<std::size_t>(phase); f < hit.size();
          f += static_cast<std::size_t>(step)) {
-      armed = armed || hit[f];
+      ++checks;
+      if (hit[f]) {
+        ++hits;
+        checks_to_last_hit = checks;
+      }
       run = hit[f] ? 0 : run + 1;
-      if (armed && run >= misses) {
+      if (hits > 0 && run >= rd::misses_needed(params, hits, checks_to_last_hit)) {
         total += 1.0;
         run = 0;
       }
@@ -115,7 +122,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-s", max_s, "--sim: simulated seconds at most");
   app.add_option("--save", save, "--sim: write the first frame here (PNG)");
   app.add_option("--period", params.loss.presence_period_s, "seconds between checks");
-  app.add_option("--misses", params.loss.presence_misses, "misses in a row that declare the loss");
+  app.add_option("--misses", params.loss.presence_misses, "fewest misses in a row that declare the loss");
+  app.add_option("--max-misses", params.loss.presence_max_misses, "most misses a loss ever needs");
+  app.add_option("--false-loss", params.loss.presence_false_loss,
+                 "chance of the miss run for a target at its hit rate");
   app.add_option("--margin", params.loss.presence_margin, "region margin, box heights");
   app.add_option("--overlap", params.loss.presence_overlap, "overlap of the smaller box for a hit");
   app.add_option("--fps", fps, "frame rate of the sequences");
@@ -130,8 +140,10 @@ int main(int argc, char** argv) {
   const int misses = static_cast<int>(params.loss.presence_misses);
   nlohmann::json out;
   fmt::print(
-      "check every {} frames ({:.2f} s at {} fps), loss after {} misses; margin {} heights, overlap {}\n",
-      step, step / fps, fps, misses, params.loss.presence_margin, params.loss.presence_overlap);
+      "check every {} frames ({:.2f} s at {} fps), loss after {}-{} misses by the hit rate (false-loss "
+      "chance {}); margin {} heights, overlap {}\n",
+      step, step / fps, fps, misses, params.loss.presence_max_misses, params.loss.presence_false_loss,
+      params.loss.presence_margin, params.loss.presence_overlap);
   fmt::print("{:<18} {:>6} {:>9} {:>13} {:>11} {:>10} {:>11} {:>8} {:>8}\n", "sequence", "frames", "person",
              "longest miss", "background", "bg frames", "false loss", "ms p50", "ms p95");
   double events_all = 0.0;
@@ -173,7 +185,7 @@ int main(int argc, char** argv) {
     hits_all.push_back(hit);
     const double person_rate =
         static_cast<double>(std::count(hit.begin(), hit.end(), true)) / static_cast<double>(hit.size());
-    const double events = loss_events(hit, step, misses);
+    const double events = loss_events(hit, step, params.loss);
     const double minutes = static_cast<double>(hit.size()) / fps / 60.0;
     events_all += events;
     minutes_all += minutes;
@@ -197,17 +209,21 @@ int main(int argc, char** argv) {
   // absence (misses in a row x period) that declares the loss.
   const std::vector<double> periods{0.1, 0.25, 0.5, 1.0};
   const std::vector<double> absences{2.0, 3.0, 4.0, 6.0, 8.0, 10.0};
-  fmt::print("false losses on all sequences by period (rows) and absence = misses x period (columns):\n{:>8}",
-             "");
+  fmt::print(
+      "false losses on all sequences by period (rows) and least absence = presence_misses x period "
+      "(columns):\n{:>8}",
+      "");
   for (const double a : absences) fmt::print(" {:>5.0f} s", a);
   fmt::print("\n");
   for (const double p : periods) {
     const int s = std::max(1, static_cast<int>(std::lround(p * fps)));
     fmt::print("{:>6.2f} s", p);
     for (const double a : absences) {
-      const int k = std::max(1, static_cast<int>(std::lround(a / p)));
+      rd::LossParams grid = params.loss;
+      grid.presence_misses = std::max(1L, std::lround(a / p));
+      grid.presence_max_misses = std::max(grid.presence_misses, grid.presence_max_misses);
       double e = 0.0;
-      for (const auto& h : hits_all) e += loss_events(h, s, k);
+      for (const auto& h : hits_all) e += loss_events(h, s, grid);
       fmt::print(" {:>7.2f}", e);
       out["grid"][fmt::format("{:.2f}", p)][fmt::format("{:.0f}", a)] = e;
     }

@@ -4,6 +4,7 @@
 // once the person was seen, a tracked person is not, a target the detector
 // never sees is never judged; on scripted detections and on OTB frames with
 // OpenCV's HOG.
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -32,11 +33,16 @@ class ScriptedDetector final : public Detector {
  public:
   std::vector<Detection> people;
   int first_calls_person = 0;
+  std::vector<int> person_on_calls;  ///< and on these calls (0-based)
   int calls = 0;
   SearchRegion last{};
   void detect(const cv::Mat&, const SearchRegion& region, std::vector<Detection>& out) override {
     last = region;
-    out = calls++ < first_calls_person ? std::vector<Detection>{{kBox, 1.0}} : people;
+    const bool person =
+        calls < first_calls_person ||
+        std::find(person_on_calls.begin(), person_on_calls.end(), calls) != person_on_calls.end();
+    ++calls;
+    out = person ? std::vector<Detection>{{kBox, 1.0}} : people;
   }
 };
 
@@ -104,6 +110,7 @@ TEST(PresenceCheck, restart_on_the_same_target_keeps_the_arming_reset_forgets_it
 TEST(PresenceCheck, a_person_found_ends_the_miss_run) {
   LossParams p;
   p.presence_misses = 4;
+  p.presence_max_misses = 4;  // 4 whatever the hit rate
   ScriptedDetector detector;
   PresenceCheck presence(p, detector);
   const auto checks = [&](int n, int& f) {
@@ -142,6 +149,69 @@ TEST(PresenceCheck, looks_around_the_box_at_its_height_and_never_when_off) {
   PresenceCheck off(p, unused);
   for (int f = 0; f < 600; ++f) EXPECT_FALSE(off.update(kFrame, kBox, at(f)).absent);
   EXPECT_EQ(unused.calls, 0);
+}
+
+TEST(PresenceCheck, miss_run_needed_grows_as_the_hit_rate_falls_within_its_bounds) {
+  // n = ceil(ln 0.001 / ln(1 - rate)) within [24, 120] (defaults).
+  const LossParams p;
+  EXPECT_EQ(misses_needed(p, 5, 5), 24);     // rate 1
+  EXPECT_EQ(misses_needed(p, 5, 10), 24);    // rate 0.5: 9.97 -> 10, under the floor
+  EXPECT_EQ(misses_needed(p, 1, 10), 66);    // rate 0.1: 65.6 -> 66
+  EXPECT_EQ(misses_needed(p, 1, 100), 120);  // rate 0.01: 687, bounded
+  EXPECT_EQ(misses_needed(p, 0, 0), 120);    // never found: the bound (unarmed anyway)
+}
+
+TEST(PresenceCheck, target_found_once_in_30_checks_is_not_absent_after_24_misses_but_after_the_bound) {
+  // The simulator's quick scenario: the figure found rarely, then missed
+  // for longer than 24 checks in full view. One hit, on check 30 (call 29):
+  // rate 1/30, needs ln 0.001 / ln(29/30) = 204 misses, bounded to 120. The
+  // 120th miss is check 150 at 37.5 s: frame 1125 at 30 fps. (A fixed 24
+  // declared it at check 54, 13.5 s, frame 405.)
+  ScriptedDetector detector;
+  detector.person_on_calls = {29};
+  PresenceCheck presence(LossParams{}, detector);
+  int absent_at = -1;
+  for (int f = 0; f <= 1500 && absent_at < 0; ++f) {
+    if (presence.update(kFrame, kBox, at(f)).absent) absent_at = f;
+  }
+  EXPECT_DOUBLE_EQ(presence.hit_rate(), 1.0 / 30.0);
+  EXPECT_EQ(absent_at, 1125);
+  EXPECT_EQ(detector.calls, 150);
+}
+
+/// Charges 1 ms per thousand region pixels for a detector call.
+class PixelCost final : public PassCostModel {
+ public:
+  [[nodiscard]] double probe_ms() const override { return 0.0; }
+  [[nodiscard]] double detect_ms(const SearchRegion& r) const override { return 1e-3 * r.roi.area(); }
+};
+
+TEST(PresenceCheck, region_shrinks_to_fit_the_budget_and_a_check_that_cannot_fit_is_skipped) {
+  // kBox 40 x 100 at (100, 60) in 320 x 240. Margins tried: 0.6 (region
+  // 160 x 220 = 35.2 ms), 0.48 (136 x 196 = 26.7 ms), 0.384 (x 61.6..178.4
+  // -> 61..179, y 21.6..198.4 -> 21..199: 118 x 178 = 21.0 ms): the first
+  // that fits 25 ms. The least margin 0.2 (80 x 140 = 11.2 ms) does not fit 10 ms.
+  const PixelCost cost;
+  LossParams p;
+  p.presence_budget_ms = 25.0;
+  ScriptedDetector detector;
+  PresenceCheck presence(p, detector);
+  presence.set_cost_model(&cost);
+  for (int f = 0; f < 30; ++f) (void)presence.update(kFrame, kBox, at(f));
+  EXPECT_EQ(detector.calls, 3);
+  EXPECT_EQ(detector.last.roi, cv::Rect(61, 21, 118, 178));
+
+  p.presence_budget_ms = 10.0;
+  ScriptedDetector unused;
+  unused.first_calls_person = 1000;
+  PresenceCheck slow(p, unused);
+  slow.set_cost_model(&cost);
+  int skipped = 0;
+  for (int f = 0; f < 30; ++f) skipped += slow.update(kFrame, kBox, at(f)).skipped ? 1 : 0;
+  EXPECT_EQ(unused.calls, 0);
+  EXPECT_EQ(skipped, 3);
+  EXPECT_EQ(slow.skipped(), 3);
+  EXPECT_FALSE(slow.armed());
 }
 
 TEST(PresenceCheck, person_in_a_loose_box_or_a_box_on_the_head_counts_but_a_neighbour_does_not) {
@@ -288,7 +358,11 @@ std::string data_dir(const char* name) { return std::string(FOLLOWD_DATA_DIR) + 
 template <typename BoxOf>
 int absent_frame(const eval::Sequence& seq, BoxOf box_of, int& armed_at) {
   HogPeopleDetector hog(DetectorParams{}, RuleParams{}.max_size_ratio);
-  PresenceCheck presence(LossParams{}, hog);
+  // The budget on the wall clock would make what is checked depend on the
+  // machine's load (the budget itself: tests above, on a cost model).
+  LossParams p;
+  p.presence_budget_ms = 1e3;
+  PresenceCheck presence(p, hog);
   armed_at = -1;
   for (std::size_t f = 0; f < seq.frames.size(); ++f) {
     const bool absent = presence.update(seq.frames[f], box_of(f), at(static_cast<int>(f))).absent;
