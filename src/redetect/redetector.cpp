@@ -291,7 +291,7 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   }
   // The peaks at `rel` x their levels; the PSRs too, or (psr_floor) at the
   // loss detector's weak-frame floor: the PSR of a target found again after
-  // a while falls further below the tracked level than its peak (about 0.45
+  // a while falls further below the tracked level than its peak (about 0.48
   // of it against 0.65 in followd-eval --long-term), a sharp peak is not what
   // identifies it.
   const auto response_holds = [&](double rel, bool psr_floor) {
