@@ -31,6 +31,8 @@ class RedetectorPorts final : public guider::LossJudge, public guider::Reacquire
     const redetect::LossVerdict v = rd_.on_tracking(image, r, core::to_seconds(stamp.time_since_epoch()));
     return v.lost ? redetect::to_string(v.cause) : nullptr;
   }
+  std::optional<core::Box> rescale_request() override { return rd_.take_rescale(); }
+  void rescaled(const core::Box& box) override { rd_.rescaled(box); }
   std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px) override {
     return rd_.search(image, seconds_lost, ego_px);
   }

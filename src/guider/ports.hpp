@@ -36,6 +36,11 @@ class LossJudge {
   /// Every tracked frame (`stamp`: its capture time): nullptr while the
   /// target is held, else a static reason text.
   virtual const char* judge(const cv::Mat& image, const track::TrackResult& r, core::Timestamp stamp) = 0;
+  /// After a judge() that held the target: a box the tracker should
+  /// continue from (the person measured at another size), once.
+  [[nodiscard]] virtual std::optional<core::Box> rescale_request() { return std::nullopt; }
+  /// The tracker now tracks `box` (after a rescale_request()).
+  virtual void rescaled(const core::Box& /*box*/) {}
 };
 
 /// Finds the same target again after a loss (method.md 2.2-2.3).

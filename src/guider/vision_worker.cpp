@@ -195,11 +195,20 @@ void VisionWorker::acquire_step(const hal::Frame& frame) {
 }
 
 void VisionWorker::follow_step(const hal::Frame& frame) {
-  const track::TrackResult r = parts_.tracker.update(frame.image);
+  track::TrackResult r = parts_.tracker.update(frame.image);
   const cv::Size size = frame.image.size();
   const char* lost_reason = nullptr;
   if (parts_.loss != nullptr) {
     lost_reason = parts_.loss->judge(frame.image, r, frame.stamp);
+    // Scale re-anchor: the loss judge's people detector measured the person
+    // at another size than the tracker's box, consistently.
+    if (lost_reason == nullptr) {
+      if (const auto resized = parts_.loss->rescale_request();
+          resized && parts_.tracker.rescale(frame.image, *resized)) {
+        parts_.loss->rescaled(*resized);
+        r.box = *resized;
+      }
+    }
   } else if (r.lost) {
     lost_reason = "tracker reports the target lost";
   } else if (!r.box.valid()) {

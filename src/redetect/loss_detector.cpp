@@ -48,6 +48,12 @@ void LossDetector::restart() noexcept {
   has_previous_ = false;
 }
 
+void LossDetector::rebase(const core::Box& box) noexcept {
+  reset();
+  previous_ = box;
+  has_previous_ = true;
+}
+
 LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_size) noexcept {
   LossVerdict v;
   const auto lose = [&](LossCause c) {

@@ -50,6 +50,12 @@ class LossDetector {
   /// Tracking resumes on the same target (after re-detection): the run and
   /// the jump history restart, the learnt levels are kept.
   void restart() noexcept;
+  /// The tracker's box was resized to `box` on purpose (scale re-anchor):
+  /// the next frame is compared with it, not with the old size, and the
+  /// levels are learnt again (the filter answers lower until it has re-learnt
+  /// the person at the new size: in the simulator's square scenario the old
+  /// levels declared 5 weak_response losses right after re-anchors).
+  void rebase(const core::Box& box) noexcept;
   [[nodiscard]] double peak_level() const noexcept { return peak_level_; }
   [[nodiscard]] double psr_level() const noexcept { return psr_level_; }
   /// Judges one tracker result on a frame of `frame_size`.

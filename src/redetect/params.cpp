@@ -52,6 +52,15 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "longest one presence check's detector call may take: the region's margin shrinks (to 0.2 box "
            "heights) to fit the expected time, and a check that does not fit even then is skipped "
            "(neither hit nor miss)");
+    s.integer("anchor_hits", l.anchor_hits, {0, 100}, "checks",
+              "scale re-anchor: this many presence hits in a row that give the person another height than "
+              "the box's (anchor_margin), agreeing with each other (anchor_agree), resize the tracked box "
+              "to that height around its centre (the tracker's scale filter barely moves on plain-coloured "
+              "people, so its box stops following a receding one; 0: off)");
+    s.real("anchor_margin", l.anchor_margin, {0.0, 1.0}, "1",
+           "a hit gives another height when |detected height / box height - 1| exceeds this");
+    s.real("anchor_agree", l.anchor_agree, {0.0, 1.0}, "1",
+           "the hits of a run agree when each ratio is within this fraction of the run's mean");
     s.check(l.presence_max_misses >= l.presence_misses, "presence_max_misses",
             "must not be below presence_misses");
     s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",

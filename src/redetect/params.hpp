@@ -31,8 +31,13 @@ struct LossParams {
   std::int64_t presence_max_misses = 120;  ///< most misses in a row ever needed (a rarely found target)
   double presence_false_loss = 0.001;      ///< chance of such a miss run for a target found at its hit rate
   double presence_budget_ms = 20.0;  ///< longest one check's detector call may take (the region shrinks)
-  double presence_margin = 0.6;      ///< the region is the box grown by this many box heights
-  double presence_overlap = 0.5;     ///< a detection is on the box when they share this of the smaller
+  // Scale re-anchor: the tracker's scale filter barely moves on plain-coloured
+  // people (measured), so its box stops following a receding person.
+  std::int64_t anchor_hits = 3;   ///< hits in a row agreeing on another height that resize the box (0: off)
+  double anchor_margin = 0.2;     ///< |detected / box height - 1| beyond this is another height
+  double anchor_agree = 0.1;      ///< the run's ratios within this fraction of their mean agree
+  double presence_margin = 0.6;   ///< the region is the box grown by this many box heights
+  double presence_overlap = 0.5;  ///< a detection is on the box when they share this of the smaller
 };
 
 /// Ring of snapshots from confident frames (method.md 2.1 "memory").

@@ -54,6 +54,8 @@ double PresenceCheck::hit_rate() const noexcept {
 void PresenceCheck::restart() noexcept {
   misses_ = 0;
   started_ = false;
+  anchor_run_ = 0;
+  anchor_sum_ = 0.0;
 }
 
 cv::Rect PresenceCheck::region(const core::Box& box, cv::Size frame, double margin_heights) const noexcept {
@@ -68,16 +70,49 @@ cv::Rect PresenceCheck::region(const core::Box& box, cv::Size frame, double marg
   return grown & cv::Rect(0, 0, frame.width, frame.height);
 }
 
-bool PresenceCheck::covers(const core::Box& box, const std::vector<Detection>& people) const noexcept {
+const Detection* PresenceCheck::person_on(const core::Box& box,
+                                          const std::vector<Detection>& people) const noexcept {
+  const Detection* best = nullptr;
+  double best_share = 0.0;
   for (const auto& d : people) {
     const core::Box overlap = core::intersection(box, d.box);
     if (!overlap.valid()) continue;
     // Of the smaller box: a tight person inside a loose track box counts, and
     // so does a track box on a part of the person (head, torso).
-    const double smaller = std::min(box.area_px2(), d.box.area_px2());
-    if (overlap.area_px2() >= params_.presence_overlap * smaller) return true;
+    const double share = overlap.area_px2() / std::min(box.area_px2(), d.box.area_px2());
+    if (share >= params_.presence_overlap && share > best_share) {
+      best = &d;
+      best_share = share;
+    }
   }
-  return false;
+  return best;
+}
+
+bool PresenceCheck::covers(const core::Box& box, const std::vector<Detection>& people) const noexcept {
+  return person_on(box, people) != nullptr;
+}
+
+double PresenceCheck::anchor_on_hit(double ratio) noexcept {
+  if (params_.anchor_hits <= 0) return 0.0;
+  const bool other_height = std::abs(ratio - 1.0) > params_.anchor_margin;
+  const double mean = anchor_run_ > 0 ? anchor_sum_ / static_cast<double>(anchor_run_) : ratio;
+  const bool agrees = std::abs(ratio - mean) <= params_.anchor_agree * mean;
+  if (!other_height) {
+    anchor_run_ = 0;
+    anchor_sum_ = 0.0;
+    return 0.0;
+  }
+  if (!agrees) {  // a new run starts with this hit
+    anchor_run_ = 0;
+    anchor_sum_ = 0.0;
+  }
+  ++anchor_run_;
+  anchor_sum_ += ratio;
+  if (anchor_run_ < params_.anchor_hits) return 0.0;
+  const double anchor = anchor_sum_ / static_cast<double>(anchor_run_);
+  anchor_run_ = 0;
+  anchor_sum_ = 0.0;
+  return anchor;
 }
 
 double PresenceCheck::expected_ms(const cv::Rect& roi, double h_px) const {
@@ -130,11 +165,14 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     }
   }
   v.checked = true;
-  v.person = covers(box, found_);
+  const Detection* person = person_on(box, found_);
+  v.person = person != nullptr;
   ++checks_;
-  if (v.person) {
+  if (person != nullptr) {
     ++hits_;
     checks_to_last_hit_ = checks_;
+    v.person_h_px = person->box.h_px;
+    v.anchor_h_px = anchor_on_hit(person->box.h_px / box.h_px) * box.h_px;
   }
   armed_ = armed_ || v.person;
   misses_ = v.person ? 0 : misses_ + 1;

@@ -53,10 +53,15 @@ class PassCostModel;
 namespace followd::redetect {
 
 struct PresenceVerdict {
-  bool checked = false;  ///< the detector ran on this frame
-  bool person = false;   ///< it found a person on the box (only when checked)
-  bool absent = false;   ///< armed, and misses_needed() checks in a row found nobody
-  bool skipped = false;  ///< a check was due but did not fit the budget
+  bool checked = false;      ///< the detector ran on this frame
+  bool person = false;       ///< it found a person on the box (only when checked)
+  bool absent = false;       ///< armed, and misses_needed() checks in a row found nobody
+  bool skipped = false;      ///< a check was due but did not fit the budget
+  double person_h_px = 0.0;  ///< height of the detection that is the person (when person)
+  /// Set when `anchor_hits` hits in a row gave the person a height agreeing
+  /// with each other and beyond `anchor_margin` of the box's: the height the
+  /// box should have (the run's mean ratio times this box's height).
+  double anchor_h_px = 0.0;
 };
 
 /// The miss run that declares a target absent after `hits` hits in the
@@ -102,6 +107,10 @@ class PresenceCheck {
   [[nodiscard]] cv::Rect budgeted_region(const core::Box& box, cv::Size frame) const;
   /// Whether one of `people` is the person on `box`.
   [[nodiscard]] bool covers(const core::Box& box, const std::vector<Detection>& people) const noexcept;
+  /// The one of `people` that is the person on `box` (the largest overlap
+  /// as a fraction of the smaller box), or nullptr.
+  [[nodiscard]] const Detection* person_on(const core::Box& box,
+                                           const std::vector<Detection>& people) const noexcept;
 
  private:
   LossParams params_;
@@ -110,6 +119,9 @@ class PresenceCheck {
   bool started_ = false;  ///< a frame was seen since reset()/restart()
   /// Expected ms of a detector call on `roi` for a box `h_px` tall (0: unknown).
   [[nodiscard]] double expected_ms(const cv::Rect& roi, double h_px) const;
+  /// The scale re-anchor's run on a hit with this height ratio (detected /
+  /// box); the anchor ratio when the run completes, else 0.
+  double anchor_on_hit(double ratio) noexcept;
 
   bool armed_ = false;
   double next_check_s_ = 0.0;
@@ -124,6 +136,8 @@ class PresenceCheck {
   /// area (box heights squared).
   double ms_per_unit_ = 0.0;
   double ms_per_unit_dev_ = 0.0;
+  std::int64_t anchor_run_ = 0;  ///< hits in a row agreeing on another height
+  double anchor_sum_ = 0.0;      ///< sum of their ratios
 };
 
 }  // namespace followd::redetect

@@ -44,6 +44,7 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   memory_peak_ = memory_psr_ = 0.0;
   person_peak_level_ = person_psr_level_ = 0.0;
   require_person_ = false;
+  rescale_.reset();
   // The initial box is the user's (or the detector's) choice: trusted.
   memory_.observe(frame, box, true);
 }
@@ -90,7 +91,26 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
     person_peak_level_ = loss_.peak_level();
     person_psr_level_ = loss_.psr_level();
   }
+  // The detector has seen the person at another height for several checks:
+  // the box's size, not the person, is wrong (scale re-anchor).
+  if (p.anchor_h_px > 0.0) {
+    const double f = p.anchor_h_px / box.h_px;
+    rescale_ = core::Box::from_center(box.center(), f * box.w_px, p.anchor_h_px);
+  }
   return p.absent;
+}
+
+std::optional<core::Box> Redetector::take_rescale() noexcept {
+  std::optional<core::Box> r;
+  if (!lost_) r = rescale_;
+  rescale_.reset();
+  return r;
+}
+
+void Redetector::rescaled(const core::Box& box) noexcept {
+  // The next box is at the new size: no scale jump, and the side judged from it.
+  loss_.rebase(box);
+  last_box_ = box;
 }
 
 void Redetector::after_loss(LossCause cause) {

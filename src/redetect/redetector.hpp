@@ -125,6 +125,13 @@ class Redetector {
   /// on the box, presence_check.hpp) runs too, without it only the response.
   LossVerdict on_tracking(const cv::Mat& frame, const track::TrackResult& result,
                           std::optional<double> now_s = std::nullopt);
+  /// Scale re-anchor (presence_check.hpp): after on_tracking, the box the
+  /// tracker should continue from when the people detector has consistently
+  /// found the person at another height than the box's (the box's centre,
+  /// the detector's height, the aspect kept); once, then nullopt.
+  [[nodiscard]] std::optional<core::Box> take_rescale() noexcept;
+  /// The tracker was resized to `box` (continues the loss judgement from it).
+  void rescaled(const core::Box& box) noexcept;
   /// Declares the target lost now (e.g. the guider's own decision).
   void declare_lost(cv::Size frame_size);
   /// One detection pass while lost. `seconds_lost` since the loss; `ego_px`:
@@ -216,15 +223,16 @@ class Redetector {
 
   bool lost_ = false;
   core::Side side_ = core::Side::kUnknown;
-  core::Box last_box_{};            ///< last box of a non-lost frame
-  core::Box memory_box_{};          ///< target size at the frozen snapshot
-  double velocity_x_px_ = 0.0;      ///< smoothed horizontal image velocity, px/frame
-  double memory_peak_ = 0.0;        ///< the loss detector's peak level at the loss (rule 3 reference)
-  double memory_psr_ = 0.0;         ///< and its PSR level
-  double person_peak_level_ = 0.0;  ///< the loss detector's peak level at the last presence hit
-  double person_psr_level_ = 0.0;   ///< and its PSR level
-  bool require_person_ = false;     ///< lost by no_person: adopt only what the detector confirms
-  std::vector<cv::Rect> strips_;    ///< detection regions still to scan this round
+  core::Box last_box_{};              ///< last box of a non-lost frame
+  core::Box memory_box_{};            ///< target size at the frozen snapshot
+  double velocity_x_px_ = 0.0;        ///< smoothed horizontal image velocity, px/frame
+  double memory_peak_ = 0.0;          ///< the loss detector's peak level at the loss (rule 3 reference)
+  double memory_psr_ = 0.0;           ///< and its PSR level
+  double person_peak_level_ = 0.0;    ///< the loss detector's peak level at the last presence hit
+  double person_psr_level_ = 0.0;     ///< and its PSR level
+  bool require_person_ = false;       ///< lost by no_person: adopt only what the detector confirms
+  std::optional<core::Box> rescale_;  ///< scale re-anchor not yet taken
+  std::vector<cv::Rect> strips_;      ///< detection regions still to scan this round
   std::size_t next_strip_ = 0;
   std::vector<double> probe_x_;  ///< probe row (x, nearest the predicted centre first) still to probe
   std::size_t next_probe_ = 0;

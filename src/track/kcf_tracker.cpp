@@ -418,6 +418,21 @@ KcfTracker::Probe KcfTracker::probe(const FilterModel& m, const cv::Mat& frame, 
   return out;
 }
 
+bool KcfTracker::rescale(const cv::Mat& frame, const core::Box& box) {
+  try {
+    cv::Mat bgr;
+    if (!has_target_ || !box.valid() || base_target_px_.height <= 0.0 || !accept_frame(frame, bgr))
+      return false;
+    center_ = box.center();
+    scale_ = box.h_px / base_target_px_.height;
+    if (params_.use_scale) scale_filter_.init(bgr, center_, target_px(), scale_config());
+    last_.box = current_box();
+    return true;
+  } catch (const cv::Exception&) {
+    return false;
+  }
+}
+
 bool KcfTracker::resume(const cv::Mat& frame, const core::Box& box, const FilterModel& m) {
   try {
     if (!m.valid() || !box.valid() || m.target_px.height <= 0.0 ||

@@ -51,6 +51,9 @@ class KcfTracker final : public Tracker {
 
   bool init(const cv::Mat& frame, const core::Box& box) override;
   TrackResult update(const cv::Mat& frame) override;
+  /// The filter model is kept (it lives on the fixed feature grid); the
+  /// window follows the new size and the scale filter restarts at it.
+  bool rescale(const cv::Mat& frame, const core::Box& box) override;
   [[nodiscard]] std::string name() const override { return name_; }
 
   /// Snapshot of the current model (for the re-detection memory).

@@ -27,6 +27,10 @@ class Tracker {
   virtual bool init(const cv::Mat& frame, const core::Box& box) = 0;
   /// Tracks into the next frame. Never throws; a bad frame returns lost.
   virtual TrackResult update(const cv::Mat& frame) = 0;
+  /// Continues tracking with the box resized to `box` (same target, model
+  /// kept; e.g. the people detector measured its size), from `frame`.
+  /// Returns false, changing nothing, when unsupported or unusable.
+  virtual bool rescale(const cv::Mat& /*frame*/, const core::Box& /*box*/) { return false; }
   [[nodiscard]] virtual std::string name() const = 0;
   /// The screening mask the tracker weights its sample with (method.md 1.2,
   /// TCB), on its feature grid over the sample window (centred on the box,

@@ -27,8 +27,15 @@ class FakeTracker final : public track::Tracker {
     return current;
   }
   [[nodiscard]] std::string name() const override { return "fake"; }
+  bool rescale(const cv::Mat&, const core::Box& box) override {
+    rescales.push_back(box);
+    if (accept_rescale) current.box = box;
+    return accept_rescale;
+  }
 
   bool accept_init = true;
+  bool accept_rescale = true;
+  std::vector<core::Box> rescales;
   std::vector<core::Box> inits;
   std::deque<track::TrackResult> script;  ///< next results; then the last one repeats
   track::TrackResult current{};
@@ -70,6 +77,14 @@ class FakeLossJudge final : public LossJudge {
     ++judged;
     return r.peak < 0.3 ? "weak response" : nullptr;
   }
+  std::optional<core::Box> rescale_request() override {
+    auto r = rescale_to;
+    rescale_to.reset();
+    return r;
+  }
+  void rescaled(const core::Box& b) override { rescaled_to.push_back(b); }
+  std::optional<core::Box> rescale_to;  ///< asked for once, after the next judge()
+  std::vector<core::Box> rescaled_to;
   std::vector<core::Box> starts;
   int judged = 0;
 };

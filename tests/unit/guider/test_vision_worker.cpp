@@ -297,6 +297,31 @@ TEST(VisionWorker, loss_judge_decides_and_is_started_on_each_new_target) {
   EXPECT_EQ(std::string(log[1].reason), "weak response");
 }
 
+TEST(VisionWorker, loss_judge_rescale_resizes_the_tracker_and_the_measurement_once) {
+  Rig rig;
+  guider::testing::FakeLossJudge judge;
+  VisionWorker w(rig.params, rig.camera, VisionParts{rig.tracker, nullptr, &judge, nullptr});
+  const core::Box box{300, 180, 40, 120};
+  ASSERT_EQ(w.command({CommandKind::kStart, true, box}), nullptr);
+  rig.next(w);
+  const core::Box smaller = core::Box::from_center(box.center(), 32, 96);  // the detector's height
+  judge.rescale_to = smaller;
+  const VisionOutput out = rig.next(w);
+  EXPECT_EQ(out.state, State::kFollow);
+  ASSERT_EQ(rig.tracker.rescales.size(), 1u);
+  EXPECT_EQ(rig.tracker.rescales[0], smaller);
+  ASSERT_EQ(judge.rescaled_to.size(), 1u);
+  EXPECT_EQ(out.measurement.box, smaller);  // the servo sees the new size at once
+  rig.next(w);
+  EXPECT_EQ(rig.tracker.rescales.size(), 1u);  // once
+  // A tracker that cannot rescale keeps its box and the judge is not told.
+  rig.tracker.accept_rescale = false;
+  judge.rescale_to = box;
+  EXPECT_EQ(rig.next(w).measurement.box, smaller);
+  EXPECT_EQ(rig.tracker.rescales.size(), 2u);
+  EXPECT_EQ(judge.rescaled_to.size(), 1u);
+}
+
 TEST(VisionWorker, search_gets_the_rotation_since_the_loss_in_pixels) {
   Rig rig;
   VisionWorker w = rig.make();

@@ -31,4 +31,21 @@ inline cv::Mat compose(const cv::Mat& background, const cv::Mat& target, const c
   return frame;
 }
 
+// A plain-coloured person (head, shirt, trousers; no texture inside) drawn
+// into `box` over the background; parts outside the frame are clipped.
+inline cv::Mat draw_person(const cv::Mat& background, const core::Box& box) {
+  cv::Mat frame = background.clone();
+  const auto pt = [&](double fx, double fy) {
+    return cv::Point(static_cast<int>(std::lround(box.x_px + fx * box.w_px)),
+                     static_cast<int>(std::lround(box.y_px + fy * box.h_px)));
+  };
+  cv::ellipse(frame, pt(0.5, 0.07),
+              cv::Size(static_cast<int>(0.2 * box.w_px), static_cast<int>(0.07 * box.h_px)), 0.0, 0.0, 360.0,
+              cv::Scalar(60, 90, 150), cv::FILLED);
+  cv::rectangle(frame, pt(0.0, 0.14), pt(1.0, 0.5), cv::Scalar(40, 40, 200), cv::FILLED);
+  cv::rectangle(frame, pt(0.12, 0.5), pt(0.45, 1.0), cv::Scalar(80, 40, 40), cv::FILLED);
+  cv::rectangle(frame, pt(0.55, 0.5), pt(0.88, 1.0), cv::Scalar(80, 40, 40), cv::FILLED);
+  return frame;
+}
+
 }  // namespace followd::track::test

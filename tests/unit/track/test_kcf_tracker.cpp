@@ -11,6 +11,7 @@ namespace followd::track {
 namespace {
 
 using test::compose;
+using test::draw_person;
 using test::texture;
 
 const cv::Size kFrame(320, 240);
@@ -55,23 +56,6 @@ TEST(KcfTracker, follows_target_growing_by_half_in_scale) {
   }
   EXPECT_NEAR(r.box.h_px, 90.0, 9.0);
   EXPECT_LT(core::center_distance_px(r.box, box), 6.0);
-}
-
-// A plain-coloured person (head, shirt, trousers; no texture inside) drawn
-// into `box` over the background; parts outside the frame are clipped.
-cv::Mat draw_person(const cv::Mat& background, const core::Box& box) {
-  cv::Mat frame = background.clone();
-  const auto pt = [&](double fx, double fy) {
-    return cv::Point(static_cast<int>(std::lround(box.x_px + fx * box.w_px)),
-                     static_cast<int>(std::lround(box.y_px + fy * box.h_px)));
-  };
-  cv::ellipse(frame, pt(0.5, 0.07),
-              cv::Size(static_cast<int>(0.2 * box.w_px), static_cast<int>(0.07 * box.h_px)), 0.0, 0.0, 360.0,
-              cv::Scalar(60, 90, 150), cv::FILLED);
-  cv::rectangle(frame, pt(0.0, 0.14), pt(1.0, 0.5), cv::Scalar(40, 40, 200), cv::FILLED);
-  cv::rectangle(frame, pt(0.12, 0.5), pt(0.45, 1.0), cv::Scalar(80, 40, 40), cv::FILLED);
-  cv::rectangle(frame, pt(0.55, 0.5), pt(0.88, 1.0), cv::Scalar(80, 40, 40), cv::FILLED);
-  return frame;
 }
 
 // DISABLED: fails on the shipped tracker (the box ends at 2.3x the person;

@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: Apache-2.0
+// Scale re-anchor (presence_check.hpp, Redetector::take_rescale): the people
+// detector's height resizes the tracked box when several presence hits in a
+// row agree on another height than the box's. On scripted detections, on
+// followd's tracker through the same glue as the guider (VisionWorker), and
+// KcfTracker::rescale itself.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "../track/synthetic.hpp"
+#include "redetect/kcf_appearance.hpp"
+#include "redetect/presence_check.hpp"
+#include "redetect/redetector.hpp"
+#include "track/kcf_tracker.hpp"
+
+namespace followd::redetect {
+namespace {
+
+constexpr double kFps = 30.0;
+const cv::Mat kFrame(240, 320, CV_8UC3, cv::Scalar::all(90));
+const core::Box kBox{100, 60, 40, 100};
+
+double at(int frame) { return frame / kFps; }
+
+/// Finds one person, `ratio` x the box's height, centred on the box: one
+/// ratio per call (then the last repeats).
+class HeightDetector final : public Detector {
+ public:
+  std::vector<double> ratios;
+  std::size_t calls = 0;
+  void detect(const cv::Mat&, const SearchRegion&, std::vector<Detection>& out) override {
+    const double r = ratios.at(std::min(calls++, ratios.size() - 1));
+    out = {{core::Box::from_center(kBox.center(), r * kBox.w_px, r * kBox.h_px), 1.0}};
+  }
+};
+
+/// The anchor heights the check reports over its first `checks` checks of kBox (0: none).
+std::vector<double> anchors(std::vector<double> ratios, std::size_t checks) {
+  HeightDetector detector;
+  detector.ratios = std::move(ratios);
+  PresenceCheck presence(LossParams{}, detector);
+  std::vector<double> out;
+  for (int f = 0; out.size() < checks; ++f) {
+    const PresenceVerdict v = presence.update(kFrame, kBox, at(f));
+    if (v.checked) out.push_back(v.anchor_h_px);
+  }
+  return out;
+}
+
+TEST(ScaleAnchor, three_hits_agreeing_on_another_height_give_it_once) {
+  // Defaults: 3 hits, margin 0.2, agreement 0.1. Ratios 0.70, 0.72, 0.68:
+  // each beyond 0.2 of 1 and within 10 % of the run's mean -> on the third,
+  // mean 0.70 x 100 px = 70 px; the run then starts again (3 more for the next).
+  const auto a = anchors({0.70, 0.72, 0.68, 0.70, 0.70, 0.70}, 6);
+  EXPECT_EQ(a[0], 0.0);
+  EXPECT_EQ(a[1], 0.0);
+  EXPECT_NEAR(a[2], 70.0, 1e-9);
+  EXPECT_EQ(a[3], 0.0);
+  EXPECT_EQ(a[4], 0.0);
+  EXPECT_NEAR(a[5], 70.0, 1e-9);
+}
+
+TEST(ScaleAnchor, a_fitting_or_disagreeing_hit_ends_the_run) {
+  // 0.70, 0.90 (within the margin: the box fits, run ends), 0.70, 0.70,
+  // 0.50 (off the run's mean 0.70 by 29 %: a new run starts at 0.50),
+  // 0.70 (new run), 0.70, 0.70 -> the anchor only on the last.
+  const auto a = anchors({0.70, 0.90, 0.70, 0.70, 0.50, 0.70, 0.70, 0.70}, 8);
+  for (std::size_t i = 0; i + 1 < a.size(); ++i) EXPECT_EQ(a[i], 0.0) << "check " << i;
+  EXPECT_NEAR(a.back(), 70.0, 1e-9);
+  // A box too small works the same way: 1.3 x three times -> 130 px.
+  EXPECT_NEAR(anchors({1.3}, 3).back(), 130.0, 1e-9);
+  // Within the margin nothing ever happens.
+  for (const double h : anchors({0.85}, 10)) EXPECT_EQ(h, 0.0);
+}
+
+TEST(ScaleAnchor, kcf_rescale_keeps_the_centre_and_takes_the_new_size) {
+  using track::test::draw_person;
+  const cv::Mat bg = track::test::texture(cv::Size(320, 240), 11, 2.0);
+  const core::Box person = core::Box::from_center({160.0, 120.0}, 40.0, 100.0);
+  const cv::Mat frame = draw_person(bg, person);
+  track::KcfTracker tracker(track::TrackerParams{});
+  ASSERT_TRUE(tracker.init(frame, core::Box::from_center(person.center(), 50.0, 125.0)));
+  for (int i = 0; i < 10; ++i) (void)tracker.update(frame);
+  const core::Box resized = core::Box::from_center(person.center(), 40.0, 100.0);
+  ASSERT_TRUE(tracker.rescale(frame, resized));
+  track::TrackResult r;
+  for (int i = 0; i < 10; ++i) r = tracker.update(frame);
+  // The same still frame, 10 frames on: the box keeps the new size (the
+  // scale filter restarted at it; within 3 %) and stays on the person. The
+  // model learnt on the 1.25x box sees the person 1.25x larger at first, so
+  // its peak drops (0.50, back to 0.63 after 10 frames) and the centre may
+  // move a few px (measured 3.1 px): within 5 % of the height.
+  EXPECT_NEAR(r.box.h_px, 100.0, 3.0);
+  EXPECT_NEAR(r.box.w_px, 40.0, 1.2);
+  EXPECT_LT(core::center_distance_px(r.box, person), 5.0);
+  EXPECT_FALSE(tracker.rescale(frame, core::Box{}));  // unusable box: refused
+}
+
+/// Finds the person wherever the test says it is (the simulator's figures
+/// are not found by HOG; the rule, not the detector, is under test).
+class OracleDetector final : public Detector {
+ public:
+  core::Box person{};
+  void detect(const cv::Mat&, const SearchRegion&, std::vector<Detection>& out) override {
+    out = {{person, 1.0}};
+  }
+};
+
+/// The person of the tracker's DISABLED acceptance test (feet below the
+/// frame at first, shrinking 1.2 % per frame for 80 frames to 0.38, then
+/// standing 40 frames) tracked by followd's tracker with the re-detector's
+/// loss judgement and presence check, as the guider runs them (the
+/// VisionWorker's glue: take_rescale -> KcfTracker::rescale -> rescaled).
+/// Returns box / person height at the end.
+double final_height_ratio(bool anchor) {
+  using track::test::draw_person;
+  const cv::Mat bg = track::test::texture(cv::Size(320, 240), 11, 2.0);
+  track::KcfTracker tracker(track::TrackerParams{});
+  KcfAppearance appearance(tracker);
+  OracleDetector detector;
+  RedetectParams params;
+  if (!anchor) params.loss.anchor_hits = 0;
+  Redetector rd(params, detector, appearance);
+  core::Box box = core::Box::from_center({160.0, 180.0}, 70.0, 200.0);
+  const cv::Mat first = draw_person(bg, box);
+  EXPECT_TRUE(tracker.init(first, box));
+  rd.start(first, box);
+  track::TrackResult r;
+  double s = 1.0;
+  for (int k = 1; k <= 120; ++k) {
+    if (k <= 80) s *= 0.988;
+    const double bottom = 280.0 - 80.0 * (1.0 - s) / (1.0 - std::pow(0.988, 80));
+    box = core::Box{160.0 - 35.0 * s, bottom - 200.0 * s, 70.0 * s, 200.0 * s};
+    detector.person = core::intersection(box, core::Box{0, 0, 320, 240});  // the visible part
+    const cv::Mat frame = draw_person(bg, box);
+    r = tracker.update(frame);
+    EXPECT_FALSE(rd.on_tracking(frame, r, at(k)).lost) << "frame " << k;
+    if (const auto resized = rd.take_rescale(); resized && tracker.rescale(frame, *resized)) {
+      rd.rescaled(*resized);
+      r.box = *resized;
+    }
+  }
+  return r.box.h_px / box.h_px;
+}
+
+TEST(ScaleAnchor, box_follows_a_person_shrinking_from_clipped_to_small) {
+  // The tracker alone ends at 2.3x the person (its DISABLED test). With the
+  // re-anchor the box is resized whenever 3 agreeing hits (0.75 s) find the
+  // person more than 20 % off, so at the end it is within about that margin
+  // plus what the person shrank during the last run of hits.
+  const double with = final_height_ratio(true);
+  const double without = final_height_ratio(false);
+  EXPECT_NEAR(with, 1.0, 0.25);
+  EXPECT_GT(without, 1.5);  // the failure the re-anchor is for, on this tracker
+}
+
+}  // namespace
+}  // namespace followd::redetect
