@@ -10,6 +10,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "sim/figure.hpp"
 #include "textures.hpp"
 
 namespace followd::sim {
@@ -115,7 +116,11 @@ double person_visibility(const core::CameraParams& cam, const CameraPose& pose, 
 // --------------------------------------------------------------- Renderer --
 
 Renderer::Renderer(const World& world, const core::CameraParams& cam)
-    : world_(world), cam_(cam), rng_(static_cast<std::uint32_t>(world.scenario().seed)) {
+    : world_(world),
+      cam_(cam),
+      human_(world.scenario().figures == "human"),
+      figure_(cam),
+      rng_(static_cast<std::uint32_t>(world.scenario().seed)) {
   // Sky: a vertical gradient over the whole frame; the ground overwrites the lower part.
   sky_.create(cam_.height_px, cam_.width_px, CV_8UC3);
   for (int v = 0; v < cam_.height_px; ++v) {
@@ -128,22 +133,26 @@ Renderer::Renderer(const World& world, const core::CameraParams& cam)
     cv::pyrDown(ground_mips_.back(), down);
     ground_mips_.push_back(down);
   }
-  // Clothes per person, three shade levels each.
-  for (const auto& p : world_.scenario().people) {
-    Clothes c;
-    const cv::Mat shirt = make_cloth(rgb_to_bgr(p.shirt_rgb), p.pattern, {48, 64}, rng_);
-    const cv::Mat trousers = make_cloth(rgb_to_bgr(p.trousers_rgb), "plain", {24, 64}, rng_);
-    const cv::Scalar hair(std::uniform_real_distribution<double>(10, 60)(rng_), 40, 60);
-    const cv::Scalar skin(110, 150, 200);
-    const cv::Mat back = make_head(false, hair, skin, rng_);
-    const cv::Mat front = make_head(true, hair, skin, rng_);
-    for (int k = 0; k < 3; ++k) {
-      c.shirt[k] = shaded(shirt, kShade[static_cast<std::size_t>(k)]);
-      c.trousers[k] = shaded(trousers, kShade[static_cast<std::size_t>(k)]);
-      c.head_back[k] = shaded(back, kShade[static_cast<std::size_t>(k)]);
-      c.head_front[k] = shaded(front, kShade[static_cast<std::size_t>(k)]);
+  if (human_) {
+    for (const auto& p : world_.scenario().people) outfits_.push_back(Outfit::make(p, rng_));
+  } else {
+    // Clothes per person, three shade levels each.
+    for (const auto& p : world_.scenario().people) {
+      Clothes c;
+      const cv::Mat shirt = make_cloth(rgb_to_bgr(p.shirt_rgb), p.pattern, {48, 64}, rng_);
+      const cv::Mat trousers = make_cloth(rgb_to_bgr(p.trousers_rgb), "plain", {24, 64}, rng_);
+      const cv::Scalar hair(std::uniform_real_distribution<double>(10, 60)(rng_), 40, 60);
+      const cv::Scalar skin(110, 150, 200);
+      const cv::Mat back = make_head(false, hair, skin, rng_);
+      const cv::Mat front = make_head(true, hair, skin, rng_);
+      for (int k = 0; k < 3; ++k) {
+        c.shirt[k] = shaded(shirt, kShade[static_cast<std::size_t>(k)]);
+        c.trousers[k] = shaded(trousers, kShade[static_cast<std::size_t>(k)]);
+        c.head_back[k] = shaded(back, kShade[static_cast<std::size_t>(k)]);
+        c.head_front[k] = shaded(front, kShade[static_cast<std::size_t>(k)]);
+      }
+      clothes_.push_back(std::move(c));
     }
-    clothes_.push_back(std::move(c));
   }
   // Image noise bank: a few frames of positive and negative noise, cycled.
   const double sigma = world_.scenario().camera.noise_sigma;
@@ -389,9 +398,12 @@ void Renderer::render(const Pose2& robot, double t_s, cv::Mat& out) {
   const CameraPose pose = camera_pose(cam_, robot);
   sky_.copyTo(out);
   draw_ground(pose, out);
+  people_.clear();
   frame_quads_.clear();
-  for (std::size_t i = 0; i < world_.person_count(); ++i)
-    add_person(frame_quads_, i, world_.person(i, t_s), pose);
+  for (std::size_t i = 0; i < world_.person_count(); ++i) {
+    people_.push_back(world_.person(i, t_s));
+    if (!human_) add_person(frame_quads_, i, people_.back(), pose);
+  }
   order_.clear();
   auto key = [&](const Quad& q) {
     const double mx = 0.25 * (q.corner[0].x + q.corner[1].x + q.corner[2].x + q.corner[3].x);
@@ -400,12 +412,28 @@ void Renderer::render(const Pose2& robot, double t_s, cv::Mat& out) {
   };
   const std::size_t n_static = static_quads_.size();
   for (std::size_t i = 0; i < n_static; ++i) order_.emplace_back(key(static_quads_[i]), i);
-  for (std::size_t i = 0; i < frame_quads_.size(); ++i)
-    order_.emplace_back(key(frame_quads_[i]), n_static + i);
+  // A human figure is one item of the painter's order (the body orders its
+  // own parts); a block figure is a set of quads.
+  if (human_) {
+    for (std::size_t i = 0; i < people_.size(); ++i)
+      order_.emplace_back(
+          std::hypot(people_[i].position.x - pose.position.x, people_[i].position.y - pose.position.y),
+          n_static + i);
+  } else {
+    for (std::size_t i = 0; i < frame_quads_.size(); ++i)
+      order_.emplace_back(key(frame_quads_[i]), n_static + i);
+  }
   std::sort(order_.begin(), order_.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   for (const auto& [d, i] : order_) {
     if (d > kHazeFull_m) continue;
-    draw_quad(i < n_static ? static_quads_[i] : frame_quads_[i - n_static], pose, out);
+    if (i < n_static) {
+      draw_quad(static_quads_[i], pose, out);
+    } else if (human_) {
+      const std::size_t k = i - n_static;
+      figure_.draw(world_.scenario().people[k], people_[k], outfits_[k], pose, out);
+    } else {
+      draw_quad(frame_quads_[i - n_static], pose, out);
+    }
   }
   apply_effects(robot, t_s, out);
   ++frame_count_;
