@@ -73,21 +73,29 @@ bool TargetMemory::freeze() {
   // By frame, not by ring position: the kept slot breaks the ring's order.
   // Slots 0..count_-1 are the written ones (the ring fills from 0).
   const std::int64_t limit = decline_start_ < 0 ? frame_ + 1 : decline_start_;
-  std::array<std::size_t, Appearance::kSlots> order{};
-  for (std::size_t i = 0; i < count_; ++i) order[i] = i;
-  const auto end = order.begin() + static_cast<std::ptrdiff_t>(count_);
-  std::sort(order.begin(), end,
-            [&](std::size_t a, std::size_t b) { return slots_[a].frame > slots_[b].frame; });
-  std::int64_t lag = params_.freeze_lag;
+  // The (freeze_lag + 1)-th newest snapshot taken before `limit`, found by
+  // stepping down through the frames (at most kSlots slots: a scan per step
+  // is cheaper than a sort, and GCC 12 under -O2 with sanitizers reports a
+  // false array-bounds error inside std::sort's insertion sort on this array).
   std::optional<std::size_t> chosen;
-  for (auto it = order.begin(); it != end; ++it) {
-    if (slots_[*it].frame >= limit) continue;
-    if (lag-- > 0) continue;
-    chosen = *it;
-    break;
+  std::int64_t below = limit;
+  for (std::int64_t step = 0; step <= params_.freeze_lag; ++step) {
+    chosen.reset();
+    for (std::size_t i = 0; i < count_; ++i) {
+      if (slots_[i].frame < below && (!chosen || slots_[i].frame > slots_[*chosen].frame)) chosen = i;
+    }
+    if (!chosen) break;
+    below = slots_[*chosen].frame;
   }
-  // Fewer snapshots than the lag asks for: the oldest one is the safest.
-  freeze_slot(chosen.value_or(*(end - 1)));
+  if (!chosen) {
+    // Fewer snapshots than the lag asks for: the oldest one is the safest.
+    std::size_t oldest = 0;
+    for (std::size_t i = 1; i < count_; ++i) {
+      if (slots_[i].frame < slots_[oldest].frame) oldest = i;
+    }
+    chosen = oldest;
+  }
+  freeze_slot(*chosen);
   return true;
 }
 
