@@ -304,14 +304,7 @@ class AfterNoPerson : public ::testing::Test {
   std::unique_ptr<Redetector> rd;
 
   void SetUp() override {
-    RedetectParams p;
-    // The NCC fake's response scale (as test_redetector.cpp's ncc_params).
-    p.loss.min_peak = 0.5;
-    p.loss.confident_peak = 0.8;
-    p.loss.min_psr = 3.0;
-    p.loss.confident_psr = 4.0;
-    p.rules.accept_threshold = 0.6;
-    p.detector.budget_ms = 1000.0;
+    const RedetectParams p = testing::ncc_params();
     rd = std::make_unique<Redetector>(p, detector, tracker);
     ASSERT_TRUE(tracker.init(frame, figure.box()));
     rd->start(frame, figure.box());

@@ -14,9 +14,27 @@
 
 #include "redetect/appearance.hpp"
 #include "redetect/detector.hpp"
+#include "redetect/params.hpp"
 #include "track/tracker.hpp"
 
 namespace followd::redetect::testing {
+
+/// Redetector parameters for the NCC fake tracker's response scale.
+inline RedetectParams ncc_params() {
+  RedetectParams p;
+  // Normalised cross-correlation peaks near 1 on the target and rarely above
+  // 0.4 on an unrelated texture; the KCF defaults are for KCF's response scale.
+  p.loss.min_peak = 0.5;
+  p.loss.confident_peak = 0.8;
+  p.loss.min_psr = 3.0;
+  p.loss.confident_psr = 4.0;
+  p.rules.accept_threshold = 0.6;
+  // A budget no pass reaches: what a pass probes must not depend on the
+  // machine's load (the search is budget-adaptive), so every pass covers
+  // the whole gate here; the one-probe-budget tests set their own.
+  p.detector.budget_ms = 1000.0;
+  return p;
+}
 
 /// A figure `w x h` px covered in random grey blocks (seeded: one texture per person).
 inline cv::Mat textured_figure(int w, int h, unsigned seed) {

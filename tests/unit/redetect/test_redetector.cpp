@@ -13,28 +13,13 @@ namespace followd::redetect {
 namespace {
 
 using testing::Figure;
+using testing::ncc_params;
 using testing::NccTracker;
 using testing::OracleDetector;
 using testing::Scene;
 using testing::textured_figure;
 
 constexpr double kFps = 30.0;
-
-RedetectParams ncc_params() {
-  RedetectParams p;
-  // Normalised cross-correlation peaks near 1 on the target and rarely above
-  // 0.4 on an unrelated texture; the KCF defaults are for KCF's response scale.
-  p.loss.min_peak = 0.5;
-  p.loss.confident_peak = 0.8;
-  p.loss.min_psr = 3.0;
-  p.loss.confident_psr = 4.0;
-  p.rules.accept_threshold = 0.6;
-  // A budget no pass reaches: what a pass probes must not depend on the
-  // machine's load (the search is budget-adaptive), so every pass covers
-  // the whole gate here; the one-probe-budget tests set their own.
-  p.detector.budget_ms = 1000.0;
-  return p;
-}
 
 /// Tracks `target` walking left at 5 px/frame until `rd` declares it lost;
 /// returns the frames it took (-1: never).
