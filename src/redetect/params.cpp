@@ -109,6 +109,12 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
               "level: a target found again after a while answers an old memory, not a fresh one. Off: "
               "measured in followd-eval --long-term it let other pedestrians pass on PETS (false "
               "acquisitions 0.0015 -> 0.034) without recovering more events (0.308 both)");
+    s.boolean("early_levels", r.early_levels,
+              "rule 3 for a target lost before its levels are learnt (the memory's need two snapshots, "
+              "the loss detector's a warm-up): the mean peak and PSR of the confident frames since the "
+              "start stand in for the tracker's and the reference's levels (the memory then holds only "
+              "the start's snapshot), the colour similarity to the start for the colour level. Off: "
+              "nothing is adopted then");
     s.boolean("check_reference", r.check_reference,
               "rule 3 also under the reference snapshot (the first confident one after the start), "
               "relative to its own level on the tracked target");
@@ -127,6 +133,16 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "own level and to the colours at the start x their level, and higher than to every hard "
            "negative (the patches in view most like the target while it was tracked: another player "
            "in the same kit, the background) by more than the target's own variation");
+    s.integer("impostor_probes", r.impostor_probes, {0, 100}, "probes/frame",
+              "rule 3 impostor tier: on each confident tracked frame the reference snapshot is probed at "
+              "this many places along the target's row away from it, and the highest answer kept; a "
+              "candidate the reference answers at unique_ratio x that, with the colour tier's response "
+              "(colour_tier_relative, PSR at min_psr) and the colours at colour_relative x their levels "
+              "(frozen and start), passes where the clothes do not tell the target from the surroundings "
+              "(0: no tier). Off: measured in followd-eval --long-term (2 probes) it re-acquired Crossing "
+              "(recovery 0.385 -> 0.462) but without the ego-motion input adopted another walker on PETS "
+              "for 75 frames (followd-noego false acquisitions 0.0012 -> 0.0298): the reference answers "
+              "a returning target and another pedestrian alike");
     s.real("unique_ratio", r.unique_ratio, {1.0, 5.0}, "1",
            "rule 2 margin: the best response must reach this multiple of the best response found "
            "more than a target width away in the recent passes (two look-alikes: adopt neither)");
@@ -138,13 +154,23 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "in target heights per second (it may be the best candidate itself, moved)");
     s.real("probe_step_widths", r.probe_step_widths, {0.1, 5.0}, "widths",
            "spacing of the memorised filter's probes along the gate (each probe's response covers "
-           "the offsets around it, eq. 26-27), in target widths");
+           "the offsets around it, eq. 26-27), in target widths across; rows of a gate grown by the "
+           "target's vertical motion (gate_motion_gain) are this many target heights apart");
     s.real("gate_heights", r.gate_heights, {0.0, 20.0}, "heights",
            "rule 1: gate radius around the last centre at loss (eq. 23)");
     s.real("gate_growth_heights_s", r.gate_growth_heights_s, {0.0, 20.0}, "heights/s",
            "rule 1: gate growth per second lost");
     s.real("gate_ego_gain", r.gate_ego_gain, {0.0, 5.0}, "1",
            "rule 1: extra gate radius per pixel of the robot's own rotation");
+    s.real("gate_motion_gain", r.gate_motion_gain, {0.0, 5.0}, "1",
+           "rule 1: the gate is flat (people walk on the ground), but a target seen moving up or down "
+           "in the image before the loss (camera tilt, a slope, a wave) may go on that way: the gate "
+           "grows on that side (up or down) by this x its vertical speed then (px per frame) per search "
+           "pass, and the probes cover it in rows (0: flat gate, one probe row)");
+    s.real("gate_motion_floor", r.gate_motion_floor, {0.0, 1.0}, "heights/frame",
+           "the vertical speed that counts for gate_motion_gain is what exceeds this: the bob and jitter "
+           "of a walking person's box (at the losses in followd-eval --long-term: walkers 0.002-0.025 "
+           "target heights per frame, the surfer riding a wave 0.13-0.28)");
     s.real("max_size_ratio", r.max_size_ratio, {1.0, 10.0}, "1",
            "candidate height within [1/r, r] of the memorised height");
     s.integer("confirm_passes", r.confirm_passes, {1, 10}, "passes",

@@ -64,21 +64,27 @@ struct RuleParams {
   double accept_relative =
       0.85;                  ///< rule 3 also: response >= this x the target's level under a memory (below)
   bool aged_levels = false;  ///< that level: the aged memory's (ring span old) when lower than the tracker's
+  bool early_levels = true;  ///< a loss before the levels are learnt: the first frames' levels stand in
   bool check_reference = true;        ///< rule 3 also under the reference snapshot (first confident one)
   double colour_relative = 0.7;       ///< rule 3 also: colour similarity >= this x the target's own level
   double colour_tier_relative = 0.5;  ///< rule 3 colour tier: response >= this x the levels (0: no tier) ...
   double colour_tier_colour =
       0.85;  ///< ... when the colour is >= this x its level and nearer the target than the context
-  double unique_ratio = 1.2;            ///< rule 2 margin: best >= this x the best response elsewhere
-  double unique_window_s = 0.3;         ///< rule 2 compares with every response of the passes this recent
+  std::int64_t impostor_probes =
+      0;                         ///< rule 3 impostor tier: reference probes per tracked frame (0: no tier)
+  double unique_ratio = 1.2;     ///< rule 2 margin: best >= this x the best response elsewhere
+  double unique_window_s = 0.3;  ///< rule 2 compares with every response of the passes this recent
   double unique_speed_heights_s = 1.0;  ///< how far a person may have walked since, heights per second
   double probe_step_widths = 0.75;     ///< spacing of the verifier's probe row across the gate, target widths
   double gate_heights = 1.0;           ///< rule 1: gate radius at loss, in target heights (eq. 23)
   double gate_growth_heights_s = 1.0;  ///< rule 1: gate growth per second lost, in target heights
   double gate_ego_gain = 0.5;          ///< rule 1: extra radius per pixel of ego-motion since loss
-  double max_size_ratio = 1.6;         ///< a candidate's height within [1/r, r] of the memory's
-  std::int64_t confirm_passes = 2;     ///< consecutive passes that must agree before acceptance
-  double confirm_px = 0.5;             ///< agreement radius of two passes, in target heights
+  double gate_motion_gain =
+      1.0;  ///< rule 1: vertical gate growth per frame lost, x the target's vertical speed
+  double gate_motion_floor = 0.05;  ///< ... above this (target heights per frame: the box's bob and jitter)
+  double max_size_ratio = 1.6;      ///< a candidate's height within [1/r, r] of the memory's
+  std::int64_t confirm_passes = 2;  ///< consecutive passes that must agree before acceptance
+  double confirm_px = 0.5;          ///< agreement radius of two passes, in target heights
   std::int64_t relocate_iterations = 2;  ///< eq. 26-27 probes of a candidate's centre, the first included
 };
 

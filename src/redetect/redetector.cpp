@@ -37,11 +37,15 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   lost_ = false;
   side_ = core::Side::kUnknown;
   last_box_ = memory_box_ = box;
-  velocity_x_px_ = 0.0;
+  velocity_x_px_ = velocity_y_px_ = 0.0;
   strips_.clear();
-  probe_x_.clear();
+  probes_.clear();
   pending_.reset();
   memory_peak_ = memory_psr_ = 0.0;
+  early_peak_ = early_psr_ = 0.0;
+  early_frames_ = 0;
+  impostor_level_ = 0.0;
+  impostor_next_ = 0;
   person_peak_level_ = person_psr_level_ = 0.0;
   require_person_ = false;
   rescale_.reset();
@@ -60,16 +64,16 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
   if (v.lost) {
     // The side is judged on where the target was heading and where it was
     // last seen, so a box that left the image counts too.
-    if (v.cause == LossCause::kLeftImage && result.box.valid()) {
-      velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * (result.box.center().x_px - last_box_.center().x_px);
-    }
+    if (v.cause == LossCause::kLeftImage && result.box.valid()) follow_motion(result.box);
     on_loss(frame.size());
     after_loss(v.cause);
     return v;
   }
-  velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * (result.box.center().x_px - last_box_.center().x_px);
+  follow_motion(result.box);
+  learn_early_levels(result, v.confident);
   last_box_ = result.box;
   memory_.observe(frame, result.box, v.confident);
+  if (v.confident) observe_impostors(frame, result.box);
   if (v.confident && confident_frames_++ % std::max<std::int64_t>(1, params_.memory.snapshot_every) == 0) {
     const ColourSignature colour = ColourSignature::of(frame, result.box);
     context_.observe(frame, result.box, colour);
@@ -80,6 +84,32 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
     }
   }
   return v;
+}
+
+void Redetector::observe_impostors(const cv::Mat& frame, const core::Box& box) {
+  const std::int64_t n = params_.rules.impostor_probes;
+  if (n <= 0 || !memory_.has_reference()) return;
+  // Centres a window width apart along the target's row (a probe's dense
+  // response covers +-1.25 widths around it), none whose window reaches
+  // the target; `n` of them per frame, round the row.
+  const double w = box.w_px;
+  const double step = 1.25 * w;
+  const double keep_off = 2.0 * w;  // window half (1.25) + target half (0.5) + margin
+  const double cx = box.center().x_px;
+  const auto count = static_cast<std::int64_t>(std::floor(static_cast<double>(frame.cols) / step)) + 1;
+  for (std::int64_t probed = 0, tried = 0; probed < n && tried < count; ++tried) {
+    const double x = 0.5 * step + static_cast<double>(impostor_next_++ % count) * step;
+    if (std::abs(x - cx) < keep_off) continue;
+    const Probe p =
+        appearance_.probe_snapshot(Appearance::kReference, frame, {x, box.center().y_px}, box.h_px);
+    impostor_level_ = std::max(impostor_level_, p.peak);
+    ++probed;
+  }
+}
+
+void Redetector::follow_motion(const core::Box& box) noexcept {
+  velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * (box.center().x_px - last_box_.center().x_px);
+  velocity_y_px_ = 0.7 * velocity_y_px_ + 0.3 * (box.center().y_px - last_box_.center().y_px);
 }
 
 bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s) {
@@ -158,10 +188,17 @@ void Redetector::on_loss(cv::Size frame_size) {
   }
   memory_peak_ = loss_.peak_level();
   memory_psr_ = loss_.psr_level();
+  // The loss detector learns its levels only after a warm-up: a loss inside
+  // it takes the early levels (a fresh model answers above its steady level,
+  // so they are if anything strict).
+  if (memory_peak_ <= 0.0 && early_levels()) {
+    memory_peak_ = early_peak_;
+    memory_psr_ = early_psr_;
+  }
   strips_.clear();
   next_strip_ = 0;
   strip_width_px_ = 0.0;
-  probe_x_.clear();
+  probes_.clear();
   next_probe_ = 0;
   passes_ = 0;
   pending_.reset();
@@ -190,12 +227,11 @@ void Redetector::plan_strips(cv::Size frame, core::Point2 gate_center, double ra
   next_strip_ = 0;
   const cv::Rect image(0, 0, frame.width, frame.height);
   const double half_w = radius + 0.5 * h_px;  // a person centred on the rim is still whole
-  // People walk on the ground: the gate is flatter than it is wide.
-  const double half_h = 0.75 * h_px + 0.25 * radius;
+  const GateHeight v = gate_height_px(radius);
   const cv::Rect gate = cv::Rect(cv::Point(static_cast<int>(gate_center.x_px - half_w),
-                                           static_cast<int>(gate_center.y_px - half_h)),
+                                           static_cast<int>(gate_center.y_px - v.above)),
                                  cv::Point(static_cast<int>(gate_center.x_px + half_w),
-                                           static_cast<int>(gate_center.y_px + half_h))) &
+                                           static_cast<int>(gate_center.y_px + v.below))) &
                         image;
   if (gate.empty()) return;
   // Until the detector's cost is known, a strip of a few persons' width.
@@ -213,7 +249,7 @@ void Redetector::plan_strips(cv::Size frame, core::Point2 gate_center, double ra
 }
 
 void Redetector::plan_probes(cv::Size frame, core::Point2 gate_center, double radius) {
-  probe_x_.clear();
+  probes_.clear();
   next_probe_ = 0;
   const double step = std::max(2.0, params_.rules.probe_step_widths * memory_box_.w_px);
   // The row spans the gate, clipped to the image (a centre outside cannot be
@@ -222,15 +258,47 @@ void Redetector::plan_probes(cv::Size frame, core::Point2 gate_center, double ra
   const double hi = std::min(gate_center.x_px + radius, static_cast<double>(frame.width));
   if (hi < lo) return;
   const double c = std::clamp(gate_center.x_px, lo, hi);
-  probe_x_.push_back(c);
-  for (double d = step; c - d >= lo - 0.5 * step || c + d <= hi + 0.5 * step; d += step) {
-    // Outward, the loss side first at each distance.
-    const double first = side_ == core::Side::kRight ? c + d : c - d;
-    const double second = side_ == core::Side::kRight ? c - d : c + d;
-    for (double x : {first, second}) {
-      if (x >= lo - 0.5 * step && x <= hi + 0.5 * step) probe_x_.push_back(std::clamp(x, lo, hi));
+  plan_probe_rows(frame, gate_center.y_px);
+  for (const double y : probe_rows_) {
+    probes_.push_back({c, y});
+    for (double d = step; c - d >= lo - 0.5 * step || c + d <= hi + 0.5 * step; d += step) {
+      // Outward, the loss side first at each distance.
+      const double first = side_ == core::Side::kRight ? c + d : c - d;
+      const double second = side_ == core::Side::kRight ? c - d : c + d;
+      for (double x : {first, second}) {
+        if (x >= lo - 0.5 * step && x <= hi + 0.5 * step) probes_.push_back({std::clamp(x, lo, hi), y});
+      }
     }
   }
+}
+
+void Redetector::plan_probe_rows(cv::Size frame, double center_y) {
+  // The row at the last height covers the flat gate (a probe's response
+  // spans the window, 2.5 target heights); a target seen moving up or down
+  // gets rows over its vertical motion too, the way it was going.
+  probe_rows_.assign(1, center_y);
+  const double step = std::max(2.0, params_.rules.probe_step_widths * memory_box_.h_px);
+  const double reach = vertical_motion_px();
+  const double toward = velocity_y_px_ < 0.0 ? -1.0 : 1.0;
+  for (double d = step; d <= reach + 0.5 * step; d += step) {
+    const double y = center_y + toward * d;
+    if (y < 0.0 || y > static_cast<double>(frame.height)) break;
+    probe_rows_.push_back(y);
+  }
+}
+
+double Redetector::vertical_motion_px() const noexcept {
+  const auto& r = params_.rules;
+  const double speed = std::max(0.0, std::abs(velocity_y_px_) - r.gate_motion_floor * memory_box_.h_px);
+  return r.gate_motion_gain * speed * static_cast<double>(passes_);
+}
+
+Redetector::GateHeight Redetector::gate_height_px(double radius) const noexcept {
+  // People walk on the ground: the gate is flatter than it is wide. A target
+  // seen moving up (or down) may have gone on that way, not the other.
+  const double flat = 0.75 * memory_box_.h_px + 0.25 * radius;
+  const double motion = vertical_motion_px();
+  return velocity_y_px_ < 0.0 ? GateHeight{flat + motion, flat} : GateHeight{flat, flat + motion};
 }
 
 Redetector::Scored Redetector::probe_once(const cv::Mat& frame, core::Point2 c, double h_px) const {
@@ -249,17 +317,48 @@ Redetector::Scored Redetector::relocate(const cv::Mat& frame, const Scored& firs
 }
 
 bool Redetector::in_gate(core::Point2 c, core::Point2 predicted, double radius) const noexcept {
-  return std::abs(c.x_px - predicted.x_px) <= radius + 0.5 * memory_box_.w_px &&
-         std::abs(c.y_px - predicted.y_px) <= 0.75 * memory_box_.h_px + 0.25 * radius;
+  const GateHeight v = gate_height_px(radius);
+  const double dy = c.y_px - predicted.y_px;
+  return std::abs(c.x_px - predicted.x_px) <= radius + 0.5 * memory_box_.w_px && dy <= v.below &&
+         -dy <= v.above;
+}
+
+void Redetector::learn_early_levels(const track::TrackResult& r, bool confident) noexcept {
+  if (!confident) return;
+  ++early_frames_;
+  const double rate = 1.0 / static_cast<double>(early_frames_);
+  early_peak_ += rate * (r.peak - early_peak_);
+  early_psr_ += rate * (r.psr - early_psr_);
+}
+
+bool Redetector::early_levels() const noexcept {
+  // A mean needs two frames.
+  return params_.rules.early_levels && early_frames_ >= 2 && start_colour_level_ > 0.0;
+}
+
+double Redetector::reference_peak_level() const noexcept {
+  const double learnt = memory_.reference_peak_level();
+  return learnt > 0.0 || !early_levels() ? learnt : early_peak_;
+}
+
+double Redetector::reference_psr_level() const noexcept {
+  const double learnt = memory_.reference_psr_level();
+  return learnt > 0.0 || !early_levels() ? learnt : early_psr_;
+}
+
+double Redetector::colour_level() const noexcept {
+  const double learnt = memory_.colour_level();
+  return learnt > 0.0 || !early_levels() ? learnt : start_colour_level_;
 }
 
 bool Redetector::levels_learnt() const noexcept {
-  // The memory's own levels need two snapshots; the loss detector's may
-  // still be warming up after a short track (rule 3 then falls back to the
-  // accept_threshold floor for the peak, the reference and colour still apply).
+  // The memory's own levels need two snapshots; before that (a loss right
+  // after the start) the early levels stand in when on: how the target
+  // answered the first frames' model, which is the one snapshot the memory
+  // holds then (the reference), and how alike to its start colours it stayed.
   const auto& rules = params_.rules;
-  return (!rules.check_reference || memory_.reference_peak_level() > 0.0) &&
-         (rules.colour_relative <= 0.0 || memory_.colour_level() > 0.0);
+  return (!rules.check_reference || reference_peak_level() > 0.0) &&
+         (rules.colour_relative <= 0.0 || colour_level() > 0.0);
 }
 
 namespace {
@@ -293,7 +392,7 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   const double h = memory_box_.h_px;
   // Rule 3 again under the reference (the target as it was chosen): a
   // look-alike of the recent appearance that is not the person chosen fails.
-  const bool reference = rules.check_reference && memory_.reference_peak_level() > 0.0;
+  const bool reference = rules.check_reference && reference_peak_level() > 0.0;
   if (reference) {
     const Probe ref = appearance_.probe_snapshot(Appearance::kReference, frame, s.center, h);
     a.reference_peak = ref.peak;
@@ -301,9 +400,9 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   }
   // Rule 3 in colour: the filter answers to shape and pose, the colour
   // signature to the clothes; a look-alike in other clothes fails here.
-  const double colour_level = memory_.colour_level();
-  const bool tier = rules.colour_tier_relative > 0.0 && colour_level > 0.0;
-  if ((rules.colour_relative > 0.0 || tier) && colour_level > 0.0) {
+  const double level = colour_level();
+  const bool tier = rules.colour_tier_relative > 0.0 && level > 0.0;
+  if ((rules.colour_relative > 0.0 || tier) && level > 0.0) {
     const auto colour = ColourSignature::of(frame, core::Box::from_center(s.center, memory_box_.w_px, h));
     a.colour = colour.similarity(memory_.frozen_colour());
     a.start_colour = colour.similarity(start_colour_);
@@ -318,12 +417,12 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
     const double min_psr = params_.loss.min_psr;
     return s.peak >= std::max(rules.accept_threshold, rel * peak_level()) &&
            s.psr >= (psr_floor ? min_psr : rel * psr_level()) &&
-           (!reference || (a.reference_peak >= rel * memory_.reference_peak_level() &&
-                           a.reference_psr >= (psr_floor ? min_psr : rel * memory_.reference_psr_level())));
+           (!reference || (a.reference_peak >= rel * reference_peak_level() &&
+                           a.reference_psr >= (psr_floor ? min_psr : rel * reference_psr_level())));
   };
   const bool strict =
-      response_holds(rules.accept_relative, false) && (rules.colour_relative <= 0.0 || colour_level <= 0.0 ||
-                                                       a.colour >= rules.colour_relative * colour_level);
+      response_holds(rules.accept_relative, false) &&
+      (rules.colour_relative <= 0.0 || level <= 0.0 || a.colour >= rules.colour_relative * level);
   // The colour tier: the clothes vouch for a candidate the (pose-sensitive)
   // memory answers weakly, if they are the target's, now and as chosen at
   // the start (a memory drifted onto someone else has his colours), and
@@ -333,10 +432,19 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // clothes is not told apart.
   const double start_level = start_colour_level_;
   a.colour_tier = !strict && tier && start_level > 0.0 && response_holds(rules.colour_tier_relative, true) &&
-                  a.colour >= rules.colour_tier_colour * colour_level &&
+                  a.colour >= rules.colour_tier_colour * level &&
                   a.start_colour >= rules.colour_tier_colour * start_level &&
-                  a.colour > a.context + (1.0 - colour_level);
-  return strict || a.colour_tier;
+                  a.colour > a.context + (1.0 - level);
+  // The impostor tier: where the clothes do not tell the target from its
+  // surroundings, the reference may: a candidate it answers above anything
+  // else it answered in view while the target was tracked (by rule 2's
+  // margin), with the target's colours at the strict bar.
+  a.impostor_tier = !strict && !a.colour_tier && reference && impostor_level_ > 0.0 && start_level > 0.0 &&
+                    response_holds(rules.colour_tier_relative, true) &&
+                    a.reference_peak >= rules.unique_ratio * impostor_level_ &&
+                    a.colour >= rules.colour_relative * level &&
+                    a.start_colour >= rules.colour_relative * start_level;
+  return strict || a.colour_tier || a.impostor_tier;
 }
 
 Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double seconds_lost,
@@ -440,10 +548,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   // least, so the search always advances, even on a machine too slow for the
   // budget, and a pending candidate is never confirmed without looking
   // elsewhere); the next pass continues the row.
-  if (next_probe_ >= probe_x_.size()) plan_probes(frame.size(), predicted, radius);
-  for (bool first = true; next_probe_ < probe_x_.size() && (first || fits(probe_ms_.bound()));
-       first = false) {
-    timed_probe({probe_x_[next_probe_++], predicted.y_px});
+  if (next_probe_ >= probes_.size()) plan_probes(frame.size(), predicted, radius);
+  for (bool first = true; next_probe_ < probes_.size() && (first || fits(probe_ms_.bound())); first = false) {
+    timed_probe(probes_[next_probe_++]);
     ++row_probes_;
   }
   pass_.candidates = static_cast<int>(scored_.size());
@@ -502,12 +609,13 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   if (pass_.accepted) {
     Assessment a;
     pass_.accepted = rule3(frame, best, a);
-    if (rules.check_reference && memory_.reference_peak_level() > 0.0) charge_probes(1.0);
+    if (rules.check_reference && reference_peak_level() > 0.0) charge_probes(1.0);
     pass_.reference_peak = a.reference_peak;
     pass_.colour = a.colour;
     pass_.context = a.context;
     pass_.colour_tier = a.colour_tier;
-    pass_.colour_level = memory_.colour_level();
+    pass_.impostor_tier = a.impostor_tier;
+    pass_.colour_level = colour_level();
   }
   std::optional<core::Box> found;
   if (pass_.accepted) {
@@ -518,14 +626,16 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       // Rule 2 is over every candidate of the gate: before it is confirmed,
       // the probe row must have swept the whole gate once more.
       pending_since_probe_ = row_probes_;
-      pending_row_ = probe_x_.size();
+      pending_row_ = probes_.size();
     }
     pending_ = best.center;
     const bool gate_swept = row_probes_ - pending_since_probe_ >= pending_row_;
     // Weaker evidence under the memory (the colour tier) must hold for
     // twice as many passes: the target walking fully back into view, not a
-    // glimpse of it (or of someone in its clothes) past an occluder.
-    const std::int64_t needed = params_.rules.confirm_passes * (pass_.colour_tier ? 2 : 1);
+    // glimpse of it (or of someone in its clothes) past an occluder. (The
+    // impostor tier, off by default, was measured with the plain count.)
+    const bool weak = pass_.colour_tier;
+    const std::int64_t needed = params_.rules.confirm_passes * (weak ? 2 : 1);
     if (confirmations_ >= needed && gate_swept) {
       const core::Box box = core::Box::from_center(best.center, memory_box_.w_px, h);
       if (!person_confirms(frame, box)) {
@@ -537,7 +647,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         loss_.restart();
         presence_.restart();
         last_box_ = box;
-        velocity_x_px_ = 0.0;
+        velocity_x_px_ = velocity_y_px_ = 0.0;
         pending_.reset();
         found = box;
       }

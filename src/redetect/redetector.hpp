@@ -17,8 +17,10 @@
 //
 // search() runs one time-bounded pass per call. The rule-1 gate (a band
 // around the last centre shifted by the ego-motion, widening with the time
-// lost and the ego-motion) is covered by a row of probe centres spaced
-// `probe_step_widths` target widths apart, nearest the predicted centre first:
+// lost and the ego-motion, and in height with the target's vertical speed
+// before the loss) is covered by a row of probe centres spaced
+// `probe_step_widths` target widths apart, nearest the predicted centre first
+// (more rows, that many heights apart, over the vertical motion):
 // each probe evaluates the frozen filter once, and its dense response covers
 // every offset around the probe (the KCF response holds all cyclic shifts),
 // so the filter itself is a sliding verifier that finds a target the people
@@ -78,6 +80,7 @@ struct PassReport {
   double colour_level = 0.0;    ///< the target's colour similarity to itself between snapshots
   double context = 0.0;         ///< its highest colour similarity to the patches seen beside the target
   bool colour_tier = false;     ///< rule 3 held on the colour tier only
+  bool impostor_tier = false;   ///< rule 3 held on the impostor tier only
   bool best_in_gate = false;    ///< rule 1 held for the best
   bool accepted = false;        ///< all rules held (possibly awaiting confirmation)
   int person_check = -1;        ///< after a no_person loss, the detector on the box to adopt: 1 found, 0 not
@@ -105,12 +108,13 @@ struct Assessment {
   core::Point2 center{};        ///< re-located centre
   double reference_peak = 0.0;  ///< the reference snapshot's response there
   double reference_psr = 0.0;
-  double colour = 0.0;        ///< colour similarity to the frozen snapshot
-  double start_colour = 0.0;  ///< colour similarity to the target as chosen at the start
-  double context = 0.0;       ///< highest colour similarity to the patches seen beside the target
-  bool in_gate = false;       ///< rule 1
-  bool rule3 = false;         ///< rule 3 held (strictly or on the colour tier)
-  bool colour_tier = false;   ///< rule 3 held on the colour tier only
+  double colour = 0.0;         ///< colour similarity to the frozen snapshot
+  double start_colour = 0.0;   ///< colour similarity to the target as chosen at the start
+  double context = 0.0;        ///< highest colour similarity to the patches seen beside the target
+  bool in_gate = false;        ///< rule 1
+  bool rule3 = false;          ///< rule 3 held (strictly or on the colour tier)
+  bool colour_tier = false;    ///< rule 3 held on the colour tier only
+  bool impostor_tier = false;  ///< rule 3 held on the impostor tier only
 };
 
 class Redetector {
@@ -149,6 +153,9 @@ class Redetector {
   [[nodiscard]] const PassReport& last_pass() const noexcept { return pass_; }
   [[nodiscard]] const TargetMemory& memory() const noexcept { return memory_; }
   [[nodiscard]] const PresenceCheck& presence() const noexcept { return presence_; }
+  /// The highest answer of the reference snapshot away from the tracked
+  /// target so far (the impostor tier's bar; 0: none yet).
+  [[nodiscard]] double impostor_level() const noexcept { return impostor_level_; }
 
   /// Plans passes with `model`'s costs instead of the wall clock (nullptr:
   /// the clock). The model must outlive the re-detector.
@@ -182,6 +189,21 @@ class Redetector {
   bool person_confirms(const cv::Mat& frame, const core::Box& box);
   void plan_strips(cv::Size frame, core::Point2 gate_center, double radius, double h_px);
   void plan_probes(cv::Size frame, core::Point2 gate_center, double radius);
+  /// The heights of the probe grid's rows (probe_rows_).
+  void plan_probe_rows(cv::Size frame, double center_y);
+  /// The smoothed image velocity of the tracked box (side of the loss, gate).
+  void follow_motion(const core::Box& box) noexcept;
+  /// How far the target may have moved vertically since the loss at the
+  /// vertical speed it had before it (gate_motion_gain), px.
+  [[nodiscard]] double vertical_motion_px() const noexcept;
+  /// Rule 1's vertical extent around the predicted centre, px: flat (people
+  /// walk on the ground), plus the target's own vertical motion on the side
+  /// it was moving to.
+  struct GateHeight {
+    double above = 0.0;
+    double below = 0.0;
+  };
+  [[nodiscard]] GateHeight gate_height_px(double radius) const noexcept;
   /// One probe at `c`; the centre moved onto the response peak.
   [[nodiscard]] Scored probe_once(const cv::Mat& frame, core::Point2 c, double h_px) const;
   [[nodiscard]] Scored relocate(const cv::Mat& frame, const Scored& first, double h_px) const;
@@ -191,6 +213,19 @@ class Redetector {
   /// the memory's levels (reference, colour) are not learnt yet, i.e. fewer
   /// than two confident snapshots (a loss right after the start).
   [[nodiscard]] bool levels_learnt() const noexcept;
+  /// Running mean of the peak and PSR of the confident frames since start():
+  /// the levels of a target lost before the memory's and the loss
+  /// detector's are learnt (rules.early_levels).
+  void learn_early_levels(const track::TrackResult& r, bool confident) noexcept;
+  /// Probes the reference snapshot along the tracked target's row away from
+  /// it (rules.impostor_probes per frame): the highest answer of anything
+  /// else in view, the impostor tier's bar.
+  void observe_impostors(const cv::Mat& frame, const core::Box& box);
+  [[nodiscard]] bool early_levels() const noexcept;
+  /// The memory's levels (reference response, colour), or the early ones.
+  [[nodiscard]] double reference_peak_level() const noexcept;
+  [[nodiscard]] double reference_psr_level() const noexcept;
+  [[nodiscard]] double colour_level() const noexcept;
   /// The levels rule 3 is relative to: how the target answered the memory
   /// while tracked (peak and PSR).
   [[nodiscard]] double peak_level() const noexcept;
@@ -223,18 +258,27 @@ class Redetector {
 
   bool lost_ = false;
   core::Side side_ = core::Side::kUnknown;
-  core::Box last_box_{};              ///< last box of a non-lost frame
-  core::Box memory_box_{};            ///< target size at the frozen snapshot
-  double velocity_x_px_ = 0.0;        ///< smoothed horizontal image velocity, px/frame
-  double memory_peak_ = 0.0;          ///< the loss detector's peak level at the loss (rule 3 reference)
-  double memory_psr_ = 0.0;           ///< and its PSR level
+  core::Box last_box_{};         ///< last box of a non-lost frame
+  core::Box memory_box_{};       ///< target size at the frozen snapshot
+  double velocity_x_px_ = 0.0;   ///< smoothed horizontal image velocity, px/frame
+  double velocity_y_px_ = 0.0;   ///< and vertical (the gate's vertical growth)
+  double memory_peak_ = 0.0;     ///< the loss detector's peak level at the loss (rule 3 reference)
+  double memory_psr_ = 0.0;      ///< and its PSR level
+  double impostor_level_ = 0.0;  ///< observe_impostors()
+  std::int64_t impostor_next_ = 0;
+  double early_peak_ = 0.0;  ///< learn_early_levels()
+  double early_psr_ = 0.0;
+  std::int64_t early_frames_ = 0;
   double person_peak_level_ = 0.0;    ///< the loss detector's peak level at the last presence hit
   double person_psr_level_ = 0.0;     ///< and its PSR level
   bool require_person_ = false;       ///< lost by no_person: adopt only what the detector confirms
   std::optional<core::Box> rescale_;  ///< scale re-anchor not yet taken
   std::vector<cv::Rect> strips_;      ///< detection regions still to scan this round
   std::size_t next_strip_ = 0;
-  std::vector<double> probe_x_;  ///< probe row (x, nearest the predicted centre first) still to probe
+  /// Probe grid (rows nearest the predicted centre first, each row nearest
+  /// first) still to probe.
+  std::vector<core::Point2> probes_;
+  std::vector<double> probe_rows_;
   std::size_t next_probe_ = 0;
   /// Running mean and mean deviation of a cost; bound() is what the pass
   /// plans with, so that a loaded machine's spread stays inside the budget.

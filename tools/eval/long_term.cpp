@@ -269,9 +269,9 @@ class FollowdEntry final : public Entry {
       const auto show = [](const redetect::Assessment& a) {
         return fmt::format(
             "{:.3f}@{:.0f},{:.0f} psr {:.1f} ref {:.3f} {:.1f} col {:.2f} gate {} r3 {} ctx {:.2f} start "
-            "{:.2f} tier {}",
+            "{:.2f} tier {} imp {}",
             a.peak, a.center.x_px, a.center.y_px, a.psr, a.reference_peak, a.reference_psr, a.colour,
-            a.in_gate, a.rule3, a.context, a.start_colour, a.colour_tier);
+            a.in_gate, a.rule3, a.context, a.start_colour, a.colour_tier, a.impostor_tier);
       };
       if (truth.center().x_px >= 0.0 && truth.center().x_px < frame.cols) {
         at_truth += " | T " + show(redetector_.assess(frame, truth.center(), seconds, ego));
@@ -279,11 +279,11 @@ class FollowdEntry final : public Entry {
       if (p.candidates > 0)
         at_truth += " | B " + show(redetector_.assess(frame, p.best_center, seconds, ego));
       const auto& m = redetector_.memory();
-      at_truth +=
-          fmt::format(" | L ref {:.3f} {:.1f} col {:.2f} h {:.0f} aged {:.3f} {:.1f} loss {:.3f} {:.1f}",
-                      m.reference_peak_level(), m.reference_psr_level(), m.colour_level(),
-                      m.frozen_box() ? m.frozen_box()->h_px : 0.0, m.aged_peak_level(), m.aged_psr_level(),
-                      p.threshold, p.psr_threshold);
+      at_truth += fmt::format(
+          " | L ref {:.3f} {:.1f} col {:.2f} h {:.0f} aged {:.3f} {:.1f} loss {:.3f} {:.1f} imp {:.3f}",
+          m.reference_peak_level(), m.reference_psr_level(), m.colour_level(),
+          m.frozen_box() ? m.frozen_box()->h_px : 0.0, m.aged_peak_level(), m.aged_psr_level(), p.threshold,
+          p.psr_threshold, redetector_.impostor_level());
     }
     return fmt::format(
                "pk {:.2f} psr {:.1f} tl {} | lost {} fl {} ego {:.0f} cand {} det {} best "

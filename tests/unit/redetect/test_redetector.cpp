@@ -153,10 +153,11 @@ TEST_F(RedetectorScenario, look_alike_in_other_clothes_is_acquired_without_the_c
 TEST_F(RedetectorScenario, look_alike_right_after_the_start_is_not_adopted_without_learnt_levels) {
   // Lost 3 frames after the start: one snapshot so far (the next is taken
   // after snapshot_every 5 confident frames), so neither the reference's
-  // level nor the colour level is learnt and rule 3 has nothing relative to
-  // check. An impostor
-  // with the target's luminance (NCC ~1, above accept_threshold) in other
-  // clothes would pass the absolute floor alone; it must not be adopted.
+  // level nor the memory's colour level is learnt, and the early levels
+  // (the first frames' peak and PSR, the colour similarity to the start)
+  // stand in. An impostor with the target's luminance (NCC ~1, above
+  // accept_threshold) in other clothes would pass the absolute floor alone;
+  // it must not be adopted.
   const cv::Mat first = scene.render({target});
   ASSERT_TRUE(tracker.init(first, target.box()));
   rd.start(first, target.box());
@@ -169,6 +170,41 @@ TEST_F(RedetectorScenario, look_alike_right_after_the_start_is_not_adopted_witho
   for (int i = 0; i < 30; ++i) EXPECT_FALSE(rd.search(frame, 0.2 + i / kFps).has_value()) << "pass " << i;
   EXPECT_GE(rd.last_pass().best_peak, params.rules.accept_threshold);  // it did answer like the target
   EXPECT_EQ(tracker.resumes, 0);
+}
+
+/// The target is lost 3 frames after the start (one snapshot, no learnt
+/// levels) and stands 30 px right of where it was; returns whether 30
+/// passes re-acquire it within 20 px, with rules.early_levels = `early`.
+bool reacquired_right_after_the_start(bool early) {
+  Scene scene{320, 240, 3};
+  Figure target{testing::dressed_figure(40, 100, 11, {40, 40, 200}, {200, 60, 40}), {160, 120}};
+  NccTracker tracker;
+  OracleDetector detector;
+  RedetectParams params = ncc_params();
+  params.rules.early_levels = early;
+  Redetector rd{params, detector, tracker};
+  const cv::Mat first = scene.render({target});
+  EXPECT_TRUE(tracker.init(first, target.box()));
+  rd.start(first, target.box());
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(rd.on_tracking(first, tracker.update(first)).lost);
+  rd.declare_lost(first.size());
+  target.center.x_px += 30.0;
+  detector.visible = {target};
+  const cv::Mat frame = scene.render({target});
+  for (int i = 0; i < 30; ++i) {
+    if (const auto found = rd.search(frame, 0.2 + i / kFps)) {
+      return core::center_distance_px(*found, target.box()) <= 20.0;
+    }
+  }
+  return false;
+}
+
+TEST(RedetectorEarlyLevels, target_lost_right_after_the_start_is_reacquired_on_the_first_frames_levels) {
+  // Without learnt levels nothing can be verified and nothing is adopted;
+  // with the early levels the target (NCC ~1 against the first frames'
+  // ~1, its own colours) passes the strict rule.
+  EXPECT_FALSE(reacquired_right_after_the_start(false));
+  EXPECT_TRUE(reacquired_right_after_the_start(true));
 }
 
 TEST_F(RedetectorScenario, returning_target_is_reacquired_within_20_px) {
@@ -246,6 +282,49 @@ TEST_F(RedetectorScenario, returning_target_the_detector_misses_is_found_by_the_
   EXPECT_LE(core::center_distance_px(*found, target.box()), 20.0);
 }
 
+/// A target climbing (6 px/frame up a 480 px tall view) is lost where it
+/// was (the guider's decision) and stands, when it is in view again, 1.5
+/// heights above that, the people detector blind. Returns whether 40 passes
+/// (1.3 s) re-acquire it within 20 px, with the gate's vertical motion
+/// growth at `gain`.
+bool climber_found_above(double gain) {
+  Scene tall{320, 480, 4};
+  Figure climber{textured_figure(40, 100, 11), {160.0, 380.0}};
+  NccTracker tracker;
+  OracleDetector detector;
+  RedetectParams params = ncc_params();
+  params.rules.gate_motion_gain = gain;
+  Redetector rd{params, detector, tracker};
+  const cv::Mat first = tall.render({climber});
+  EXPECT_TRUE(tracker.init(first, climber.box()));
+  rd.start(first, climber.box());
+  for (int i = 0; i < 20; ++i) {
+    climber.center.y_px -= 6.0;
+    const cv::Mat frame = tall.render({climber});
+    EXPECT_FALSE(rd.on_tracking(frame, tracker.update(frame)).lost);
+  }
+  rd.declare_lost(first.size());
+  climber.center.y_px = rd.last_box().center().y_px - 150.0;
+  const cv::Mat frame = tall.render({climber});
+  for (int i = 0; i < 40; ++i) {
+    if (const auto found = rd.search(frame, i / kFps)) {
+      return core::center_distance_px(*found, climber.box()) <= 20.0;
+    }
+  }
+  return false;
+}
+
+TEST(RedetectorGate, target_seen_climbing_is_found_above_where_it_was_lost) {
+  // The flat gate's vertical half extent is 0.75 h + 0.25 radius: 75 +
+  // 0.25 x 100 x (1 + 1.3 s) = 132 px after 40 passes, short of 150, and
+  // the one probe row at the last height reaches +-75 px (the template, 100
+  // px, in a 250 px window). Climbing at 6 px/frame the target may have
+  // risen 6 px per pass: after 19 passes 114 px, and rows 75 px apart then
+  // reach 150 px (the last within half a step of the reach).
+  EXPECT_FALSE(climber_found_above(0.0));
+  EXPECT_TRUE(climber_found_above(RuleParams{}.gate_motion_gain));
+}
+
 TEST_F(RedetectorScenario, two_look_alikes_are_not_adopted) {
   ASSERT_GT(walk_out_left(), 0);
   // Two figures with the target's own texture: each alone would pass rule 3,
@@ -310,29 +389,41 @@ Figure in_a_new_pose(const Figure& f, core::Point2 at) {
   return moved;
 }
 
+/// Who stood in view on the right while the target was tracked.
+enum class Beside {
+  kNobody,
+  kTwin,     ///< a figure like the returning one: the target's clothes and shape, in the new pose
+  kKitMate,  ///< another person in the target's clothes: its pixels mirrored left to right
+};
+
 /// A target in a red shirt and blue trousers walks out on the left; a figure
-/// in its clothes and in a new pose then stands where it left. With
-/// `twin_in_view` that figure (another player in the same kit) stood in view
-/// on the right the whole time the target was tracked. Returns the adopted
-/// box (nullopt: none in 30 passes) and the figure's place.
+/// in its clothes and in a new pose then stands where it left. `beside`
+/// stood in view on the right the whole time the target was tracked.
+/// Returns the adopted box (nullopt: none in 30 passes) and the figure's
+/// place.
 struct TierOutcome {
   std::optional<core::Box> found;
   core::Box figure;
   PassReport last;  ///< the last pass
 };
-TierOutcome returns_in_a_new_pose(double colour_tier_relative, bool twin_in_view) {
+TierOutcome returns_in_a_new_pose(double colour_tier_relative, Beside beside,
+                                  std::int64_t impostor_probes = 0) {
   Scene scene{320, 240, 3};
   const cv::Vec3b red_shirt(30, 30, 200);
   const cv::Vec3b blue_trousers(200, 60, 30);
   Figure target{testing::dressed_figure(40, 100, 11, red_shirt, blue_trousers), {160, 120}};
-  const Figure twin = in_a_new_pose(target, {280.0, 120.0});
+  Figure twin = in_a_new_pose(target, {280.0, 120.0});
+  // Mirrored: the same colours in the same parts of the box (the colour
+  // signature cannot tell), another luminance pattern (the filter can).
+  if (beside == Beside::kKitMate) cv::flip(target.texture, twin.texture, 1);
   NccTracker tracker;
   OracleDetector detector;
   RedetectParams params = ncc_params();
   params.rules.colour_tier_relative = colour_tier_relative;
+  params.rules.impostor_probes = impostor_probes;
   Redetector rd{params, detector, tracker};
   const auto render = [&](const Figure& f) {
-    return twin_in_view ? scene.render({f, twin}) : scene.render({f});
+    return beside != Beside::kNobody ? scene.render({f, twin}) : scene.render({f});
   };
   const cv::Mat first = render(target);
   EXPECT_TRUE(tracker.init(first, target.box()));
@@ -358,14 +449,15 @@ TEST(RedetectorColourTier, target_back_in_a_new_pose_is_reacquired_on_its_clothe
   // Strict rule 3 alone (tier off, the rule before the tier): the new pose
   // answers the memory below accept_relative x the tracked level, nobody is
   // adopted.
-  const TierOutcome strict = returns_in_a_new_pose(0.0, false);
+  const TierOutcome strict = returns_in_a_new_pose(0.0, Beside::kNobody);
   EXPECT_FALSE(strict.found.has_value());
   // It answered above the floor (accept_threshold 0.6) and under the strict
   // threshold (0.85 x a tracked NCC level of about 1): 0.65 here.
   EXPECT_GE(strict.last.best_peak, 0.6);
   EXPECT_LT(strict.last.best_peak, strict.last.threshold);
   // With the tier (default 0.5): the clothes vouch for it; it is the target.
-  const TierOutcome tier = returns_in_a_new_pose(RedetectParams{}.rules.colour_tier_relative, false);
+  const TierOutcome tier =
+      returns_in_a_new_pose(RedetectParams{}.rules.colour_tier_relative, Beside::kNobody);
   ASSERT_TRUE(tier.found.has_value());
   EXPECT_LE(core::center_distance_px(*tier.found, tier.figure), 20.0);
 }
@@ -375,12 +467,41 @@ TEST(RedetectorColourTier, figure_in_the_target_clothes_seen_while_tracking_is_n
   // in the same kit) while the target was tracked: its colours are among the
   // hard negatives, so they cannot vouch for it; strict rule 3 still refuses
   // it (the control above: the same figure is adopted when never seen).
-  const TierOutcome seen = returns_in_a_new_pose(RedetectParams{}.rules.colour_tier_relative, true);
+  const TierOutcome seen = returns_in_a_new_pose(RedetectParams{}.rules.colour_tier_relative, Beside::kTwin);
   EXPECT_FALSE(seen.found.has_value());
   // Refused on the negatives: its colours are the target's (as alike as
   // the target to itself) and as alike to a patch seen in view.
   EXPECT_GE(seen.last.colour, seen.last.colour_level - 0.01);
   EXPECT_GE(seen.last.context, seen.last.colour - 0.01);
+}
+
+// The impostor tier is off by default (rules.impostor_probes = 0, see its
+// doc string for the measurement); these tests switch it on (2 probes).
+TEST(RedetectorImpostorTier, target_back_in_a_new_pose_beside_a_kit_mate_is_reacquired) {
+  // A kit-mate stood in view while the target was tracked: its colours are
+  // among the hard negatives, so the colour tier refuses the returning
+  // target (as alike to a patch seen in view as to itself), and strict
+  // rule 3 refuses its new pose.
+  const double tier = RedetectParams{}.rules.colour_tier_relative;
+  const TierOutcome without = returns_in_a_new_pose(tier, Beside::kKitMate, 0);
+  EXPECT_FALSE(without.found.has_value());
+  EXPECT_GE(without.last.context, without.last.colour - 0.01);
+  // But the reference answers the kit-mate (its pattern mirrored) far below
+  // the target in its new pose (NCC about 0.65, the shirt unchanged): with
+  // the impostor tier the target is re-acquired.
+  const TierOutcome with = returns_in_a_new_pose(tier, Beside::kKitMate, 2);
+  ASSERT_TRUE(with.found.has_value());
+  EXPECT_LE(core::center_distance_px(*with.found, with.figure), 20.0);
+}
+
+TEST(RedetectorImpostorTier, figure_the_reference_answered_while_tracking_is_not_adopted) {
+  // The twin in the new pose stood in view while the target was tracked:
+  // the reference answered it as it answers the returning figure, so the
+  // impostor tier's bar (unique_ratio x that answer) is out of reach.
+  const TierOutcome seen =
+      returns_in_a_new_pose(RedetectParams{}.rules.colour_tier_relative, Beside::kTwin, 2);
+  EXPECT_FALSE(seen.found.has_value());
+  EXPECT_FALSE(seen.last.impostor_tier);
 }
 
 /// The memory drifted onto a stranger while the tracker still reported
