@@ -27,8 +27,10 @@ class RedetectorPorts final : public guider::LossJudge, public guider::Reacquire
   explicit RedetectorPorts(redetect::Redetector& redetector) : rd_(redetector) {}
 
   void start(const cv::Mat& image, const core::Box& box) override { rd_.start(image, box); }
-  const char* judge(const cv::Mat& image, const track::TrackResult& r, core::Timestamp stamp) override {
-    const redetect::LossVerdict v = rd_.on_tracking(image, r, core::to_seconds(stamp.time_since_epoch()));
+  const char* judge(const cv::Mat& image, const track::TrackResult& r, core::Timestamp stamp,
+                    double heading_px) override {
+    const redetect::LossVerdict v =
+        rd_.on_tracking(image, r, core::to_seconds(stamp.time_since_epoch()), heading_px);
     return v.lost ? redetect::to_string(v.cause) : nullptr;
   }
   std::optional<core::Box> rescale_request() override { return rd_.take_rescale(); }

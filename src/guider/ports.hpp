@@ -33,9 +33,13 @@ class LossJudge {
   virtual ~LossJudge() = default;
   /// A new target is being tracked from `box` (forget the previous one).
   virtual void start(const cv::Mat& image, const core::Box& box) = 0;
-  /// Every tracked frame (`stamp`: its capture time): nullptr while the
+  /// Every tracked frame (`stamp`: its capture time; `heading_px`: the
+  /// robot's heading then as the horizontal scene shift it causes, fx x
+  /// heading in rad, CCW positive, from any fixed origin, so that the
+  /// rotation between two frames is the difference): nullptr while the
   /// target is held, else a static reason text.
-  virtual const char* judge(const cv::Mat& image, const track::TrackResult& r, core::Timestamp stamp) = 0;
+  virtual const char* judge(const cv::Mat& image, const track::TrackResult& r, core::Timestamp stamp,
+                            double heading_px) = 0;
   /// After a judge() that held the target: a box the tracker should
   /// continue from (the person measured at another size), once.
   [[nodiscard]] virtual std::optional<core::Box> rescale_request() { return std::nullopt; }

@@ -199,7 +199,7 @@ void VisionWorker::follow_step(const hal::Frame& frame) {
   const cv::Size size = frame.image.size();
   const char* lost_reason = nullptr;
   if (parts_.loss != nullptr) {
-    lost_reason = parts_.loss->judge(frame.image, r, frame.stamp);
+    lost_reason = parts_.loss->judge(frame.image, r, frame.stamp, heading_px(frame.image));
     // Scale re-anchor: the loss judge's people detector measured the person
     // at another size than the tracker's box, consistently.
     if (lost_reason == nullptr) {
@@ -235,8 +235,7 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
     // it right). The heading integrates the drive's measured yaw rate, which
     // is what the camera really did (the commanded rate leads it by the
     // drive's ramp and lag); the commanded one only where there is no feedback.
-    const double fx = camera_.fx_px * static_cast<double>(frame.image.cols) / camera_.width_px;
-    const double ego_px = fx * (heading_rad_ - heading_at_loss_rad_);
+    const double ego_px = heading_px(frame.image, heading_rad_ - heading_at_loss_rad_);
     auto box = parts_.reacquirer->search(frame.image, core::to_seconds(frame.stamp - lost_since_), ego_px);
     out_.search_ms = parts_.reacquirer->last_search_ms();
     if (box) {
@@ -254,6 +253,11 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
     enter(State::kSearch,
           side_ == core::Side::kLeft ? "active search: turning left" : "active search: turning right");
   }
+}
+
+double VisionWorker::heading_px(const cv::Mat& image, double heading_rad) const noexcept {
+  // Intrinsics scaled to the frame actually delivered (replays differ in size).
+  return camera_.fx_px * static_cast<double>(image.cols) / camera_.width_px * heading_rad;
 }
 
 core::Side VisionWorker::decide_side(const core::Box& at_loss, const cv::Size& image) const {

@@ -92,6 +92,12 @@ class VisionWorker {
   /// The search side: an image edge the box touched at the loss (`at_loss`
   /// or the last held box), else the re-acquirer's, else the box's motion.
   [[nodiscard]] core::Side decide_side(const core::Box& at_loss, const cv::Size& image) const;
+  /// `heading_rad` as the horizontal scene shift it causes in `image` (small
+  /// angles: fx x angle; turning left, CCW, moves the scene right).
+  [[nodiscard]] double heading_px(const cv::Mat& image, double heading_rad) const noexcept;
+  [[nodiscard]] double heading_px(const cv::Mat& image) const noexcept {
+    return heading_px(image, heading_rad_);
+  }
 
   GuiderParams params_;
   core::CameraParams camera_;

@@ -65,6 +65,11 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
             "must not be below presence_misses");
     s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",
            "the presence check's region is the box grown by this many box heights on each side");
+    s.boolean("presence_pad", l.presence_pad,
+              "the part of the presence check's region beyond the image is filled by replicating the "
+              "image's edge, so that the detector's window (1.25 person heights tall) fits around a person "
+              "cut off at the image's edge or taller than the image (a robot close behind the person); "
+              "false: the region is clipped to the image and such a person cannot be found");
     s.real("presence_overlap", l.presence_overlap, {0.0, 1.0}, "1",
            "a detection is the person on the box when their intersection is this fraction of the "
            "smaller of the two");

@@ -36,6 +36,7 @@ struct LossParams {
   std::int64_t anchor_hits = 3;   ///< hits in a row agreeing on another height that resize the box (0: off)
   double anchor_margin = 0.2;     ///< |detected / box height - 1| beyond this is another height
   double anchor_agree = 0.1;      ///< the run's ratios within this fraction of their mean agree
+  bool presence_pad = true;       ///< a region reaching beyond the image is padded (edge replicated)
   double presence_margin = 0.6;   ///< the region is the box grown by this many box heights
   double presence_overlap = 0.5;  ///< a detection is on the box when they share this of the smaller
 };

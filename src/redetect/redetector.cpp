@@ -44,14 +44,16 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   memory_peak_ = memory_psr_ = 0.0;
   person_peak_level_ = person_psr_level_ = 0.0;
   require_person_ = false;
+  last_hit_.reset();
   rescale_.reset();
   // The initial box is the user's (or the detector's) choice: trusted.
   memory_.observe(frame, box, true);
 }
 
 LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResult& result,
-                                    std::optional<double> now_s) {
+                                    std::optional<double> now_s, double heading_px) {
   if (lost_) return {true, false, LossCause::kNone};
+  tracked_ = {result.box, now_s.value_or(0.0), heading_px};
   LossVerdict v = loss_.update(result, frame.size());
   // A lock on background answers as strongly as the target: the people
   // detector decides (presence_check.hpp).
@@ -88,6 +90,7 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
     // The box is on the person now: what the memory holds so far, and the
     // loss detector's levels, are of the person.
     memory_.confirm();
+    last_hit_ = tracked_;
     person_peak_level_ = loss_.peak_level();
     person_psr_level_ = loss_.psr_level();
   }
@@ -114,6 +117,7 @@ void Redetector::rescaled(const core::Box& box) noexcept {
 }
 
 void Redetector::after_loss(LossCause cause) {
+  at_loss_ = tracked_;
   require_person_ = cause == LossCause::kNoPerson;
   if (!require_person_) return;
   // The box was on the background for the whole miss run (seconds): the
@@ -131,7 +135,7 @@ bool Redetector::person_confirms(const cv::Mat& frame, const core::Box& box) {
   // After a no_person loss the memory may still answer the background it
   // was lost on; only the people detector tells them apart.
   const SearchRegion region{presence_.region(box, frame.size()), box.h_px};
-  detector_.detect(frame, region, detections_);
+  presence_.look(frame, region.roi, box, detections_);
   if (cost_model_ != nullptr) charged_ms_ += cost_model_->detect_ms(region);
   pass_.person_check = presence_.covers(box, detections_) ? 1 : 0;
   return pass_.person_check == 1;
@@ -183,6 +187,21 @@ double Redetector::gate_radius_px(double h_px, double seconds_lost, double ego_p
   const auto& r = params_.rules;
   return h_px * (r.gate_heights + r.gate_growth_heights_s * std::max(0.0, seconds_lost)) +
          r.gate_ego_gain * std::abs(ego_px);
+}
+
+Redetector::Gate Redetector::search_gate(double seconds_lost, double ego_px) const noexcept {
+  const double h = memory_box_.h_px;
+  if (require_person_ && last_hit_) {
+    // The miss run lasted seconds (presence_misses x period at least) while
+    // the box slid over background: the person was last seen at the hit, and
+    // may have walked on, and the robot turned, since then, not since the loss.
+    const double since_hit_s = seconds_lost + (at_loss_.t_s - last_hit_->t_s);
+    const double ego_since_hit_px = ego_px + (at_loss_.heading_px - last_hit_->heading_px);
+    const core::Point2 c = last_hit_->box.center();
+    return {{c.x_px + ego_since_hit_px, c.y_px}, gate_radius_px(h, since_hit_s, ego_since_hit_px)};
+  }
+  const core::Point2 last = last_box_.center();
+  return {{last.x_px + ego_px, last.y_px}, gate_radius_px(h, seconds_lost, ego_px)};
 }
 
 void Redetector::plan_strips(cv::Size frame, core::Point2 gate_center, double radius, double h_px) {
@@ -344,13 +363,12 @@ Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double secon
   Assessment a;
   if (!lost_ || frame.empty()) return a;
   const double h = memory_box_.h_px;
-  const core::Point2 last = last_box_.center();
-  const core::Point2 predicted{last.x_px + ego_px, last.y_px};
+  const Gate gate = search_gate(seconds_lost, ego_px);
   const Scored s = relocate(frame, probe_once(frame, c, h), h);
   a.peak = s.peak;
   a.psr = s.psr;
   a.center = s.center;
-  a.in_gate = in_gate(s.center, predicted, gate_radius_px(h, seconds_lost, ego_px));
+  a.in_gate = in_gate(s.center, gate.center, gate.radius_px);
   a.rule3 = rule3(frame, s, a);
   return a;
 }
@@ -370,9 +388,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   pass_.detections = -1;
   if (!lost_ || frame.empty()) return std::nullopt;
   const double h = memory_box_.h_px;
-  const core::Point2 last = last_box_.center();
-  const core::Point2 predicted{last.x_px + ego_px, last.y_px};
-  const double radius = gate_radius_px(h, seconds_lost, ego_px);
+  const Gate gate = search_gate(seconds_lost, ego_px);
+  const core::Point2 predicted = gate.center;
+  const double radius = gate.radius_px;
   const double budget = params_.detector.budget_ms;
 
   // The budget is a bound on the whole pass: the probes that finish it (the

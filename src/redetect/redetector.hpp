@@ -123,8 +123,12 @@ class Redetector {
   /// feeds the memory with confident frames; on loss freezes the memory.
   /// `now_s`: the frame's time; with it the presence check (people detector
   /// on the box, presence_check.hpp) runs too, without it only the response.
+  /// `heading_px`: the robot's heading as the horizontal scene shift it
+  /// causes in the image (fx x heading in rad, CCW positive, any fixed
+  /// origin; 0 when unknown): its change from the last presence hit to the
+  /// loss moves the gate after a no_person loss (search_gate()).
   LossVerdict on_tracking(const cv::Mat& frame, const track::TrackResult& result,
-                          std::optional<double> now_s = std::nullopt);
+                          std::optional<double> now_s = std::nullopt, double heading_px = 0.0);
   /// Scale re-anchor (presence_check.hpp): after on_tracking, the box the
   /// tracker should continue from when the people detector has consistently
   /// found the person at another height than the box's (the box's centre,
@@ -163,6 +167,17 @@ class Redetector {
 
   /// Rule 1 gate radius (eq. 23) in px for a target `h_px` tall.
   [[nodiscard]] double gate_radius_px(double h_px, double seconds_lost, double ego_px) const noexcept;
+  /// Rule 1's gate for a search pass `seconds_lost` after the loss with the
+  /// scene shifted by `ego_px` since then: the last box's centre moved by
+  /// the ego-motion, the radius of gate_radius_px(). After a no_person loss
+  /// the box was on background for the whole miss run, so the gate is
+  /// centred on the box at the last presence hit (where the person was),
+  /// moved by the ego-motion since that hit and widened by the time since it.
+  struct Gate {
+    core::Point2 center{};
+    double radius_px = 0.0;
+  };
+  [[nodiscard]] Gate search_gate(double seconds_lost, double ego_px) const noexcept;
 
  private:
   struct Scored {
@@ -223,14 +238,23 @@ class Redetector {
 
   bool lost_ = false;
   core::Side side_ = core::Side::kUnknown;
-  core::Box last_box_{};              ///< last box of a non-lost frame
-  core::Box memory_box_{};            ///< target size at the frozen snapshot
-  double velocity_x_px_ = 0.0;        ///< smoothed horizontal image velocity, px/frame
-  double memory_peak_ = 0.0;          ///< the loss detector's peak level at the loss (rule 3 reference)
-  double memory_psr_ = 0.0;           ///< and its PSR level
-  double person_peak_level_ = 0.0;    ///< the loss detector's peak level at the last presence hit
-  double person_psr_level_ = 0.0;     ///< and its PSR level
-  bool require_person_ = false;       ///< lost by no_person: adopt only what the detector confirms
+  core::Box last_box_{};            ///< last box of a non-lost frame
+  core::Box memory_box_{};          ///< target size at the frozen snapshot
+  double velocity_x_px_ = 0.0;      ///< smoothed horizontal image velocity, px/frame
+  double memory_peak_ = 0.0;        ///< the loss detector's peak level at the loss (rule 3 reference)
+  double memory_psr_ = 0.0;         ///< and its PSR level
+  double person_peak_level_ = 0.0;  ///< the loss detector's peak level at the last presence hit
+  double person_psr_level_ = 0.0;   ///< and its PSR level
+  bool require_person_ = false;     ///< lost by no_person: adopt only what the detector confirms
+  /// Where and when a tracked frame was, for the gate after a no_person loss.
+  struct Sighting {
+    core::Box box{};
+    double t_s = 0.0;
+    double heading_px = 0.0;
+  };
+  Sighting tracked_{};                ///< the frame on_tracking() is judging
+  std::optional<Sighting> last_hit_;  ///< the last presence hit (the person on the box)
+  Sighting at_loss_{};                ///< the frame of the loss
   std::optional<core::Box> rescale_;  ///< scale re-anchor not yet taken
   std::vector<cv::Rect> strips_;      ///< detection regions still to scan this round
   std::size_t next_strip_ = 0;

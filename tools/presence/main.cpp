@@ -37,10 +37,10 @@ using followd::core::Box;
 namespace rd = followd::redetect;
 
 /// One check on `box` of `frame`, as PresenceCheck::update runs it.
-bool check(rd::PresenceCheck& presence, rd::Detector& detector, const cv::Mat& frame, const Box& box,
+bool check(rd::PresenceCheck& presence, const cv::Mat& frame, const Box& box,
            std::vector<rd::Detection>& found, std::vector<double>& ms) {
   const auto t0 = std::chrono::steady_clock::now();
-  detector.detect(frame, {presence.region(box, frame.size()), box.h_px}, found);
+  presence.look(frame, presence.region(box, frame.size()), box, found);
   ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   return presence.covers(box, found);
 }
@@ -75,11 +75,16 @@ double loss_events(const std::vector<bool>& hit, int step, const rd::LossParams&
 
 /// The scenario's target seen from `distance_m` behind it (facing it), one
 /// frame per camera period, with its true box; frames where the box is not
-/// wholly in the image are left out.
+/// wholly in the image are left out unless `clipped` (then the box is the
+/// part in the image, as the simulator's truth: a person cut off by the
+/// image edge, when the robot is close).
 followd::eval::Sequence render_sim(const std::string& path, const followd::core::CameraParams& cam,
-                                   double distance_m, double max_s, const std::string& save) {
+                                   double distance_m, double max_s, const std::string& save, bool clipped,
+                                   const std::string& figures) {
   namespace sim = followd::sim;
-  const sim::World world(sim::load_scenario(path));
+  sim::Scenario scenario = sim::load_scenario(path);
+  if (!figures.empty()) scenario.figures = figures;
+  const sim::World world(scenario);
   sim::Renderer renderer(world, cam);
   followd::eval::Sequence seq;
   seq.name = "sim:" + world.scenario().name;
@@ -90,8 +95,9 @@ followd::eval::Sequence render_sim(const std::string& path, const followd::core:
     const sim::Pose2 robot{s.position.x - distance_m * std::cos(s.heading_rad),
                            s.position.y - distance_m * std::sin(s.heading_rad), s.heading_rad};
     const auto box = sim::person_box(cam, sim::camera_pose(cam, robot), world.scenario().people[target], s);
-    if (!box || box->x_px <= 0.0 || box->y_px <= 0.0 || box->right_px() >= cam.width_px ||
-        box->bottom_px() >= cam.height_px)
+    if (!box) continue;
+    if (!clipped && (box->x_px <= 0.0 || box->y_px <= 0.0 || box->right_px() >= cam.width_px ||
+                     box->bottom_px() >= cam.height_px))
       continue;
     cv::Mat frame;
     renderer.render(robot, t, frame);
@@ -121,6 +127,13 @@ int main(int argc, char** argv) {
   app.add_option("--distance", distance_m, "--sim: robot distance behind the target, m");
   app.add_option("--max-s", max_s, "--sim: simulated seconds at most");
   app.add_option("--save", save, "--sim: write the first frame here (PNG)");
+  bool clipped = false;
+  app.add_flag("--clipped", clipped, "--sim: keep frames where the person is cut off by the image edge");
+  std::string figures;
+  app.add_option("--figures", figures, "--sim: 'blocks' or 'human' figures (default: the scenario's)")
+      ->check(CLI::IsMember({"blocks", "human"}));
+  bool no_pad = false;
+  app.add_flag("--no-pad", no_pad, "clip the region to the image instead of padding it (presence_pad false)");
   app.add_option("--period", params.loss.presence_period_s, "seconds between checks");
   app.add_option("--misses", params.loss.presence_misses, "fewest misses in a row that declare the loss");
   app.add_option("--max-misses", params.loss.presence_max_misses, "most misses a loss ever needs");
@@ -132,6 +145,7 @@ int main(int argc, char** argv) {
   app.add_option("--hit-threshold", params.detector.hit_threshold, "HOG SVM margin");
   app.add_option("--json", json_path, "write the figures as JSON");
   CLI11_PARSE(app, argc, argv);
+  params.loss.presence_pad = !no_pad;
 
   rd::HogPeopleDetector detector(params.detector, params.rules.max_size_ratio);
   rd::PresenceCheck presence(params.loss, detector);
@@ -141,9 +155,10 @@ int main(int argc, char** argv) {
   nlohmann::json out;
   fmt::print(
       "check every {} frames ({:.2f} s at {} fps), loss after {}-{} misses by the hit rate (false-loss "
-      "chance {}); margin {} heights, overlap {}\n",
+      "chance {}); margin {} heights, overlap {}, region {}\n",
       step, step / fps, fps, misses, params.loss.presence_max_misses, params.loss.presence_false_loss,
-      params.loss.presence_margin, params.loss.presence_overlap);
+      params.loss.presence_margin, params.loss.presence_overlap,
+      params.loss.presence_pad ? "padded beyond the image" : "clipped to the image");
   fmt::print("{:<18} {:>6} {:>9} {:>13} {:>11} {:>10} {:>11} {:>8} {:>8}\n", "sequence", "frames", "person",
              "longest miss", "background", "bg frames", "false loss", "ms p50", "ms p95");
   double events_all = 0.0;
@@ -153,8 +168,10 @@ int main(int argc, char** argv) {
   if (!sim_path.empty()) dirs = {sim_path};
   for (const auto& dir : dirs) {
     std::string error;
-    const auto seq = sim_path.empty() ? followd::eval::load_sequence(dir, error)
-                                      : std::optional(render_sim(sim_path, cam, distance_m, max_s, save));
+    const auto seq =
+        sim_path.empty()
+            ? followd::eval::load_sequence(dir, error)
+            : std::optional(render_sim(sim_path, cam, distance_m, max_s, save, clipped, figures));
     if (!seq || seq->frames.empty()) {
       fmt::print(stderr, "{}: {}\n", dir, seq ? "no frame with the whole target in view" : error);
       return 2;
@@ -168,7 +185,7 @@ int main(int argc, char** argv) {
     for (std::size_t f = 0; f < seq->frames.size(); ++f) {
       const cv::Mat& frame = seq->frames[f];
       const Box& truth = seq->truth[f];
-      hit.push_back(check(presence, detector, frame, truth, found, ms));
+      hit.push_back(check(presence, frame, truth, found, ms));
       run = hit.back() ? 0 : run + 1;
       longest = std::max(longest, run);
       // Background: the same box 1.5 widths to the side, wholly inside the
@@ -179,7 +196,7 @@ int main(int argc, char** argv) {
         if (bg.x_px < 0.0 || bg.right_px() > frame.cols || followd::core::iou(bg, truth) > 0.0) continue;
         ++bg_checks;
         std::vector<double> ignored;
-        if (check(presence, detector, frame, bg, found, ignored)) ++bg_hits;
+        if (check(presence, frame, bg, found, ignored)) ++bg_hits;
       }
     }
     hits_all.push_back(hit);

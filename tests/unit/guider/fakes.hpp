@@ -73,8 +73,10 @@ class FakeReacquirer final : public Reacquirer {
 class FakeLossJudge final : public LossJudge {
  public:
   void start(const cv::Mat&, const core::Box& b) override { starts.push_back(b); }
-  const char* judge(const cv::Mat&, const track::TrackResult& r, core::Timestamp) override {
+  const char* judge(const cv::Mat&, const track::TrackResult& r, core::Timestamp,
+                    double heading_px) override {
     ++judged;
+    last_heading_px = heading_px;
     return r.peak < 0.3 ? "weak response" : nullptr;
   }
   std::optional<core::Box> rescale_request() override {
@@ -87,6 +89,7 @@ class FakeLossJudge final : public LossJudge {
   std::vector<core::Box> rescaled_to;
   std::vector<core::Box> starts;
   int judged = 0;
+  double last_heading_px = 0.0;
 };
 
 /// Drives forward in kFollow, turns in kSearch, stops otherwise; latches an

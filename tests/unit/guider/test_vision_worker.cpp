@@ -343,5 +343,24 @@ TEST(VisionWorker, search_gets_the_rotation_since_the_loss_in_pixels) {
   EXPECT_NEAR(rig.reacquirer.last_ego_px, -27.7, 1e-9);
 }
 
+TEST(VisionWorker, loss_judge_gets_the_heading_of_each_tracked_frame_in_pixels) {
+  // The judge keeps the heading of the frame the person was last confirmed
+  // on (the gate after a no_person loss moves by the rotation since then).
+  Rig rig;
+  guider::testing::FakeLossJudge judge;
+  VisionWorker w(rig.params, rig.camera, VisionParts{rig.tracker, nullptr, &judge, nullptr});
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  ServoReport servo;
+  rig.next(w, servo);
+  servo.heading_rad = 0.2;  // 0.2 rad left of the start: 554 * 0.2 = 110.8 px
+  rig.next(w, servo);
+  ASSERT_EQ(judge.judged, 1);
+  EXPECT_NEAR(judge.last_heading_px, 110.8, 1e-9);
+  servo.heading_rad = -0.1;  // a 320 px wide frame: fx 277 px, 277 * -0.1 = -27.7 px
+  rig.t += kDt;
+  (void)w.process(frame_at(rig.t, ++rig.seq, 320, 240), servo, core::from_ns(0));
+  EXPECT_NEAR(judge.last_heading_px, -27.7, 1e-9);
+}
+
 }  // namespace
 }  // namespace followd::guider

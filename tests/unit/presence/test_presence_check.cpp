@@ -6,6 +6,7 @@
 // OpenCV's HOG.
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -344,7 +345,89 @@ TEST_F(AfterNoPerson, a_candidate_the_detector_confirms_is_adopted) {
   EXPECT_EQ(rd->last_pass().person_check, 1);
 }
 
-std::string data_dir(const char* name) { return std::string(FOLLOWD_DATA_DIR) + "/" + name; }
+/// The box slides off the person onto background far away while the robot
+/// turns: the person is last confirmed with the box centred at x 140; over
+/// the next 40 frames the robot turns left by 100 px of scene shift (the
+/// person moves to 240 in the image) and the box slides 10 px a frame to
+/// centre 540 on background, where it stays until no_person. The checks
+/// run one period after the first frame (1/30 s) and every 0.25 s from
+/// then: hits at 0.283, 0.533, 0.783 and 1.033 s (frame 31: the box 10 px
+/// into its slide, centre 150, still on the person at 142.5, who has moved
+/// 2.5 px with the turn); at 1.283 s the box is 60 px off the person. Then
+/// 24 misses (rate 1: presence_misses): the loss at 1.033 + 24 x 0.25 =
+/// 7.033 s.
+class NoPersonAfterSlide : public ::testing::Test {
+ protected:
+  static constexpr double kTurnPx = 100.0;
+  testing::Scene scene{640, 240, 5};
+  testing::Figure person{testing::textured_figure(40, 100, 11), {140, 120}};
+  testing::NccTracker tracker;
+  testing::OracleDetector detector;
+  const core::Box background{520, 70, 40, 100};
+  std::unique_ptr<Redetector> rd;
+  cv::Mat frame;
+  double lost_at_s = -1.0;
+
+  void SetUp() override {
+    rd = std::make_unique<Redetector>(testing::ncc_params(), detector, tracker);
+    frame = scene.render({person});
+    ASSERT_TRUE(tracker.init(frame, person.box()));
+    rd->start(frame, person.box());
+    detector.visible = {person};
+    int f = 1;
+    for (; f <= 30; ++f) ASSERT_FALSE(rd->on_tracking(frame, tracker.update(frame), at(f), 0.0).lost);
+    ASSERT_TRUE(rd->presence().armed());
+    const core::Point2 hit_center = person.center;
+    LossVerdict v;
+    for (; f < 600 && !v.lost; ++f) {
+      const double k = std::min(1.0, (f - 30) / 40.0);
+      person.center.x_px = hit_center.x_px + k * kTurnPx;
+      frame = scene.render({person});
+      detector.visible = {person};  // found, but not on the box
+      core::Box box = background;
+      box.x_px = hit_center.x_px - 20.0 + k * (background.x_px - hit_center.x_px + 20.0);
+      v = rd->on_tracking(frame, {box, 0.9, 12.0, false}, at(f), k * kTurnPx);
+    }
+    ASSERT_TRUE(v.lost);
+    ASSERT_EQ(v.cause, LossCause::kNoPerson);
+    lost_at_s = at(f - 1);
+  }
+};
+
+TEST_F(NoPersonAfterSlide, gate_is_centred_where_the_person_was_confirmed_moved_by_the_turn_since) {
+  EXPECT_NEAR(lost_at_s, at(211), 1e-9);
+  const double h = rd->memory().frozen_box()->h_px;
+  const Redetector::Gate gate = rd->search_gate(0.5, 0.0);
+  // The last hit's box centre 150 plus the turn since that hit, 100 - 2.5
+  // px (the old gate: the background box's centre, 540).
+  EXPECT_NEAR(gate.center.x_px, 247.5, 1e-6);
+  EXPECT_NEAR(gate.center.y_px, 120.0, 1e-6);
+  // Widened by the 6 s between the hit and the loss plus the 0.5 s lost,
+  // and by the 97.5 px turn since the hit.
+  EXPECT_NEAR(gate.radius_px, rd->gate_radius_px(h, 6.5, 97.5), 1e-6);
+  EXPECT_GT(gate.radius_px, rd->gate_radius_px(h, 0.5, 0.0));
+}
+
+TEST_F(NoPersonAfterSlide, person_where_it_was_confirmed_is_found_again_at_once) {
+  // The old gate around the background box (radius 1.5 heights + half a
+  // width at 0.5 s) does not reach the person 300 px away, so nothing was
+  // adopted in the first half second.
+  std::optional<core::Box> found;
+  for (int i = 0; i < 15 && !found; ++i) found = rd->search(frame, i / kFps, 0.0);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_GE(core::iou(*found, person.box()), 0.7);
+}
+
+/// Loads the OTB-layout sequence `name` from the data folder into `seq`;
+/// marks the test skipped when the folder is absent (seq stays empty), fails
+/// it when the folder does not load.
+void load_or_skip(const char* name, std::optional<eval::Sequence>& seq) {
+  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/" + name;
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+  std::string error;
+  seq = eval::load_sequence(dir, error);
+  ASSERT_TRUE(seq) << error;
+}
 
 /// First frame on which the check declares absence for `box_of(frame)`, or
 /// -1; `armed_at`: the frame it was armed on (-1: never).
@@ -371,11 +454,9 @@ TEST(PresenceCheckRealFrames, tracked_walkers_are_never_declared_absent) {
   // followd-presence-eval: the longest HOG miss on these is 3.3 s
   // (Basketball), under the 6 s of the defaults.
   for (const char* name : {"Basketball", "Bolt", "Couple", "Crossing", "Woman", "PETS09-S2L1-id15"}) {
-    const std::string dir = data_dir(name);
-    if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
-    std::string error;
-    const auto seq = eval::load_sequence(dir, error);
-    ASSERT_TRUE(seq) << error;
+    std::optional<eval::Sequence> seq;
+    load_or_skip(name, seq);
+    if (!seq) return;
     int armed_at = -1;
     EXPECT_EQ(absent_frame(
                   *seq, [&](std::size_t f) { return seq->truth[f]; }, armed_at),
@@ -391,11 +472,9 @@ TEST(PresenceCheckRealFrames, box_slid_beside_the_walker_is_declared_absent_with
   // her, as a tracker that slid off her would hold. Declared at most 6 s
   // (24 misses x 0.25 s) plus one period after the slide, unless HOG finds
   // a person there: frame 60 + 6.25 x 30 = 247.5, so by frame 248.
-  const std::string dir = data_dir("Woman");
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
-  std::string error;
-  const auto seq = eval::load_sequence(dir, error);
-  ASSERT_TRUE(seq) << error;
+  std::optional<eval::Sequence> seq;
+  load_or_skip("Woman", seq);
+  if (!seq) return;
   constexpr std::size_t kSlide = 60;
   int armed_at = -1;
   const int f = absent_frame(
@@ -422,11 +501,9 @@ TEST(PresenceCheckRealFrames, tracker_moved_onto_the_street_is_lost_and_the_stre
   // no box away from her is adopted for the rest of the sequence (measured
   // without the fix: the street frozen, IoU 0.18 with her, and re-adopted
   // 3 frames after the loss, as in the long walk).
-  const std::string dir = data_dir("Woman");
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
-  std::string error;
-  const auto seq = eval::load_sequence(dir, error);
-  ASSERT_TRUE(seq) << error;
+  std::optional<eval::Sequence> seq;
+  load_or_skip("Woman", seq);
+  if (!seq) return;
   constexpr std::size_t kSlide = 60;
   track::KcfTracker kcf(track::TrackerParams{});
   KcfAppearance appearance(kcf);
@@ -472,6 +549,43 @@ TEST(PresenceCheckRealFrames, tracker_moved_onto_the_street_is_lost_and_the_stre
   }
   ASSERT_GT(lost_at, static_cast<int>(kSlide));
   EXPECT_LE(lost_at, 248);
+}
+
+TEST(PresenceCheckRealFrames, walker_cut_off_by_the_image_bottom_is_found_in_a_padded_region) {
+  // Woman, every 10th frame, the image cut 0.75 of her height below her
+  // box's top (the image bottom crosses her thighs, as when the robot is
+  // close behind a person), her box the part left in the image. HOG's window
+  // (1.25 person heights) around her reaches 0.4 heights below the image:
+  // with the region clipped it cannot be placed (measured: 0 of 60 frames),
+  // padded (the edge replicated) the detector finds her in 28 of 60.
+  std::optional<eval::Sequence> seq;
+  load_or_skip("Woman", seq);
+  if (!seq) return;
+  HogPeopleDetector hog(DetectorParams{}, RuleParams{}.max_size_ratio);
+  const auto hits = [&](bool pad) {
+    LossParams p;
+    p.presence_pad = pad;
+    PresenceCheck presence(p, hog);
+    std::vector<Detection> found;
+    int n = 0;
+    int hit = 0;
+    for (std::size_t f = 0; f < seq->frames.size(); f += 10) {
+      const core::Box truth = seq->truth[f];
+      const int bottom = static_cast<int>(truth.y_px + 0.75 * truth.h_px);
+      if (truth.y_px < 0.0 || bottom > seq->frames[f].rows) continue;
+      const cv::Mat cut = seq->frames[f](cv::Rect(0, 0, seq->frames[f].cols, bottom));
+      const core::Box visible{truth.x_px, truth.y_px, truth.w_px, bottom - truth.y_px};
+      presence.look(cut, presence.region(visible, cut.size()), visible, found);
+      ++n;
+      hit += presence.covers(visible, found) ? 1 : 0;
+    }
+    return std::pair{hit, n};
+  };
+  const auto [padded, n] = hits(true);
+  const auto [clipped, n_clipped] = hits(false);
+  ASSERT_GE(n, 30);
+  EXPECT_EQ(clipped, 0);
+  EXPECT_GE(padded, n / 3) << padded << " of " << n;
 }
 
 }  // namespace
