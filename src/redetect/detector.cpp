@@ -38,17 +38,27 @@ void HogPeopleDetector::detect(const cv::Mat& frame, const SearchRegion& region,
                                std::vector<Detection>& out) {
   out.clear();
   if (frame.empty()) return;
-  const cv::Rect roi = region.roi & cv::Rect(0, 0, frame.cols, frame.rows);
+  const cv::Rect inside = region.roi & cv::Rect(0, 0, frame.cols, frame.rows);
+  if (inside.empty()) return;
+  const cv::Rect roi = region.roi;  // the part beyond the image is padded below
   const Plan p = plan(region);
   // The region must hold at least one window after resizing.
   const double min_side_px = kWindowHeightPx / p.resize;
   if (roi.height < min_side_px || roi.width < 0.5 * min_side_px) return;
 
-  const cv::Mat view = frame(roi);
+  const cv::Mat view = frame(inside);
   if (view.channels() == 3) {
     cv::cvtColor(view, gray_, cv::COLOR_BGR2GRAY);
   } else {
     view.copyTo(gray_);
+  }
+  if (inside != roi) {
+    // A region reaching beyond the image (the presence check's around a
+    // person cut off by the image edge, presence_check.hpp): the edge
+    // replicated continues the legs or body, so the window fits around them.
+    cv::copyMakeBorder(gray_, scaled_, inside.y - roi.y, roi.br().y - inside.br().y, inside.x - roi.x,
+                       roi.br().x - inside.br().x, cv::BORDER_REPLICATE);
+    std::swap(gray_, scaled_);
   }
   if (std::abs(p.resize - 1.0) > 1e-3) {
     cv::resize(gray_, scaled_, cv::Size(), p.resize, p.resize,

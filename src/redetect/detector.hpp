@@ -22,7 +22,7 @@ struct Detection {
 /// Where and at which size to look. A region lets one full pass be split into
 /// several shorter ones across frames (the per-pass budget).
 struct SearchRegion {
-  cv::Rect roi;              ///< frame pixels; clipped to the frame
+  cv::Rect roi;              ///< frame pixels; the part beyond the frame is its edge replicated
   double person_h_px = 0.0;  ///< expected person height, 0 when unknown
 };
 

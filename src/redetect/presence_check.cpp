@@ -5,8 +5,6 @@
 #include <chrono>
 #include <cmath>
 
-#include <opencv2/core.hpp>
-
 #include "redetect/redetector.hpp"
 
 namespace followd::redetect {
@@ -74,24 +72,6 @@ cv::Rect PresenceCheck::region(const core::Box& box, cv::Size frame, double marg
   // outside has nothing to look at.
   if (params_.presence_pad && (grown & image).area() > 0) return grown;
   return grown & image;
-}
-
-void PresenceCheck::look(const cv::Mat& frame, const cv::Rect& roi, const core::Box& box,
-                         std::vector<Detection>& out) {
-  const cv::Rect inside = roi & cv::Rect(0, 0, frame.cols, frame.rows);
-  if (inside == roi || inside.empty()) {
-    detector_.detect(frame, {inside, box.h_px}, out);
-    return;
-  }
-  // Replicating the edge continues the person's legs or body across it,
-  // which is closer to what HOG was trained on than a blank band.
-  cv::copyMakeBorder(frame(inside), padded_, inside.y - roi.y, roi.br().y - inside.br().y, inside.x - roi.x,
-                     roi.br().x - inside.br().x, cv::BORDER_REPLICATE);
-  detector_.detect(padded_, {cv::Rect(0, 0, padded_.cols, padded_.rows), box.h_px}, out);
-  for (auto& d : out) {
-    d.box.x_px += roi.x;
-    d.box.y_px += roi.y;
-  }
 }
 
 const Detection* PresenceCheck::person_on(const core::Box& box,
@@ -176,7 +156,7 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     return v;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  look(frame, roi, box, found_);
+  detector_.detect(frame, {roi, box.h_px}, found_);
   last_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (cost_model_ == nullptr) {
     const double per_unit = last_ms_ / std::max(1e-9, area_units(roi, box.h_px));

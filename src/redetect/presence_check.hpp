@@ -100,20 +100,16 @@ class PresenceCheck {
 
   /// Where the detector looks for the person on `box`: the box grown by
   /// `margin_heights` (default `presence_margin`), clipped to `frame` unless
-  /// `presence_pad` (then it may reach beyond the image: look() pads it).
+  /// `presence_pad`: then it may reach beyond the image and the detector pads
+  /// it (HOG's window is 1.25 person heights tall, so a person whose feet or
+  /// head are cut off by the image edge, or who is taller than the image,
+  /// only fits a window that reaches beyond it).
   [[nodiscard]] cv::Rect region(const core::Box& box, cv::Size frame,
                                 double margin_heights = -1.0) const noexcept;
   /// The region of a check now, its margin fitted to the budget; empty when
   /// even the least margin would not fit.
   [[nodiscard]] cv::Rect budgeted_region(const core::Box& box, cv::Size frame) const;
-  /// The people detector on `roi` (a region(), in frame pixels) of `frame`
-  /// for a person of about `box`'s height: every way the check looks (its
-  /// own checks, the re-detector's confirmation, the evaluation tools) goes
-  /// through here. The part of `roi` beyond the image is the image's edge
-  /// replicated: HOG's window is 1.25 person heights tall, so a person whose
-  /// feet or head are cut off by the image edge, or who is taller than the
-  /// image, only fits a window there. Boxes in frame pixels.
-  void look(const cv::Mat& frame, const cv::Rect& roi, const core::Box& box, std::vector<Detection>& out);
+
   /// Whether one of `people` is the person on `box`.
   [[nodiscard]] bool covers(const core::Box& box, const std::vector<Detection>& people) const noexcept;
   /// The one of `people` that is the person on `box` (the largest overlap
@@ -125,7 +121,6 @@ class PresenceCheck {
   LossParams params_;
   Detector& detector_;
   std::vector<Detection> found_;
-  cv::Mat padded_;        ///< look()'s region with its padding (reused)
   bool started_ = false;  ///< a frame was seen since reset()/restart()
   /// Expected ms of a detector call on `roi` for a box `h_px` tall (0: unknown).
   [[nodiscard]] double expected_ms(const cv::Rect& roi, double h_px) const;

@@ -135,7 +135,7 @@ bool Redetector::person_confirms(const cv::Mat& frame, const core::Box& box) {
   // After a no_person loss the memory may still answer the background it
   // was lost on; only the people detector tells them apart.
   const SearchRegion region{presence_.region(box, frame.size()), box.h_px};
-  presence_.look(frame, region.roi, box, detections_);
+  detector_.detect(frame, region, detections_);
   if (cost_model_ != nullptr) charged_ms_ += cost_model_->detect_ms(region);
   pass_.person_check = presence_.covers(box, detections_) ? 1 : 0;
   return pass_.person_check == 1;

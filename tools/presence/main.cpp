@@ -37,10 +37,10 @@ using followd::core::Box;
 namespace rd = followd::redetect;
 
 /// One check on `box` of `frame`, as PresenceCheck::update runs it.
-bool check(rd::PresenceCheck& presence, const cv::Mat& frame, const Box& box,
+bool check(rd::PresenceCheck& presence, rd::Detector& detector, const cv::Mat& frame, const Box& box,
            std::vector<rd::Detection>& found, std::vector<double>& ms) {
   const auto t0 = std::chrono::steady_clock::now();
-  presence.look(frame, presence.region(box, frame.size()), box, found);
+  detector.detect(frame, {presence.region(box, frame.size()), box.h_px}, found);
   ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   return presence.covers(box, found);
 }
@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
     for (std::size_t f = 0; f < seq->frames.size(); ++f) {
       const cv::Mat& frame = seq->frames[f];
       const Box& truth = seq->truth[f];
-      hit.push_back(check(presence, frame, truth, found, ms));
+      hit.push_back(check(presence, detector, frame, truth, found, ms));
       run = hit.back() ? 0 : run + 1;
       longest = std::max(longest, run);
       // Background: the same box 1.5 widths to the side, wholly inside the
@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
         if (bg.x_px < 0.0 || bg.right_px() > frame.cols || followd::core::iou(bg, truth) > 0.0) continue;
         ++bg_checks;
         std::vector<double> ignored;
-        if (check(presence, frame, bg, found, ignored)) ++bg_hits;
+        if (check(presence, detector, frame, bg, found, ignored)) ++bg_hits;
       }
     }
     hits_all.push_back(hit);

@@ -575,7 +575,7 @@ TEST(PresenceCheckRealFrames, walker_cut_off_by_the_image_bottom_is_found_in_a_p
       if (truth.y_px < 0.0 || bottom > seq->frames[f].rows) continue;
       const cv::Mat cut = seq->frames[f](cv::Rect(0, 0, seq->frames[f].cols, bottom));
       const core::Box visible{truth.x_px, truth.y_px, truth.w_px, bottom - truth.y_px};
-      presence.look(cut, presence.region(visible, cut.size()), visible, found);
+      hog.detect(cut, {presence.region(visible, cut.size()), visible.h_px}, found);
       ++n;
       hit += presence.covers(visible, found) ? 1 : 0;
     }
