@@ -98,13 +98,18 @@ class PresenceCheck {
   /// Wall time of the last check in ms.
   [[nodiscard]] double last_check_ms() const noexcept { return last_ms_; }
 
-  /// Where the detector looks for the person on `box`, clipped to `frame`:
-  /// the box grown by `margin_heights` (default `presence_margin`).
+  /// Where the detector looks for the person on `box`: the box grown by
+  /// `margin_heights` (default `presence_margin`), clipped to `frame` unless
+  /// `presence_pad`: then it may reach beyond the image and the detector pads
+  /// it (HOG's window is 1.25 person heights tall, so a person whose feet or
+  /// head are cut off by the image edge, or who is taller than the image,
+  /// only fits a window that reaches beyond it).
   [[nodiscard]] cv::Rect region(const core::Box& box, cv::Size frame,
                                 double margin_heights = -1.0) const noexcept;
   /// The region of a check now, its margin fitted to the budget; empty when
   /// even the least margin would not fit.
   [[nodiscard]] cv::Rect budgeted_region(const core::Box& box, cv::Size frame) const;
+
   /// Whether one of `people` is the person on `box`.
   [[nodiscard]] bool covers(const core::Box& box, const std::vector<Detection>& people) const noexcept;
   /// The one of `people` that is the person on `box` (the largest overlap
