@@ -24,6 +24,11 @@ void describe(core::FieldVisitor& f, GuiderParams& p) {
          "stalled at the edge says by its motion nothing about where the person went)");
   f.integer("bus_error_limit", p.bus_error_limit, {1, 1000}, "cycles",
             "consecutive failed drive commands or feedback reads before a latched E-STOP");
+  f.real("protective_resume_s", p.protective_resume_s, {0.0, 600.0}, "s",
+         "a protective stop (an obstacle inside the stop distance: the robot brakes at the emergency "
+         "rate) is released once the obstacle has been clear for this long, and the follow goes on with "
+         "the same target (a passer-by crossing close); 0: it latches like an E-STOP until clear-estop. "
+         "Drive faults, bus errors and the operator's E-STOP always latch");
   f.check(p.lost_hold_s < p.search_timeout_s, "lost_hold_s", "must be shorter than search_timeout_s");
 }
 

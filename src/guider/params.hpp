@@ -20,6 +20,10 @@ struct GuiderParams {
   double side_edge_px = 4.0;      ///< a box this close to (or over) a side edge at the loss: that side
   // Servo stage safety that belongs to the pipeline, not the control law.
   int bus_error_limit = 3;  ///< consecutive drive errors before a latched E-STOP
+  /// The law's protective stop (an obstacle inside the stop distance) is
+  /// released after the obstacle has been clear this long, and the follow
+  /// goes on; 0: it latches as an E-STOP until clear-estop.
+  double protective_resume_s = 2.0;
 };
 
 void describe(core::FieldVisitor& f, GuiderParams& p);

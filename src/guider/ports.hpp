@@ -91,6 +91,7 @@ struct MotionOutput {
   core::WheelCommand wheels{};
   const char* stop_reason = nullptr;  ///< static text while the law holds the robot stopped
   bool latched = false;               ///< the law holds a latched protective stop
+  bool obstacle = false;              ///< an obstacle is inside the stop distance now (the latch's cause)
 };
 
 /// The visual-servo control law (servo::Controller behind an adapter).

@@ -40,6 +40,7 @@ MotionOutput ServoControllerLaw::step(const MotionInput& in) noexcept {
   out.yaw_rate_rad_s = s.drive_feedback ? s.drive_feedback->angular_rad_s : last_.twist.angular_rad_s;
   out.wheels = last_.wheels;
   out.latched = last_.protective_stop_latched;
+  out.obstacle = last_.obstacle_inside;
   // servo::to_string returns views of string literals: NUL-terminated, static.
   if (last_.stop_reason != servo::StopReason::kNone)
     out.stop_reason = servo::to_string(last_.stop_reason).data();

@@ -19,6 +19,10 @@ ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
   m.now = in.now;
   m.ranges = in.ranges;
 
+  if (release_protective_) {
+    release_protective_ = false;
+    m.clear_latch = true;
+  }
   // Clear-estop travels with the vision output: act on it once.
   if (in.vision != nullptr && in.vision->clear_seq != report_.clear_seq_applied) {
     report_.clear_seq_applied = in.vision->clear_seq;
@@ -70,12 +74,27 @@ ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
   out.twist = law.twist;
   out.wheels = law.wheels;
   out.mode = m.mode;
-  out.estop_latched = latched_ || law.latched;
+  // A protective stop that will be released is a hold, not an E-STOP: the
+  // vision side keeps following (the law brakes the robot meanwhile).
+  const bool resumable = law.latched && params_.protective_resume_s > 0.0;
+  release_protective_ = !latched_ && resumable && protective_stop_clear(law, in.now);
+  out.estop_latched = latched_ || (law.latched && !resumable);
   out.stop_reason = latched_ ? latch_reason_ : law.stop_reason;
   if (m.mode == MotionMode::kEstop && out.stop_reason == nullptr) out.stop_reason = "E-STOP";
   report_.estop_latched = out.estop_latched;
   report_.stop_reason = out.stop_reason;
   return out;
+}
+
+bool ServoStage::protective_stop_clear(const MotionOutput& law, core::Timestamp now) noexcept {
+  if (law.obstacle) {
+    obstacle_clear_since_.reset();
+    return false;
+  }
+  if (!obstacle_clear_since_) obstacle_clear_since_ = now;
+  if (core::to_seconds(now - *obstacle_clear_since_) < params_.protective_resume_s) return false;
+  obstacle_clear_since_.reset();
+  return true;
 }
 
 }  // namespace followd::guider

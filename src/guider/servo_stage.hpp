@@ -14,10 +14,14 @@
 //   report_mailbox.publish(servo.report());                  // back to the vision worker
 //
 // Safety that belongs here rather than in the law: drive faults and repeated
-// bus errors latch an E-STOP; E-STOP from the vision side (operator) and the
-// law's own latched stops are forwarded; clear-estop is taken from the vision
-// output's clear_seq so there is one command path.
+// bus errors latch an E-STOP; E-STOP from the vision side (operator) is
+// forwarded; clear-estop is taken from the vision output's clear_seq so there
+// is one command path. The law's protective stop (an obstacle inside the
+// stop distance) holds the robot braked; it is released here once the
+// obstacle has been clear for `protective_resume_s` (the vision side keeps
+// its target meanwhile), or, with 0, latches as an E-STOP like the others.
 #include <cstdint>
+#include <optional>
 
 #include "guider/params.hpp"
 #include "guider/ports.hpp"
@@ -60,7 +64,13 @@ class ServoStage {
   GuiderParams params_;
   MotionLaw& law_;
   ServoReport report_{};
-  bool latched_ = false;  ///< stage-level latch (drive fault, bus errors)
+  /// Whether the law's protective stop may be released now (it has lasted,
+  /// with no obstacle inside the stop distance, protective_resume_s).
+  [[nodiscard]] bool protective_stop_clear(const MotionOutput& law, core::Timestamp now) noexcept;
+
+  bool latched_ = false;                                 ///< stage-level latch (drive fault, bus errors)
+  std::optional<core::Timestamp> obstacle_clear_since_;  ///< latched by the law, obstacle gone since
+  bool release_protective_ = false;                      ///< clear the law's latch on the next tick
   const char* latch_reason_ = nullptr;
   int consecutive_errors_ = 0;
   std::uint64_t bus_errors_ = 0;

@@ -421,7 +421,8 @@ StepOutput Controller::step(const StepInput& in) noexcept {
   const double dt = step_dt(in.now);
   accept_inputs(in);
 
-  if (obstacle_inside_stop_distance(in.now) && !protective_latched_) {
+  out.obstacle_inside = obstacle_inside_stop_distance(in.now);
+  if (out.obstacle_inside && !protective_latched_) {
     protective_latched_ = true;
     ++counters_.protective_stops;
   }

@@ -111,6 +111,7 @@ struct StepOutput {
   Mode mode = Mode::kStopped;
   bool emergency = false;  ///< this step braked at the emergency rate
   bool protective_stop_latched = false;
+  bool obstacle_inside = false;  ///< an obstacle is inside the stop distance this step (latched or not)
   TrackingErrors errors{};
   Counters counters{};
 };

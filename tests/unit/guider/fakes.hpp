@@ -100,9 +100,11 @@ class FakeLaw final : public MotionLaw {
     last = in;
     ++steps;
     if (in.clear_latch) latched = false;
+    bool obstacle = false;
     for (const auto& r : in.ranges)
-      if (r.valid && r.range_m < 0.5) latched = true;
+      if (r.valid && r.range_m < 0.5) obstacle = latched = true;
     MotionOutput out;
+    out.obstacle = obstacle;
     if (latched) {
       out.latched = true;
       out.stop_reason = "obstacle";

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "fakes.hpp"
+#include "guider/servo_law.hpp"
 #include "guider/servo_stage.hpp"
 
 namespace followd::guider {
@@ -111,8 +112,9 @@ TEST(ServoStage, repeated_bus_errors_latch_after_the_limit) {
   EXPECT_EQ(stage.bus_errors(), 5u);
 }
 
-TEST(ServoStage, law_latched_obstacle_stop_is_reported_back) {
+TEST(ServoStage, law_latched_obstacle_stop_is_reported_back_as_estop_when_resume_is_off) {
   GuiderParams p;
+  p.protective_resume_s = 0.0;
   FakeLaw law;
   ServoStage stage(p, law);
   const VisionOutput v = following(1, core::from_ns(0));
@@ -123,6 +125,83 @@ TEST(ServoStage, law_latched_obstacle_stop_is_reported_back) {
   EXPECT_TRUE(out.estop_latched);
   EXPECT_EQ(std::string(out.stop_reason), "obstacle");
   EXPECT_TRUE(stage.report().estop_latched);
+}
+
+TEST(ServoStage, protective_stop_is_released_once_the_obstacle_was_clear_for_protective_resume_s) {
+  GuiderParams p;
+  p.protective_resume_s = 2.0;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  const VisionOutput v = following(1, core::from_ns(0));
+  const core::RangeReading close{0.3, true, core::from_ns(0), 0};
+  const core::RangeReading far{3.0, true, core::from_ns(0), 0};
+  const auto tick = [&](int ms, const core::RangeReading& r) {
+    ServoInput in = at(core::from_ns(std::int64_t{ms} * 1'000'000), &v);
+    in.ranges = {&r, 1};
+    return stage.tick(in);
+  };
+  // A passer-by inside the stop distance: the law brakes (latched), but it
+  // is a hold, not an E-STOP, so the vision side keeps its target.
+  ServoOutput out = tick(0, close);
+  EXPECT_TRUE(law.latched);
+  EXPECT_FALSE(out.estop_latched);
+  EXPECT_FALSE(stage.report().estop_latched);
+  EXPECT_EQ(std::string(out.stop_reason), "obstacle");
+  // Gone at 1.0 s, back at 2.5 s (clear for 1.5 s only: still held), gone
+  // again at 3.0 s: released on the tick after 3.0 + 2.0 s.
+  tick(500, close);
+  tick(1000, far);
+  tick(2500, close);
+  tick(3000, far);
+  tick(4990, far);
+  EXPECT_TRUE(law.latched);
+  tick(5000, far);  // clear for 2.0 s: the release is asked for on the next tick
+  EXPECT_TRUE(law.latched);
+  out = tick(5010, far);
+  EXPECT_TRUE(law.last.clear_latch);
+  EXPECT_FALSE(law.latched);
+  EXPECT_EQ(out.wheels, (core::WheelCommand{5, 5}));  // following again
+  EXPECT_EQ(out.stop_reason, nullptr);
+}
+
+TEST(ServoControllerLaw, reports_whether_the_obstacle_is_still_inside_while_latched) {
+  // servo::Controller at rest: the stop distance is obstacle_margin_m (0.5 m).
+  ServoControllerLaw law(servo::ServoParams{}, core::CameraParams{}, core::RobotParams{});
+  MotionInput in;
+  in.mode = MotionMode::kStop;
+  const auto step_with = [&](int ms, double range_m) {
+    in.now = core::from_ns(std::int64_t{ms} * 1'000'000);
+    const core::RangeReading r{range_m, true, in.now, 0};
+    in.ranges = {&r, 1};
+    return law.step(in);
+  };
+  MotionOutput out = step_with(0, 0.3);
+  EXPECT_TRUE(out.latched);
+  EXPECT_TRUE(out.obstacle);
+  out = step_with(10, 2.0);
+  EXPECT_TRUE(out.latched);    // the latch holds...
+  EXPECT_FALSE(out.obstacle);  // ...its cause is gone
+}
+
+TEST(ServoStage, protective_stop_is_not_released_while_the_stage_holds_a_drive_fault) {
+  GuiderParams p;
+  p.protective_resume_s = 1.0;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  const VisionOutput v = following(1, core::from_ns(0));
+  const core::RangeReading close{0.3, true, core::from_ns(0), 0};
+  const core::RangeReading far{3.0, true, core::from_ns(0), 0};
+  ServoInput in = at(core::from_ns(0), &v);
+  in.ranges = {&close, 1};
+  in.feedback.left.fault = true;
+  EXPECT_TRUE(stage.tick(in).estop_latched);
+  in.feedback.left.fault = false;
+  in.ranges = {&far, 1};
+  for (int ms = 10; ms <= 3000; ms += 10) {
+    in.now = core::from_ns(std::int64_t{ms} * 1'000'000);
+    EXPECT_TRUE(stage.tick(in).estop_latched);
+  }
+  EXPECT_TRUE(law.latched);  // only clear-estop releases it
 }
 
 TEST(ServoStage, heading_integrates_the_measured_yaw_rate_else_the_commanded_one) {
