@@ -53,7 +53,7 @@ double PresenceCheck::hit_rate() const noexcept {
 
 void PresenceCheck::restart() noexcept {
   misses_ = 0;
-  started_ = false;
+  schedule_.reset();
   anchor_run_ = 0;
   anchor_sum_ = 0.0;
 }
@@ -136,15 +136,13 @@ cv::Rect PresenceCheck::budgeted_region(const core::Box& box, cv::Size frame) co
 
 PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box, double now_s) {
   PresenceVerdict v;
-  if (!started_) {
-    started_ = true;
-    next_check_s_ = now_s + params_.presence_period_s;
-  }
-  if (!enabled() || !box.valid() || now_s < next_check_s_) return v;
+  if (!enabled()) return v;
+  const core::Timestamp now = core::Timestamp{core::from_seconds(now_s)};
+  if (!schedule_) schedule_.emplace(core::from_seconds(params_.presence_period_s), now);
+  if (!box.valid() || now < schedule_->deadline()) return v;
   // The next check one period after this one; a stalled clock (a frame late
   // by seconds) does not make up for the checks it skipped.
-  next_check_s_ += params_.presence_period_s;
-  if (next_check_s_ <= now_s) next_check_s_ = now_s + params_.presence_period_s;
+  (void)schedule_->wake(now);
   const cv::Rect roi = budgeted_region(box, frame.size());
   if (roi.empty()) {
     ++skipped_;

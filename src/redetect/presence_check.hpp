@@ -38,11 +38,13 @@
 // magnification to the box's height keeps about constant); a check that
 // cannot fit is skipped.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "core/geometry.hpp"
+#include "core/periodic.hpp"
 #include "redetect/detector.hpp"
 #include "redetect/params.hpp"
 
@@ -121,7 +123,8 @@ class PresenceCheck {
   LossParams params_;
   Detector& detector_;
   std::vector<Detection> found_;
-  bool started_ = false;  ///< a frame was seen since reset()/restart()
+  /// The checks' clock, started on the first frame after reset()/restart().
+  std::optional<core::PeriodicSchedule> schedule_;
   /// Expected ms of a detector call on `roi` for a box `h_px` tall (0: unknown).
   [[nodiscard]] double expected_ms(const cv::Rect& roi, double h_px) const;
   /// The scale re-anchor's run on a hit with this height ratio (detected /
@@ -129,7 +132,6 @@ class PresenceCheck {
   double anchor_on_hit(double ratio) noexcept;
 
   bool armed_ = false;
-  double next_check_s_ = 0.0;
   std::int64_t misses_ = 0;
   std::int64_t checks_ = 0;              ///< since reset()
   std::int64_t hits_ = 0;                ///< since reset()
