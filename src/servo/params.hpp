@@ -17,14 +17,8 @@ struct ServoParams {
   double deadband_bearing_rad = 0.0015;  ///< |bearing| below this counts as centred (~0.8 px)
 
   // --- PI law (eq. 35) ---
-  double gain_p = 3.0;  ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///<
-                        ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///<
-                        ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///<
-                        ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]   ///< k1 [1/s]
-  double gain_i = 2.5;  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]
-                        ///< ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2
-                        ///< [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///<
-                        ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]  ///< k2 [1/s^2]
+  double gain_p = 3.0;  ///< k1 [1/s]
+  double gain_i = 2.5;  ///< k2 [1/s^2]
   /// Conditional integration: an axis integrates only while its error shrinks
   /// slower than this fraction of the robot's own speed on that axis (so the
   /// person's own motion opposes it). Approaching a standing person builds no
