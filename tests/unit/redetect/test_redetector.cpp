@@ -21,6 +21,15 @@ using testing::textured_figure;
 
 constexpr double kFps = 30.0;
 
+/// Charges nothing: every pass covers the whole gate whatever the machine's
+/// load (a sanitizer build runs the NCC fake many times slower, and a pass
+/// planned on the clock would then probe less).
+class NoCost final : public PassCostModel {
+ public:
+  [[nodiscard]] double probe_ms() const override { return 0.0; }
+  [[nodiscard]] double detect_ms(const SearchRegion&) const override { return 0.0; }
+};
+
 /// Tracks `target` walking left at 5 px/frame until `rd` declares it lost;
 /// returns the frames it took (-1: never).
 int walk_until_lost(const Scene& scene, Figure& target, NccTracker& tracker, Redetector& rd) {
@@ -183,6 +192,8 @@ bool reacquired_right_after_the_start(bool early) {
   RedetectParams params = ncc_params();
   params.rules.early_levels = early;
   Redetector rd{params, detector, tracker};
+  const NoCost no_cost;
+  rd.set_cost_model(&no_cost);
   const cv::Mat first = scene.render({target});
   EXPECT_TRUE(tracker.init(first, target.box()));
   rd.start(first, target.box());
@@ -295,6 +306,8 @@ bool climber_found_above(double gain) {
   RedetectParams params = ncc_params();
   params.rules.gate_motion_gain = gain;
   Redetector rd{params, detector, tracker};
+  const NoCost no_cost;
+  rd.set_cost_model(&no_cost);
   const cv::Mat first = tall.render({climber});
   EXPECT_TRUE(tracker.init(first, climber.box()));
   rd.start(first, climber.box());
@@ -422,6 +435,8 @@ TierOutcome returns_in_a_new_pose(double colour_tier_relative, Beside beside,
   params.rules.colour_tier_relative = colour_tier_relative;
   params.rules.impostor_probes = impostor_probes;
   Redetector rd{params, detector, tracker};
+  const NoCost no_cost;
+  rd.set_cost_model(&no_cost);
   const auto render = [&](const Figure& f) {
     return beside != Beside::kNobody ? scene.render({f, twin}) : scene.render({f});
   };
