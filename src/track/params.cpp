@@ -78,7 +78,9 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
   f.real("scale_learning_rate", p.scale_learning_rate, {0.0, 1.0}, "1",
          "scale filter interpolation factor at full confidence (1.4)");
   f.real("scale_model_area", p.scale_model_area, {64.0, 16384.0}, "px^2",
-         "scale samples are resampled to at most this area (speed)");
+         "scale samples are resampled to at most this area; it sets how many px one scale step moves "
+         "the target's outline (a person at 4096: ~2.4 px per 4 % step, at 256: 0.6 px, which the "
+         "filter cannot see on plain clothes) (1.4)");
   f.real("min_target_px", p.min_target_px, {1.0, 100.0}, "px",
          "thinner boxes are widened to this for sampling");
 }

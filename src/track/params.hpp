@@ -60,7 +60,11 @@ struct TrackerParams {
   double scale_sigma_factor = 0.25;  ///< scale label sigma = sqrt(S) * factor, in scale steps
   double scale_lambda = 0.01;        ///< scale filter regulariser
   double scale_learning_rate = 0.025;  ///< scale filter interpolation factor at full confidence
-  double scale_model_area = 256.0;     ///< scale samples are resampled to at most this area (speed)
+  /// Scale samples are resampled to at most this area (px^2). It sets how far one scale step moves
+  /// the target's outline in the sample: a person (aspect ~0.3) at 4096 is ~34x120 px, so a 4 % step
+  /// moves its top and bottom by ~2.4 px; at 256 (8x32 px) by 0.6 px, too little for the filter to
+  /// see on plain clothes (measured: the box stayed at its size while the person walked nearer).
+  double scale_model_area = 4096.0;
   double min_target_px = 6.0;          ///< boxes thinner than this are widened for sampling
 };
 
