@@ -67,7 +67,11 @@ cv::Rect PresenceCheck::region(const core::Box& box, cv::Size frame, double marg
       cv::Point(static_cast<int>(std::floor(box.x_px - m)), static_cast<int>(std::floor(box.y_px - m))),
       cv::Point(static_cast<int>(std::ceil(box.right_px() + m)),
                 static_cast<int>(std::ceil(box.bottom_px() + m))));
-  return grown & cv::Rect(0, 0, frame.width, frame.height);
+  const cv::Rect image(0, 0, frame.width, frame.height);
+  // Padded only where the box still overlaps the image: a box wholly
+  // outside has nothing to look at.
+  if (params_.presence_pad && (grown & image).area() > 0) return grown;
+  return grown & image;
 }
 
 const Detection* PresenceCheck::person_on(const core::Box& box,
