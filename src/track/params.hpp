@@ -65,7 +65,7 @@ struct TrackerParams {
   /// moves its top and bottom by ~2.4 px; at 256 (8x32 px) by 0.6 px, too little for the filter to
   /// see on plain clothes (measured: the box stayed at its size while the person walked nearer).
   double scale_model_area = 4096.0;
-  double min_target_px = 6.0;          ///< boxes thinner than this are widened for sampling
+  double min_target_px = 6.0;  ///< boxes thinner than this are widened for sampling
 };
 
 void describe(core::FieldVisitor& f, TrackerParams& p);

@@ -16,12 +16,12 @@
 namespace followd::track {
 
 struct ScaleFilterConfig {
-  int scales = 11;                ///< S, odd
-  double step = 1.04;             ///< ratio between neighbouring scales
-  double sigma_factor = 0.25;     ///< label sigma over sqrt(S)
-  double lambda = 1e-2;           ///< regulariser
+  int scales = 11;                 ///< S, odd
+  double step = 1.04;              ///< ratio between neighbouring scales
+  double sigma_factor = 0.25;      ///< label sigma over sqrt(S)
+  double lambda = 1e-2;            ///< regulariser
   double max_model_area = 4096.0;  ///< model patch area cap, px (TrackerParams::scale_model_area)
-  double guard = 0.2;             ///< larger relative changes fall back to the best sample
+  double guard = 0.2;              ///< larger relative changes fall back to the best sample
 };
 
 class ScaleFilter {
