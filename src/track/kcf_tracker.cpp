@@ -190,19 +190,20 @@ KcfTracker::Detection KcfTracker::detect_at(const FilterModel& m, const cv::Mat&
   return d;
 }
 
-// trust in [0, 1] scales the learning rates; a first training replaces the model.
-void KcfTracker::train(const cv::Mat& bgr, bool first, double trust) {
-  const double rate = first ? 1.0 : params_.learning_rate * trust;
+// Blends the sample at the current box into the filter with `rate` and into
+// the colour model with `colour_rate` (1 = replace).
+void KcfTracker::train(const cv::Mat& bgr, double rate, double colour_rate) {
+  const bool first = rate >= 1.0;
   Scratch& s = *scratch_;
   const cv::Size2d window = window_at(scale_);
   crop(bgr, center_, window, grid_, s);
-  learn_colour(s.patch, first ? 1.0 : params_.histogram_learning_rate * trust);
+  learn_colour(s.patch, colour_rate);
   extract_features(s.patch, grid_, features_, model_.colour, s.feats, s.fhog);
   windowed_spectra(s.feats, model_.window, s.zf, s.tmp);
   const double xx = spectral_energy(s.zf);
   kernel_correlation(kernel_, s.zf, xx, s.zf, xx, s.kf, s.corr);
   train_alpha(yf_, s.kf, params_.lambda, s.alphaf);
-  if (first || rate >= 1.0 || !model_.valid()) {
+  if (first || !model_.valid()) {
     model_.x_hat.resize(s.zf.size());
     for (std::size_t c = 0; c < s.zf.size(); ++c) s.zf[c].copyTo(model_.x_hat[c]);
     s.alphaf.copyTo(model_.alpha_hat);
@@ -270,7 +271,7 @@ bool KcfTracker::init(const cv::Mat& frame, const core::Box& box) {
     setup_geometry(box);
     model_ = FilterModel{};
     reset_mask();
-    train(bgr, true, 1.0);
+    train(bgr, 1.0, 1.0);
     if (params_.use_scale) scale_filter_.init(bgr, center_, target_px(), scale_config());
     has_target_ = true;
     peak_mean_ = kInitialPeakMean;
@@ -356,7 +357,7 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
     r.lost = looks_lost(p);
     const double trust = trust_of(p);
     if (trust > 0.0 && !r.lost) {
-      train(s.bgr, false, trust);
+      train(s.bgr, params_.learning_rate * trust, params_.histogram_learning_rate * trust);
       if (params_.use_scale) {
         scale_filter_.learn(s.bgr, center_, target_px(), params_.scale_learning_rate * trust);
       }
@@ -425,6 +426,11 @@ bool KcfTracker::rescale(const cv::Mat& frame, const core::Box& box) {
       return false;
     center_ = box.center();
     scale_ = box.h_px / base_target_px_.height;
+    // The filter learnt the target at the old size in its window: at the new
+    // window it sees the target smaller or larger than it learnt, answers
+    // weakly (a 1.25x resize halved the peak) and drifts. Retrain it here;
+    // the colour model keeps its history (colours do not change with size).
+    train(bgr, 1.0, params_.histogram_learning_rate);
     if (params_.use_scale) scale_filter_.init(bgr, center_, target_px(), scale_config());
     last_.box = current_box();
     return true;

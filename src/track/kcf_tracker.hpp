@@ -51,8 +51,8 @@ class KcfTracker final : public Tracker {
 
   bool init(const cv::Mat& frame, const core::Box& box) override;
   TrackResult update(const cv::Mat& frame) override;
-  /// The filter model is kept (it lives on the fixed feature grid); the
-  /// window follows the new size and the scale filter restarts at it.
+  /// The window follows the new size; the filter is retrained and the scale
+  /// filter restarted at it, the colour model is kept.
   bool rescale(const cv::Mat& frame, const core::Box& box) override;
   [[nodiscard]] std::string name() const override { return name_; }
 
@@ -88,7 +88,7 @@ class KcfTracker final : public Tracker {
                       Scratch& s) const;
   void crop(const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px, cv::Size grid, Scratch& s) const;
   void learn_colour(const cv::Mat& patch, double rate);
-  void train(const cv::Mat& bgr, bool first, double trust);
+  void train(const cv::Mat& bgr, double rate, double colour_rate);
   void setup_geometry(const core::Box& box);
   void reset_mask();
   void update_mask(const cv::Mat& patch);

@@ -247,6 +247,28 @@ TEST(KcfTracker, resume_restores_a_memorised_model) {
   EXPECT_LT(core::center_distance_px(r.box, a_moved), 3.0);
 }
 
+TEST(KcfTracker, rescale_retrains_the_filter_at_the_new_size) {
+  // The presence check's re-anchor: the tracker learnt a person inside a box
+  // 1.25x too large for 10 frames, then rescale() gives the right box. The
+  // filter must answer at the new size as it did before: on the same still
+  // frame the first peak after the rescale stays above 0.8 (the peak on a
+  // still frame is ~0.97; keeping the model learnt at the old size measured
+  // 0.50, which the loss detector reads as a weak response), and the box
+  // keeps the new size (within 3 %).
+  const cv::Mat bg = texture(kFrame, 11, 2.0);
+  const core::Box person = core::Box::from_center({160.0, 120.0}, 40.0, 100.0);
+  const cv::Mat frame = draw_person(bg, person);
+  KcfTracker tracker(TrackerParams{});
+  ASSERT_TRUE(tracker.init(frame, core::Box::from_center(person.center(), 50.0, 125.0)));
+  for (int i = 0; i < 10; ++i) (void)tracker.update(frame);
+  ASSERT_TRUE(tracker.rescale(frame, person));
+  const TrackResult r = tracker.update(frame);
+  EXPECT_GT(r.peak, 0.8);
+  EXPECT_FALSE(r.lost);
+  EXPECT_NEAR(r.box.h_px, 100.0, 3.0);
+  EXPECT_LT(core::center_distance_px(r.box, person), 3.0);
+}
+
 TEST(Factory, knows_every_advertised_tracker) {
   for (const auto& name : tracker_names()) {
     auto t = make_tracker(name, TrackerParams{});
