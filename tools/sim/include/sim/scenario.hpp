@@ -99,10 +99,12 @@ struct Scenario {
   double duration_s = 30.0;  ///< 0: until the target's walk ends (+ 3 s)
   std::int64_t seed = 1;
   std::string ground = "paving";  ///< paving | grass | asphalt
-  /// How people are drawn: "blocks" (boxes; OpenCV's HOG people detector
-  /// almost never finds them) or "human" (sim/figure.hpp: human proportions,
-  /// found as real people are). `followd sim --figures` overrides it.
-  std::string figures = "blocks";
+  /// How people are drawn: "human" (sim/figure.hpp: human proportions,
+  /// found by OpenCV's HOG people detector as real people are, so the
+  /// presence check and re-detection work as on a street) or "blocks" (boxes
+  /// HOG almost never finds: the old model, kept to compare). `followd sim
+  /// --figures` overrides it.
+  std::string figures = "human";
   RobotSimSpec robot;
   CameraEffects camera;
   std::vector<PersonSpec> people;
