@@ -449,8 +449,14 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // negatives) by more than the target's own variation between snapshots
   // (1 - colour level): a smaller difference is noise, a twin in the same
   // clothes is not told apart.
+  // Not after a no_person loss: the memory is then the last presence hit's,
+  // seconds old, and the gate grown by those seconds, wide; the target may
+  // still be in view but too close for the people detector, and a twin in
+  // its clothes elsewhere in the gate passes on colour (the human long walk
+  // followed one for 90 s). Only the strict rule re-acquires then.
   const double start_level = start_colour_level_;
-  a.colour_tier = !strict && tier && start_level > 0.0 && response_holds(rules.colour_tier_relative, true) &&
+  a.colour_tier = !require_person_ && !strict && tier && start_level > 0.0 &&
+                  response_holds(rules.colour_tier_relative, true) &&
                   a.colour >= rules.colour_tier_colour * level &&
                   a.start_colour >= rules.colour_tier_colour * start_level &&
                   a.colour > a.context + (1.0 - level);
@@ -458,7 +464,8 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // surroundings, the reference may: a candidate it answers above anything
   // else it answered in view while the target was tracked (by rule 2's
   // margin), with the target's colours at the strict bar.
-  a.impostor_tier = !strict && !a.colour_tier && reference && impostor_level_ > 0.0 && start_level > 0.0 &&
+  // (Not after a no_person loss either, as the colour tier.)
+  a.impostor_tier = !require_person_ && !strict && !a.colour_tier && reference && impostor_level_ > 0.0 && start_level > 0.0 &&
                     response_holds(rules.colour_tier_relative, true) &&
                     a.reference_peak >= rules.unique_ratio * impostor_level_ &&
                     a.colour >= rules.colour_relative * level &&

@@ -42,7 +42,9 @@
 // resumed. Otherwise nothing is adopted: the target is unique. After a
 // no_person loss (presence check) the memory is the one from the last
 // presence hit and a candidate is adopted only when the people detector also
-// finds a person on it (the background the box was on still answers).
+// finds a person on it (the background the box was on still answers), and
+// only on the strict rule 3: no colour (or impostor) tier, since that memory
+// is seconds old and the gate wide (a twin in the target's clothes).
 //
 // Not thread safe; runs in the vision worker. Allocation: the HOG pyramid.
 #include <chrono>

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Test doubles for the re-detector: a synthetic scene of textured figures, an
-// oracle people detector that returns the figures inside a region, and an
+// oracle people detector that returns the figures inside a region, an
 // image-template (normalised cross-correlation) tracker that is its own
-// Appearance memory. NCC stands in for the correlation filter: both give a
+// Appearance memory, and a rig holding a re-detector on them. NCC stands in for the correlation filter: both give a
 // response peak near 1 on the memorised target and low on other textures.
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -15,6 +16,7 @@
 #include "redetect/appearance.hpp"
 #include "redetect/detector.hpp"
 #include "redetect/params.hpp"
+#include "redetect/redetector.hpp"
 #include "track/tracker.hpp"
 
 namespace followd::redetect::testing {
@@ -214,6 +216,40 @@ class NccTracker final : public track::Tracker, public Appearance {
   std::array<double, kSlots + 1> slot_h_{};
   cv::Mat frozen_;
   double frozen_h_ = 1.0;
+};
+
+/// Charges nothing: every pass covers the whole gate whatever the machine's
+/// load (a sanitizer build runs the NCC fake many times slower, and a pass
+/// planned on the clock would then probe less).
+class NoCost final : public PassCostModel {
+ public:
+  [[nodiscard]] double probe_ms() const override { return 0.0; }
+  [[nodiscard]] double detect_ms(const SearchRegion&) const override { return 0.0; }
+};
+
+/// A re-detector with `params` on the NCC fake and the oracle detector,
+/// planning its passes on the zero cost model (a test of the budget itself
+/// sets its own model, or nullptr for the clock).
+struct Rig {
+  explicit Rig(const RedetectParams& params) : rd(params, detector, tracker) { rd.set_cost_model(&no_cost); }
+  Rig(const Rig&) = delete;
+  Rig& operator=(const Rig&) = delete;
+
+  /// A new target `box` on `frame` for the tracker and the re-detector.
+  bool start(const cv::Mat& frame, const core::Box& box) {
+    if (!tracker.init(frame, box)) return false;
+    rd.start(frame, box);
+    return true;
+  }
+  /// One tracked frame (`now_s`: with it the presence check runs too).
+  LossVerdict track(const cv::Mat& frame, std::optional<double> now_s = std::nullopt) {
+    return rd.on_tracking(frame, tracker.update(frame), now_s);
+  }
+
+  NccTracker tracker;
+  OracleDetector detector;
+  NoCost no_cost;
+  Redetector rd;
 };
 
 }  // namespace followd::redetect::testing

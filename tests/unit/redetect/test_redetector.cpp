@@ -21,15 +21,6 @@ using testing::textured_figure;
 
 constexpr double kFps = 30.0;
 
-/// Charges nothing: every pass covers the whole gate whatever the machine's
-/// load (a sanitizer build runs the NCC fake many times slower, and a pass
-/// planned on the clock would then probe less).
-class NoCost final : public PassCostModel {
- public:
-  [[nodiscard]] double probe_ms() const override { return 0.0; }
-  [[nodiscard]] double detect_ms(const SearchRegion&) const override { return 0.0; }
-};
-
 /// Tracks `target` walking left at 5 px/frame until `rd` declares it lost;
 /// returns the frames it took (-1: never).
 int walk_until_lost(const Scene& scene, Figure& target, NccTracker& tracker, Redetector& rd) {
@@ -93,17 +84,16 @@ TEST_F(RedetectorScenario, a_different_person_where_the_target_left_is_not_acqui
 bool adopts_on_a_one_probe_budget(bool twins) {
   Scene scene{320, 240, 3};
   Figure target{textured_figure(40, 100, 11), {160, 120}};
-  NccTracker tracker;
-  OracleDetector detector;
   RedetectParams params = ncc_params();
   params.detector.budget_ms = 0.01;
-  Redetector rd{params, detector, tracker};
-  EXPECT_GT(walk_until_lost(scene, target, tracker, rd), 0);
+  testing::Rig rig{params};
+  rig.rd.set_cost_model(nullptr);  // the clock: no probe fits the budget but the one every pass makes
+  EXPECT_GT(walk_until_lost(scene, target, rig.tracker, rig.rd), 0);
   const Figure a{target.texture, {40.0, 120.0}};
   const Figure b{target.texture, {150.0, 120.0}};  // farther than a person walks in rule 2's 0.3 s
   const cv::Mat frame = twins ? scene.render({a, b}) : scene.render({a});
   for (int i = 0; i < 30; ++i) {
-    if (rd.search(frame, 0.2 + i / kFps)) return true;
+    if (rig.rd.search(frame, 0.2 + i / kFps)) return true;
   }
   return false;
 }
@@ -187,23 +177,18 @@ TEST_F(RedetectorScenario, look_alike_right_after_the_start_is_not_adopted_witho
 bool reacquired_right_after_the_start(bool early) {
   Scene scene{320, 240, 3};
   Figure target{testing::dressed_figure(40, 100, 11, {40, 40, 200}, {200, 60, 40}), {160, 120}};
-  NccTracker tracker;
-  OracleDetector detector;
   RedetectParams params = ncc_params();
   params.rules.early_levels = early;
-  Redetector rd{params, detector, tracker};
-  const NoCost no_cost;
-  rd.set_cost_model(&no_cost);
+  testing::Rig rig{params};
   const cv::Mat first = scene.render({target});
-  EXPECT_TRUE(tracker.init(first, target.box()));
-  rd.start(first, target.box());
-  for (int i = 0; i < 3; ++i) EXPECT_FALSE(rd.on_tracking(first, tracker.update(first)).lost);
-  rd.declare_lost(first.size());
+  EXPECT_TRUE(rig.start(first, target.box()));
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(rig.track(first).lost);
+  rig.rd.declare_lost(first.size());
   target.center.x_px += 30.0;
-  detector.visible = {target};
+  rig.detector.visible = {target};
   const cv::Mat frame = scene.render({target});
   for (int i = 0; i < 30; ++i) {
-    if (const auto found = rd.search(frame, 0.2 + i / kFps)) {
+    if (const auto found = rig.rd.search(frame, 0.2 + i / kFps)) {
       return core::center_distance_px(*found, target.box()) <= 20.0;
     }
   }
@@ -301,26 +286,20 @@ TEST_F(RedetectorScenario, returning_target_the_detector_misses_is_found_by_the_
 bool climber_found_above(double gain) {
   Scene tall{320, 480, 4};
   Figure climber{textured_figure(40, 100, 11), {160.0, 380.0}};
-  NccTracker tracker;
-  OracleDetector detector;
   RedetectParams params = ncc_params();
   params.rules.gate_motion_gain = gain;
-  Redetector rd{params, detector, tracker};
-  const NoCost no_cost;
-  rd.set_cost_model(&no_cost);
+  testing::Rig rig{params};
   const cv::Mat first = tall.render({climber});
-  EXPECT_TRUE(tracker.init(first, climber.box()));
-  rd.start(first, climber.box());
+  EXPECT_TRUE(rig.start(first, climber.box()));
   for (int i = 0; i < 20; ++i) {
     climber.center.y_px -= 6.0;
-    const cv::Mat frame = tall.render({climber});
-    EXPECT_FALSE(rd.on_tracking(frame, tracker.update(frame)).lost);
+    EXPECT_FALSE(rig.track(tall.render({climber})).lost);
   }
-  rd.declare_lost(first.size());
-  climber.center.y_px = rd.last_box().center().y_px - 150.0;
+  rig.rd.declare_lost(first.size());
+  climber.center.y_px = rig.rd.last_box().center().y_px - 150.0;
   const cv::Mat frame = tall.render({climber});
   for (int i = 0; i < 40; ++i) {
-    if (const auto found = rd.search(frame, i / kFps)) {
+    if (const auto found = rig.rd.search(frame, i / kFps)) {
       return core::center_distance_px(*found, climber.box()) <= 20.0;
     }
   }
@@ -419,6 +398,19 @@ struct TierOutcome {
   core::Box figure;
   PassReport last;  ///< the last pass
 };
+/// 30 search passes from `from_s` seconds lost with `figure` alone in view
+/// (the detector finds it).
+TierOutcome searched_with_alone_in_view(testing::Rig& rig, const Scene& scene, const Figure& figure,
+                                        double from_s) {
+  rig.detector.visible = {figure};
+  const cv::Mat frame = scene.render({figure});
+  TierOutcome out;
+  out.figure = figure.box();
+  for (int i = 0; i < 30 && !out.found; ++i) out.found = rig.rd.search(frame, from_s + i / kFps);
+  out.last = rig.rd.last_pass();
+  return out;
+}
+
 TierOutcome returns_in_a_new_pose(double colour_tier_relative, Beside beside,
                                   std::int64_t impostor_probes = 0) {
   Scene scene{320, 240, 3};
@@ -429,35 +421,21 @@ TierOutcome returns_in_a_new_pose(double colour_tier_relative, Beside beside,
   // Mirrored: the same colours in the same parts of the box (the colour
   // signature cannot tell), another luminance pattern (the filter can).
   if (beside == Beside::kKitMate) cv::flip(target.texture, twin.texture, 1);
-  NccTracker tracker;
-  OracleDetector detector;
   RedetectParams params = ncc_params();
   params.rules.colour_tier_relative = colour_tier_relative;
   params.rules.impostor_probes = impostor_probes;
-  Redetector rd{params, detector, tracker};
-  const NoCost no_cost;
-  rd.set_cost_model(&no_cost);
+  testing::Rig rig{params};
   const auto render = [&](const Figure& f) {
     return beside != Beside::kNobody ? scene.render({f, twin}) : scene.render({f});
   };
-  const cv::Mat first = render(target);
-  EXPECT_TRUE(tracker.init(first, target.box()));
-  rd.start(first, target.box());
+  EXPECT_TRUE(rig.start(render(target), target.box()));
   bool lost = false;
   for (int i = 1; i < 100 && !lost; ++i) {
     target.center.x_px -= 5.0;
-    const cv::Mat frame = render(target);
-    lost = rd.on_tracking(frame, tracker.update(frame)).lost;
+    lost = rig.track(render(target)).lost;
   }
   EXPECT_TRUE(lost);
-  const Figure back = in_a_new_pose(target, {40.0, 120.0});
-  detector.visible = {back};
-  const cv::Mat frame = scene.render({back});
-  TierOutcome out;
-  out.figure = back.box();
-  for (int i = 0; i < 30 && !out.found; ++i) out.found = rd.search(frame, 0.2 + i / kFps);
-  out.last = rd.last_pass();
-  return out;
+  return searched_with_alone_in_view(rig, scene, in_a_new_pose(target, {40.0, 120.0}), 0.2);
 }
 
 TEST(RedetectorColourTier, target_back_in_a_new_pose_is_reacquired_on_its_clothes) {
@@ -488,6 +466,71 @@ TEST(RedetectorColourTier, figure_in_the_target_clothes_seen_while_tracking_is_n
   // the target to itself) and as alike to a patch seen in view.
   EXPECT_GE(seen.last.colour, seen.last.colour_level - 0.01);
   EXPECT_GE(seen.last.context, seen.last.colour - 0.01);
+}
+
+/// How the target was lost before its twin appeared.
+enum class LostBy {
+  kNoPerson,  ///< the presence check: the people detector stopped finding it on the box
+  kGuider,    ///< the guider's own decision (declare_lost), at the same frame
+};
+
+/// The human long walk's twin (session 6): a target in a red shirt and blue
+/// trousers stands tracked at x 160; the people detector finds it for the
+/// first second, then no longer (it came too close for HOG) until the
+/// presence check declares no_person after presence_misses misses (or, with
+/// LostBy::kGuider, the guider declares it lost on that frame). The target
+/// is then out of view and a twin in its clothes, in a new pose (the NCC
+/// fake answers it well under the tracked level), stands 120 px away at x
+/// 40, where the detector finds it. Returns what 30 passes adopted.
+TierOutcome twin_after_a_loss(LostBy cause) {
+  Scene scene{320, 240, 3};
+  Figure target{testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {160, 120}};
+  testing::Rig rig{ncc_params()};
+  const cv::Mat frame = scene.render({target});
+  EXPECT_TRUE(rig.start(frame, target.box()));
+  rig.detector.visible = {target};
+  int f = 1;
+  for (; f <= 30; ++f) EXPECT_FALSE(rig.track(frame, f / kFps).lost);
+  EXPECT_TRUE(rig.rd.presence().armed());
+  rig.detector.visible.clear();
+  LossVerdict v;
+  for (; f < 600 && !v.lost; ++f) {
+    if (cause == LostBy::kNoPerson) {
+      v = rig.track(frame, f / kFps);
+    } else {
+      v = rig.rd.on_tracking(frame, rig.tracker.update(frame));  // same frames, no presence check
+      // The frame no_person comes on: the last hit at 1.033 s (checks every
+      // 0.25 s from 1/30 s), presence_misses 24 misses later, 7.033 s.
+      if (f == 211) {
+        rig.rd.declare_lost(frame.size());
+        v.lost = true;
+      }
+    }
+  }
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, cause == LostBy::kNoPerson ? LossCause::kNoPerson : LossCause::kNone);
+  return searched_with_alone_in_view(rig, scene, in_a_new_pose(target, {40.0, 120.0}), 0.1);
+}
+
+TEST(RedetectorAfterNoPerson, twin_in_the_target_clothes_away_from_its_last_box_is_not_adopted) {
+  // After a no_person loss the memory is seconds old (the last presence
+  // hit) and the gate wide (grown by the time since that hit): the twin
+  // 120 px away is inside it. Its response (NCC about 0.65 in the new pose)
+  // is under the strict threshold (0.85 x about 1) and above the colour
+  // tier's (0.5 x 1, and the 0.6 floor), its colours are the target's and
+  // the detector confirms a person: only the colour tier could adopt it,
+  // and after a no_person loss it does not.
+  const TierOutcome after = twin_after_a_loss(LostBy::kNoPerson);
+  EXPECT_FALSE(after.found.has_value());
+  EXPECT_TRUE(after.last.best_in_gate);
+  EXPECT_GE(after.last.best_peak, RedetectParams{}.rules.colour_tier_relative * 1.0);
+  EXPECT_LT(after.last.best_peak, after.last.threshold);
+  EXPECT_FALSE(after.last.colour_tier);
+  // Control: the same frames and twin after a loss of another cause: the
+  // colour tier adopts it (the refusal above is the guard's, not the scene's).
+  const TierOutcome other = twin_after_a_loss(LostBy::kGuider);
+  ASSERT_TRUE(other.found.has_value());
+  EXPECT_LE(core::center_distance_px(*other.found, other.figure), 20.0);
 }
 
 // The impostor tier is off by default (rules.impostor_probes = 0, see its
@@ -527,28 +570,21 @@ bool adopts_stranger_after_drift(bool check_reference) {
   Scene scene{320, 240, 3};
   Figure target{textured_figure(40, 100, 11), {160, 120}};
   Figure stranger{textured_figure(40, 100, 22), {100, 120}};
-  NccTracker tracker;
-  OracleDetector detector;
   RedetectParams params = ncc_params();
   params.rules.check_reference = check_reference;
-  Redetector rd{params, detector, tracker};
+  testing::Rig rig{params};
   const cv::Mat first = scene.render({target});
-  EXPECT_TRUE(tracker.init(first, target.box()));
-  rd.start(first, target.box());
+  EXPECT_TRUE(rig.start(first, target.box()));
   // 50 frames on the target (the reference learns its level on him) ...
-  for (int i = 0; i < 50; ++i) {
-    EXPECT_FALSE(rd.on_tracking(first, tracker.update(first)).lost);
-  }
+  for (int i = 0; i < 50; ++i) EXPECT_FALSE(rig.track(first).lost);
   const cv::Mat crowd = scene.render({stranger});
-  EXPECT_TRUE(tracker.init(crowd, stranger.box()));  // the live model and box slide onto him
+  EXPECT_TRUE(rig.tracker.init(crowd, stranger.box()));  // the live model and box slide onto him
   // ... then 45 confident frames on the stranger: 9 snapshots, the ring of 8 is all stranger.
-  for (int i = 0; i < 45; ++i) {
-    EXPECT_FALSE(rd.on_tracking(crowd, tracker.update(crowd)).lost);
-  }
-  rd.declare_lost(crowd.size());
-  detector.visible = {stranger};
+  for (int i = 0; i < 45; ++i) EXPECT_FALSE(rig.track(crowd).lost);
+  rig.rd.declare_lost(crowd.size());
+  rig.detector.visible = {stranger};
   for (int i = 0; i < 30; ++i) {
-    if (rd.search(crowd, i / kFps).has_value()) return true;
+    if (rig.rd.search(crowd, i / kFps).has_value()) return true;
   }
   return false;
 }
