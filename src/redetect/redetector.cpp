@@ -455,18 +455,17 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // its clothes elsewhere in the gate passes on colour (the human long walk
   // followed one for 90 s). Only the strict rule re-acquires then.
   const double start_level = start_colour_level_;
-  a.colour_tier = !require_person_ && !strict && tier && start_level > 0.0 &&
-                  response_holds(rules.colour_tier_relative, true) &&
-                  a.colour >= rules.colour_tier_colour * level &&
-                  a.start_colour >= rules.colour_tier_colour * start_level &&
-                  a.colour > a.context + (1.0 - level);
+  a.colour_tier =
+      !require_person_ && !strict && tier && start_level > 0.0 &&
+      response_holds(rules.colour_tier_relative, true) && a.colour >= rules.colour_tier_colour * level &&
+      a.start_colour >= rules.colour_tier_colour * start_level && a.colour > a.context + (1.0 - level);
   // The impostor tier: where the clothes do not tell the target from its
   // surroundings, the reference may: a candidate it answers above anything
   // else it answered in view while the target was tracked (by rule 2's
   // margin), with the target's colours at the strict bar.
   // (Not after a no_person loss either, as the colour tier.)
-  a.impostor_tier = !require_person_ && !strict && !a.colour_tier && reference && impostor_level_ > 0.0 && start_level > 0.0 &&
-                    response_holds(rules.colour_tier_relative, true) &&
+  a.impostor_tier = !require_person_ && !strict && !a.colour_tier && reference && impostor_level_ > 0.0 &&
+                    start_level > 0.0 && response_holds(rules.colour_tier_relative, true) &&
                     a.reference_peak >= rules.unique_ratio * impostor_level_ &&
                     a.colour >= rules.colour_relative * level &&
                     a.start_colour >= rules.colour_relative * start_level;

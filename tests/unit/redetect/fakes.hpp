@@ -3,8 +3,9 @@
 // Test doubles for the re-detector: a synthetic scene of textured figures, an
 // oracle people detector that returns the figures inside a region, an
 // image-template (normalised cross-correlation) tracker that is its own
-// Appearance memory, and a rig holding a re-detector on them. NCC stands in for the correlation filter: both give a
-// response peak near 1 on the memorised target and low on other textures.
+// Appearance memory, and a rig holding a re-detector on them. NCC stands in
+// for the correlation filter: both give a response peak near 1 on the
+// memorised target and low on other textures.
 #include <algorithm>
 #include <array>
 #include <cmath>
