@@ -27,26 +27,46 @@ void ScaleFilter::init(const cv::Mat& bgr, core::Point2 center, cv::Size2d targe
                        const ScaleFilterConfig& cfg) {
   cfg_ = cfg;
   const int n = std::max(3, cfg.scales | 1);
-  factors_.resize(static_cast<std::size_t>(n));
+  const auto un = static_cast<std::size_t>(n);
+  factors_.resize(un);
   for (int i = 0; i < n; ++i) factors_[static_cast<std::size_t>(i)] = std::pow(cfg.step, n / 2 - i);
   // Hann window without its zero end points; Gaussian label peaked at the
   // middle scale (no change).
-  window_.create(1, n, CV_32F);
+  window_.resize(un);
   cv::Mat label(1, n, CV_32F);
   const double sigma = std::sqrt(static_cast<double>(n)) * cfg.sigma_factor;
   for (int i = 0; i < n; ++i) {
-    window_.at<float>(0, i) =
+    window_[static_cast<std::size_t>(i)] =
         static_cast<float>(0.5 - 0.5 * std::cos(2.0 * CV_PI * (i + 1) / static_cast<double>(n + 1)));
     const double d = i - n / 2;
     label.at<float>(0, i) = static_cast<float>(std::exp(-0.5 * d * d / (sigma * sigma)));
   }
-  cv::dft(label, label_f_, cv::DFT_COMPLEX_OUTPUT);
+  // DFT tables of the K non-redundant frequencies: X_k = sum_i x_i e^(-2 pi i k j / S).
+  const int k_count = frequencies();
+  const auto uk = static_cast<std::size_t>(k_count);
+  cos_.resize(uk * un);
+  sin_.resize(uk * un);
+  for (int k = 0; k < k_count; ++k) {
+    for (int i = 0; i < n; ++i) {
+      const double a = 2.0 * CV_PI * static_cast<double>(k * i % n) / n;
+      cos_[static_cast<std::size_t>(k * n + i)] = static_cast<float>(std::cos(a));
+      sin_[static_cast<std::size_t>(k * n + i)] = static_cast<float>(std::sin(a));
+    }
+  }
+  cv::Mat label_f;
+  cv::dft(label, label_f, cv::DFT_COMPLEX_OUTPUT);
+  label_re_.resize(uk);
+  label_im_.resize(uk);
+  for (int k = 0; k < k_count; ++k) {
+    label_re_[static_cast<std::size_t>(k)] = label_f.at<cv::Vec2f>(0, k)[0];
+    label_im_[static_cast<std::size_t>(k)] = label_f.at<cv::Vec2f>(0, k)[1];
+  }
   // Model patch: the target's aspect, area at most max_model_area, whole cells.
   const double f = std::min(1.0, std::sqrt(cfg.max_model_area / std::max(target_px.area(), 1.0)));
   model_px_ = {std::max(2, static_cast<int>(std::lround(target_px.width * f / kCell))) * kCell,
                std::max(2, static_cast<int>(std::lround(target_px.height * f / kCell))) * kCell};
-  num_.release();
-  den_.release();
+  num_re_.release();
+  num_im_.release();
   learn(bgr, center, target_px, 1.0);
 }
 
@@ -56,7 +76,7 @@ void ScaleFilter::spectra(const cv::Mat& bgr, core::Point2 center, cv::Size2d ta
   const FeatureConfig cfg = fhog_only();
   const int d = grid.area() * cfg.channels();
   const int n = static_cast<int>(factors_.size());
-  samples_.create(d, n, CV_32F);
+  samples_.create(n, d, CV_32F);
   const cv::Size padded(model_px_.width + 2, model_px_.height + 2);
   const ColourHistogram none;
   // One crop covering the largest scale, area-averaged once to the model
@@ -95,73 +115,100 @@ void ScaleFilter::spectra(const cv::Mat& bgr, core::Point2 center, cv::Size2d ta
     const cv::Matx23d m(sx, 0.0, ox, 0.0, sy, oy);
     cv::warpAffine(master, patch_, m, padded, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
     extract_features(patch_, grid, cfg, none, feats_, fhog_);
-    const float w = window_.at<float>(0, i);
-    int row = 0;
+    const float w = window_[static_cast<std::size_t>(i)];
+    float* dst = samples_.ptr<float>(i);
     for (const auto& ch : feats_) {
       for (int r = 0; r < ch.rows; ++r) {
         const auto* src_row = ch.ptr<float>(r);
-        for (int c = 0; c < ch.cols; ++c) samples_.at<float>(row++, i) = w * src_row[c];
+        for (int c = 0; c < ch.cols; ++c) *dst++ = w * src_row[c];
       }
     }
   }
-  cv::dft(samples_, samples_f_, cv::DFT_ROWS | cv::DFT_COMPLEX_OUTPUT);
+  // DFT along the scale axis: frequency k of every feature is a weighted sum
+  // of the S sample rows (contiguous, so the loops vectorise).
+  const int k_count = frequencies();
+  spec_re_.create(k_count, d, CV_32F);
+  spec_im_.create(k_count, d, CV_32F);
+  for (int k = 0; k < k_count; ++k) {
+    float* re = spec_re_.ptr<float>(k);
+    float* im = spec_im_.ptr<float>(k);
+    std::fill(re, re + d, 0.0F);
+    std::fill(im, im + d, 0.0F);
+    for (int i = 0; i < n; ++i) {
+      const float c = cos_[static_cast<std::size_t>(k * n + i)];
+      const float sn = -sin_[static_cast<std::size_t>(k * n + i)];
+      const float* x = samples_.ptr<float>(i);
+      for (int r = 0; r < d; ++r) {
+        re[r] += c * x[r];
+        im[r] += sn * x[r];
+      }
+    }
+  }
 }
 
 void ScaleFilter::learn(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px, double rate) {
   if (factors_.empty() || rate <= 0.0) return;
   spectra(bgr, center, target_px);
-  const int d = samples_f_.rows;
-  const int n = samples_f_.cols;
-  cv::Mat num(d, n, CV_32FC2);
-  cv::Mat den = cv::Mat::zeros(1, n, CV_32F);
-  const auto* y = label_f_.ptr<cv::Vec2f>(0);
-  auto* dn = den.ptr<float>(0);
-  for (int r = 0; r < d; ++r) {
-    const auto* x = samples_f_.ptr<cv::Vec2f>(r);
-    auto* o = num.ptr<cv::Vec2f>(r);
-    for (int c = 0; c < n; ++c) {
-      // y^ . conj(x^)
-      o[c] = {y[c][0] * x[c][0] + y[c][1] * x[c][1], y[c][1] * x[c][0] - y[c][0] * x[c][1]};
-      dn[c] += x[c][0] * x[c][0] + x[c][1] * x[c][1];
-    }
+  const int k_count = spec_re_.rows;
+  const int d = spec_re_.cols;
+  const bool replace = rate >= 1.0 || num_re_.empty();
+  if (replace) {
+    num_re_ = cv::Mat::zeros(k_count, d, CV_32F);  // zeros: 0 * uninitialised memory may be NaN
+    num_im_ = cv::Mat::zeros(k_count, d, CV_32F);
+    den_.assign(static_cast<std::size_t>(k_count), 0.0F);
   }
-  if (rate >= 1.0 || num_.empty()) {
-    num_ = num;
-    den_ = den;
-  } else {
-    cv::addWeighted(num_, 1.0 - rate, num, rate, 0.0, num_);
-    cv::addWeighted(den_, 1.0 - rate, den, rate, 0.0, den_);
+  const auto keep = static_cast<float>(replace ? 0.0 : 1.0 - rate);
+  const auto take = static_cast<float>(replace ? 1.0 : rate);
+  for (int k = 0; k < k_count; ++k) {
+    const float yr = label_re_[static_cast<std::size_t>(k)];
+    const float yi = label_im_[static_cast<std::size_t>(k)];
+    const float* xr = spec_re_.ptr<float>(k);
+    const float* xi = spec_im_.ptr<float>(k);
+    float* nr = num_re_.ptr<float>(k);
+    float* ni = num_im_.ptr<float>(k);
+    // num = y^ . conj(x^), den = |x^|^2 summed over the features.
+    for (int r = 0; r < d; ++r) {
+      nr[r] = keep * nr[r] + take * (yr * xr[r] + yi * xi[r]);
+      ni[r] = keep * ni[r] + take * (yi * xr[r] - yr * xi[r]);
+    }
+    const double energy = spec_re_.row(k).dot(spec_re_.row(k)) + spec_im_.row(k).dot(spec_im_.row(k));
+    float& dn = den_[static_cast<std::size_t>(k)];
+    dn = keep * dn + take * static_cast<float>(energy);
   }
 }
 
 double ScaleFilter::estimate(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px) {
   if (!valid()) return 1.0;
   spectra(bgr, center, target_px);
-  const int d = samples_f_.rows;
-  const int n = samples_f_.cols;
-  cv::Mat sum = cv::Mat::zeros(1, n, CV_32FC2);
-  auto* s = sum.ptr<cv::Vec2f>(0);
-  for (int r = 0; r < d; ++r) {
-    const auto* a = num_.ptr<cv::Vec2f>(r);
-    const auto* z = samples_f_.ptr<cv::Vec2f>(r);
-    for (int c = 0; c < n; ++c) {
-      s[c][0] += a[c][0] * z[c][0] - a[c][1] * z[c][1];
-      s[c][1] += a[c][0] * z[c][1] + a[c][1] * z[c][0];
+  const int n = static_cast<int>(factors_.size());
+  const int k_count = spec_re_.rows;
+  // Response over the scales: the inverse DFT of sum_features(num . z^) / (den + lambda);
+  // frequency k > 0 stands for itself and its conjugate S - k (real samples).
+  response_.assign(static_cast<std::size_t>(n), 0.0F);
+  for (int k = 0; k < k_count; ++k) {
+    const cv::Mat ar = num_re_.row(k);
+    const cv::Mat ai = num_im_.row(k);
+    const cv::Mat zr = spec_re_.row(k);
+    const cv::Mat zi = spec_im_.row(k);
+    const double inv = 1.0 / (den_[static_cast<std::size_t>(k)] + cfg_.lambda);
+    const double sr = (ar.dot(zr) - ai.dot(zi)) * inv;
+    const double si = (ar.dot(zi) + ai.dot(zr)) * inv;
+    const double twice = (k == 0 || 2 * k == n) ? 1.0 : 2.0;
+    for (int i = 0; i < n; ++i) {
+      // Re((sr + j si) e^(+2 pi j k i / S)) / S
+      const double c = cos_[static_cast<std::size_t>(k * n + i)];
+      const double sn = sin_[static_cast<std::size_t>(k * n + i)];
+      response_[static_cast<std::size_t>(i)] += static_cast<float>(twice * (sr * c - si * sn) / n);
     }
   }
-  const auto l = static_cast<float>(cfg_.lambda);
-  const auto* dn = den_.ptr<float>(0);
-  for (int c = 0; c < n; ++c) s[c] *= 1.0F / (dn[c] + l);
-  cv::dft(sum, response_, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
-  cv::Point best;
-  cv::minMaxLoc(response_, nullptr, nullptr, nullptr, &best);
-  const int i = best.x;
+  const auto peak = std::max_element(response_.begin(), response_.end());
+  const int i = static_cast<int>(peak - response_.begin());
   double index = i;
   // Parabola vertex through the peak and its neighbours (eq. 22).
   if (i > 0 && i + 1 < n) {
-    const double ym = response_.at<float>(0, i - 1);
-    const double y0 = response_.at<float>(0, i);
-    const double yp = response_.at<float>(0, i + 1);
+    const double ym = response_[static_cast<std::size_t>(i - 1)];
+    const double y0 = response_[static_cast<std::size_t>(i)];
+    const double yp = response_[static_cast<std::size_t>(i + 1)];
     const double curv = ym - 2.0 * y0 + yp;
     if (curv < 0.0) index += std::clamp(0.5 * (ym - yp) / curv, -0.5, 0.5);
   }

@@ -6,6 +6,12 @@
 // one small model size and described by fHOG; the response over the scale
 // axis is refined by the parabola through its peak and neighbours, and the
 // +-guard limits the change per frame.
+//
+// The DFT along the scale axis is done here on the S x d sample matrix as S
+// weighted sums of contiguous feature vectors, keeping only the S/2 + 1
+// non-redundant frequencies of the real samples: cv::dft with DFT_ROWS on a
+// d x 11 matrix (d ~ 6000 for a 4096 px^2 sample) cost 1.2 ms per call,
+// more than the rest of the tracker (measured, tools/eval/bench_track.cpp).
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -28,24 +34,31 @@ class ScaleFilter {
  public:
   /// (Re)starts on the target `target_px` at `center` of `bgr`.
   void init(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px, const ScaleFilterConfig& cfg);
-  [[nodiscard]] bool valid() const noexcept { return !den_.empty(); }
+  [[nodiscard]] bool valid() const noexcept { return !num_re_.empty(); }
   /// Relative scale of the target at `center` now, against `target_px`.
   [[nodiscard]] double estimate(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px);
   /// Blends the samples at `target_px` into the filter with `rate` (1 = replace).
   void learn(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px, double rate);
 
  private:
+  /// Samples of the S scales -> their spectra (spec_re_, spec_im_).
   void spectra(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px);
+  [[nodiscard]] int frequencies() const noexcept { return static_cast<int>(factors_.size()) / 2 + 1; }
 
   ScaleFilterConfig cfg_{};
   std::vector<double> factors_;
-  cv::Mat window_;   // 1 x S
-  cv::Mat label_f_;  // 1 x S CV_32FC2
+  std::vector<float> window_;               // S: Hann window along the scale axis
+  std::vector<float> cos_, sin_;            // K x S: DFT tables, K = S/2 + 1 frequencies
+  std::vector<float> label_re_, label_im_;  // K: label spectrum
   cv::Size model_px_{};
-  cv::Mat num_;  // d x S CV_32FC2
-  cv::Mat den_;  // 1 x S CV_32F
+  // The filter, frequency-major: row k holds frequency k of every feature.
+  cv::Mat num_re_, num_im_;  // K x d CV_32F
+  std::vector<float> den_;   // K: summed sample energy per frequency
   // scratch
-  cv::Mat crop_, master_, patch_, samples_, samples_f_, product_, response_;
+  cv::Mat crop_, master_, patch_;
+  cv::Mat samples_;              // S x d CV_32F: windowed features of scale i in row i
+  cv::Mat spec_re_, spec_im_;    // K x d CV_32F: their spectra
+  std::vector<float> response_;  // S
   std::vector<cv::Mat> feats_;
   FhogScratch fhog_;
 };
