@@ -10,10 +10,44 @@
 namespace followd::track {
 namespace {
 
-constexpr int kSensitiveBins = 18;        // 0..360 degrees, 20 degrees each
-constexpr int kInsensitiveBins = 9;       // 0..180 degrees
-constexpr float kTruncation = 0.2F;       // Felzenszwalb's clipping of normalised bins
-constexpr float kTextureScale = 0.2357F;  // 1/sqrt(18): texture channels in the same range
+constexpr int kSensitiveBins = kOrientationBins;  // 0..360 degrees, 20 degrees each
+constexpr int kInsensitiveBins = 9;               // 0..180 degrees
+constexpr float kTruncation = 0.2F;               // Felzenszwalb's clipping of normalised bins
+constexpr float kTextureScale = 0.2357F;          // 1/sqrt(18): texture channels in the same range
+
+// Gradients of pixels 1..w of the BGR row `mid` (rows `up`, `down` above and
+// below): per pixel the central differences of the colour channel with the
+// largest magnitude (ties: the first channel); magnitude into s.mag[x - 1],
+// angle in degrees [0, 360) into s.ang[x - 1].
+void gradient_row(const std::uint8_t* up, const std::uint8_t* mid, const std::uint8_t* down, int w,
+                  FhogScratch& s) {
+  const auto uw = static_cast<std::size_t>(w);
+  s.gx.resize(uw);
+  s.gy.resize(uw);
+  s.mag.resize(uw);
+  s.ang.resize(uw);
+  for (int x = 0; x < w; ++x) {
+    const int c3 = 3 * (x + 1);
+    int best = -1;
+    int bx = 0;
+    int by = 0;
+    for (int c = 0; c < 3; ++c) {
+      const int dx = static_cast<int>(mid[c3 + 3 + c]) - static_cast<int>(mid[c3 - 3 + c]);
+      const int dy = static_cast<int>(down[c3 + c]) - static_cast<int>(up[c3 + c]);
+      const int m = dx * dx + dy * dy;
+      if (m > best) {
+        best = m;
+        bx = dx;
+        by = dy;
+      }
+    }
+    const auto ux = static_cast<std::size_t>(x);
+    s.gx[ux] = static_cast<float>(bx);
+    s.gy[ux] = static_cast<float>(by);
+    s.mag[ux] = std::sqrt(static_cast<float>(best));
+  }
+  cv::hal::fastAtan32f(s.gy.data(), s.gx.data(), s.ang.data(), w, true);
+}
 
 // Orientation histograms with bilinear spatial and linear angular voting.
 // Per pixel: the gradient of the colour channel with the largest magnitude
@@ -50,35 +84,9 @@ void cell_histograms(const cv::Mat& patch, cv::Size grid, int cell, FhogScratch&
       s.col_w1[ux] = ix + 1 < cols ? w1 : 0.0F;
     }
   }
-  s.gx.resize(uw);
-  s.gy.resize(uw);
-  s.mag.resize(uw);
-  s.ang.resize(uw);
   for (int y = 0; y < h; ++y) {
-    const auto* up = patch.ptr<std::uint8_t>(y);
-    const auto* mid = patch.ptr<std::uint8_t>(y + 1);
-    const auto* down = patch.ptr<std::uint8_t>(y + 2);
-    for (int x = 0; x < w; ++x) {
-      const int c3 = 3 * (x + 1);
-      int best = -1;
-      int bx = 0;
-      int by = 0;
-      for (int c = 0; c < 3; ++c) {
-        const int dx = static_cast<int>(mid[c3 + 3 + c]) - static_cast<int>(mid[c3 - 3 + c]);
-        const int dy = static_cast<int>(down[c3 + c]) - static_cast<int>(up[c3 + c]);
-        const int m = dx * dx + dy * dy;
-        if (m > best) {
-          best = m;
-          bx = dx;
-          by = dy;
-        }
-      }
-      const auto ux = static_cast<std::size_t>(x);
-      s.gx[ux] = static_cast<float>(bx);
-      s.gy[ux] = static_cast<float>(by);
-      s.mag[ux] = std::sqrt(static_cast<float>(best));
-    }
-    cv::hal::fastAtan32f(s.gy.data(), s.gx.data(), s.ang.data(), w, true);
+    gradient_row(patch.ptr<std::uint8_t>(y), patch.ptr<std::uint8_t>(y + 1), patch.ptr<std::uint8_t>(y + 2),
+                 w, s);
     const float fy = (static_cast<float>(y) + 0.5F) * inv_cell - 0.5F;
     const int iy = static_cast<int>(std::floor(fy));
     const float wy1 = fy - static_cast<float>(iy);
@@ -118,8 +126,10 @@ void cell_histograms(const cv::Mat& patch, cv::Size grid, int cell, FhogScratch&
   }
 }
 
-void fhog_channels(cv::Size grid, const std::vector<float>& hist, std::vector<float>& norm,
-                   std::vector<cv::Mat>& out) {
+}  // namespace
+
+void fhog_from_histograms(cv::Size grid, const std::vector<float>& hist, std::vector<float>& norm,
+                          std::vector<cv::Mat>& out) {
   const int cols = grid.width;
   const int rows = grid.height;
   const auto idx = [cols](int r, int c) { return static_cast<std::size_t>(r * cols + c); };
@@ -178,6 +188,8 @@ void fhog_channels(cv::Size grid, const std::vector<float>& hist, std::vector<fl
   }
 }
 
+namespace {
+
 void colour_channels(const cv::Mat& patch, cv::Size grid, int cell, float weight, std::vector<cv::Mat>& out,
                      FhogScratch& s) {
   const cv::Mat inner = patch(cv::Rect(1, 1, grid.width * cell, grid.height * cell));
@@ -202,11 +214,98 @@ void extract_features(const cv::Mat& patch, cv::Size grid, const FeatureConfig& 
   out.resize(static_cast<std::size_t>(cfg.channels()));
   for (auto& m : out) m.create(grid, CV_32F);
   cell_histograms(patch, grid, cfg.cell_px, scratch);
-  fhog_channels(grid, scratch.hist, scratch.norm, out);
+  fhog_from_histograms(grid, scratch.hist, scratch.norm, out);
   if (cfg.use_colour) colour_channels(patch, grid, cfg.cell_px, cfg.colour_weight, out, scratch);
   if (cfg.use_histogram) {
     const cv::Mat inner = patch(cv::Rect(1, 1, grid.width * cfg.cell_px, grid.height * cfg.cell_px));
     colour.cell_likelihood(inner, grid, cfg.cell_px, cfg.histogram_weight, out.back());
+  }
+}
+
+void OrientationIntegral::compute(const cv::Mat& bgr, FhogScratch& scratch) {
+  size_ = bgr.size();
+  const int cols = bgr.cols;
+  const int rows = bgr.rows;
+  const auto stride = static_cast<std::size_t>(cols + 1) * kSensitiveBins;  // one row of sums
+  sums_.assign(static_cast<std::size_t>(rows + 1) * stride, 0.0F);
+  const float bins_per_degree = static_cast<float>(kSensitiveBins) / 360.0F;
+  float acc[kSensitiveBins];
+  for (int y = 0; y < rows; ++y) {
+    std::fill(std::begin(acc), std::end(acc), 0.0F);
+    const bool interior = y >= 1 && y + 1 < rows && cols >= 3;
+    if (interior) {
+      gradient_row(bgr.ptr<std::uint8_t>(y - 1), bgr.ptr<std::uint8_t>(y), bgr.ptr<std::uint8_t>(y + 1),
+                   cols - 2, scratch);
+    }
+    const float* above = &sums_[static_cast<std::size_t>(y) * stride];
+    float* here = &sums_[static_cast<std::size_t>(y + 1) * stride];
+    for (int x = 0; x < cols; ++x) {
+      if (interior && x >= 1 && x + 1 < cols) {
+        const auto ux = static_cast<std::size_t>(x - 1);
+        const float mag = scratch.mag[ux];
+        if (mag > 0.0F) {
+          const float ang = scratch.ang[ux] * bins_per_degree;  // [0, 18]
+          int b0 = static_cast<int>(ang);
+          const float wb1 = ang - static_cast<float>(b0);
+          b0 %= kSensitiveBins;
+          acc[b0] += mag * (1.0F - wb1);
+          acc[(b0 + 1) % kSensitiveBins] += mag * wb1;
+        }
+      }
+      const std::size_t o = static_cast<std::size_t>(x + 1) * kSensitiveBins;
+      for (int b = 0; b < kSensitiveBins; ++b) {
+        here[o + static_cast<std::size_t>(b)] = above[o + static_cast<std::size_t>(b)] + acc[b];
+      }
+    }
+  }
+}
+
+void OrientationIntegral::cell_histograms(cv::Point2d origin, cv::Size2d cell, cv::Size grid,
+                                          std::vector<float>& hist) const {
+  const int gc = grid.width;
+  const int gr = grid.height;
+  const auto stride = static_cast<std::size_t>(size_.width + 1) * kSensitiveBins;
+  corners_.resize(static_cast<std::size_t>((gc + 1) * (gr + 1)) * kSensitiveBins);
+  // Bilinear look-up of the sums at edge coordinate (x, y), clamped to the
+  // image: the area integral of the votes over [0, x) x [0, y).
+  const auto split = [](double v, int n, int& i, float& frac) {
+    v = std::clamp(v, 0.0, static_cast<double>(n));
+    i = std::min(static_cast<int>(v), std::max(n - 1, 0));
+    frac = static_cast<float>(v - i);
+  };
+  for (int l = 0; l <= gr; ++l) {
+    int yi = 0;
+    float fy = 0.0F;
+    split(origin.y + l * cell.height, size_.height, yi, fy);
+    const float* r0 = &sums_[static_cast<std::size_t>(yi) * stride];
+    const float* r1 = r0 + stride;
+    for (int j = 0; j <= gc; ++j) {
+      int xi = 0;
+      float fx = 0.0F;
+      split(origin.x + j * cell.width, size_.width, xi, fx);
+      const std::size_t o = static_cast<std::size_t>(xi) * kSensitiveBins;
+      const float w00 = (1.0F - fx) * (1.0F - fy);
+      const float w01 = fx * (1.0F - fy);
+      const float w10 = (1.0F - fx) * fy;
+      const float w11 = fx * fy;
+      float* c = &corners_[static_cast<std::size_t>(l * (gc + 1) + j) * kSensitiveBins];
+      for (int b = 0; b < kSensitiveBins; ++b) {
+        const auto ub = static_cast<std::size_t>(b);
+        c[b] = w00 * r0[o + ub] + w01 * r0[o + kSensitiveBins + ub] + w10 * r1[o + ub] +
+               w11 * r1[o + kSensitiveBins + ub];
+      }
+    }
+  }
+  hist.resize(static_cast<std::size_t>(gc * gr) * kSensitiveBins);
+  for (int r = 0; r < gr; ++r) {
+    for (int c = 0; c < gc; ++c) {
+      const float* a = &corners_[static_cast<std::size_t>(r * (gc + 1) + c) * kSensitiveBins];
+      const float* b = a + kSensitiveBins;                                     // (r, c + 1)
+      const float* d = a + static_cast<std::size_t>(gc + 1) * kSensitiveBins;  // (r + 1, c)
+      const float* e = d + kSensitiveBins;                                     // (r + 1, c + 1)
+      float* h = &hist[static_cast<std::size_t>(r * gc + c) * kSensitiveBins];
+      for (int k = 0; k < kSensitiveBins; ++k) h[k] = std::max(e[k] - b[k] - d[k] + a[k], 0.0F);
+    }
   }
 }
 

@@ -44,4 +44,37 @@ struct FhogScratch {
 void extract_features(const cv::Mat& patch, cv::Size grid, const FeatureConfig& cfg,
                       const ColourHistogram& colour, std::vector<cv::Mat>& out, FhogScratch& scratch);
 
+inline constexpr int kOrientationBins = 18;  ///< fHOG's signed orientation bins (20 degrees each)
+
+/// fHOG's per-pixel orientation votes of an 8-bit BGR image (as in
+/// extract_features: central differences of the strongest colour channel,
+/// 18 signed bins, linear in angle) summed into one integral image per bin.
+/// The histogram of any axis-aligned rectangle at a sub-pixel position is
+/// then 4 bilinear look-ups per bin, which is the exact area integral of the
+/// votes (continuous in the rectangle's size). The scale filter reads S
+/// sizes of one crop this way instead of resampling the crop S times and
+/// taking fHOG of each (bench-track's scale filter estimate + learn:
+/// 2.7 -> 0.7 ms for a 40x80 px target at load ~5).
+class OrientationIntegral {
+ public:
+  /// Votes of the pixels with a full 3x3 neighbourhood; the 1 px border votes nothing.
+  void compute(const cv::Mat& bgr, FhogScratch& scratch);
+  [[nodiscard]] cv::Size size() const noexcept { return size_; }
+  /// Cell histograms (grid.area() x 18, cells row-major: the layout of
+  /// fhog_from_histograms) of the grid of cells `cell` px wide and high whose
+  /// top-left corner is `origin`, in edge coordinates (pixel (0, 0) covers
+  /// [0, 1) x [0, 1)). Parts outside the image count as no votes.
+  void cell_histograms(cv::Point2d origin, cv::Size2d cell, cv::Size grid, std::vector<float>& hist) const;
+
+ private:
+  cv::Size size_{};
+  std::vector<float> sums_;             // (rows + 1) x (cols + 1) x 18
+  mutable std::vector<float> corners_;  // (grid rows + 1) x (grid cols + 1) x 18 scratch
+};
+
+/// Felzenszwalb's block normalisation and truncation of cell histograms
+/// (grid.area() x 18) into the 31 fHOG channels (out[0..30], grid size).
+void fhog_from_histograms(cv::Size grid, const std::vector<float>& hist, std::vector<float>& norm,
+                          std::vector<cv::Mat>& out);
+
 }  // namespace followd::track

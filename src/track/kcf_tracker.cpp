@@ -338,7 +338,8 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
     center_.y_px = std::clamp(sample_center.y_px + p.dy_cells, 0.0, static_cast<double>(frame_size_.height));
     if (params_.use_scale) {
       // The scale filter at the new position (1.4).
-      const double factor = scale_filter_.estimate(s.bgr, center_, target_px());
+      scale_filter_.observe(s.bgr, center_, target_px());
+      const double factor = scale_filter_.estimate(target_px());
       scale_ *= 1.0 + params_.scale_learning * (factor - 1.0);
       // Keep the target between the minimum size and twice the frame.
       const double min_scale =
@@ -359,7 +360,8 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
     if (trust > 0.0 && !r.lost) {
       train(s.bgr, params_.learning_rate * trust, params_.histogram_learning_rate * trust);
       if (params_.use_scale) {
-        scale_filter_.learn(s.bgr, center_, target_px(), params_.scale_learning_rate * trust);
+        // Same frame and centre as the estimate: only the size changed.
+        scale_filter_.learn(target_px(), params_.scale_learning_rate * trust);
       }
       peak_mean_ += params_.peak_mean_rate * (p.value - peak_mean_);
     }

@@ -13,14 +13,6 @@ namespace {
 
 constexpr int kCell = 4;
 
-FeatureConfig fhog_only() {
-  FeatureConfig f;
-  f.cell_px = kCell;
-  f.use_colour = false;
-  f.use_histogram = false;
-  return f;
-}
-
 }  // namespace
 
 void ScaleFilter::init(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px,
@@ -67,54 +59,57 @@ void ScaleFilter::init(const cv::Mat& bgr, core::Point2 center, cv::Size2d targe
                std::max(2, static_cast<int>(std::lround(target_px.height * f / kCell))) * kCell};
   num_re_.release();
   num_im_.release();
-  learn(bgr, center, target_px, 1.0);
+  observe(bgr, center, target_px);
+  learn(target_px, 1.0);
 }
 
-// One fHOG column per scale, windowed along the scale axis, DFT along it.
-void ScaleFilter::spectra(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px) {
-  const cv::Size grid(model_px_.width / kCell, model_px_.height / kCell);
-  const FeatureConfig cfg = fhog_only();
-  const int d = grid.area() * cfg.channels();
-  const int n = static_cast<int>(factors_.size());
-  samples_.create(n, d, CV_32F);
-  const cv::Size padded(model_px_.width + 2, model_px_.height + 2);
-  const ColourHistogram none;
-  // One crop covering the largest scale, area-averaged once to the model
-  // resolution of the middle scale (`master_`); every scale's sample is then
-  // a small bilinear warp of it (the per-scale ratio stays within step^(S/2),
-  // so no further anti-aliasing is needed).
-  const double s0x = target_px.width / model_px_.width;  // source px per model px at factor 1
-  const double s0y = target_px.height / model_px_.height;
-  const double fmax = factors_.front();
-  const double cx = center.x_px - 0.5;  // pixel-centre coordinates
-  const double cy = center.y_px - 0.5;
-  const double hw = 0.5 * padded.width * s0x * fmax + 2.0;
-  const double hh = 0.5 * padded.height * s0y * fmax + 2.0;
-  const cv::Rect region(static_cast<int>(std::floor(cx - hw)), static_cast<int>(std::floor(cy - hh)),
+// One crop covering the largest sample at the largest size the caller may
+// learn at (the guard beyond `target_px`), area-averaged to the model
+// resolution of the middle scale when the target is larger than the model
+// (never upsampled), and its orientation integral.
+void ScaleFilter::observe(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px) {
+  if (factors_.empty()) return;
+  const double fmax = factors_.front() * (1.0 + cfg_.guard);
+  const double hw = 0.5 * target_px.width * fmax + 2.0;  // + 2: gradient margin and rounding
+  const double hh = 0.5 * target_px.height * fmax + 2.0;
+  const cv::Rect region(static_cast<int>(std::floor(center.x_px - hw)),
+                        static_cast<int>(std::floor(center.y_px - hh)),
                         static_cast<int>(std::ceil(2.0 * hw)) + 1, static_cast<int>(std::ceil(2.0 * hh)) + 1);
   const cv::Mat crop = crop_region(bgr, region, crop_);
-  // Master px per source px (never above 1: small targets are not upsampled here).
-  const double mx = std::min(1.0, 1.0 / s0x);
-  const double my = std::min(1.0, 1.0 / s0y);
+  // Master px per source px.
+  const double mx = std::min(1.0, model_px_.width / std::max(target_px.width, 1e-6));
+  const double my = std::min(1.0, model_px_.height / std::max(target_px.height, 1e-6));
   cv::Mat master = crop;  // a view: never written to
   if (mx < 1.0 || my < 1.0) {
-    const cv::Size master_size(std::max(1, static_cast<int>(std::lround(region.width * mx))),
-                               std::max(1, static_cast<int>(std::lround(region.height * my))));
+    const cv::Size master_size(std::max(3, static_cast<int>(std::lround(region.width * mx))),
+                               std::max(3, static_cast<int>(std::lround(region.height * my))));
     cv::resize(crop, master_, master_size, 0.0, 0.0, cv::INTER_AREA);
     master = master_;
   }
-  const double ax = static_cast<double>(master.cols) / region.width;  // exact resize ratios
-  const double ay = static_cast<double>(master.rows) / region.height;
+  master_per_px_ = {static_cast<double>(master.cols) / region.width,  // exact resize ratios
+                    static_cast<double>(master.rows) / region.height};
+  center_in_master_ = {master_per_px_.width * (center.x_px - region.x),
+                       master_per_px_.height * (center.y_px - region.y)};
+  orientations_.compute(master, fhog_);
+}
+
+// One fHOG vector per scale (cells of the target box times the scale's factor,
+// read from the orientation integral), windowed along the scale axis, DFT along it.
+void ScaleFilter::spectra(cv::Size2d target_px) {
+  const cv::Size grid(model_px_.width / kCell, model_px_.height / kCell);
+  const int d = grid.area() * kFhogChannels;
+  const int n = static_cast<int>(factors_.size());
+  samples_.create(n, d, CV_32F);
+  feats_.resize(kFhogChannels);
+  for (auto& m : feats_) m.create(grid, CV_32F);
   for (int i = 0; i < n; ++i) {
     const double f = factors_[static_cast<std::size_t>(i)];
-    // Output px (u, v) of the padded sample -> source px -> master px.
-    const double sx = s0x * f * ax;
-    const double sy = s0y * f * ay;
-    const double ox = ax * (cx - region.x + 0.5) - 0.5 - sx * 0.5 * (padded.width - 1);
-    const double oy = ay * (cy - region.y + 0.5) - 0.5 - sy * 0.5 * (padded.height - 1);
-    const cv::Matx23d m(sx, 0.0, ox, 0.0, sy, oy);
-    cv::warpAffine(master, patch_, m, padded, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-    extract_features(patch_, grid, cfg, none, feats_, fhog_);
+    const cv::Size2d cell(master_per_px_.width * target_px.width * f / grid.width,
+                          master_per_px_.height * target_px.height * f / grid.height);
+    const cv::Point2d origin(center_in_master_.x - 0.5 * cell.width * grid.width,
+                             center_in_master_.y - 0.5 * cell.height * grid.height);
+    orientations_.cell_histograms(origin, cell, grid, fhog_.hist);
+    fhog_from_histograms(grid, fhog_.hist, fhog_.norm, feats_);
     const float w = window_[static_cast<std::size_t>(i)];
     float* dst = samples_.ptr<float>(i);
     for (const auto& ch : feats_) {
@@ -146,9 +141,9 @@ void ScaleFilter::spectra(const cv::Mat& bgr, core::Point2 center, cv::Size2d ta
   }
 }
 
-void ScaleFilter::learn(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px, double rate) {
-  if (factors_.empty() || rate <= 0.0) return;
-  spectra(bgr, center, target_px);
+void ScaleFilter::learn(cv::Size2d target_px, double rate) {
+  if (factors_.empty() || rate <= 0.0 || orientations_.size().empty()) return;
+  spectra(target_px);
   const int k_count = spec_re_.rows;
   const int d = spec_re_.cols;
   const bool replace = rate >= 1.0 || num_re_.empty();
@@ -177,9 +172,9 @@ void ScaleFilter::learn(const cv::Mat& bgr, core::Point2 center, cv::Size2d targ
   }
 }
 
-double ScaleFilter::estimate(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px) {
-  if (!valid()) return 1.0;
-  spectra(bgr, center, target_px);
+double ScaleFilter::estimate(cv::Size2d target_px) {
+  if (!valid() || orientations_.size().empty()) return 1.0;
+  spectra(target_px);
   const int n = static_cast<int>(factors_.size());
   const int k_count = spec_re_.rows;
   // Response over the scales: the inverse DFT of sum_features(num . z^) / (den + lambda);

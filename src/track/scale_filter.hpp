@@ -2,8 +2,9 @@
 #pragma once
 // The separate scale filter of method.md 1.4 (paper eq. 22): a 1-D
 // correlation filter over S scales of the target (DSST-style, written here).
-// Each scale's sample is the target box times a scale factor, resampled to
-// one small model size and described by fHOG; the response over the scale
+// Each scale's sample is the target box times a scale factor, described by
+// fHOG on a grid of model_px / 4 cells, the cells read from one orientation
+// integral of the frame (features.hpp); the response over the scale
 // axis is refined by the parabola through its peak and neighbours, and the
 // +-guard limits the change per frame.
 //
@@ -35,14 +36,17 @@ class ScaleFilter {
   /// (Re)starts on the target `target_px` at `center` of `bgr`.
   void init(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px, const ScaleFilterConfig& cfg);
   [[nodiscard]] bool valid() const noexcept { return !num_re_.empty(); }
-  /// Relative scale of the target at `center` now, against `target_px`.
-  [[nodiscard]] double estimate(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px);
-  /// Blends the samples at `target_px` into the filter with `rate` (1 = replace).
-  void learn(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px, double rate);
+  /// Takes the frame's samples around `center` for estimate() and learn():
+  /// sizes up to the guard beyond `target_px` are covered.
+  void observe(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px);
+  /// Relative scale of the target in the observed frame, against `target_px`.
+  [[nodiscard]] double estimate(cv::Size2d target_px);
+  /// Blends the observed frame's samples at `target_px` into the filter with `rate` (1 = replace).
+  void learn(cv::Size2d target_px, double rate);
 
  private:
   /// Samples of the S scales -> their spectra (spec_re_, spec_im_).
-  void spectra(const cv::Mat& bgr, core::Point2 center, cv::Size2d target_px);
+  void spectra(cv::Size2d target_px);
   [[nodiscard]] int frequencies() const noexcept { return static_cast<int>(factors_.size()) / 2 + 1; }
 
   ScaleFilterConfig cfg_{};
@@ -55,10 +59,13 @@ class ScaleFilter {
   cv::Mat num_re_, num_im_;  // K x d CV_32F
   std::vector<float> den_;   // K: summed sample energy per frequency
   // scratch
-  cv::Mat crop_, master_, patch_;
-  cv::Mat samples_;              // S x d CV_32F: windowed features of scale i in row i
-  cv::Mat spec_re_, spec_im_;    // K x d CV_32F: their spectra
-  std::vector<float> response_;  // S
+  cv::Mat crop_, master_;
+  OrientationIntegral orientations_;  // of the observed frame's crop
+  cv::Size2d master_per_px_{};        // its px per image px
+  cv::Point2d center_in_master_{};    // the observed centre in its edge coordinates
+  cv::Mat samples_;                   // S x d CV_32F: windowed features of scale i in row i
+  cv::Mat spec_re_, spec_im_;         // K x d CV_32F: their spectra
+  std::vector<float> response_;       // S
   std::vector<cv::Mat> feats_;
   FhogScratch fhog_;
 };

@@ -197,8 +197,9 @@ void BM_scale_filter_estimate_and_learn(benchmark::State& state) {
   const ScaleFilterConfig cfg;
   filter.init(frames[0], {320.0, 240.0}, {40.0, 80.0}, cfg);
   for (auto _ : state) {
-    benchmark::DoNotOptimize(filter.estimate(frames[1], {321.0, 240.0}, {40.0, 80.0}));
-    filter.learn(frames[1], {321.0, 240.0}, {40.0, 80.0}, 0.025);
+    filter.observe(frames[1], {321.0, 240.0}, {40.0, 80.0});
+    benchmark::DoNotOptimize(filter.estimate({40.0, 80.0}));
+    filter.learn({40.0, 80.0}, 0.025);
   }
 }
 BENCHMARK(BM_scale_filter_estimate_and_learn);

@@ -28,7 +28,8 @@ const cv::Size2d kTarget{40.0, 90.0};
 TEST(ScaleFilter, finds_no_change_on_the_training_frame) {
   ScaleFilter filter;
   filter.init(scene_at(1.0), kCentre, kTarget, ScaleFilterConfig{});
-  EXPECT_NEAR(filter.estimate(scene_at(1.0), kCentre, kTarget), 1.0, 0.01);
+  filter.observe(scene_at(1.0), kCentre, kTarget);
+  EXPECT_NEAR(filter.estimate(kTarget), 1.0, 0.01);
 }
 
 // Fraction of the change `truth` (relative scale) that `estimate` recovered, in log scale.
@@ -44,7 +45,8 @@ TEST(ScaleFilter, one_estimate_recovers_part_of_a_two_step_change_both_ways) {
   ScaleFilter filter;
   filter.init(scene_at(1.0), kCentre, kTarget, ScaleFilterConfig{});
   for (const double truth : {1.08, 1.0 / 1.08}) {
-    const double r = recovered(filter.estimate(scene_at(truth), kCentre, kTarget), truth);
+    filter.observe(scene_at(truth), kCentre, kTarget);
+    const double r = recovered(filter.estimate(kTarget), truth);
     EXPECT_GT(r, 0.4) << "truth " << truth;
     EXPECT_LT(r, 1.05) << "truth " << truth;
   }
@@ -60,9 +62,10 @@ TEST(ScaleFilter, repeated_estimates_converge_on_the_new_size) {
   const cv::Mat frame = scene_at(1.08);
   cv::Size2d size = kTarget;
   for (int k = 0; k < 10; ++k) {
-    const double f = filter.estimate(frame, kCentre, size);
+    filter.observe(frame, kCentre, size);
+    const double f = filter.estimate(size);
     size = {size.width * f, size.height * f};
-    filter.learn(frame, kCentre, size, 0.025);
+    filter.learn(size, 0.025);
   }
   EXPECT_NEAR(size.height / kTarget.height, 1.08, 0.01);
 }
@@ -73,8 +76,9 @@ TEST(ScaleFilter, learning_at_the_new_size_recentres_the_filter) {
   ScaleFilter filter;
   filter.init(scene_at(1.0), kCentre, kTarget, ScaleFilterConfig{});
   const cv::Size2d grown{kTarget.width * 1.08, kTarget.height * 1.08};
-  filter.learn(scene_at(1.08), kCentre, grown, 1.0);
-  EXPECT_NEAR(filter.estimate(scene_at(1.08), kCentre, grown), 1.0, 0.01);
+  filter.observe(scene_at(1.08), kCentre, grown);
+  filter.learn(grown, 1.0);
+  EXPECT_NEAR(filter.estimate(grown), 1.0, 0.01);
 }
 
 }  // namespace
