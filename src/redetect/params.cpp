@@ -138,16 +138,19 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "own level and to the colours at the start x their level, and higher than to every hard "
            "negative (the patches in view most like the target while it was tracked: another player "
            "in the same kit, the background) by more than the target's own variation");
-    s.integer("impostor_probes", r.impostor_probes, {0, 100}, "probes/frame",
-              "rule 3 impostor tier: on each confident tracked frame the reference snapshot is probed at "
-              "this many places along the target's row away from it, and the highest answer kept; a "
-              "candidate the reference answers at unique_ratio x that, with the colour tier's response "
-              "(colour_tier_relative, PSR at min_psr) and the colours at colour_relative x their levels "
-              "(frozen and start), passes where the clothes do not tell the target from the surroundings "
-              "(0: no tier). Off: measured in followd-eval --long-term (2 probes) it re-acquired Crossing "
-              "(recovery 0.385 -> 0.462) but without the ego-motion input adopted another walker on PETS "
-              "for 75 frames (followd-noego false acquisitions 0.0012 -> 0.0298): the reference answers "
-              "a returning target and another pedestrian alike");
+    s.integer("impostor_probes", r.impostor_probes, {0, 100}, "places/frame",
+              "on each confident tracked frame the newest memory snapshot and the reference are probed "
+              "at this many places along the target's row away from it, and their highest answers kept "
+              "(what else in view they answer). Rule 2 in view: every candidate's memory response must "
+              "reach unique_ratio x the memory's (the target is unique; Bolt's runners in the next lanes "
+              "answered it above Bolt). Impostor tier of rule 3: a candidate the reference answers at "
+              "unique_ratio x the reference's, with the colour tier's response (colour_tier_relative, "
+              "PSR at min_psr) and the colours at colour_relative x their levels, passes where the "
+              "clothes do not tell the target from the surroundings. Measured in followd-eval "
+              "--long-term: 0 -> 1: absent_tnr 0.927 -> 0.993, recovery 0.385 -> 0.615, false "
+              "acquisitions 0.0587 -> 0.0023 (2 places: the same but prec20 0.710 vs 0.733; the tier "
+              "without rule 2 in view: 0.931 / 0.615 / 0.0583). Cost: 2 probes per place, about 0.6 ms "
+              "each at OTB sizes. 0: off");
     s.real("unique_ratio", r.unique_ratio, {1.0, 5.0}, "1",
            "rule 2 margin: the best response must reach this multiple of the best response found "
            "more than a target width away in the recent passes (two look-alikes: adopt neither)");

@@ -45,8 +45,10 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   early_peak_ = early_psr_ = 0.0;
   early_frames_ = 0;
   impostor_level_ = 0.0;
+  memory_impostor_level_ = 0.0;
   impostor_next_ = 0;
   person_peak_level_ = person_psr_level_ = 0.0;
+  person_impostor_levels_ = {};
   require_person_ = false;
   last_hit_.reset();
   rescale_.reset();
@@ -93,7 +95,9 @@ void Redetector::observe_impostors(const cv::Mat& frame, const core::Box& box) {
   if (n <= 0 || !memory_.has_reference()) return;
   // Centres a window width apart along the target's row (a probe's dense
   // response covers +-1.25 widths around it), none whose window reaches
-  // the target; `n` of them per frame, round the row.
+  // the target; `n` of them per frame, round the row, each probed with the
+  // reference (the impostor tier's bar) and the newest snapshot (every
+  // candidate's bar, rule3()).
   const double w = box.w_px;
   const double step = 1.25 * w;
   const double keep_off = 2.0 * w;  // window half (1.25) + target half (0.5) + margin
@@ -102,9 +106,15 @@ void Redetector::observe_impostors(const cv::Mat& frame, const core::Box& box) {
   for (std::int64_t probed = 0, tried = 0; probed < n && tried < count; ++tried) {
     const double x = 0.5 * step + static_cast<double>(impostor_next_++ % count) * step;
     if (std::abs(x - cx) < keep_off) continue;
-    const Probe p =
-        appearance_.probe_snapshot(Appearance::kReference, frame, {x, box.center().y_px}, box.h_px);
-    impostor_level_ = std::max(impostor_level_, p.peak);
+    const core::Point2 at{x, box.center().y_px};
+    impostor_level_ =
+        std::max(impostor_level_, appearance_.probe_snapshot(Appearance::kReference, frame, at, box.h_px).peak);
+    // The newest snapshot stands in for the memory frozen at a loss (a
+    // freeze_lag or a presence hit older).
+    if (memory_.snapshots() > 0) {
+      memory_impostor_level_ = std::max(
+          memory_impostor_level_, appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px).peak);
+    }
     ++probed;
   }
 }
@@ -123,6 +133,7 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
     last_hit_ = tracked_;
     person_peak_level_ = loss_.peak_level();
     person_psr_level_ = loss_.psr_level();
+    person_impostor_levels_ = {impostor_level_, memory_impostor_level_};
   }
   // The detector has seen the person at another height for several checks:
   // the box's size, not the person, is wrong (scale re-anchor).
@@ -158,6 +169,10 @@ void Redetector::after_loss(LossCause cause) {
     memory_peak_ = person_peak_level_;
     memory_psr_ = person_psr_level_;
   }
+  // What the probes away from the box answered since then includes the
+  // person, who was not on the box.
+  impostor_level_ = person_impostor_levels_.reference;
+  memory_impostor_level_ = person_impostor_levels_.memory;
 }
 
 bool Redetector::person_confirms(const cv::Mat& frame, const core::Box& box) {
@@ -439,6 +454,12 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
            (!reference || (a.reference_peak >= rel * reference_peak_level() &&
                            a.reference_psr >= (psr_floor ? min_psr : rel * reference_psr_level())));
   };
+  // Rule 2 over what was in view while the target was tracked (the target
+  // is unique): the memory must answer the candidate above anything else it
+  // answered then (observe_impostors, by rule 2's margin). Where the memory
+  // answers others as high as the target (Bolt's runners in the next lanes:
+  // 0.45-0.49 against his own 0.38) nothing can be told apart: keep searching.
+  if (memory_impostor_level_ > 0.0 && s.peak < rules.unique_ratio * memory_impostor_level_) return false;
   const bool strict =
       response_holds(rules.accept_relative, false) &&
       (rules.colour_relative <= 0.0 || level <= 0.0 || a.colour >= rules.colour_relative * level);

@@ -37,7 +37,10 @@
 // tier: `colour_tier_relative` x the levels (PSR at the loss floor) is
 // enough when the candidate's colours are the target's (frozen and as chosen
 // at the start) and nearer it than any hard negative (context_colours.hpp:
-// the things in view most like the target while it was tracked). It must
+// the things in view most like the target while it was tracked). Rule 2
+// also holds against what was in view while tracking: the memory must
+// answer the candidate above anything else it answered then (probed along
+// the target's row, impostor_probes places per frame). It must
 // be found again in `confirm_passes` consecutive passes before tracking is
 // resumed. Otherwise nothing is adopted: the target is unique. After a
 // no_person loss (presence check) the memory is the one from the last
@@ -162,6 +165,9 @@ class Redetector {
   /// The highest answer of the reference snapshot away from the tracked
   /// target so far (the impostor tier's bar; 0: none yet).
   [[nodiscard]] double impostor_level() const noexcept { return impostor_level_; }
+  /// The highest answer of the memory (the newest snapshot) away from the
+  /// tracked target so far: a candidate must beat it by rule 2's margin.
+  [[nodiscard]] double memory_impostor_level() const noexcept { return memory_impostor_level_; }
 
   /// Plans passes with `model`'s costs instead of the wall clock (nullptr:
   /// the clock). The model must outlive the re-detector.
@@ -234,9 +240,10 @@ class Redetector {
   /// the levels of a target lost before the memory's and the loss
   /// detector's are learnt (rules.early_levels).
   void learn_early_levels(const track::TrackResult& r, bool confident) noexcept;
-  /// Probes the reference snapshot along the tracked target's row away from
-  /// it (rules.impostor_probes per frame): the highest answer of anything
-  /// else in view, the impostor tier's bar.
+  /// Probes the reference and the newest snapshot along the tracked
+  /// target's row away from it (rules.impostor_probes places per frame): the
+  /// highest answers of anything else in view, the impostor tier's bar and
+  /// every candidate's.
   void observe_impostors(const cv::Mat& frame, const core::Box& box);
   [[nodiscard]] bool early_levels() const noexcept;
   /// The memory's levels (reference response, colour), or the early ones.
@@ -282,12 +289,18 @@ class Redetector {
   double memory_peak_ = 0.0;     ///< the loss detector's peak level at the loss (rule 3 reference)
   double memory_psr_ = 0.0;      ///< and its PSR level
   double impostor_level_ = 0.0;  ///< observe_impostors()
+  double memory_impostor_level_ = 0.0;  ///< the same for the newest snapshot: every candidate's bar
   std::int64_t impostor_next_ = 0;
   double early_peak_ = 0.0;  ///< learn_early_levels()
   double early_psr_ = 0.0;
   std::int64_t early_frames_ = 0;
   double person_peak_level_ = 0.0;  ///< the loss detector's peak level at the last presence hit
   double person_psr_level_ = 0.0;   ///< and its PSR level
+  struct ImpostorLevels {
+    double reference = 0.0;
+    double memory = 0.0;
+  };
+  ImpostorLevels person_impostor_levels_{};  ///< the impostor levels at the last presence hit
   bool require_person_ = false;     ///< lost by no_person: adopt only what the detector confirms
   /// Where and when a tracked frame was, for the gate after a no_person loss.
   struct Sighting {

@@ -40,6 +40,8 @@ class TargetMemory {
   /// Box (size) of the target when the frozen snapshot was taken.
   [[nodiscard]] std::optional<core::Box> frozen_box() const noexcept;
   [[nodiscard]] std::size_t snapshots() const noexcept { return count_; }
+  /// The ring slot written last (valid when snapshots() > 0).
+  [[nodiscard]] std::size_t newest_slot() const noexcept { return newest_; }
   /// The reference snapshot (first confident frame after clear) exists.
   [[nodiscard]] bool has_reference() const noexcept { return has_reference_; }
   /// Running mean of the reference's peak and PSR on the tracked target at

@@ -331,6 +331,44 @@ TEST_F(RedetectorScenario, two_look_alikes_are_not_adopted) {
             params.rules.accept_threshold);  // rejected on the margin, not the response
 }
 
+/// A look-alike (the target's own texture and clothes) stands in view at x
+/// 280 while the target is tracked walking out on the left; once the
+/// target is lost the look-alike stands where it left (x 40), found by the
+/// detector. Returns whether 30 passes adopt it, with `impostor_probes`
+/// places probed away from the target per tracked frame.
+bool adopts_a_look_alike_seen_while_tracking(std::int64_t impostor_probes) {
+  Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  Figure look_alike{target.texture, {280, 120}};
+  RedetectParams params = ncc_params();
+  params.rules.impostor_probes = impostor_probes;
+  testing::Rig rig{params};
+  EXPECT_TRUE(rig.start(scene.render({target, look_alike}), target.box()));
+  bool lost = false;
+  for (int i = 1; i < 100 && !lost; ++i) {
+    target.center.x_px -= 5.0;
+    lost = rig.track(scene.render({target, look_alike})).lost;
+  }
+  EXPECT_TRUE(lost);
+  look_alike.center = {40.0, 120.0};
+  rig.detector.visible = {look_alike};
+  const cv::Mat frame = scene.render({look_alike});
+  for (int i = 0; i < 30; ++i) {
+    if (rig.rd.search(frame, 0.2 + i / kFps)) return true;
+  }
+  return false;
+}
+
+TEST(RedetectorRule2, look_alike_seen_in_view_while_the_target_was_tracked_is_not_adopted) {
+  // The memory answered the look-alike (NCC about 1, probed along the
+  // target's row) as high as the target while tracking: nothing it answers
+  // can be told apart from it (rule 2 needs unique_ratio x that), so it is
+  // not adopted. The control: without the probes the same look-alike passes
+  // every rule (it is the target's texture and clothes) and is adopted.
+  EXPECT_FALSE(adopts_a_look_alike_seen_while_tracking(RuleParams{}.impostor_probes));
+  EXPECT_TRUE(adopts_a_look_alike_seen_while_tracking(0));
+}
+
 /// Charges 2 ms per probe and nothing for the detector.
 class TwoMsProbes final : public PassCostModel {
  public:
