@@ -128,8 +128,9 @@ void cell_histograms(const cv::Mat& patch, cv::Size grid, int cell, FhogScratch&
 
 }  // namespace
 
-void fhog_from_histograms(cv::Size grid, const std::vector<float>& hist, std::vector<float>& norm,
-                          std::vector<cv::Mat>& out) {
+void fhog_from_histograms(cv::Size grid, FhogScratch& s, std::vector<cv::Mat>& out) {
+  const std::vector<float>& hist = s.hist;
+  std::vector<float>& norm = s.norm;
   const int cols = grid.width;
   const int rows = grid.height;
   const auto idx = [cols](int r, int c) { return static_cast<std::size_t>(r * cols + c); };
@@ -145,44 +146,47 @@ void fhog_from_histograms(cv::Size grid, const std::vector<float>& hist, std::ve
       norm[idx(r, c)] = e;
     }
   }
+  // Inverse norm of every 2x2 block of cells, block (i, j) holding the
+  // cells (i - 1 .. i, j - 1 .. j) clamped to the grid, so cell (r, c) lies in
+  // the blocks (r, c), (r, c + 1), (r + 1, c), (r + 1, c + 1): one square root
+  // per block instead of four per cell.
   const auto energy = [&](int r, int c) {
     r = std::clamp(r, 0, rows - 1);
     c = std::clamp(c, 0, cols - 1);
     return norm[idx(r, c)];
   };
   constexpr float kEps = 1e-4F;
+  const int bcols = cols + 1;
+  std::vector<float>& inv = s.block;
+  inv.resize(static_cast<std::size_t>((rows + 1) * bcols));
+  for (int i = 0; i <= rows; ++i) {
+    for (int j = 0; j <= cols; ++j) {
+      const float e = energy(i - 1, j - 1) + energy(i - 1, j) + energy(i, j - 1) + energy(i, j);
+      inv[static_cast<std::size_t>(i * bcols + j)] = 1.0F / std::sqrt(e + kEps);
+    }
+  }
+  float* dst[kFhogChannels];
+  float v[4][kSensitiveBins];
   for (int r = 0; r < rows; ++r) {
+    for (int ch = 0; ch < kFhogChannels; ++ch) dst[ch] = out[static_cast<std::size_t>(ch)].ptr<float>(r);
     for (int c = 0; c < cols; ++c) {
-      // The four 2x2 blocks of cells that contain cell (r, c).
-      float n[4];
-      int k = 0;
-      for (int dr = -1; dr <= 0; ++dr) {
-        for (int dc = -1; dc <= 0; ++dc) {
-          const float s = energy(r + dr, c + dc) + energy(r + dr, c + dc + 1) + energy(r + dr + 1, c + dc) +
-                          energy(r + dr + 1, c + dc + 1);
-          n[k++] = 1.0F / std::sqrt(s + kEps);
-        }
-      }
+      const float* top = &inv[static_cast<std::size_t>(r * bcols + c)];
+      const float n[4] = {top[0], top[1], top[bcols], top[bcols + 1]};
       const float* h = &hist[idx(r, c) * kSensitiveBins];
-      float texture[4] = {0.0F, 0.0F, 0.0F, 0.0F};
-      for (int b = 0; b < kSensitiveBins; ++b) {
-        float sum = 0.0F;
-        for (int j = 0; j < 4; ++j) {
-          const float v = std::min(h[b] * n[j], kTruncation);
-          sum += v;
-          texture[j] += v;
-        }
-        out[static_cast<std::size_t>(b)].at<float>(r, c) = 0.5F * sum;
+      for (int j = 0; j < 4; ++j) {
+        for (int b = 0; b < kSensitiveBins; ++b) v[j][b] = std::min(h[b] * n[j], kTruncation);
       }
+      for (int b = 0; b < kSensitiveBins; ++b) dst[b][c] = 0.5F * (v[0][b] + v[1][b] + v[2][b] + v[3][b]);
       for (int b = 0; b < kInsensitiveBins; ++b) {
         const float hv = h[b] + h[b + kInsensitiveBins];
         float sum = 0.0F;
         for (int j = 0; j < 4; ++j) sum += std::min(hv * n[j], kTruncation);
-        out[static_cast<std::size_t>(kSensitiveBins + b)].at<float>(r, c) = 0.5F * sum;
+        dst[kSensitiveBins + b][c] = 0.5F * sum;
       }
       for (int j = 0; j < 4; ++j) {
-        out[static_cast<std::size_t>(kSensitiveBins + kInsensitiveBins + j)].at<float>(r, c) =
-            kTextureScale * texture[j];
+        float texture = 0.0F;
+        for (int b = 0; b < kSensitiveBins; ++b) texture += v[j][b];
+        dst[kSensitiveBins + kInsensitiveBins + j][c] = kTextureScale * texture;
       }
     }
   }
@@ -214,7 +218,7 @@ void extract_features(const cv::Mat& patch, cv::Size grid, const FeatureConfig& 
   out.resize(static_cast<std::size_t>(cfg.channels()));
   for (auto& m : out) m.create(grid, CV_32F);
   cell_histograms(patch, grid, cfg.cell_px, scratch);
-  fhog_from_histograms(grid, scratch.hist, scratch.norm, out);
+  fhog_from_histograms(grid, scratch, out);
   if (cfg.use_colour) colour_channels(patch, grid, cfg.cell_px, cfg.colour_weight, out, scratch);
   if (cfg.use_histogram) {
     const cv::Mat inner = patch(cv::Rect(1, 1, grid.width * cfg.cell_px, grid.height * cfg.cell_px));

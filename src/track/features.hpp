@@ -30,6 +30,7 @@ struct FeatureConfig {
 struct FhogScratch {
   std::vector<float> hist;              // cells x 18 orientation bins
   std::vector<float> norm;              // cells: gradient energy
+  std::vector<float> block;             // 2x2 blocks of cells: inverse norm
   std::vector<int> col_cell;            // per pixel column: first cell it votes into
   std::vector<float> col_w0, col_w1;    // its weights for that cell and the next
   std::vector<float> gx, gy, mag, ang;  // one row of gradients
@@ -72,9 +73,9 @@ class OrientationIntegral {
   mutable std::vector<float> corners_;  // (grid rows + 1) x (grid cols + 1) x 18 scratch
 };
 
-/// Felzenszwalb's block normalisation and truncation of cell histograms
-/// (grid.area() x 18) into the 31 fHOG channels (out[0..30], grid size).
-void fhog_from_histograms(cv::Size grid, const std::vector<float>& hist, std::vector<float>& norm,
-                          std::vector<cv::Mat>& out);
+/// Felzenszwalb's block normalisation and truncation of the cell histograms
+/// in `scratch.hist` (grid.area() x 18) into the 31 fHOG channels
+/// (out[0..30], CV_32F of grid size, allocated by the caller).
+void fhog_from_histograms(cv::Size grid, FhogScratch& scratch, std::vector<cv::Mat>& out);
 
 }  // namespace followd::track

@@ -109,7 +109,7 @@ void ScaleFilter::spectra(cv::Size2d target_px) {
     const cv::Point2d origin(center_in_master_.x - 0.5 * cell.width * grid.width,
                              center_in_master_.y - 0.5 * cell.height * grid.height);
     orientations_.cell_histograms(origin, cell, grid, fhog_.hist);
-    fhog_from_histograms(grid, fhog_.hist, fhog_.norm, feats_);
+    fhog_from_histograms(grid, fhog_, feats_);
     const float w = window_[static_cast<std::size_t>(i)];
     float* dst = samples_.ptr<float>(i);
     for (const auto& ch : feats_) {
