@@ -14,6 +14,10 @@ namespace {
 /// 0.67 wide) still fits around a person of the box's height.
 constexpr double kLeastMarginHeights = 0.2;
 
+/// The pyramid of a check is centred on a person at most this far below
+/// (or 1 / this above) the box's height, whatever the last hit found.
+constexpr double kLeastPersonRatio = 0.5;
+
 /// Region area in box heights squared: the detector magnifies the region to
 /// the box's height, so its time per such unit is about constant.
 double area_units(const cv::Rect& roi, double h_px) noexcept {
@@ -56,6 +60,11 @@ void PresenceCheck::restart() noexcept {
   schedule_.reset();
   anchor_run_ = 0;
   anchor_sum_ = 0.0;
+  person_ratio_ = 1.0;
+}
+
+double PresenceCheck::expected_person_h(const core::Box& box) const noexcept {
+  return person_ratio_ * box.h_px;
 }
 
 cv::Rect PresenceCheck::region(const core::Box& box, cv::Size frame, double margin_heights) const noexcept {
@@ -129,7 +138,7 @@ cv::Rect PresenceCheck::budgeted_region(const core::Box& box, cv::Size frame) co
   // check without a cost model) is taken as fitting, and measured.
   for (double m = params_.presence_margin;; m = std::max(kLeastMarginHeights, 0.8 * m)) {
     const cv::Rect r = region(box, frame, m);
-    if (expected_ms(r, box.h_px) <= params_.presence_budget_ms) return r;
+    if (expected_ms(r, expected_person_h(box)) <= params_.presence_budget_ms) return r;
     if (m <= kLeastMarginHeights) return {};
   }
 }
@@ -153,11 +162,12 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     ms_per_unit_dev_ *= 0.8;
     return v;
   }
+  const double person_h = expected_person_h(box);
   const auto t0 = std::chrono::steady_clock::now();
-  detector_.detect(frame, {roi, box.h_px}, found_);
+  detector_.detect(frame, {roi, person_h}, found_);
   last_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (cost_model_ == nullptr) {
-    const double per_unit = last_ms_ / std::max(1e-9, area_units(roi, box.h_px));
+    const double per_unit = last_ms_ / std::max(1e-9, area_units(roi, person_h));
     if (ms_per_unit_ <= 0.0) {
       ms_per_unit_ = per_unit;
     } else {
@@ -175,10 +185,20 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     checks_to_last_hit_ = checks_;
     v.person_h_px = person->box.h_px;
     v.anchor_h_px = anchor_on_hit(person->box.h_px / box.h_px) * box.h_px;
+    if (v.anchor_h_px > 0.0)
+      v.anchor_box = core::Box::from_center(person->box.center(), v.anchor_h_px / box.h_px * box.w_px,
+                                            v.anchor_h_px);
+    // The next check's pyramid is centred on the height found (relative to
+    // the box it will see: the resized one after an anchor).
+    const double next_box_h = v.anchor_h_px > 0.0 ? v.anchor_h_px : box.h_px;
+    person_ratio_ = std::clamp(v.person_h_px / next_box_h, kLeastPersonRatio, 1.0 / kLeastPersonRatio);
+  } else {
+    person_ratio_ = 1.0;  // a miss may be the pyramid's: look at the box's height again
   }
   armed_ = armed_ || v.person;
   misses_ = v.person ? 0 : misses_ + 1;
   v.absent = armed_ && misses_ >= misses_needed();
+  last_checked_ = v;
   return v;
 }
 

@@ -64,6 +64,13 @@ struct PresenceVerdict {
   /// with each other and beyond `anchor_margin` of the box's: the height the
   /// box should have (the run's mean ratio times this box's height).
   double anchor_h_px = 0.0;
+  /// With anchor_h_px: the box the tracker should have, that height and the
+  /// box's aspect, centred on this check's detection. Not on the box's
+  /// centre: a box grown wrong has usually grown to one side (the human long
+  /// walk, 144 s: a box 400 px tall reaching 110 px below the image, resized
+  /// about its centre, sat on the legs and the ground; every later check
+  /// missed the person).
+  core::Box anchor_box{};
 };
 
 /// The miss run that declares a target absent after `hits` hits in the
@@ -99,6 +106,10 @@ class PresenceCheck {
   void set_cost_model(const PassCostModel* model) noexcept { cost_model_ = model; }
   /// Wall time of the last check in ms.
   [[nodiscard]] double last_check_ms() const noexcept { return last_ms_; }
+  /// The verdict of the last check that ran, and how many ran since reset()
+  /// (for traces: a caller sees whether a frame ran one).
+  [[nodiscard]] const PresenceVerdict& last_checked() const noexcept { return last_checked_; }
+  [[nodiscard]] std::int64_t checks() const noexcept { return checks_; }
 
   /// Where the detector looks for the person on `box`: the box grown by
   /// `margin_heights` (default `presence_margin`), clipped to `frame` unless
@@ -125,8 +136,16 @@ class PresenceCheck {
   std::vector<Detection> found_;
   /// The checks' clock, started on the first frame after reset()/restart().
   std::optional<core::PeriodicSchedule> schedule_;
-  /// Expected ms of a detector call on `roi` for a box `h_px` tall (0: unknown).
+  /// Expected ms of a detector call on `roi` for a person `h_px` tall (0: unknown).
   [[nodiscard]] double expected_ms(const cv::Rect& roi, double h_px) const;
+  /// The person height the next check's detector is told to expect on `box`
+  /// (SearchRegion::person_h_px, which centres the detector's scale pyramid):
+  /// the box's height scaled as the last check found the person. Told the
+  /// box's own height, HOG measured a figure 0.67x its box as 0.83x (the
+  /// human long walk, 40-60 s): the person sits at the pyramid's bottom
+  /// (box / max_size_ratio) and the windows merged around it are all
+  /// larger, so the re-anchor (needs > anchor_margin off) never acted.
+  [[nodiscard]] double expected_person_h(const core::Box& box) const noexcept;
   /// The scale re-anchor's run on a hit with this height ratio (detected /
   /// box); the anchor ratio when the run completes, else 0.
   double anchor_on_hit(double ratio) noexcept;
@@ -138,11 +157,13 @@ class PresenceCheck {
   std::int64_t checks_to_last_hit_ = 0;  ///< checks_ at the last hit
   std::int64_t skipped_ = 0;
   double last_ms_ = 0.0;
+  PresenceVerdict last_checked_;
   const PassCostModel* cost_model_ = nullptr;
   /// Running mean and mean deviation of the measured ms per unit of region
   /// area (box heights squared).
   double ms_per_unit_ = 0.0;
   double ms_per_unit_dev_ = 0.0;
+  double person_ratio_ = 1.0;    ///< the last hit's person / box height (1 after a miss)
   std::int64_t anchor_run_ = 0;  ///< hits in a row agreeing on another height
   double anchor_sum_ = 0.0;      ///< sum of their ratios
 };

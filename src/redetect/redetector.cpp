@@ -125,11 +125,9 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
     person_psr_level_ = loss_.psr_level();
   }
   // The detector has seen the person at another height for several checks:
-  // the box's size, not the person, is wrong (scale re-anchor).
-  if (p.anchor_h_px > 0.0) {
-    const double f = p.anchor_h_px / box.h_px;
-    rescale_ = core::Box::from_center(box.center(), f * box.w_px, p.anchor_h_px);
-  }
+  // the box's size, not the person, is wrong (scale re-anchor), and the
+  // box is put where the detector found the person.
+  if (p.anchor_h_px > 0.0) rescale_ = p.anchor_box;
   return p.absent;
 }
 

@@ -381,7 +381,7 @@ void Controller::shape(const Command& c, double dt, StepOutput& out) noexcept {
                               std::clamp(c.w, -p_.max_angular_rad_s, p_.max_angular_rad_s)};
     const core::Twist target =
         twist_from_wheels(saturate_wheels(wheels_from_twist(clamped, robot_), p_.max_wheel_rad_s), robot_);
-    v_.step(target.linear_m_s, linear_limits_, dt, c.emergency);
+    v_.step(target.linear_m_s, linear_limits_, dt, c.emergency || c.emergency_linear);
     w_.step(target.angular_rad_s, angular_limits_, dt, c.emergency);
   }
   if (!p_.allow_reverse && v_.value() < 0.0) v_.override_value(0.0, dt);  // settling undershoot
@@ -412,7 +412,7 @@ void Controller::shape(const Command& c, double dt, StepOutput& out) noexcept {
   }
   out.twist = t;
   out.wheels = wheels;
-  out.emergency = c.emergency;
+  out.emergency = c.emergency || c.emergency_linear;
 }
 
 StepOutput Controller::step(const StepInput& in) noexcept {
@@ -434,7 +434,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
   if (in.intent == Intent::kEStop) {
     out.stop_reason = StopReason::kEStop;
     cmd.immediate = true;
-  } else if (protective_latched_) {
+  } else if (protective_latched_ && in.intent != Intent::kSearch) {
     out.stop_reason = StopReason::kProtectiveStop;
     cmd.emergency = true;
   } else if (in.intent == Intent::kStop) {
@@ -451,6 +451,15 @@ StepOutput Controller::step(const StepInput& in) noexcept {
       }
       cmd.w = side == core::Side::kLeft ? p_.search_rate_rad_s : -p_.search_rate_rad_s;
       out.mode = Mode::kSearching;
+      // The stop distance is about motion toward the obstacle: a turn in
+      // place does not approach it, so a protective stop keeps v at zero
+      // (braked at the emergency rate) and lets the search turn. Otherwise a
+      // robot that stopped near a wall could never search (the human long
+      // walk ended so at 176.7 s: a wall 0.47 m ahead, search timeout).
+      if (protective_latched_) {
+        out.stop_reason = StopReason::kProtectiveStop;
+        cmd.emergency_linear = true;
+      }
     }
   } else if (!measurement_) {
     out.stop_reason = StopReason::kNoMeasurement;

@@ -51,6 +51,7 @@ enum class StopReason : std::uint8_t {
   kEStop,             ///< intent kEStop
   kGuiderStop,        ///< intent kStop
   kProtectiveStop,    ///< obstacle inside the stop distance; latched until clear_protective_stop()
+                      ///< (blocks motion toward it; a search turn in place goes on)
   kNoMeasurement,     ///< following but no valid measurement was ever received
   kStaleMeasurement,  ///< measurement older than stale_timeout_s
   kTargetLost,        ///< following but the measurement says lost / none
@@ -141,8 +142,9 @@ class Controller {
   struct Command {
     double v = 0.0;
     double w = 0.0;
-    bool emergency = false;
-    bool immediate = false;  ///< e-stop: no ramp at all
+    bool emergency = false;         ///< both axes brake at the emergency rates
+    bool emergency_linear = false;  ///< only v brakes at the emergency rate (a turn in place goes on)
+    bool immediate = false;         ///< e-stop: no ramp at all
   };
   [[nodiscard]] double step_dt(core::Timestamp now) noexcept;
   void accept_inputs(const StepInput& in) noexcept;

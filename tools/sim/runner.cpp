@@ -123,10 +123,23 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     redetect::PassReport pass;
   };
   std::optional<FramePass> frame_pass;
+  // The presence check's verdict of each frame that ran one (a new check
+  // since the last frame), for the trace.
+  struct FramePresence {
+    std::uint64_t seq = 0;
+    redetect::PresenceVerdict verdict;
+  };
+  std::optional<FramePresence> frame_presence;
+  std::int64_t presence_checks = 0;
   if (trace.is_open())
     pipeline.set_frame_observer([&](const hal::Frame& f, const guider::VisionOutput& out) {
       frame_pass.reset();
       if (out.search_ms > 0.0) frame_pass = FramePass{f.seq, guider.redetector().last_pass()};
+      frame_presence.reset();
+      const redetect::PresenceCheck& presence = guider.redetector().presence();
+      if (presence.checks() != presence_checks)
+        frame_presence = FramePresence{f.seq, presence.last_checked()};
+      presence_checks = presence.checks();
     });
 
   Metrics rec(config.servo.follow_distance_m, config.servo.follow_band_m, camera.width_px, camera.height_px);
@@ -206,6 +219,13 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
                             {"in_gate", p.best_in_gate},    {"reference_peak", p.reference_peak},
                             {"colour", p.colour},           {"colour_level", p.colour_level},
                             {"runner_up", p.runner_up},     {"accepted", p.accepted}};
+        }
+        if (frame_presence && frame_presence->seq == step.frame_seq) {
+          const redetect::PresenceVerdict& p = frame_presence->verdict;
+          line["presence"] = {{"person", p.person},
+                              {"person_h", p.person_h_px},
+                              {"anchor_h", p.anchor_h_px},
+                              {"absent", p.absent}};
         }
         trace << line.dump() << '\n';
       }

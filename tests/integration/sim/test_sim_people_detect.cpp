@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "app/config.hpp"
+#include "redetect/detector.hpp"
+#include "redetect/presence_check.hpp"
 #include "sim/people_check.hpp"
 #include "sim/scenario.hpp"
 
@@ -69,6 +71,58 @@ TEST(PeopleDetector, block_figures_are_rarely_found) {
   }
   EXPECT_EQ(all.trials, 20);
   EXPECT_LT(all.value(), 0.25);
+}
+
+/// The presence check's person heights over `checks` checks of one rendered
+/// frame: the target of quick.toml standing at `distance_m`, the tracked box
+/// `box_scale` x its true box (same centre), as the tracker's box grows
+/// wrong. Returns {true height, the heights found, the anchor heights}.
+struct Measured {
+  double truth_h = 0.0;
+  std::vector<double> found_h, anchor_h;
+};
+Measured presence_heights(double distance_m, double box_scale, int checks) {
+  const app::Config cfg = app::load_config(kSource / "config/followd.toml");
+  Scenario s = load_scenario(kSource / "tools/sim/scenarios/quick.toml");
+  s.figures = "human";
+  cv::Mat image;
+  const auto c = check_person(s, s.people[0], Placement{distance_m, 0.0, 0.0, 0.0}, cfg, &image);
+  Measured m;
+  if (!c) return m;
+  m.truth_h = c->truth.h_px;
+  const core::Box box =
+      core::Box::from_center(c->truth.center(), box_scale * c->truth.w_px, box_scale * c->truth.h_px);
+  redetect::HogPeopleDetector hog(cfg.redetect.detector, cfg.redetect.rules.max_size_ratio);
+  redetect::PresenceCheck presence(cfg.redetect.loss, hog);
+  for (int f = 0; static_cast<int>(m.found_h.size()) < checks && f < 100 * checks; ++f) {
+    const redetect::PresenceVerdict v = presence.update(image, box, f / 30.0);
+    if (!v.checked) continue;
+    m.found_h.push_back(v.person_h_px);
+    m.anchor_h.push_back(v.anchor_h_px);
+  }
+  return m;
+}
+
+TEST(PresenceOnHumanFigures, box_too_large_is_re_anchored_near_the_figures_height) {
+  // The human long walk, 40-60 s: the box 1.25-1.5x the figure, HOG told to
+  // expect the box's height found the figure 0.82-0.90x the box (1.1-1.25x
+  // the figure: it sits at the bottom of the scale pyramid, box /
+  // max_size_ratio, and the windows merged around it are all larger), within
+  // anchor_margin 0.2 of the box: the re-anchor never acted. Here, a box
+  // 1.45x the standing figure, found with the pyramid at the box's height:
+  // 1.18x the figure at 2.2 m and 4 m (0.81 of the box: no anchor), 1.16x at
+  // 3 m (anchored at 1.16x). Centred on the last hit's height the checks find
+  // 1.01-1.10x and anchor within 4 checks. (With the box right, HOG finds
+  // this figure 0.99-1.14x its true box: its own bias, not corrected here.)
+  for (const double d : {2.2, 3.0, 4.0}) {
+    const Measured m = presence_heights(d, 1.45, 6);
+    ASSERT_GT(m.truth_h, 0.0) << d << " m";
+    ASSERT_EQ(m.found_h.size(), 6u) << d << " m";
+    double anchor = 0.0;
+    for (const double a : m.anchor_h)
+      if (anchor == 0.0) anchor = a;
+    EXPECT_NEAR(anchor / m.truth_h, 1.0, 0.15) << d << " m: first anchor (0: none)";
+  }
 }
 
 }  // namespace

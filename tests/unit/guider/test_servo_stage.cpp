@@ -32,6 +32,34 @@ ServoInput at(core::Timestamp now, const VisionOutput* v) {
   return in;
 }
 
+/// Ticks `stage` with one vision output and one fresh range reading: the
+/// protective-stop tests' set-up. `input` carries anything else (feedback).
+class RangeTicker {
+ public:
+  RangeTicker(ServoStage& stage, const VisionOutput& vision) : input(at({}, &vision)), stage_(stage) {}
+  /// One tick at `ms` with the obstacle `range_m` ahead.
+  ServoOutput tick(int ms, double range_m) {
+    input.now = core::from_ns(std::int64_t{ms} * 1'000'000);
+    reading_ = {range_m, true, input.now, 0};
+    input.ranges = {&reading_, 1};
+    return stage_.tick(input);
+  }
+  /// A tick every 10 ms from `from_ms` to `to_ms` (both included); the last output.
+  ServoOutput ticks(int from_ms, int to_ms, double range_m) {
+    ServoOutput out;
+    for (int ms = from_ms; ms <= to_ms; ms += 10) out = tick(ms, range_m);
+    return out;
+  }
+  ServoInput input;
+
+ private:
+  ServoStage& stage_;
+  core::RangeReading reading_{};
+};
+
+constexpr double kInside = 0.3;  ///< inside any stop distance (FakeLaw's 0.5 m, the law's 0.5 m margin)
+constexpr double kClear = 3.0;
+
 TEST(ServoStage, maps_guider_states_to_motion_modes) {
   EXPECT_EQ(mode_for(State::kFollow), MotionMode::kFollow);
   EXPECT_EQ(mode_for(State::kLost), MotionMode::kHold);
@@ -118,10 +146,7 @@ TEST(ServoStage, law_latched_obstacle_stop_is_reported_back_as_estop_when_resume
   FakeLaw law;
   ServoStage stage(p, law);
   const VisionOutput v = following(1, core::from_ns(0));
-  ServoInput in = at(core::from_ns(0), &v);
-  const core::RangeReading close{0.3, true, core::from_ns(0), 0};
-  in.ranges = {&close, 1};
-  const ServoOutput out = stage.tick(in);
+  const ServoOutput out = RangeTicker(stage, v).tick(0, kInside);
   EXPECT_TRUE(out.estop_latched);
   EXPECT_EQ(std::string(out.stop_reason), "obstacle");
   EXPECT_TRUE(stage.report().estop_latched);
@@ -133,31 +158,25 @@ TEST(ServoStage, protective_stop_is_released_once_the_obstacle_was_clear_for_pro
   FakeLaw law;
   ServoStage stage(p, law);
   const VisionOutput v = following(1, core::from_ns(0));
-  const core::RangeReading close{0.3, true, core::from_ns(0), 0};
-  const core::RangeReading far{3.0, true, core::from_ns(0), 0};
-  const auto tick = [&](int ms, const core::RangeReading& r) {
-    ServoInput in = at(core::from_ns(std::int64_t{ms} * 1'000'000), &v);
-    in.ranges = {&r, 1};
-    return stage.tick(in);
-  };
+  RangeTicker r(stage, v);
   // A passer-by inside the stop distance: the law brakes (latched), but it
   // is a hold, not an E-STOP, so the vision side keeps its target.
-  ServoOutput out = tick(0, close);
+  ServoOutput out = r.tick(0, kInside);
   EXPECT_TRUE(law.latched);
   EXPECT_FALSE(out.estop_latched);
   EXPECT_FALSE(stage.report().estop_latched);
   EXPECT_EQ(std::string(out.stop_reason), "obstacle");
   // Gone at 1.0 s, back at 2.5 s (clear for 1.5 s only: still held), gone
   // again at 3.0 s: released on the tick after 3.0 + 2.0 s.
-  tick(500, close);
-  tick(1000, far);
-  tick(2500, close);
-  tick(3000, far);
-  tick(4990, far);
+  r.tick(500, kInside);
+  r.tick(1000, kClear);
+  r.tick(2500, kInside);
+  r.tick(3000, kClear);
+  r.tick(4990, kClear);
   EXPECT_TRUE(law.latched);
-  tick(5000, far);  // clear for 2.0 s: the release is asked for on the next tick
+  r.tick(5000, kClear);  // clear for 2.0 s: the release is asked for on the next tick
   EXPECT_TRUE(law.latched);
-  out = tick(5010, far);
+  out = r.tick(5010, kClear);
   EXPECT_TRUE(law.last.clear_latch);
   EXPECT_FALSE(law.latched);
   EXPECT_EQ(out.wheels, (core::WheelCommand{5, 5}));  // following again
@@ -189,19 +208,34 @@ TEST(ServoStage, protective_stop_is_not_released_while_the_stage_holds_a_drive_f
   FakeLaw law;
   ServoStage stage(p, law);
   const VisionOutput v = following(1, core::from_ns(0));
-  const core::RangeReading close{0.3, true, core::from_ns(0), 0};
-  const core::RangeReading far{3.0, true, core::from_ns(0), 0};
-  ServoInput in = at(core::from_ns(0), &v);
-  in.ranges = {&close, 1};
-  in.feedback.left.fault = true;
-  EXPECT_TRUE(stage.tick(in).estop_latched);
-  in.feedback.left.fault = false;
-  in.ranges = {&far, 1};
-  for (int ms = 10; ms <= 3000; ms += 10) {
-    in.now = core::from_ns(std::int64_t{ms} * 1'000'000);
-    EXPECT_TRUE(stage.tick(in).estop_latched);
-  }
+  RangeTicker r(stage, v);
+  r.input.feedback.left.fault = true;
+  EXPECT_TRUE(r.tick(0, kInside).estop_latched);
+  r.input.feedback.left.fault = false;
+  for (int ms = 10; ms <= 3000; ms += 10) EXPECT_TRUE(r.tick(ms, kClear).estop_latched);
   EXPECT_TRUE(law.latched);  // only clear-estop releases it
+}
+
+TEST(ServoStage, search_turns_in_place_while_a_wall_holds_the_protective_stop) {
+  // The real law: the robot stopped with a wall 0.3 m ahead (inside the
+  // 0.5 m margin), the target lost, the vision side searching to the left.
+  // The stop is held (no release while the wall is there) and is not an
+  // E-STOP, yet the search turns (the law's search rate, counter-clockwise)
+  // without driving.
+  GuiderParams p;
+  ServoControllerLaw law(servo::ServoParams{}, core::CameraParams{}, core::RobotParams{});
+  ServoStage stage(p, law);
+  VisionOutput v;
+  v.state = State::kSearch;
+  v.measurement.state = core::TargetState::kLost;
+  v.measurement.search_side = core::Side::kLeft;
+  RangeTicker r(stage, v);
+  r.input.feedback_status = hal::Status::kNoData;  // no encoders: the commanded twist is what moves
+  const ServoOutput out = r.ticks(0, 3000, kInside);
+  EXPECT_FALSE(out.estop_latched);
+  EXPECT_EQ(std::string(out.stop_reason), "protective_stop");
+  EXPECT_EQ(out.twist.linear_m_s, 0.0);
+  EXPECT_NEAR(out.twist.angular_rad_s, servo::ServoParams{}.search_rate_rad_s, 1e-9);
 }
 
 TEST(ServoStage, heading_integrates_the_measured_yaw_rate_else_the_commanded_one) {

@@ -202,6 +202,35 @@ TEST(ServoSafety, search_turns_toward_the_given_side_then_stops_after_timeout) {
   }
 }
 
+TEST(ServoSafety, protective_stop_lets_a_search_turn_in_place_but_not_drive) {
+  // Driving at >= 0.5 m/s, a wall 0.4 m ahead (inside the 0.5 m margin at
+  // any speed) and the target lost: v brakes at the emergency rate (3 m/s^2:
+  // 0.03 m/s per 10 ms step), the search turns at its bounded rate; back to
+  // following, the stop holds everything.
+  Rig rig;
+  const double v0 = rig.drive_up().twist.linear_m_s;
+  ASSERT_GE(v0, 0.5);
+  rig.ranges = {{0.4, true, at(rig.t), 0}};
+  StepOutput out = rig.step(std::nullopt, Intent::kSearch, core::Side::kLeft);
+  EXPECT_TRUE(out.protective_stop_latched);
+  EXPECT_EQ(out.stop_reason, StopReason::kProtectiveStop);
+  EXPECT_NEAR(out.twist.linear_m_s, v0 - rig.params.emergency_decel_m_s2 * kDt, 1e-9);
+  for (int i = 0; i < 300; ++i) {
+    rig.ranges[0].stamp = at(rig.t);
+    out = rig.step(std::nullopt, Intent::kSearch, core::Side::kLeft);
+  }
+  EXPECT_EQ(out.mode, Mode::kSearching);
+  EXPECT_TRUE(out.protective_stop_latched);
+  EXPECT_EQ(out.twist.linear_m_s, 0.0);
+  EXPECT_NEAR(out.twist.angular_rad_s, rig.params.search_rate_rad_s, 1e-9);
+  for (int i = 0; i < 300; ++i) {
+    rig.ranges[0].stamp = at(rig.t);
+    out = rig.step(seen(4.0, 1.0, rig.t, 100 + static_cast<std::uint64_t>(i)));
+  }
+  EXPECT_EQ(out.stop_reason, StopReason::kProtectiveStop);
+  EXPECT_EQ(out.twist, core::Twist{});
+}
+
 TEST(ServoSafety, search_without_a_side_turns_where_the_target_was_last_seen) {
   Rig rig;
   (void)rig.step(seen(4.0, -1.0, 0.0));  // person to the right (y < 0)
