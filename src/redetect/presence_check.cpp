@@ -197,7 +197,13 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
   }
   armed_ = armed_ || v.person;
   misses_ = v.person ? 0 : misses_ + 1;
-  v.absent = armed_ && misses_ >= misses_needed();
+  // A box cut off by both the top and the bottom edge is a person too near
+  // for the detector to see whole (HOG found the human figures 0 times in
+  // 600 at 0.8-1.0 m, even padded): a miss there says little, so only the
+  // longest run declares the target absent (a box on background that tall
+  // is still lost, later).
+  const bool cut_off_both_ends = box.y_px <= 0.0 && box.bottom_px() >= static_cast<double>(frame.rows);
+  v.absent = armed_ && misses_ >= (cut_off_both_ends ? params_.presence_max_misses : misses_needed());
   last_checked_ = v;
   return v;
 }

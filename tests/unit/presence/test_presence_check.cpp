@@ -80,6 +80,25 @@ TEST(PresenceCheck, box_slid_onto_background_is_absent_after_misses_times_period
   EXPECT_EQ(detector.calls, 25);
 }
 
+TEST(PresenceCheck, box_cut_off_top_and_bottom_needs_the_longest_miss_run) {
+  // The person walked up to the robot: the box reaches over both image edges
+  // and HOG cannot see a person whose head and feet are both cut off. As
+  // above, check 1 finds the person; then misses. Not absent after the 24
+  // misses (6.25 s) of a box in the image, only after presence_max_misses =
+  // 120: check 121 at 30.25 s, frame 907.5 -> 908.
+  const LossParams p;
+  ASSERT_EQ(p.presence_max_misses, 120);
+  ScriptedDetector detector;
+  detector.first_calls_person = 1;
+  PresenceCheck presence(p, detector);
+  const core::Box tall{100, -20, 120, 300};  // kFrame is 240 rows
+  int absent_at = -1;
+  for (int f = 0; f <= 1200 && absent_at < 0; ++f) {
+    if (presence.update(kFrame, tall, at(f)).absent) absent_at = f;
+  }
+  EXPECT_EQ(absent_at, 908);
+}
+
 TEST(PresenceCheck, target_the_detector_never_found_is_never_judged) {
   // A head box, a crouching surfer, the simulator's figures: no hit since
   // the start, so no evidence the detector could see this target at all.
