@@ -186,8 +186,8 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     v.person_h_px = person->box.h_px;
     v.anchor_h_px = anchor_on_hit(person->box.h_px / box.h_px) * box.h_px;
     if (v.anchor_h_px > 0.0)
-      v.anchor_box = core::Box::from_center(person->box.center(), v.anchor_h_px / box.h_px * box.w_px,
-                                            v.anchor_h_px);
+      v.anchor_box =
+          core::Box::from_center(person->box.center(), v.anchor_h_px / box.h_px * box.w_px, v.anchor_h_px);
     // The next check's pyramid is centred on the height found (relative to
     // the box it will see: the resized one after an anchor).
     const double next_box_h = v.anchor_h_px > 0.0 ? v.anchor_h_px : box.h_px;
