@@ -73,8 +73,8 @@ struct RuleParams {
       0.85;  ///< ... when the colour is >= this x its level and nearer the target than the context
   std::int64_t impostor_probes =
       1;  ///< places probed per tracked frame away from the target: rule 2 in view, impostor tier (0: off)
-  double unique_ratio = 1.2;     ///< rule 2 margin: best >= this x the best response elsewhere
-  double unique_window_s = 0.3;  ///< rule 2 compares with every response of the passes this recent
+  double unique_ratio = 1.2;            ///< rule 2 margin: best >= this x the best response elsewhere
+  double unique_window_s = 0.3;         ///< rule 2 compares with every response of the passes this recent
   double unique_speed_heights_s = 1.0;  ///< how far a person may have walked since, heights per second
   double probe_step_widths = 0.75;     ///< spacing of the verifier's probe row across the gate, target widths
   double gate_heights = 1.0;           ///< rule 1: gate radius at loss, in target heights (eq. 23)

@@ -107,13 +107,14 @@ void Redetector::observe_impostors(const cv::Mat& frame, const core::Box& box) {
     const double x = 0.5 * step + static_cast<double>(impostor_next_++ % count) * step;
     if (std::abs(x - cx) < keep_off) continue;
     const core::Point2 at{x, box.center().y_px};
-    impostor_level_ =
-        std::max(impostor_level_, appearance_.probe_snapshot(Appearance::kReference, frame, at, box.h_px).peak);
+    impostor_level_ = std::max(impostor_level_,
+                               appearance_.probe_snapshot(Appearance::kReference, frame, at, box.h_px).peak);
     // The newest snapshot stands in for the memory frozen at a loss (a
     // freeze_lag or a presence hit older).
     if (memory_.snapshots() > 0) {
-      memory_impostor_level_ = std::max(
-          memory_impostor_level_, appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px).peak);
+      memory_impostor_level_ =
+          std::max(memory_impostor_level_,
+                   appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px).peak);
     }
     ++probed;
   }

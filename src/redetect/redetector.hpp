@@ -282,13 +282,13 @@ class Redetector {
 
   bool lost_ = false;
   core::Side side_ = core::Side::kUnknown;
-  core::Box last_box_{};         ///< last box of a non-lost frame
-  core::Box memory_box_{};       ///< target size at the frozen snapshot
-  double velocity_x_px_ = 0.0;   ///< smoothed horizontal image velocity, px/frame
-  double velocity_y_px_ = 0.0;   ///< and vertical (the gate's vertical growth)
-  double memory_peak_ = 0.0;     ///< the loss detector's peak level at the loss (rule 3 reference)
-  double memory_psr_ = 0.0;      ///< and its PSR level
-  double impostor_level_ = 0.0;  ///< observe_impostors()
+  core::Box last_box_{};                ///< last box of a non-lost frame
+  core::Box memory_box_{};              ///< target size at the frozen snapshot
+  double velocity_x_px_ = 0.0;          ///< smoothed horizontal image velocity, px/frame
+  double velocity_y_px_ = 0.0;          ///< and vertical (the gate's vertical growth)
+  double memory_peak_ = 0.0;            ///< the loss detector's peak level at the loss (rule 3 reference)
+  double memory_psr_ = 0.0;             ///< and its PSR level
+  double impostor_level_ = 0.0;         ///< observe_impostors()
   double memory_impostor_level_ = 0.0;  ///< the same for the newest snapshot: every candidate's bar
   std::int64_t impostor_next_ = 0;
   double early_peak_ = 0.0;  ///< learn_early_levels()
@@ -301,7 +301,7 @@ class Redetector {
     double memory = 0.0;
   };
   ImpostorLevels person_impostor_levels_{};  ///< the impostor levels at the last presence hit
-  bool require_person_ = false;     ///< lost by no_person: adopt only what the detector confirms
+  bool require_person_ = false;              ///< lost by no_person: adopt only what the detector confirms
   /// Where and when a tracked frame was, for the gate after a no_person loss.
   struct Sighting {
     core::Box box{};
