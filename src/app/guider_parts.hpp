@@ -28,9 +28,9 @@ class RedetectorPorts final : public guider::LossJudge, public guider::Reacquire
 
   void start(const cv::Mat& image, const core::Box& box) override { rd_.start(image, box); }
   const char* judge(const cv::Mat& image, const track::TrackResult& r, core::Timestamp stamp,
-                    double heading_px) override {
+                    double heading_px, double travel_m) override {
     const redetect::LossVerdict v =
-        rd_.on_tracking(image, r, core::to_seconds(stamp.time_since_epoch()), heading_px);
+        rd_.on_tracking(image, r, core::to_seconds(stamp.time_since_epoch()), heading_px, travel_m);
     return v.lost ? redetect::to_string(v.cause) : nullptr;
   }
   std::optional<core::Box> rescale_request() override { return rd_.take_rescale(); }

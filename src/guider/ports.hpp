@@ -36,10 +36,11 @@ class LossJudge {
   /// Every tracked frame (`stamp`: its capture time; `heading_px`: the
   /// robot's heading then as the horizontal scene shift it causes, fx x
   /// heading in rad, CCW positive, from any fixed origin, so that the
-  /// rotation between two frames is the difference): nullptr while the
-  /// target is held, else a static reason text.
+  /// rotation between two frames is the difference; `travel_m`: the
+  /// distance it has driven, forward positive, from any fixed origin):
+  /// nullptr while the target is held, else a static reason text.
   virtual const char* judge(const cv::Mat& image, const track::TrackResult& r, core::Timestamp stamp,
-                            double heading_px) = 0;
+                            double heading_px, double travel_m) = 0;
   /// After a judge() that held the target: a box the tracker should
   /// continue from (the person measured at another size), once.
   [[nodiscard]] virtual std::optional<core::Box> rescale_request() { return std::nullopt; }
@@ -88,6 +89,8 @@ struct MotionOutput {
   /// The robot's yaw rate this tick, CCW positive: measured from the drive's
   /// feedback when it is valid, else the commanded one (for the ego-motion).
   double yaw_rate_rad_s = 0.0;
+  /// And its forward speed, the same way (for the odometry).
+  double speed_m_s = 0.0;
   core::WheelCommand wheels{};
   const char* stop_reason = nullptr;  ///< static text while the law holds the robot stopped
   bool latched = false;               ///< the law holds a latched protective stop

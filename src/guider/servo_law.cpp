@@ -38,6 +38,7 @@ MotionOutput ServoControllerLaw::step(const MotionInput& in) noexcept {
   MotionOutput out;
   out.twist = last_.twist;
   out.yaw_rate_rad_s = s.drive_feedback ? s.drive_feedback->angular_rad_s : last_.twist.angular_rad_s;
+  out.speed_m_s = s.drive_feedback ? s.drive_feedback->linear_m_s : last_.twist.linear_m_s;
   out.wheels = last_.wheels;
   out.latched = last_.protective_stop_latched;
   out.obstacle = last_.obstacle_inside;

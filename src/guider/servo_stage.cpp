@@ -62,12 +62,13 @@ ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
   if (latched_) m.mode = MotionMode::kEstop;
 
   const MotionOutput law = law_.step(m);
-  // Heading: this tick's yaw rate held since the previous tick (the first
-  // tick only starts the clock; a gap over 0.5 s, a stalled loop, is not
-  // extrapolated further).
+  // Heading and travel: this tick's yaw rate and speed held since the
+  // previous tick (the first tick only starts the clock; a gap over 0.5 s, a
+  // stalled loop, is not extrapolated further).
   if (ticked_) {
     const double dt = std::clamp(core::to_seconds(in.now - last_tick_), 0.0, 0.5);
     report_.heading_rad += law.yaw_rate_rad_s * dt;
+    report_.travel_m += law.speed_m_s * dt;
   }
   last_tick_ = in.now;
   ticked_ = true;

@@ -85,6 +85,7 @@ VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& s
   frame_stamp_ = frame.stamp;
   frame_seq_ = frame.seq;
   heading_rad_ = servo.heading_rad;
+  travel_m_ = servo.travel_m;
   out_.search_ms = 0.0;
   if (!have_frame_) {
     have_frame_ = true;
@@ -199,7 +200,7 @@ void VisionWorker::follow_step(const hal::Frame& frame) {
   const cv::Size size = frame.image.size();
   const char* lost_reason = nullptr;
   if (parts_.loss != nullptr) {
-    lost_reason = parts_.loss->judge(frame.image, r, frame.stamp, heading_px(frame.image));
+    lost_reason = parts_.loss->judge(frame.image, r, frame.stamp, heading_px(frame.image), travel_m_);
     // Scale re-anchor: the loss judge's people detector measured the person
     // at another size than the tracker's box, consistently.
     if (lost_reason == nullptr) {

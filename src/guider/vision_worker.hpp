@@ -58,6 +58,9 @@ struct ServoReport {
   /// reports it (see MotionOutput::yaw_rate_rad_s). Differences of it are the
   /// rotation since a loss, the re-detector's ego-motion.
   double heading_rad = 0.0;
+  /// The distance it has driven since then (m, forward positive): its
+  /// forward speed integrated the same way (the loss judge's odometry).
+  double travel_m = 0.0;
 };
 
 class VisionWorker {
@@ -121,6 +124,7 @@ class VisionWorker {
   core::Side side_ = core::Side::kUnknown;
   track::TrackResult last_result_{};
   double heading_rad_ = 0.0;          ///< latest servo report's heading
+  double travel_m_ = 0.0;             ///< and travel
   double heading_at_loss_rad_ = 0.0;  ///< its value on the frame the target was lost
 };
 

@@ -52,6 +52,20 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "longest one presence check's detector call may take: the region's margin shrinks (to 0.2 box "
            "heights) to fit the expected time, and a check that does not fit even then is skipped "
            "(neither hit nor miss)");
+    s.real("stall_s", l.stall_s, {0.0, 60.0}, "s",
+           "with the robot's odometry: the tracked box still in the scene (centre less the heading's "
+           "shift, height) and the robot not driving for this long, with no presence hit since, is a "
+           "stall: the box is on something still (an occluder the person walked behind) and the loss "
+           "needs only stall_misses misses (0: off)");
+    s.integer("stall_misses", l.stall_misses, {1, 1000}, "checks",
+              "fewest presence misses in a row that declare a stalled box's target lost (with the hit-rate "
+              "run of presence_false_loss, if longer)");
+    s.real("stall_shift_heights", l.stall_shift_heights, {0.0, 1.0}, "heights",
+           "still: the box's scene centre moved less than this many box heights and its height changed "
+           "less than this fraction since the still span began");
+    s.real("stall_travel_m", l.stall_travel_m, {0.0, 10.0}, "m",
+           "still: the robot drove less than this since the still span began");
+    s.check(l.stall_misses <= l.presence_misses, "stall_misses", "must not be above presence_misses");
     s.integer("anchor_hits", l.anchor_hits, {0, 100}, "checks",
               "scale re-anchor: this many presence hits in a row that give the person another height than "
               "the box's (anchor_margin), agreeing with each other (anchor_agree), resize the tracked box "

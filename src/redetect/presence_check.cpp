@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "redetect/loss_detector.hpp"
 #include "redetect/redetector.hpp"
 
 namespace followd::redetect {
@@ -25,14 +26,16 @@ double area_units(const cv::Rect& roi, double h_px) noexcept {
 }
 }  // namespace
 
-std::int64_t misses_needed(const LossParams& p, std::int64_t hits, std::int64_t checks_to_last_hit) noexcept {
+std::int64_t misses_needed(const LossParams& p, std::int64_t hits, std::int64_t checks_to_last_hit,
+                           std::int64_t floor) noexcept {
+  if (floor < 0) floor = p.presence_misses;
   if (hits <= 0 || checks_to_last_hit <= 0) return p.presence_max_misses;
   const double rate = std::min(1.0, static_cast<double>(hits) / static_cast<double>(checks_to_last_hit));
-  if (rate >= 1.0) return p.presence_misses;
+  if (rate >= 1.0) return floor;
   // (1 - rate)^n <= false_loss
   const double n = std::ceil(std::log(p.presence_false_loss) / std::log(1.0 - rate));
   if (!(n < static_cast<double>(p.presence_max_misses))) return p.presence_max_misses;
-  return std::max(p.presence_misses, static_cast<std::int64_t>(n));
+  return std::max(floor, static_cast<std::int64_t>(n));
 }
 
 PresenceCheck::PresenceCheck(const LossParams& params, Detector& detector)
@@ -47,7 +50,33 @@ void PresenceCheck::reset() noexcept {
 }
 
 std::int64_t PresenceCheck::misses_needed() const noexcept {
-  return redetect::misses_needed(params_, hits_, checks_to_last_hit_);
+  return redetect::misses_needed(params_, hits_, checks_to_last_hit_,
+                                 stalled_ ? params_.stall_misses : params_.presence_misses);
+}
+
+bool PresenceCheck::still_since_start(const core::Box& box, const EgoMotion& ego) const noexcept {
+  const StillSpan& s = *still_;
+  const double tolerance = params_.stall_shift_heights * s.box.h_px;
+  // In the scene: a still thing moves in the image by the heading's shift.
+  const double scene_dx = (box.center().x_px - ego.heading_px) - (s.box.center().x_px - s.ego.heading_px);
+  const double dy = box.center().y_px - s.box.center().y_px;
+  return std::abs(scene_dx) <= tolerance && std::abs(dy) <= tolerance &&
+         std::abs(box.h_px / s.box.h_px - 1.0) <= params_.stall_shift_heights &&
+         std::abs(ego.travel_m - s.ego.travel_m) <= params_.stall_travel_m;
+}
+
+void PresenceCheck::follow_stillness(const core::Box& box, cv::Size frame, double now_s,
+                                     const std::optional<EgoMotion>& ego) noexcept {
+  if (!ego || params_.stall_s <= 0.0 || !box.valid()) {
+    still_.reset();
+  } else if (!still_ || !still_since_start(box, *ego)) {
+    still_ = StillSpan{box, *ego, now_s, false};  // moved: a new span starts here
+  }
+  // Only a box whole inside the image: the detector misses a person cut
+  // off by the edge (the feet of a person close to the robot), so its
+  // misses say little.
+  stalled_ = still_ && !still_->hit && now_s - still_->t_s >= params_.stall_s &&
+             inside_fraction(box, frame) > 0.999;
 }
 
 double PresenceCheck::hit_rate() const noexcept {
@@ -58,6 +87,8 @@ double PresenceCheck::hit_rate() const noexcept {
 void PresenceCheck::restart() noexcept {
   misses_ = 0;
   schedule_.reset();
+  still_.reset();
+  stalled_ = false;
   anchor_run_ = 0;
   anchor_sum_ = 0.0;
   person_ratio_ = 1.0;
@@ -143,9 +174,11 @@ cv::Rect PresenceCheck::budgeted_region(const core::Box& box, cv::Size frame) co
   }
 }
 
-PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box, double now_s) {
+PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box, double now_s,
+                                      std::optional<EgoMotion> ego) {
   PresenceVerdict v;
   if (!enabled()) return v;
+  follow_stillness(box, frame.size(), now_s, ego);
   const core::Timestamp now = core::Timestamp{core::from_seconds(now_s)};
   if (!schedule_) schedule_.emplace(core::from_seconds(params_.presence_period_s), now);
   if (!box.valid() || now < schedule_->deadline()) return v;
@@ -184,19 +217,20 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     ++hits_;
     checks_to_last_hit_ = checks_;
     v.person_h_px = person->box.h_px;
-    v.anchor_h_px = anchor_on_hit(person->box.h_px / box.h_px) * box.h_px;
-    if (v.anchor_h_px > 0.0)
-      v.anchor_box =
-          core::Box::from_center(person->box.center(), v.anchor_h_px / box.h_px * box.w_px, v.anchor_h_px);
+    if (const double ratio = anchor_on_hit(person->box.h_px / box.h_px); ratio > 0.0)
+      v.anchor = core::Box::from_center(person->box.center(), ratio * box.w_px, ratio * box.h_px);
     // The next check's pyramid is centred on the height found (relative to
     // the box it will see: the resized one after an anchor).
-    const double next_box_h = v.anchor_h_px > 0.0 ? v.anchor_h_px : box.h_px;
+    const double next_box_h = v.anchor ? v.anchor->h_px : box.h_px;
     person_ratio_ = std::clamp(v.person_h_px / next_box_h, kLeastPersonRatio, 1.0 / kLeastPersonRatio);
   } else {
     person_ratio_ = 1.0;  // a miss may be the pyramid's: look at the box's height again
   }
   armed_ = armed_ || v.person;
   misses_ = v.person ? 0 : misses_ + 1;
+  // A hit: the box is on a person, whether still or not; this span never stalls.
+  if (v.person && still_) still_->hit = true;
+  v.stalled = stalled_ = stalled_ && !v.person;
   // A box cut off by both the top and the bottom edge is a person too near
   // for the detector to see whole (HOG found the human figures 0 times in
   // 600 at 0.8-1.0 m, even padded): a miss there says little, so only the

@@ -24,6 +24,22 @@
 // simulator's) gives no evidence that the detector could see it, so its
 // misses decide nothing.
 //
+// A stalled box shortens the run. When the occluder a person walks behind
+// takes the box, the box stops in the scene while the person walks on: the
+// human long walk at 171 s and the pillar scenario at 15 s, robot stopped 2 m
+// behind, box on the occluder with a rising peak, no hit for the 6 s of the
+// floor, the person back in view and walking away meanwhile. With the
+// robot's odometry (EgoMotion) the check sees that: the box's scene position
+// (image x minus the heading's shift) and height, and the robot's travel,
+// unchanged for `stall_s`, and no hit since they stopped changing, i.e. the
+// box was last on the person while it moved and is now on something still
+// that the detector does not find a person on. Then the run needed is the
+// hit-rate run with the floor `stall_misses` instead of `presence_misses`.
+// A person who pauses in front of the stopped robot stalls the box too, but
+// the detector finds an upright person standing still (its best case) and
+// one hit ends the stall's effect until the box moves again. Without
+// odometry (a video) there is no stall.
+//
 //   PresenceCheck presence(loss_params, detector);
 //   presence.reset();                             // a new target
 //   presence.restart();                           // the same target again (re-detected)
@@ -59,24 +75,30 @@ struct PresenceVerdict {
   bool person = false;       ///< it found a person on the box (only when checked)
   bool absent = false;       ///< armed, and misses_needed() checks in a row found nobody
   bool skipped = false;      ///< a check was due but did not fit the budget
+  bool stalled = false;      ///< the box was stalled (see the top) when checked
   double person_h_px = 0.0;  ///< height of the detection that is the person (when person)
   /// Set when `anchor_hits` hits in a row gave the person a height agreeing
-  /// with each other and beyond `anchor_margin` of the box's: the height the
-  /// box should have (the run's mean ratio times this box's height).
-  double anchor_h_px = 0.0;
-  /// With anchor_h_px: the box the tracker should have, that height and the
+  /// with each other and beyond `anchor_margin` of the box's: the box the
+  /// tracker should have, the run's mean ratio times this box's height, the
   /// box's aspect, centred on this check's detection. Not on the box's
   /// centre: a box grown wrong has usually grown to one side (the human long
   /// walk, 144 s: a box 400 px tall reaching 110 px below the image, resized
   /// about its centre, sat on the legs and the ground; every later check
   /// missed the person).
-  core::Box anchor_box{};
+  std::optional<core::Box> anchor;
+};
+
+/// The robot's own motion up to a frame, from any fixed origin (odometry).
+struct EgoMotion {
+  double heading_px = 0.0;  ///< heading as the horizontal scene shift it causes: fx x rad, CCW positive
+  double travel_m = 0.0;    ///< distance driven, forward positive
 };
 
 /// The miss run that declares a target absent after `hits` hits in the
-/// `checks_to_last_hit` checks up to the last one (see the top).
+/// `checks_to_last_hit` checks up to the last one (see the top): at least
+/// `floor` (default `presence_misses`; `stall_misses` for a stalled box).
 [[nodiscard]] std::int64_t misses_needed(const LossParams& params, std::int64_t hits,
-                                         std::int64_t checks_to_last_hit) noexcept;
+                                         std::int64_t checks_to_last_hit, std::int64_t floor = -1) noexcept;
 
 class PresenceCheck {
  public:
@@ -87,8 +109,10 @@ class PresenceCheck {
   /// The same target again (re-detected): the miss run and the clock
   /// restart, the arming is kept (the detector has seen this person).
   void restart() noexcept;
-  /// Every tracked frame, with the tracker's box on it and the frame's time.
-  [[nodiscard]] PresenceVerdict update(const cv::Mat& frame, const core::Box& box, double now_s);
+  /// Every tracked frame, with the tracker's box on it, the frame's time and
+  /// the robot's odometry then (nullopt: unknown, no stall).
+  [[nodiscard]] PresenceVerdict update(const cv::Mat& frame, const core::Box& box, double now_s,
+                                       std::optional<EgoMotion> ego = std::nullopt);
 
   [[nodiscard]] bool enabled() const noexcept { return params_.presence_period_s > 0.0; }
   /// The detector has found the person on the box at least once since reset().
@@ -97,6 +121,9 @@ class PresenceCheck {
   [[nodiscard]] std::int64_t misses() const noexcept { return misses_; }
   /// The miss run that would declare the target absent now.
   [[nodiscard]] std::int64_t misses_needed() const noexcept;
+  /// The box and the robot have been still for `stall_s`, with no hit since
+  /// they stopped moving (see the top), as of the last update().
+  [[nodiscard]] bool stalled() const noexcept { return stalled_; }
   /// Hit rate observed on this target: hits / checks up to the last hit (0 before one).
   [[nodiscard]] double hit_rate() const noexcept;
   /// Checks skipped because they did not fit the budget, since reset().
@@ -150,6 +177,22 @@ class PresenceCheck {
   /// box); the anchor ratio when the run completes, else 0.
   double anchor_on_hit(double ratio) noexcept;
 
+  /// Follows the box and the robot: where the still span began, whether a
+  /// hit came since, and stalled_.
+  void follow_stillness(const core::Box& box, cv::Size frame, double now_s,
+                        const std::optional<EgoMotion>& ego) noexcept;
+  /// Whether `box` at `ego` is where the still span began (within
+  /// `stall_shift_heights`, the robot within `stall_travel_m`).
+  [[nodiscard]] bool still_since_start(const core::Box& box, const EgoMotion& ego) const noexcept;
+
+  struct StillSpan {
+    core::Box box{};
+    EgoMotion ego{};
+    double t_s = 0.0;
+    bool hit = false;  ///< a presence hit came during the span
+  };
+  std::optional<StillSpan> still_;
+  bool stalled_ = false;
   bool armed_ = false;
   std::int64_t misses_ = 0;
   std::int64_t checks_ = 0;              ///< since reset()

@@ -38,6 +38,8 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   side_ = core::Side::kUnknown;
   last_box_ = memory_box_ = box;
   velocity_x_px_ = velocity_y_px_ = 0.0;
+  scene_velocity_x_px_ = hit_scene_velocity_x_px_ = 0.0;
+  motion_heading_px_.reset();
   strips_.clear();
   probes_.clear();
   pending_.reset();
@@ -57,20 +59,23 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
 }
 
 LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResult& result,
-                                    std::optional<double> now_s, double heading_px) {
+                                    std::optional<double> now_s, double heading_px,
+                                    std::optional<double> travel_m) {
   if (lost_) return {true, false, LossCause::kNone};
   tracked_ = {result.box, now_s.value_or(0.0), heading_px};
   LossVerdict v = loss_.update(result, frame.size());
   // A lock on background answers as strongly as the target: the people
   // detector decides (presence_check.hpp).
-  if (!v.lost && now_s && presence_changes_verdict(frame, result.box, *now_s))
+  if (!v.lost && now_s &&
+      presence_changes_verdict(frame, result.box, *now_s,
+                               travel_m ? std::optional<EgoMotion>({heading_px, *travel_m}) : std::nullopt))
     v = {true, false, LossCause::kNoPerson};
   if (v.lost) {
     // The side is judged on where the target was heading and where it was
     // last seen, so a box that left the image counts too.
     if (v.cause == LossCause::kLeftImage && result.box.valid()) follow_motion(result.box);
     on_loss(frame.size());
-    after_loss(v.cause);
+    after_loss(v.cause, frame.size());
     return v;
   }
   follow_motion(result.box);
@@ -121,17 +126,35 @@ void Redetector::observe_impostors(const cv::Mat& frame, const core::Box& box) {
 }
 
 void Redetector::follow_motion(const core::Box& box) noexcept {
-  velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * (box.center().x_px - last_box_.center().x_px);
+  const double dx = box.center().x_px - last_box_.center().x_px;
+  velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * dx;
   velocity_y_px_ = 0.7 * velocity_y_px_ + 0.3 * (box.center().y_px - last_box_.center().y_px);
+  // Turning left (CCW) moves the scene right by the heading's shift.
+  const double turn_px = motion_heading_px_ ? tracked_.heading_px - *motion_heading_px_ : 0.0;
+  scene_velocity_x_px_ = 0.7 * scene_velocity_x_px_ + 0.3 * (dx - turn_px);
+  motion_heading_px_ = tracked_.heading_px;
 }
 
-bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s) {
-  const PresenceVerdict p = presence_.update(frame, box, now_s);
+core::Side Redetector::side_at_last_hit(cv::Size frame_size) const noexcept {
+  const double w = static_cast<double>(frame_size.width);
+  // Where the person was at the hit, moved by the robot's rotation since.
+  const double x = last_hit_->box.center().x_px + (at_loss_.heading_px - last_hit_->heading_px);
+  if (x < 0.25 * w) return core::Side::kLeft;
+  if (x > 0.75 * w) return core::Side::kRight;
+  if (std::abs(hit_scene_velocity_x_px_) > 0.5)
+    return hit_scene_velocity_x_px_ < 0.0 ? core::Side::kLeft : core::Side::kRight;
+  return x < 0.5 * w ? core::Side::kLeft : core::Side::kRight;
+}
+
+bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s,
+                                          std::optional<EgoMotion> ego) {
+  const PresenceVerdict p = presence_.update(frame, box, now_s, ego);
   if (p.person) {
     // The box is on the person now: what the memory holds so far, and the
     // loss detector's levels, are of the person.
     memory_.confirm();
     last_hit_ = tracked_;
+    hit_scene_velocity_x_px_ = scene_velocity_x_px_;
     person_peak_level_ = loss_.peak_level();
     person_psr_level_ = loss_.psr_level();
     person_impostor_levels_ = {impostor_level_, memory_impostor_level_};
@@ -139,7 +162,7 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
   // The detector has seen the person at another height for several checks:
   // the box's size, not the person, is wrong (scale re-anchor), and the
   // box is put where the detector found the person.
-  if (p.anchor_h_px > 0.0) rescale_ = p.anchor_box;
+  if (p.anchor) rescale_ = p.anchor;
   return p.absent;
 }
 
@@ -156,7 +179,7 @@ void Redetector::rescaled(const core::Box& box) noexcept {
   last_box_ = box;
 }
 
-void Redetector::after_loss(LossCause cause) {
+void Redetector::after_loss(LossCause cause, cv::Size frame_size) {
   at_loss_ = tracked_;
   require_person_ = cause == LossCause::kNoPerson;
   if (!require_person_) return;
@@ -172,6 +195,7 @@ void Redetector::after_loss(LossCause cause) {
   // person, who was not on the box.
   impostor_level_ = person_impostor_levels_.reference;
   memory_impostor_level_ = person_impostor_levels_.memory;
+  if (last_hit_) side_ = side_at_last_hit(frame_size);
 }
 
 bool Redetector::person_confirms(const cv::Mat& frame, const core::Box& box) {
@@ -692,6 +716,8 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         presence_.restart();
         last_box_ = box;
         velocity_x_px_ = velocity_y_px_ = 0.0;
+        scene_velocity_x_px_ = 0.0;
+        motion_heading_px_.reset();
         pending_.reset();
         found = box;
       }

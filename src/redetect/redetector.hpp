@@ -136,8 +136,12 @@ class Redetector {
   /// causes in the image (fx x heading in rad, CCW positive, any fixed
   /// origin; 0 when unknown): its change from the last presence hit to the
   /// loss moves the gate after a no_person loss (search_gate()).
+  /// `travel_m`: the distance the robot has driven (odometry, any origin;
+  /// nullopt: unknown): with the heading it lets the presence check see a
+  /// box stalled on something still (PresenceCheck's stall).
   LossVerdict on_tracking(const cv::Mat& frame, const track::TrackResult& result,
-                          std::optional<double> now_s = std::nullopt, double heading_px = 0.0);
+                          std::optional<double> now_s = std::nullopt, double heading_px = 0.0,
+                          std::optional<double> travel_m = std::nullopt);
   /// Scale re-anchor (presence_check.hpp): after on_tracking, the box the
   /// tracker should continue from when the people detector has consistently
   /// found the person at another height than the box's (the box's centre,
@@ -203,10 +207,12 @@ class Redetector {
   void on_loss(cv::Size frame_size);
   /// The presence check on a tracked frame; true when it declares the
   /// target absent. A hit marks the memory and levels as the person's.
-  bool presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s);
+  bool presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s,
+                                std::optional<EgoMotion> ego);
   /// After a no_person loss: the memory and levels from the last presence
-  /// hit, and adoption only of a box the people detector confirms.
-  void after_loss(LossCause cause);
+  /// hit, the search side from it (side_at_last_hit()), and adoption only
+  /// of a box the people detector confirms.
+  void after_loss(LossCause cause, cv::Size frame_size);
   /// Whether a box about to be adopted may be: after a no_person loss only
   /// when the people detector finds the person on it (one detector call).
   bool person_confirms(const cv::Mat& frame, const core::Box& box);
@@ -214,8 +220,14 @@ class Redetector {
   void plan_probes(cv::Size frame, core::Point2 gate_center, double radius);
   /// The heights of the probe grid's rows (probe_rows_).
   void plan_probe_rows(cv::Size frame, double center_y);
-  /// The smoothed image velocity of the tracked box (side of the loss, gate).
+  /// The smoothed image velocity of the tracked box (side of the loss, gate),
+  /// and its scene velocity (less the robot's rotation).
   void follow_motion(const core::Box& box) noexcept;
+  /// The side to search after a no_person loss: by the target's scene motion
+  /// and place at the last presence hit (the box slid on background after
+  /// it: the pillar scenario turned right, toward the box's drift on the
+  /// pillar, while the person walked on to the left).
+  [[nodiscard]] core::Side side_at_last_hit(cv::Size frame_size) const noexcept;
   /// How far the target may have moved vertically since the loss at the
   /// vertical speed it had before it (gate_motion_gain), px.
   [[nodiscard]] double vertical_motion_px() const noexcept;
@@ -286,6 +298,9 @@ class Redetector {
   core::Box memory_box_{};              ///< target size at the frozen snapshot
   double velocity_x_px_ = 0.0;          ///< smoothed horizontal image velocity, px/frame
   double velocity_y_px_ = 0.0;          ///< and vertical (the gate's vertical growth)
+  double scene_velocity_x_px_ = 0.0;    ///< velocity_x_px_ less the heading's shift: the target's own motion
+  std::optional<double> motion_heading_px_;  ///< the heading at follow_motion()'s last box
+  double hit_scene_velocity_x_px_ = 0.0;     ///< scene_velocity_x_px_ at the last presence hit
   double memory_peak_ = 0.0;            ///< the loss detector's peak level at the loss (rule 3 reference)
   double memory_psr_ = 0.0;             ///< and its PSR level
   double impostor_level_ = 0.0;         ///< observe_impostors()

@@ -224,7 +224,8 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
           const redetect::PresenceVerdict& p = frame_presence->verdict;
           line["presence"] = {{"person", p.person},
                               {"person_h", p.person_h_px},
-                              {"anchor_h", p.anchor_h_px},
+                              {"anchor_h", p.anchor ? p.anchor->h_px : 0.0},
+                              {"stalled", p.stalled},
                               {"absent", p.absent}};
         }
         trace << line.dump() << '\n';

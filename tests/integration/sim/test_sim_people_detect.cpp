@@ -98,7 +98,7 @@ Measured presence_heights(double distance_m, double box_scale, int checks) {
     const redetect::PresenceVerdict v = presence.update(image, box, f / 30.0);
     if (!v.checked) continue;
     m.found_h.push_back(v.person_h_px);
-    m.anchor_h.push_back(v.anchor_h_px);
+    m.anchor_h.push_back(v.anchor ? v.anchor->h_px : 0.0);
   }
   return m;
 }

@@ -73,10 +73,11 @@ class FakeReacquirer final : public Reacquirer {
 class FakeLossJudge final : public LossJudge {
  public:
   void start(const cv::Mat&, const core::Box& b) override { starts.push_back(b); }
-  const char* judge(const cv::Mat&, const track::TrackResult& r, core::Timestamp,
-                    double heading_px) override {
+  const char* judge(const cv::Mat&, const track::TrackResult& r, core::Timestamp, double heading_px,
+                    double travel_m) override {
     ++judged;
     last_heading_px = heading_px;
+    last_travel_m = travel_m;
     return r.peak < 0.3 ? "weak response" : nullptr;
   }
   std::optional<core::Box> rescale_request() override {
@@ -90,6 +91,7 @@ class FakeLossJudge final : public LossJudge {
   std::vector<core::Box> starts;
   int judged = 0;
   double last_heading_px = 0.0;
+  double last_travel_m = 0.0;
 };
 
 /// Drives forward in kFollow, turns in kSearch, stops otherwise; latches an
@@ -119,9 +121,11 @@ class FakeLaw final : public MotionLaw {
     // Like the real law: the measured yaw rate when the feedback is valid
     // (here a scripted value), else the commanded one.
     out.yaw_rate_rad_s = in.feedback_valid ? measured_yaw_rate_rad_s : out.twist.angular_rad_s;
+    out.speed_m_s = in.feedback_valid ? measured_speed_m_s : out.twist.linear_m_s;
     return out;
   }
   double measured_yaw_rate_rad_s = 0.0;
+  double measured_speed_m_s = 0.0;
   MotionInput last{};
   int steps = 0;
   bool latched = false;

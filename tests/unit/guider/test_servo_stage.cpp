@@ -260,5 +260,26 @@ TEST(ServoStage, heading_integrates_the_measured_yaw_rate_else_the_commanded_one
   EXPECT_NEAR(stage.report().heading_rad, 0.55, 1e-9);
 }
 
+TEST(ServoStage, travel_integrates_the_measured_speed_else_the_commanded_one) {
+  GuiderParams p;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  VisionOutput follow;
+  follow.state = State::kFollow;
+  follow.measurement.state = core::TargetState::kTracking;  // FakeLaw commands v = 0.5 m/s
+  law.measured_speed_m_s = 0.4;                             // the drive lags the command
+  // 101 ticks 10 ms apart with valid feedback: the first only starts the
+  // clock, then 100 x 10 ms at the measured 0.4 m/s = 0.4 m.
+  for (int i = 0; i <= 100; ++i) (void)stage.tick(at(core::from_ns(i * 10'000'000), &follow));
+  EXPECT_NEAR(stage.report().travel_m, 0.4, 1e-9);
+  // Then 50 ticks without feedback: the commanded 0.5 m/s, 50 x 10 ms = +0.25 m.
+  for (int i = 101; i <= 150; ++i) {
+    ServoInput in = at(core::from_ns(i * 10'000'000), &follow);
+    in.feedback_status = hal::Status::kNoData;
+    (void)stage.tick(in);
+  }
+  EXPECT_NEAR(stage.report().travel_m, 0.65, 1e-9);
+}
+
 }  // namespace
 }  // namespace followd::guider

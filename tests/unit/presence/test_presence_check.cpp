@@ -47,6 +47,16 @@ class ScriptedDetector final : public Detector {
   }
 };
 
+/// Finds the person wherever `person` says (nobody when unset).
+class PointedDetector final : public Detector {
+ public:
+  std::optional<core::Box> person;
+  void detect(const cv::Mat&, const SearchRegion&, std::vector<Detection>& out) override {
+    out.clear();
+    if (person) out.push_back({*person, 1.0});
+  }
+};
+
 /// Appearance memory that stores nothing and answers nothing.
 class NullAppearance final : public Appearance {
  public:
@@ -284,6 +294,33 @@ TEST(RedetectorPresence, without_a_clock_only_the_response_decides) {
   EXPECT_EQ(nobody.calls, 0);
 }
 
+TEST(RedetectorPresence, search_side_after_no_person_is_the_targets_scene_motion_at_the_last_hit) {
+  // The robot turns left after a person walking left: 1 px of scene shift a
+  // frame, the box still in the image at centre 160 of 320, the person on it
+  // until frame 60. Then the robot stops turning and the box, on an
+  // occluder, drifts right 0.5 px a frame to centre 180 (frame 100) and
+  // stays there until no_person. The box's own motion and place at the loss
+  // say right (the long walk at 175.8 s and the pillar scenario turned
+  // right); the person was last seen moving left in the scene (-1 px a
+  // frame) near the middle: left.
+  PointedDetector detector;
+  NullAppearance appearance;
+  Redetector rd(redetect_params(), detector, appearance);
+  const core::Box centred{140, 60, 40, 100};
+  rd.start(kFrame, centred);
+  LossVerdict v;
+  for (int f = 0; f <= 400 && !v.lost; ++f) {
+    core::Box box = centred;
+    box.x_px += 0.5 * std::clamp(f - 60, 0, 40);
+    detector.person.reset();
+    if (f < 60) detector.person = box;
+    v = rd.on_tracking(kFrame, {box, 0.6, 12.0, false}, at(f), std::min(f, 60));
+  }
+  ASSERT_TRUE(v.lost);
+  ASSERT_EQ(v.cause, LossCause::kNoPerson);
+  EXPECT_EQ(rd.search_side(), core::Side::kLeft);
+}
+
 TEST(RedetectorPresence, memory_after_no_person_is_from_before_the_last_hit) {
   // The box grows 0.1 px a frame, so its height tells the frame a snapshot
   // was taken on: h = 100 + 0.1 f. The only hit is the first check (frame 8,
@@ -309,6 +346,74 @@ TEST(RedetectorPresence, memory_after_no_person_is_from_before_the_last_hit) {
   ASSERT_TRUE(rd.memory().frozen_box().has_value());
   const double frozen_frame = (rd.memory().frozen_box()->h_px - 100.0) / 0.1;
   EXPECT_LE(frozen_frame, 8.0 + 1e-6);
+}
+
+/// A person walks right 1 px a frame with the box on them (the detector
+/// finds them) until frame 60, where an occluder takes the box: from then on
+/// the box moves `px_after_stop` a frame in the image and the detector finds
+/// nobody on it. `ego(f)` is the robot's odometry on frame f (nullopt:
+/// none); `found_again_on_check`: a check (1-based) after the stop that
+/// finds a person on the box (0: none). The first frame on which the check
+/// declares the target absent (-1: none by frame 400).
+template <typename Ego>
+int absent_after_stop(Ego ego, double px_after_stop = 0.0, int found_again_on_check = 0) {
+  PointedDetector detector;
+  PresenceCheck presence(LossParams{}, detector);
+  int checks_after_stop = 0;
+  for (int f = 0; f <= 400; ++f) {
+    core::Box box = kBox;
+    box.x_px += std::min(f, 60) + px_after_stop * std::max(0, f - 60);
+    detector.person.reset();
+    if (f < 60 || checks_after_stop + 1 == found_again_on_check) detector.person = box;
+    const PresenceVerdict v = presence.update(kFrame, box, at(f), ego(f));
+    if (v.checked && f >= 60) ++checks_after_stop;
+    if (v.absent) return f;
+  }
+  return -1;
+}
+
+std::optional<EgoMotion> robot_still(int /*frame*/) { return EgoMotion{0.0, 0.0}; }
+
+TEST(PresenceCheckStall, box_stopped_on_something_still_with_the_robot_still_is_absent_after_stall_misses) {
+  // Check k runs on the first frame at or after 0.25 k s (frame ceil(7.5 k)).
+  // Checks 1-7 (frames 8..53) find the person: hit rate 1. The still span
+  // starts where the box last moved more than stall_shift_heights (0.1 x 100
+  // px) from the span's start: spans start at frames 0, 11, 22, 33, 44, 55,
+  // and the one from 55 (1.833 s) holds (the box stops at x + 60). It
+  // stalls 1 s later (frame 85) with no hit in it (the last was frame 53).
+  // Misses from check 8 (frame 60): the 8th (stall_misses) is check 15 on
+  // frame ceil(112.5) = 113. Without odometry, the 24th (presence_misses)
+  // is check 31 on frame ceil(232.5) = 233.
+  const LossParams p;
+  ASSERT_EQ(p.stall_misses, 8);
+  ASSERT_DOUBLE_EQ(p.stall_s, 1.0);
+  EXPECT_EQ(absent_after_stop(robot_still), 113);
+  EXPECT_EQ(absent_after_stop([](int) { return std::optional<EgoMotion>(); }), 233);
+}
+
+TEST(PresenceCheckStall, robot_turning_keeps_a_still_thing_still_in_the_scene) {
+  // From frame 60 the box moves right 0.5 px a frame in the image. With the
+  // robot turning left by 0.5 px of scene shift a frame that is a still
+  // thing: 113 as above. With no turn it is a box on something moving: a
+  // span lasts 20 frames (10 px), never 1 s: 233.
+  const auto turning = [](int f) {
+    return std::optional<EgoMotion>(EgoMotion{0.5 * std::max(0, f - 60), 0.0});
+  };
+  EXPECT_EQ(absent_after_stop(turning, 0.5), 113);
+  EXPECT_EQ(absent_after_stop(robot_still, 0.5), 233);
+}
+
+TEST(PresenceCheckStall, box_still_in_the_image_while_the_robot_drives_is_a_target_walking_with_it) {
+  // 0.02 m a frame (0.6 m/s): the span restarts every 3 frames, never stalls.
+  const auto driving = [](int f) { return std::optional<EgoMotion>(EgoMotion{0.0, 0.02 * f}); };
+  EXPECT_EQ(absent_after_stop(driving), 233);
+}
+
+TEST(PresenceCheckStall, a_person_found_on_the_still_box_ends_the_stall) {
+  // A person who pauses: check 5 after the stop (check 12, frame 90) finds
+  // them on the still box. The span never stalls; the misses restart
+  // there: 24 more, check 36 on frame 270.
+  EXPECT_EQ(absent_after_stop(robot_still, 0.0, 5), 270);
 }
 
 /// A textured figure the tracker holds while the people detector is told

@@ -45,7 +45,7 @@ std::vector<double> anchors(std::vector<double> ratios, std::size_t checks) {
   std::vector<double> out;
   for (int f = 0; out.size() < checks; ++f) {
     const PresenceVerdict v = presence.update(kFrame, kBox, at(f));
-    if (v.checked) out.push_back(v.anchor_h_px);
+    if (v.checked) out.push_back(v.anchor ? v.anchor->h_px : 0.0);
   }
   return out;
 }
