@@ -82,6 +82,16 @@ void HogPeopleDetector::detect(const cv::Mat& frame, const SearchRegion& region,
                        found_[i].width / p.resize, found_[i].height / p.resize};
     out.push_back({person_box_from_window(w), i < weights_.size() ? weights_[i] : 0.0});
   }
+  // detectMultiScale scans the pyramid levels in parallel and groups what they
+  // found in the order the threads finished: the list's order changes from run
+  // to run (9 of 29 repeated calls on one PETS frame). Sorted, a run is
+  // repeatable (the simulator's scenarios are deterministic again) and the
+  // surest people are verified first when the budget cannot verify all.
+  std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) {
+    if (a.score != b.score) return a.score > b.score;
+    if (a.box.y_px != b.box.y_px) return a.box.y_px < b.box.y_px;
+    return a.box.x_px < b.box.x_px;
+  });
 }
 
 }  // namespace followd::redetect

@@ -30,7 +30,9 @@ class Detector {
  public:
   virtual ~Detector() = default;
   /// Replaces `out` with the people found in `region` of `frame` (BGR or gray).
-  /// Boxes are in frame pixels. Allocates (OpenCV pyramid); never throws.
+  /// Boxes are in frame pixels, strongest first (ties by position), so the
+  /// same frame always gives the same list: the re-detector probes them in
+  /// this order until its budget ends. Allocates (OpenCV pyramid); never throws.
   virtual void detect(const cv::Mat& frame, const SearchRegion& region, std::vector<Detection>& out) = 0;
 };
 

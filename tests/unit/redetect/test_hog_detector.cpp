@@ -82,5 +82,28 @@ TEST(HogPeopleDetector, known_person_size_sets_magnification_and_levels) {
   EXPECT_EQ(unknown.levels, 12);
 }
 
+TEST(HogPeopleDetector, the_same_frame_gives_the_same_people_strongest_first) {
+  if (!std::filesystem::exists(kVideo)) GTEST_SKIP() << "needs " << kVideo << " (opencv-doc)";
+  // Unsorted, OpenCV's parallel pyramid scan returned this frame's six people
+  // in a different order in 9 of 29 calls (measured on this machine).
+  const cv::Mat frame = video_frame(49);
+  ASSERT_FALSE(frame.empty());
+  HogPeopleDetector hog(DetectorParams{});
+  const SearchRegion whole{cv::Rect(0, 0, frame.cols, frame.rows), 0.0};
+  std::vector<Detection> first, again;
+  hog.detect(frame, whole, first);
+  ASSERT_GE(first.size(), 3U) << "too few people found to see an order";
+  for (std::size_t i = 1; i < first.size(); ++i) EXPECT_GE(first[i - 1].score, first[i].score) << i;
+  for (int call = 0; call < 12; ++call) {
+    hog.detect(frame, whole, again);
+    ASSERT_EQ(again.size(), first.size()) << "call " << call;
+    for (std::size_t i = 0; i < first.size(); ++i) {
+      EXPECT_EQ(again[i].score, first[i].score) << "call " << call << " person " << i;
+      EXPECT_EQ(again[i].box.x_px, first[i].box.x_px) << "call " << call << " person " << i;
+      EXPECT_EQ(again[i].box.y_px, first[i].box.y_px) << "call " << call << " person " << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace followd::redetect
