@@ -33,10 +33,10 @@ struct LossParams {
   double presence_budget_ms = 20.0;  ///< longest one check's detector call may take (the region shrinks)
   // Stall (presence_check.hpp): the box still in the scene, the robot too,
   // no hit since: the box is on something still, the run is shortened.
-  double stall_s = 1.0;                ///< the box and the robot still this long make a stall (0: off)
-  std::int64_t stall_misses = 8;       ///< the fewest misses in a row that declare a stalled box's loss
-  double stall_shift_heights = 0.1;    ///< still: scene centre within this many box heights, height within this fraction
-  double stall_travel_m = 0.05;        ///< still: the robot drove less than this
+  double stall_s = 1.0;              ///< the box and the robot still this long make a stall (0: off)
+  std::int64_t stall_misses = 8;     ///< the fewest misses in a row that declare a stalled box's loss
+  double stall_shift_heights = 0.1;  ///< still: centre within this many box heights, height this fraction
+  double stall_travel_m = 0.05;      ///< still: the robot drove less than this
   // Scale re-anchor: the tracker's scale filter barely moves on plain-coloured
   // people (measured), so its box stops following a receding person.
   std::int64_t anchor_hits = 3;   ///< hits in a row agreeing on another height that resize the box (0: off)

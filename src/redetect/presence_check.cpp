@@ -75,8 +75,8 @@ void PresenceCheck::follow_stillness(const core::Box& box, cv::Size frame, doubl
   // Only a box whole inside the image: the detector misses a person cut
   // off by the edge (the feet of a person close to the robot), so its
   // misses say little.
-  stalled_ = still_ && !still_->hit && now_s - still_->t_s >= params_.stall_s &&
-             inside_fraction(box, frame) > 0.999;
+  stalled_ =
+      still_ && !still_->hit && now_s - still_->t_s >= params_.stall_s && inside_fraction(box, frame) > 0.999;
 }
 
 double PresenceCheck::hit_rate() const noexcept {

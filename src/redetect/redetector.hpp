@@ -294,11 +294,11 @@ class Redetector {
 
   bool lost_ = false;
   core::Side side_ = core::Side::kUnknown;
-  core::Box last_box_{};                ///< last box of a non-lost frame
-  core::Box memory_box_{};              ///< target size at the frozen snapshot
-  double velocity_x_px_ = 0.0;          ///< smoothed horizontal image velocity, px/frame
-  double velocity_y_px_ = 0.0;          ///< and vertical (the gate's vertical growth)
-  double scene_velocity_x_px_ = 0.0;    ///< velocity_x_px_ less the heading's shift: the target's own motion
+  core::Box last_box_{};              ///< last box of a non-lost frame
+  core::Box memory_box_{};            ///< target size at the frozen snapshot
+  double velocity_x_px_ = 0.0;        ///< smoothed horizontal image velocity, px/frame
+  double velocity_y_px_ = 0.0;        ///< and vertical (the gate's vertical growth)
+  double scene_velocity_x_px_ = 0.0;  ///< velocity_x_px_ less the heading's shift: the target's own motion
   std::optional<double> motion_heading_px_;  ///< the heading at follow_motion()'s last box
   double hit_scene_velocity_x_px_ = 0.0;     ///< scene_velocity_x_px_ at the last presence hit
   double memory_peak_ = 0.0;            ///< the loss detector's peak level at the loss (rule 3 reference)
