@@ -151,6 +151,13 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
               "acquisitions 0.0587 -> 0.0023 (2 places: the same but prec20 0.710 vs 0.733; the tier "
               "without rule 2 in view: 0.931 / 0.615 / 0.0583). Cost: 2 probes per place, about 0.6 ms "
               "each at OTB sizes. 0: off");
+    s.real("impostor_window_s", r.impostor_window_s, {0.0, 600.0}, "s",
+           "rule 2 in view holds against the memory's highest answer away from the target over this "
+           "many seconds of tracking before the loss (a windowed maximum, on the frames' clock; "
+           "0: over the whole track). A look-alike that left the view long ago is no longer in the "
+           "scene the robot searches, and the snapshot that answered it is long out of the memory's "
+           "ring; one seen in the window still blocks every candidate it could be. Without a clock "
+           "(on_tracking without now_s) nothing is forgotten");
     s.real("unique_ratio", r.unique_ratio, {1.0, 5.0}, "1",
            "rule 2 margin: the best response must reach this multiple of the best response found "
            "more than a target width away in the recent passes (two look-alikes: adopt neither)");
@@ -181,6 +188,12 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "target heights per frame, the surfer riding a wave 0.13-0.28)");
     s.real("max_size_ratio", r.max_size_ratio, {1.0, 10.0}, "1",
            "candidate height within [1/r, r] of the memorised height");
+    s.real("rescale_probe_ratio", r.rescale_probe_ratio, {1.0, 10.0}, "1",
+           "a detected person taller or shorter than the memory's height by more than this factor "
+           "is probed twice: on the sample scaled for the memory's height and on the one scaled for "
+           "the detection's, so that the person fills the memory's template (a person who walked "
+           "nearer or away while out of view; the sim's long walk: back 1.6x smaller); the higher "
+           "answer is the candidate, re-located, verified and handed back at that height");
     s.integer("confirm_passes", r.confirm_passes, {1, 10}, "passes",
               "consecutive agreeing passes before a candidate is accepted");
     s.real("confirm_px", r.confirm_px, {0.0, 5.0}, "heights",

@@ -46,6 +46,7 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   early_frames_ = 0;
   impostor_level_ = 0.0;
   memory_impostor_level_ = 0.0;
+  memory_impostors_.reset(params_.rules.impostor_window_s);
   impostor_next_ = 0;
   person_peak_level_ = person_psr_level_ = 0.0;
   person_impostor_levels_ = {};
@@ -78,6 +79,7 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
   last_box_ = result.box;
   memory_.observe(frame, result.box, v.confident);
   if (v.confident) observe_impostors(frame, result.box);
+  memory_impostor_level_ = memory_impostors_.max(tracked_.t_s);
   if (v.confident && confident_frames_++ % std::max<std::int64_t>(1, params_.memory.snapshot_every) == 0) {
     const ColourSignature colour = ColourSignature::of(frame, result.box);
     context_.observe(frame, result.box, colour);
@@ -101,20 +103,18 @@ void Redetector::observe_impostors(const cv::Mat& frame, const core::Box& box) {
   const double w = box.w_px;
   const double step = 1.25 * w;
   const double keep_off = 2.0 * w;  // window half (1.25) + target half (0.5) + margin
-  const double cx = box.center().x_px;
+  const core::Point2 target = box.center();
   const auto count = static_cast<std::int64_t>(std::floor(static_cast<double>(frame.cols) / step)) + 1;
   for (std::int64_t probed = 0, tried = 0; probed < n && tried < count; ++tried) {
-    const double x = 0.5 * step + static_cast<double>(impostor_next_++ % count) * step;
-    if (std::abs(x - cx) < keep_off) continue;
-    const core::Point2 at{x, box.center().y_px};
+    const core::Point2 at{0.5 * step + static_cast<double>(impostor_next_++ % count) * step, target.y_px};
+    if (std::abs(at.x_px - target.x_px) < keep_off) continue;
     impostor_level_ = std::max(impostor_level_,
                                appearance_.probe_snapshot(Appearance::kReference, frame, at, box.h_px).peak);
     // The newest snapshot stands in for the memory frozen at a loss (a
     // freeze_lag or a presence hit older).
     if (memory_.snapshots() > 0) {
-      memory_impostor_level_ =
-          std::max(memory_impostor_level_,
-                   appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px).peak);
+      memory_impostors_.add(tracked_.t_s,
+                            appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px).peak);
     }
     ++probed;
   }
@@ -336,16 +336,21 @@ Redetector::GateHeight Redetector::gate_height_px(double radius) const noexcept 
 
 Redetector::Scored Redetector::probe_once(const cv::Mat& frame, core::Point2 c, double h_px) const {
   const Probe p = appearance_.probe(frame, c, h_px);
-  return {{c.x_px + p.offset_px.x_px, c.y_px + p.offset_px.y_px}, p.peak, p.psr};
+  return {{c.x_px + p.offset_px.x_px, c.y_px + p.offset_px.y_px}, p.peak, p.psr, h_px};
 }
 
-Redetector::Scored Redetector::relocate(const cv::Mat& frame, const Scored& first, double h_px) const {
+core::Box Redetector::candidate_box(const Scored& s) const noexcept {
+  const double h = s.h_px > 0.0 ? s.h_px : memory_box_.h_px;
+  return core::Box::from_center(s.center, memory_box_.w_px * h / memory_box_.h_px, h);
+}
+
+Redetector::Scored Redetector::relocate(const cv::Mat& frame, const Scored& first) const {
   // Eq. 26-27: the peak of the dense response over the (larger than the box)
   // sampling window is the value at the peak's offset, so a probe's centre
   // plus offset and its peak belong together; probing again there centres
   // the sample (the cosine window no longer damps it) and refines the offset.
   Scored s = first;
-  for (std::int64_t i = 1; i < params_.rules.relocate_iterations; ++i) s = probe_once(frame, s.center, h_px);
+  for (std::int64_t i = 1; i < params_.rules.relocate_iterations; ++i) s = probe_once(frame, s.center, s.h_px);
   return s;
 }
 
@@ -422,7 +427,7 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // Without learnt levels (lost right after the start) nothing can be
   // verified as the target, and the target is unique: keep searching.
   if (!levels_learnt()) return false;
-  const double h = memory_box_.h_px;
+  const double h = s.h_px > 0.0 ? s.h_px : memory_box_.h_px;
   // Rule 3 again under the reference (the target as it was chosen): a
   // look-alike of the recent appearance that is not the person chosen fails.
   const bool reference = rules.check_reference && reference_peak_level() > 0.0;
@@ -436,7 +441,7 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   const double level = colour_level();
   const bool tier = rules.colour_tier_relative > 0.0 && level > 0.0;
   if ((rules.colour_relative > 0.0 || tier) && level > 0.0) {
-    const auto colour = ColourSignature::of(frame, core::Box::from_center(s.center, memory_box_.w_px, h));
+    const auto colour = ColourSignature::of(frame, candidate_box(s));
     a.colour = colour.similarity(memory_.frozen_colour());
     a.start_colour = colour.similarity(start_colour_);
     a.context = context_.closest(colour);
@@ -498,7 +503,7 @@ Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double secon
   if (!lost_ || frame.empty()) return a;
   const double h = memory_box_.h_px;
   const Gate gate = search_gate(seconds_lost, ego_px);
-  const Scored s = relocate(frame, probe_once(frame, c, h), h);
+  const Scored s = relocate(frame, probe_once(frame, c, h));
   a.peak = s.peak;
   a.psr = s.psr;
   a.center = s.center;
@@ -537,9 +542,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   const auto fits = [&](double ms) {
     return elapsed_ms() + ms + finishing_probes * probe_ms_.bound() <= budget;
   };
-  const auto timed_probe = [&](core::Point2 c) {
+  const auto timed_probe = [&](core::Point2 c, double h_px) {
     const double before = elapsed_ms();
-    scored_.push_back(probe_once(frame, c, h));
+    scored_.push_back(probe_once(frame, c, h_px));
     charge_probes(1.0);
     const double ms = elapsed_ms() - before;
     probe_ms_.add(ms);
@@ -549,7 +554,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   // detector's boxes of a plausible size (on its passes), then the probe row
   // (at the last height: the robot turns, the scene moves sideways).
   scored_.clear();
-  if (pending_) timed_probe(*pending_);
+  if (pending_) timed_probe(pending_->center, pending_->h_px);
   const bool detector_pass = passes_++ % std::max<std::int64_t>(1, params_.detector.every_passes) == 0;
   if (detector_pass) {
     if (next_strip_ >= strips_.size()) plan_strips(frame.size(), predicted, radius, h);
@@ -585,7 +590,14 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       const double r = d.box.h_px / h;
       if (r > ratio || r < 1.0 / ratio) continue;
       if (!fits(probe_ms_.bound())) break;
-      timed_probe(d.box.center());
+      timed_probe(d.box.center(), h);
+      // A person of another size than the memory's (walked nearer or away
+      // while out of view) answers the memory weakly on a sample scaled for
+      // the memory's height: the sample scaled for the detection's height
+      // makes the person fill the memory's template again (the window is
+      // the memorised one, resized). The higher answer is the candidate.
+      if ((r > rules.rescale_probe_ratio || r < 1.0 / rules.rescale_probe_ratio) && fits(probe_ms_.bound()))
+        timed_probe(d.box.center(), d.box.h_px);
     }
   }
   // The probe row: as many probes as the rest of the budget holds (one at
@@ -594,7 +606,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   // elsewhere); the next pass continues the row.
   if (next_probe_ >= probes_.size()) plan_probes(frame.size(), predicted, radius);
   for (bool first = true; next_probe_ < probes_.size() && (first || fits(probe_ms_.bound())); first = false) {
-    timed_probe(probes_[next_probe_++]);
+    timed_probe(probes_[next_probe_++], h);
     ++row_probes_;
   }
   pass_.candidates = static_cast<int>(scored_.size());
@@ -609,7 +621,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   Scored best{};
   for (std::size_t i = 0; i < refine; ++i) {
     if (i > 0 && !fits(0.0)) break;  // the reserve covers exactly this one and the reference check
-    const Scored s = relocate(frame, scored_[i], h);
+    const Scored s = relocate(frame, scored_[i]);
     charge_probes(relocation_probes);
     if (i == 0 || s.peak > best.peak) best = s;
   }
@@ -663,7 +675,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   }
   std::optional<core::Box> found;
   if (pass_.accepted) {
-    if (pending_ && distance_px(*pending_, best.center) <= params_.rules.confirm_px * h) {
+    if (pending_ && distance_px(pending_->center, best.center) <= params_.rules.confirm_px * h) {
       ++confirmations_;
     } else {
       confirmations_ = 1;
@@ -672,7 +684,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       pending_since_probe_ = row_probes_;
       pending_row_ = probes_.size();
     }
-    pending_ = best.center;
+    pending_ = best;
     const bool gate_swept = row_probes_ - pending_since_probe_ >= pending_row_;
     // Weaker evidence under the memory (the colour tier) must hold for
     // twice as many passes: the target walking fully back into view, not a
@@ -681,7 +693,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     const bool weak = pass_.colour_tier;
     const std::int64_t needed = params_.rules.confirm_passes * (weak ? 2 : 1);
     if (confirmations_ >= needed && gate_swept) {
-      const core::Box box = core::Box::from_center(best.center, memory_box_.w_px, h);
+      const core::Box box = candidate_box(best);
       if (!person_confirms(frame, box)) {
         pending_.reset();
         confirmations_ = 0;

@@ -65,6 +65,7 @@
 #include "redetect/params.hpp"
 #include "redetect/presence_check.hpp"
 #include "redetect/target_memory.hpp"
+#include "redetect/windowed_max.hpp"
 #include "track/tracker.hpp"
 
 namespace followd::redetect {
@@ -166,7 +167,8 @@ class Redetector {
   /// target so far (the impostor tier's bar; 0: none yet).
   [[nodiscard]] double impostor_level() const noexcept { return impostor_level_; }
   /// The highest answer of the memory (the newest snapshot) away from the
-  /// tracked target so far: a candidate must beat it by rule 2's margin.
+  /// tracked target in the last rules.impostor_window_s of tracking (frozen
+  /// at the loss): a candidate must beat it by rule 2's margin.
   [[nodiscard]] double memory_impostor_level() const noexcept { return memory_impostor_level_; }
 
   /// Plans passes with `model`'s costs instead of the wall clock (nullptr:
@@ -199,6 +201,7 @@ class Redetector {
     core::Point2 center;
     double peak = 0.0;
     double psr = 0.0;
+    double h_px = 0.0;  ///< the target height the sample was scaled for (the memory's or a detection's)
   };
   void on_loss(cv::Size frame_size);
   /// The presence check on a tracked frame; true when it declares the
@@ -227,9 +230,12 @@ class Redetector {
     double below = 0.0;
   };
   [[nodiscard]] GateHeight gate_height_px(double radius) const noexcept;
-  /// One probe at `c`; the centre moved onto the response peak.
+  /// One probe at `c` for a target `h_px` tall; the centre moved onto the response peak.
   [[nodiscard]] Scored probe_once(const cv::Mat& frame, core::Point2 c, double h_px) const;
-  [[nodiscard]] Scored relocate(const cv::Mat& frame, const Scored& first, double h_px) const;
+  /// Eq. 26-27 at the height `first` was probed for.
+  [[nodiscard]] Scored relocate(const cv::Mat& frame, const Scored& first) const;
+  /// The box of a candidate: its centre and height, the memory's aspect.
+  [[nodiscard]] core::Box candidate_box(const Scored& s) const noexcept;
   /// Rule 1 (eq. 23) for a centre, with the gate of this pass.
   [[nodiscard]] bool in_gate(core::Point2 c, core::Point2 predicted, double radius) const noexcept;
   /// Rule 3 is relative to how this target answers its memory: false while
@@ -289,7 +295,8 @@ class Redetector {
   double memory_peak_ = 0.0;            ///< the loss detector's peak level at the loss (rule 3 reference)
   double memory_psr_ = 0.0;             ///< and its PSR level
   double impostor_level_ = 0.0;         ///< observe_impostors()
-  double memory_impostor_level_ = 0.0;  ///< the same for the newest snapshot: every candidate's bar
+  double memory_impostor_level_ = 0.0;  ///< the same for the newest snapshot, windowed: every candidate's bar
+  WindowedMax memory_impostors_;        ///< the newest snapshot's answers by the frames' time
   std::int64_t impostor_next_ = 0;
   double early_peak_ = 0.0;  ///< learn_early_levels()
   double early_psr_ = 0.0;
@@ -343,7 +350,7 @@ class Redetector {
   };
   std::vector<Seen> seen_;
   double strip_width_px_ = 0.0;          ///< adapted to keep a pass within the budget
-  std::optional<core::Point2> pending_;  ///< accepted, awaiting confirmation
+  std::optional<Scored> pending_;  ///< accepted, awaiting confirmation (centre and height)
   int confirmations_ = 0;
   std::size_t row_probes_ = 0;           ///< probe-row probes since the start
   std::size_t pending_since_probe_ = 0;  ///< row_probes_ when the pending candidate appeared

@@ -369,6 +369,96 @@ TEST(RedetectorRule2, look_alike_seen_in_view_while_the_target_was_tracked_is_no
   EXPECT_TRUE(adopts_a_look_alike_seen_while_tracking(0));
 }
 
+/// The target walks out on the left and comes back 0.65x as tall (walked
+/// away from the camera while out of view), alone, found by the detector at
+/// its size. Returns the box adopted within 30 passes, with the detection
+/// probed at its own height when it differs from the memory's by more than
+/// `rescale_probe_ratio`.
+std::optional<core::Box> reacquired_back_smaller(double rescale_probe_ratio) {
+  Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  RedetectParams params = ncc_params();
+  params.rules.rescale_probe_ratio = rescale_probe_ratio;
+  testing::Rig rig{params};
+  EXPECT_GT(walk_until_lost(scene, target, rig.tracker, rig.rd), 0);
+  cv::Mat smaller;
+  cv::resize(target.texture, smaller, cv::Size(26, 65), 0, 0, cv::INTER_AREA);
+  const Figure back{smaller, {60.0, 120.0}};
+  rig.detector.visible = {back};
+  const cv::Mat frame = scene.render({back});
+  for (int i = 0; i < 30; ++i) {
+    if (auto box = rig.rd.search(frame, 0.2 + i / kFps)) return box;
+  }
+  return std::nullopt;
+}
+
+TEST(RedetectorScale, target_back_smaller_is_verified_at_its_own_height) {
+  // Probed on a sample scaled for the memory's 100 px, the 65 px person
+  // fills under half the template's area (NCC well under rule 3's bar), so
+  // it is not re-acquired; scaled for the detection's 65 px the person
+  // fills the template (the same texture: NCC near 1) and is re-acquired
+  // at that height, located within 20 px (60, 120).
+  const auto box = reacquired_back_smaller(RuleParams{}.rescale_probe_ratio);
+  ASSERT_TRUE(box.has_value());
+  EXPECT_NEAR(box->center().x_px, 60.0, 20.0);
+  EXPECT_NEAR(box->center().y_px, 120.0, 20.0);
+  EXPECT_NEAR(box->h_px, 65.0, 6.5);
+  EXPECT_FALSE(reacquired_back_smaller(10.0).has_value());  // the memory's height only
+}
+
+/// The target (textured, standing at x 160) is tracked for `tracked_s` on
+/// the frames' clock, with a look-alike (its own texture and clothes) in view
+/// at x 280 until `look_alike_gone_s`; in the last second the target walks
+/// out on the left and is lost. It then comes back where it left (x 40),
+/// alone, found by the detector. Returns whether 30 passes re-acquire it.
+bool reacquired_after_a_look_alike(double look_alike_gone_s, double tracked_s, double impostor_window_s) {
+  Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  Figure look_alike{target.texture, {280, 120}};
+  RedetectParams params = ncc_params();
+  params.rules.impostor_window_s = impostor_window_s;
+  testing::Rig rig{params};
+  const auto in_view = [&](double t) {
+    return t < look_alike_gone_s ? std::vector<Figure>{target, look_alike} : std::vector<Figure>{target};
+  };
+  EXPECT_TRUE(rig.start(scene.render(in_view(0.0)), target.box()));
+  bool lost = false;
+  for (int i = 1; !lost && i < static_cast<int>((tracked_s + 2.0) * kFps); ++i) {
+    const double t = i / kFps;
+    if (t > tracked_s - 1.0) target.center.x_px -= 5.0;
+    rig.detector.visible = in_view(t);
+    lost = rig.track(scene.render(in_view(t)), t).lost;
+  }
+  EXPECT_TRUE(lost);
+  target.center = {40.0, 120.0};
+  rig.detector.visible = {target};
+  const cv::Mat frame = scene.render({target});
+  for (int i = 0; i < 30; ++i) {
+    if (rig.rd.search(frame, 0.2 + i / kFps)) return true;
+  }
+  return false;
+}
+
+TEST(RedetectorRule2, look_alike_seen_long_before_the_loss_no_longer_blocks_the_target) {
+  // The memory answered the look-alike (NCC about 1) as high as the target:
+  // while that answer holds, nothing it answers is unique, the returning
+  // target included (rule 2 needs unique_ratio x the answer). With a 2 s
+  // window (impostor_window_s; shorter than the default 10 s to keep the
+  // test short), a look-alike gone 3 s before the loss of a 4 s track is
+  // forgotten: the target is re-acquired. Without the window (0: the
+  // maximum over the whole track) the same target is refused.
+  EXPECT_TRUE(reacquired_after_a_look_alike(1.0, 4.0, 2.0));
+  EXPECT_FALSE(reacquired_after_a_look_alike(1.0, 4.0, 0.0));
+}
+
+TEST(RedetectorRule2, look_alike_seen_just_before_the_loss_still_blocks_the_target) {
+  // The same look-alike gone 1 s before the loss, inside the 2 s window: it
+  // may be the one that comes back, so nothing is adopted. (With a 0.5 s
+  // window it is forgotten: the window, not something else, decides.)
+  EXPECT_FALSE(reacquired_after_a_look_alike(3.0, 4.0, 2.0));
+  EXPECT_TRUE(reacquired_after_a_look_alike(3.0, 4.0, 0.5));
+}
+
 /// Charges 2 ms per probe and nothing for the detector.
 class TwoMsProbes final : public PassCostModel {
  public:
