@@ -73,7 +73,8 @@ struct RuleParams {
       0.85;  ///< ... when the colour is >= this x its level and nearer the target than the context
   std::int64_t impostor_probes =
       1;  ///< places probed per tracked frame away from the target: rule 2 in view, impostor tier (0: off)
-  double impostor_window_s = 10.0;  ///< rule 2 in view holds what the memory answered in view this recently (0: ever)
+  double impostor_window_s =
+      10.0;  ///< rule 2 in view holds what the memory answered in view this recently (0: ever)
   double unique_ratio = 1.2;            ///< rule 2 margin: best >= this x the best response elsewhere
   double unique_window_s = 0.3;         ///< rule 2 compares with every response of the passes this recent
   double unique_speed_heights_s = 1.0;  ///< how far a person may have walked since, heights per second
@@ -85,9 +86,10 @@ struct RuleParams {
       1.0;  ///< rule 1: vertical gate growth per frame lost, x the target's vertical speed
   double gate_motion_floor = 0.05;  ///< ... above this (target heights per frame: the box's bob and jitter)
   double max_size_ratio = 1.6;      ///< a candidate's height within [1/r, r] of the memory's
-  double rescale_probe_ratio = 1.2;  ///< a detection beyond [1/r, r] of the memory's height: probed at its own too
-  std::int64_t confirm_passes = 2;  ///< consecutive passes that must agree before acceptance
-  double confirm_px = 0.5;          ///< agreement radius of two passes, in target heights
+  double rescale_probe_ratio =
+      1.2;  ///< a detection beyond [1/r, r] of the memory's height: probed at its own too
+  std::int64_t confirm_passes = 2;       ///< consecutive passes that must agree before acceptance
+  double confirm_px = 0.5;               ///< agreement radius of two passes, in target heights
   std::int64_t relocate_iterations = 2;  ///< eq. 26-27 probes of a candidate's centre, the first included
 };
 

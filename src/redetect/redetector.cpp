@@ -350,7 +350,8 @@ Redetector::Scored Redetector::relocate(const cv::Mat& frame, const Scored& firs
   // plus offset and its peak belong together; probing again there centres
   // the sample (the cosine window no longer damps it) and refines the offset.
   Scored s = first;
-  for (std::int64_t i = 1; i < params_.rules.relocate_iterations; ++i) s = probe_once(frame, s.center, s.h_px);
+  for (std::int64_t i = 1; i < params_.rules.relocate_iterations; ++i)
+    s = probe_once(frame, s.center, s.h_px);
   return s;
 }
 

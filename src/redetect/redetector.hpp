@@ -349,7 +349,7 @@ class Redetector {
     double seconds = 0.0;  ///< seconds_lost of the pass
   };
   std::vector<Seen> seen_;
-  double strip_width_px_ = 0.0;          ///< adapted to keep a pass within the budget
+  double strip_width_px_ = 0.0;    ///< adapted to keep a pass within the budget
   std::optional<Scored> pending_;  ///< accepted, awaiting confirmation (centre and height)
   int confirmations_ = 0;
   std::size_t row_probes_ = 0;           ///< probe-row probes since the start

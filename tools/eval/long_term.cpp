@@ -280,7 +280,8 @@ class FollowdEntry final : public Entry {
         at_truth += " | B " + show(redetector_.assess(frame, p.best_center, seconds, ego));
       const auto& m = redetector_.memory();
       at_truth += fmt::format(
-          " | L ref {:.3f} {:.1f} col {:.2f} h {:.0f} aged {:.3f} {:.1f} loss {:.3f} {:.1f} imp {:.3f} mimp {:.3f}",
+          " | L ref {:.3f} {:.1f} col {:.2f} h {:.0f} aged {:.3f} {:.1f} loss {:.3f} {:.1f} imp {:.3f} mimp "
+          "{:.3f}",
           m.reference_peak_level(), m.reference_psr_level(), m.colour_level(),
           m.frozen_box() ? m.frozen_box()->h_px : 0.0, m.aged_peak_level(), m.aged_psr_level(), p.threshold,
           p.psr_threshold, redetector_.impostor_level(), redetector_.memory_impostor_level());
@@ -418,7 +419,8 @@ Tally run_one(Entry& entry, const Sequence& seq, const CameraPlan& plan, const L
       if (box && core::iou(*box, in_crop(seq.truth[ui], plan.offset_px[ui])) >= 0.5) {
         ++t.recovered;
         t.recovery_frames.push_back(k);
-        if (tracing) fmt::print(stderr, "{} event back f{}: recovered +{}\n", seq.name, ev.back_in_view + 1, k);
+        if (tracing)
+          fmt::print(stderr, "{} event back f{}: recovered +{}\n", seq.name, ev.back_in_view + 1, k);
         break;
       }
       if (tracing && k + 1 == lt.recovery_window)

@@ -26,8 +26,8 @@ cv::Mat scene(const core::Box& person) {
   cv::GaussianBlur(frame, frame, cv::Size(0, 0), 3.0);
   cv::Mat figure(static_cast<int>(person.h_px) / 10, static_cast<int>(person.w_px) / 10, CV_8UC3);
   rng.fill(figure, cv::RNG::UNIFORM, 0, 256);
-  const cv::Rect at(static_cast<int>(person.x_px), static_cast<int>(person.y_px), static_cast<int>(person.w_px),
-                    static_cast<int>(person.h_px));
+  const cv::Rect at(static_cast<int>(person.x_px), static_cast<int>(person.y_px),
+                    static_cast<int>(person.w_px), static_cast<int>(person.h_px));
   cv::resize(figure, frame(at), at.size(), 0, 0, cv::INTER_NEAREST);
   return frame;
 }
