@@ -70,13 +70,12 @@ void PresenceCheck::follow_stillness(const core::Box& box, cv::Size frame, doubl
   if (!ego || params_.stall_s <= 0.0 || !box.valid()) {
     still_.reset();
   } else if (!still_ || !still_since_start(box, *ego)) {
-    still_ = StillSpan{box, *ego, now_s, false};  // moved: a new span starts here
+    still_ = StillSpan{box, *ego, now_s, now_s};  // moved: a new span starts here
   }
   // Only a box whole inside the image: the detector misses a person cut
   // off by the edge (the feet of a person close to the robot), so its
   // misses say little.
-  stalled_ =
-      still_ && !still_->hit && now_s - still_->t_s >= params_.stall_s && inside_fraction(box, frame) > 0.999;
+  stalled_ = still_ && now_s - still_->off_person_s >= params_.stall_s && inside_fraction(box, frame) > 0.999;
 }
 
 double PresenceCheck::hit_rate() const noexcept {
@@ -228,8 +227,8 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
   }
   armed_ = armed_ || v.person;
   misses_ = v.person ? 0 : misses_ + 1;
-  // A hit: the box is on a person, whether still or not; this span never stalls.
-  if (v.person && still_) still_->hit = true;
+  // A hit: the box is on a person now, still or not; the stall counts from here.
+  if (v.person && still_) still_->off_person_s = now_s;
   v.stalled = stalled_ = stalled_ && !v.person;
   // A box cut off by both the top and the bottom edge is a person too near
   // for the detector to see whole (HOG found the human figures 0 times in

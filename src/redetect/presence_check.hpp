@@ -31,14 +31,15 @@
 // floor, the person back in view and walking away meanwhile. With the
 // robot's odometry (EgoMotion) the check sees that: the box's scene position
 // (image x minus the heading's shift) and height, and the robot's travel,
-// unchanged for `stall_s`, and no hit since they stopped changing, i.e. the
-// box was last on the person while it moved and is now on something still
-// that the detector does not find a person on. Then the run needed is the
-// hit-rate run with the floor `stall_misses` instead of `presence_misses`.
-// A person who pauses in front of the stopped robot stalls the box too, but
-// the detector finds an upright person standing still (its best case) and
-// one hit ends the stall's effect until the box moves again. Without
-// odometry (a video) there is no stall.
+// unchanged for `stall_s` since they stopped changing or since the last
+// hit, whichever is later, i.e. the box was last on the person while it
+// moved (or just as it stopped: the corner scenario's last hit came as the
+// box slid onto the wall) and is now on something still that the detector
+// does not find a person on. Then the run needed is the hit-rate run with
+// the floor `stall_misses` instead of `presence_misses`. A person who
+// pauses in front of the stopped robot stalls the box too, but the detector
+// finds an upright person standing still (its best case), and every hit
+// restarts the stall's clock. Without odometry (a video) there is no stall.
 //
 //   PresenceCheck presence(loss_params, detector);
 //   presence.reset();                             // a new target
@@ -121,8 +122,8 @@ class PresenceCheck {
   [[nodiscard]] std::int64_t misses() const noexcept { return misses_; }
   /// The miss run that would declare the target absent now.
   [[nodiscard]] std::int64_t misses_needed() const noexcept;
-  /// The box and the robot have been still for `stall_s`, with no hit since
-  /// they stopped moving (see the top), as of the last update().
+  /// The box and the robot have been still for `stall_s`, with no hit in
+  /// that time (see the top), as of the last update().
   [[nodiscard]] bool stalled() const noexcept { return stalled_; }
   /// Hit rate observed on this target: hits / checks up to the last hit (0 before one).
   [[nodiscard]] double hit_rate() const noexcept;
@@ -188,8 +189,8 @@ class PresenceCheck {
   struct StillSpan {
     core::Box box{};
     EgoMotion ego{};
-    double t_s = 0.0;
-    bool hit = false;  ///< a presence hit came during the span
+    double t_s = 0.0;           ///< when the box and the robot stopped moving
+    double off_person_s = 0.0;  ///< and the later of that and the last hit in the span
   };
   std::optional<StillSpan> still_;
   bool stalled_ = false;

@@ -415,6 +415,11 @@ void Controller::shape(const Command& c, double dt, StepOutput& out) noexcept {
   out.emergency = c.emergency || c.emergency_linear;
 }
 
+bool Controller::fresh_tracking(core::Timestamp now) const noexcept {
+  return measurement_ && measurement_->state == core::TargetState::kTracking &&
+         core::to_seconds(now - measurement_->capture_stamp) <= p_.stale_timeout_s;
+}
+
 StepOutput Controller::step(const StepInput& in) noexcept {
   ++counters_.steps;
   StepOutput out;
@@ -434,6 +439,17 @@ StepOutput Controller::step(const StepInput& in) noexcept {
   if (in.intent == Intent::kEStop) {
     out.stop_reason = StopReason::kEStop;
     cmd.immediate = true;
+  } else if (protective_latched_ && in.intent == Intent::kFollow && fresh_tracking(in.now)) {
+    // The stop distance is about motion toward the obstacle (see the search
+    // below): v brakes at the emergency rate and stays at zero, the law's
+    // turn in place keeps the target in view. Fully stopped, the robot
+    // watched the target walk out of the image at a corner (the corner
+    // scenario, 17.3-18.8 s: a wall inside the stop distance, the person
+    // walking off to the right, the box left on the wall).
+    cmd = servo_law(in, dt, out);
+    cmd.v = 0.0;
+    cmd.emergency_linear = true;
+    out.stop_reason = StopReason::kProtectiveStop;
   } else if (protective_latched_ && in.intent != Intent::kSearch) {
     out.stop_reason = StopReason::kProtectiveStop;
     cmd.emergency = true;

@@ -150,6 +150,8 @@ class Controller {
   void accept_inputs(const StepInput& in) noexcept;
   [[nodiscard]] bool obstacle_inside_stop_distance(core::Timestamp now) const noexcept;
   [[nodiscard]] Command servo_law(const StepInput& in, double dt, StepOutput& out) noexcept;
+  /// A tracking measurement no older than stale_timeout_s at `now`.
+  [[nodiscard]] bool fresh_tracking(core::Timestamp now) const noexcept;
   [[nodiscard]] double estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
                                       DepthSource& source) noexcept;
   void reset_follow_state() noexcept;

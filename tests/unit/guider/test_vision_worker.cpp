@@ -343,24 +343,11 @@ TEST(VisionWorker, search_gets_the_rotation_since_the_loss_in_pixels) {
   EXPECT_NEAR(rig.reacquirer.last_ego_px, -27.7, 1e-9);
 }
 
-TEST(VisionWorker, loss_judge_gets_the_travel_of_each_tracked_frame) {
-  // The odometry the presence check's stall needs (a box still in the image
-  // while the robot drives is on a target walking with it).
-  Rig rig;
-  guider::testing::FakeLossJudge judge;
-  VisionWorker w(rig.params, rig.camera, VisionParts{rig.tracker, nullptr, &judge, nullptr});
-  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
-  ServoReport servo;
-  rig.next(w, servo);
-  servo.travel_m = 1.25;
-  rig.next(w, servo);
-  ASSERT_EQ(judge.judged, 1);
-  EXPECT_DOUBLE_EQ(judge.last_travel_m, 1.25);
-}
-
-TEST(VisionWorker, loss_judge_gets_the_heading_of_each_tracked_frame_in_pixels) {
+TEST(VisionWorker, loss_judge_gets_the_heading_in_pixels_and_the_travel_of_each_tracked_frame) {
   // The judge keeps the heading of the frame the person was last confirmed
-  // on (the gate after a no_person loss moves by the rotation since then).
+  // on (the gate after a no_person loss moves by the rotation since then);
+  // with the travel it tells a box stalled on something still (a box still
+  // in the image while the robot drives is on a target walking with it).
   Rig rig;
   guider::testing::FakeLossJudge judge;
   VisionWorker w(rig.params, rig.camera, VisionParts{rig.tracker, nullptr, &judge, nullptr});
@@ -368,9 +355,11 @@ TEST(VisionWorker, loss_judge_gets_the_heading_of_each_tracked_frame_in_pixels) 
   ServoReport servo;
   rig.next(w, servo);
   servo.heading_rad = 0.2;  // 0.2 rad left of the start: 554 * 0.2 = 110.8 px
+  servo.travel_m = 1.25;
   rig.next(w, servo);
   ASSERT_EQ(judge.judged, 1);
   EXPECT_NEAR(judge.last_heading_px, 110.8, 1e-9);
+  EXPECT_DOUBLE_EQ(judge.last_travel_m, 1.25);
   servo.heading_rad = -0.1;  // a 320 px wide frame: fx 277 px, 277 * -0.1 = -27.7 px
   rig.t += kDt;
   (void)w.process(frame_at(rig.t, ++rig.seq, 320, 240), servo, core::from_ns(0));

@@ -409,11 +409,16 @@ TEST(PresenceCheckStall, box_still_in_the_image_while_the_robot_drives_is_a_targ
   EXPECT_EQ(absent_after_stop(driving), 233);
 }
 
-TEST(PresenceCheckStall, a_person_found_on_the_still_box_ends_the_stall) {
-  // A person who pauses: check 5 after the stop (check 12, frame 90) finds
-  // them on the still box. The span never stalls; the misses restart
-  // there: 24 more, check 36 on frame 270.
-  EXPECT_EQ(absent_after_stop(robot_still, 0.0, 5), 270);
+TEST(PresenceCheckStall, a_hit_on_the_still_box_restarts_the_stall) {
+  // The last hit as the box stops (the corner scenario: the box slid onto
+  // the wall right after it): check 8, the first after the stop (frame 60,
+  // 2.0 s), finds the person. Stalled 1 s later (frame 90); misses from
+  // check 9: the 8th is check 16, frame 120. A person who pauses and is
+  // found on the still box by check 12 (frame 90, 3.0 s): stalled from
+  // 4.0 s, the 8th miss after the hit is check 20, frame 150. (With a hit
+  // ending a span's stall for good both needed 24 misses: frames 240, 270.)
+  EXPECT_EQ(absent_after_stop(robot_still, 0.0, 1), 120);
+  EXPECT_EQ(absent_after_stop(robot_still, 0.0, 5), 150);
 }
 
 /// A textured figure the tracker holds while the people detector is told

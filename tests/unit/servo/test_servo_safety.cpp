@@ -2,6 +2,7 @@
 // Safety in the loop and the controller's modes, stepping the Controller directly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -206,7 +207,7 @@ TEST(ServoSafety, protective_stop_lets_a_search_turn_in_place_but_not_drive) {
   // Driving at >= 0.5 m/s, a wall 0.4 m ahead (inside the 0.5 m margin at
   // any speed) and the target lost: v brakes at the emergency rate (3 m/s^2:
   // 0.03 m/s per 10 ms step), the search turns at its bounded rate; back to
-  // following, the stop holds everything.
+  // following, v stays at zero.
   Rig rig;
   const double v0 = rig.drive_up().twist.linear_m_s;
   ASSERT_GE(v0, 0.5);
@@ -228,6 +229,39 @@ TEST(ServoSafety, protective_stop_lets_a_search_turn_in_place_but_not_drive) {
     out = rig.step(seen(4.0, 1.0, rig.t, 100 + static_cast<std::uint64_t>(i)));
   }
   EXPECT_EQ(out.stop_reason, StopReason::kProtectiveStop);
+  EXPECT_EQ(out.twist.linear_m_s, 0.0);
+}
+
+TEST(ServoSafety, protective_stop_in_follow_turns_in_place_toward_the_target_but_does_not_drive) {
+  // Driving at >= 0.5 m/s toward a person 4 m ahead, a wall 0.4 m ahead
+  // latches the stop; the person walks to the left (y 1 m: bearing 14 deg).
+  // v brakes at the emergency rate to zero and stays there; the law turns
+  // the robot left, toward the person, instead of watching them walk out of
+  // the image (the corner scenario). A stale measurement stops the turn.
+  Rig rig;
+  const double v0 = rig.drive_up().twist.linear_m_s;
+  ASSERT_GE(v0, 0.5);
+  rig.ranges = {{0.4, true, at(rig.t), 0}};
+  StepOutput out = rig.step(seen(4.0, 1.0, rig.t, 50));
+  EXPECT_TRUE(out.protective_stop_latched);
+  EXPECT_EQ(out.stop_reason, StopReason::kProtectiveStop);
+  EXPECT_NEAR(out.twist.linear_m_s, v0 - rig.params.emergency_decel_m_s2 * kDt, 1e-9);
+  double w_max = 0.0;
+  for (int i = 0; i < 100; ++i) {
+    rig.ranges[0].stamp = at(rig.t);
+    out = rig.step(seen(4.0, 1.0, rig.t, 100 + static_cast<std::uint64_t>(i)));
+    w_max = std::max(w_max, out.twist.angular_rad_s);
+  }
+  EXPECT_EQ(out.stop_reason, StopReason::kProtectiveStop);
+  EXPECT_TRUE(out.protective_stop_latched);
+  EXPECT_EQ(out.twist.linear_m_s, 0.0);
+  EXPECT_GT(w_max, 0.1);  // left, toward the person
+  const core::Measurement last = seen(4.0, 1.0, rig.t, 999);
+  const double captured = rig.t;
+  while (rig.t - captured <= rig.params.stale_timeout_s + 0.5) {
+    rig.ranges[0].stamp = at(rig.t);
+    out = rig.step(last);
+  }
   EXPECT_EQ(out.twist, core::Twist{});
 }
 
