@@ -120,7 +120,10 @@ void ScaleFilter::spectra(cv::Size2d target_px) {
     }
   }
   // DFT along the scale axis: frequency k of every feature is a weighted sum
-  // of the S sample rows (contiguous, so the loops vectorise).
+  // of the S sample rows (contiguous, so the loops vectorise). It is the
+  // matrix product cos x samples (and -sin x samples), but cv::gemm of the
+  // K x S tables with the S x d samples measured 45 % slower (bench-track's
+  // estimate + learn 1.37-1.47 vs 0.93-0.98 ms CPU at load 5, 2026-12-13).
   const int k_count = frequencies();
   spec_re_.create(k_count, d, CV_32F);
   spec_im_.create(k_count, d, CV_32F);

@@ -8,6 +8,7 @@
 // robot drive into them.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
 
@@ -30,22 +31,32 @@ struct ScaleRun {
 };
 
 /// Tracks the scenario's target from its true box at frame 0 for `frames`
-/// frames at 30 Hz and compares the box height with the true one.
-ScaleRun track_scenario(const std::string& file, const TrackerParams& params, int frames) {
-  const sim::Scenario s = sim::load_scenario(kSource / "tools/sim-sequence/scenarios" / file);
+/// frames at 30 Hz and compares the box height with the true one. The
+/// camera stands at the scenario's robot pose, or with `follow_m` > 0 it
+/// moves with the target, `follow_m` behind it along its heading (a robot
+/// holding its distance perfectly: the person's size stays, the background
+/// grows as the camera passes it).
+ScaleRun track_scenario(const std::filesystem::path& file, const TrackerParams& params, int frames,
+                        double follow_m = 0.0) {
+  const sim::Scenario s = sim::load_scenario(file);
   const sim::World world(s);
   const core::CameraParams cam;  // the configuration's default camera
   sim::Renderer renderer(world, cam);
-  const sim::Pose2 robot{s.robot.x_m, s.robot.y_m, s.robot.yaw_deg * std::numbers::pi / 180.0};
-  const sim::CameraPose pose = sim::camera_pose(cam, robot);
   const std::size_t target = world.target_index();
   KcfTracker tracker(params);
   ScaleRun run;
   cv::Mat img;
   for (int k = 0; k < frames; ++k) {
     const double t = k / 30.0;
+    const sim::PersonState person = world.person(target, t);
+    sim::Pose2 robot{s.robot.x_m, s.robot.y_m, s.robot.yaw_deg * std::numbers::pi / 180.0};
+    if (follow_m > 0.0) {
+      robot = {person.position.x - follow_m * std::cos(person.heading_rad),
+               person.position.y - follow_m * std::sin(person.heading_rad), person.heading_rad};
+    }
+    const sim::CameraPose pose = sim::camera_pose(cam, robot);
     renderer.render(robot, t, img);
-    const auto truth = sim::person_box(cam, pose, s.people[target], world.person(target, t));
+    const auto truth = sim::person_box(cam, pose, s.people[target], person);
     if (!truth) {
       ADD_FAILURE() << "the target is out of view at frame " << k;
       return run;
@@ -62,6 +73,8 @@ ScaleRun track_scenario(const std::string& file, const TrackerParams& params, in
     }
     run.end_ratio = ratio;
   }
+  std::printf("box height / true: worst |ratio - 1| %.3f at frame %d, end ratio %.3f\n", run.worst,
+              run.worst_frame, run.end_ratio);
   return run;
 }
 
@@ -73,8 +86,36 @@ TEST(TrackerOnHumanFigures, box_height_follows_a_person_walking_nearer_and_away)
   // error 0.15 (frame 90) with the shipped scale_model_area 4096; with the former 256
   // 0.88: the box stayed at 0.73 of the person at 1.8 m and ended at 1.87x.
   // Bound: within 25 % at every frame.
-  const ScaleRun run = track_scenario("human_near_far.toml", TrackerParams{}, 270);
+  const ScaleRun run =
+      track_scenario(kSource / "tools/sim-sequence/scenarios/human_near_far.toml", TrackerParams{}, 270);
   EXPECT_LT(run.worst, 0.25) << "worst at frame " << run.worst_frame << ", end ratio " << run.end_ratio;
+}
+
+// DISABLED: fails on the shipped tracker (the box grows). The cheap
+// reproduction of the long walk's growth (box / true 1.05 -> 1.3 in 25 s at
+// 2.2 m, until the presence check's re-anchor at 20 %).
+TEST(TrackerOnHumanFigures, DISABLED_box_height_holds_while_the_camera_walks_behind_the_person) {
+  // straight.toml: the person walks 15.5 m down a street at 0.5 m/s; the
+  // camera follows 2.2 m behind (the servo's set point plus a lag), so the
+  // person's true height stays ~350 px while the paving, walls and trees
+  // expand around them in the image. 750 frames (25 s). Measured (2026-12-13):
+  // the box grows steadily, its bottom edge sinking into the flowing ground
+  // while the head edge holds: 1.121x at the end (1.167x at 31 s). The cause
+  // is the background: with plain asphalt instead of paving, or with the
+  // camera standing still, the ratio stays within 0.96-1.01; the translation
+  // filter alone (use_scale off) holds the box within 9 px. The scale filter
+  // sees background that expands around the target (the camera moves toward
+  // it) as target growth, the more the more recent its model's frames are:
+  // scale_learning_rate 0.015 gives 1.07x, 0.06 1.47x, 0.02 with the
+  // screening mask on the scale samples 1.086x (the mask alone 1.101x: the prior keeps the ground
+  // between the feet). Not shipped: every such change moved
+  // Tcb.triangle_target_is_followed_and_mask_weight_concentrates_inside past
+  // its 6 px bound (7.0-8.2 px; main 5.8) and quick lost the person at the
+  // end of the pause (README "Tracker and evaluation").
+  // Bound: within 10 %.
+  const ScaleRun run =
+      track_scenario(kSource / "tools/sim/scenarios/straight.toml", TrackerParams{}, 750, 2.2);
+  EXPECT_LT(run.worst, 0.1) << "worst at frame " << run.worst_frame << ", end ratio " << run.end_ratio;
 }
 
 }  // namespace
