@@ -121,8 +121,10 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
               "the start's snapshot), the colour similarity to the start for the colour level. Off: "
               "nothing is adopted then");
     s.boolean("check_reference", r.check_reference,
-              "rule 3 also under the reference snapshot (the first confident one after the start), "
-              "relative to its own level on the tracked target");
+              "rule 3 also under the reference snapshot (the first confident one after the start): "
+              "its peak relative to its own level on the tracked target, its PSR at the loss floor "
+              "min_psr (relative to the level the PSR favoured other people over returning targets: "
+              "followd-eval --long-term, recovery 0.615 -> 0.692 with false acquisitions unchanged)");
     s.real("colour_relative", r.colour_relative, {0.0, 1.0}, "1",
            "rule 3 also: the candidate's colour signature (RGB histogram of the middle of the box) "
            "must be this alike to the frozen snapshot's, as a fraction of how alike the tracked "

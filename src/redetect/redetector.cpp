@@ -451,13 +451,16 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // loss detector's weak-frame floor: the PSR of a target found again after
   // a while falls further below the tracked level than its peak (about 0.48
   // of it against 0.65 in followd-eval --long-term), a sharp peak is not what
-  // identifies it.
+  // identifies it. The reference's PSR is always held to the floor only:
+  // relative to its level it tells the target from others the wrong way
+  // round (followd-eval --long-term, in the gate: returning targets median
+  // 0.70 of the level, 28 % at 0.85; the best other candidates 0.94, 70 %),
+  // so at 0.85 x level it refused mainly returning targets (Basketball 504).
   const auto response_holds = [&](double rel, bool psr_floor) {
     const double min_psr = params_.loss.min_psr;
     return s.peak >= std::max(rules.accept_threshold, rel * peak_level()) &&
            s.psr >= (psr_floor ? min_psr : rel * psr_level()) &&
-           (!reference || (a.reference_peak >= rel * reference_peak_level() &&
-                           a.reference_psr >= (psr_floor ? min_psr : rel * reference_psr_level())));
+           (!reference || (a.reference_peak >= rel * reference_peak_level() && a.reference_psr >= min_psr));
   };
   // Rule 2 over what was in view while the target was tracked (the target
   // is unique): the memory must answer the candidate above anything else it

@@ -32,7 +32,7 @@
 // inside the gate, rule 3 wants it at `accept_threshold` and at
 // `accept_relative` x the loss detector's peak and PSR levels on this
 // target, and (check_reference) the same fraction of the reference
-// snapshot's own level under the reference. A target found again after a
+// snapshot's own peak level under the reference (its PSR at the loss floor). A target found again after a
 // while answers its old memory weakly (a new pose), so rule 3 has a colour
 // tier: `colour_tier_relative` x the levels (PSR at the loss floor) is
 // enough when the candidate's colours are the target's (frozen and as chosen

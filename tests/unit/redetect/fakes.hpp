@@ -219,6 +219,33 @@ class NccTracker final : public track::Tracker, public Appearance {
   double frozen_h_ = 1.0;
 };
 
+/// The NCC fake's memory, with the reference snapshot's PSR scaled by
+/// `reference_psr_scale` once set (from the loss on, say): a returning target
+/// the reference answers as high as while it was tracked, but less sharply.
+class DullReference final : public Appearance {
+ public:
+  explicit DullReference(NccTracker& memory) : memory_(memory) {}
+  void store(std::size_t slot, const cv::Mat& frame, const core::Box& box) override {
+    memory_.store(slot, frame, box);
+  }
+  void freeze(std::size_t slot) override { memory_.freeze(slot); }
+  [[nodiscard]] Probe probe(const cv::Mat& frame, core::Point2 center, double target_h_px) const override {
+    return memory_.probe(frame, center, target_h_px);
+  }
+  [[nodiscard]] Probe probe_snapshot(std::size_t slot, const cv::Mat& frame, core::Point2 center,
+                                     double target_h_px) const override {
+    Probe p = memory_.probe_snapshot(slot, frame, center, target_h_px);
+    if (slot == kReference) p.psr *= reference_psr_scale;
+    return p;
+  }
+  bool resume(const cv::Mat& frame, const core::Box& box) override { return memory_.resume(frame, box); }
+
+  double reference_psr_scale = 1.0;
+
+ private:
+  NccTracker& memory_;
+};
+
 /// Charges nothing: every pass covers the whole gate whatever the machine's
 /// load (a sanitizer build runs the NCC fake many times slower, and a pass
 /// planned on the clock would then probe less).

@@ -406,6 +406,45 @@ TEST(RedetectorScale, target_back_smaller_is_verified_at_its_own_height) {
   EXPECT_FALSE(reacquired_back_smaller(10.0).has_value());  // the memory's height only
 }
 
+/// The target walks out on the left and comes back where it left (x 40),
+/// alone, found by the detector; from the loss on the reference answers it
+/// with `reference_psr_scale` x the PSR it would have. Returns whether 30
+/// passes re-acquire it.
+bool reacquired_with_a_dull_reference(double reference_psr_scale) {
+  Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  NccTracker tracker;
+  testing::DullReference memory{tracker};
+  OracleDetector detector;
+  testing::NoCost no_cost;
+  // The strict rule 3 alone (the only one after a no_person loss): no colour
+  // or impostor tier, which would vouch for the target on its clothes here.
+  RedetectParams params = ncc_params();
+  params.rules.colour_tier_relative = 0.0;
+  params.rules.impostor_probes = 0;
+  Redetector rd{params, detector, memory};
+  rd.set_cost_model(&no_cost);
+  EXPECT_GT(walk_until_lost(scene, target, tracker, rd), 0);
+  memory.reference_psr_scale = reference_psr_scale;
+  target.center = {40.0, 120.0};
+  detector.visible = {target};
+  const cv::Mat frame = scene.render({target});
+  for (int i = 0; i < 30; ++i) {
+    if (rd.search(frame, 0.2 + i / kFps)) return true;
+  }
+  return false;
+}
+
+TEST(RedetectorReference, target_the_reference_answers_less_sharply_is_reacquired) {
+  // Returning targets answer the reference with a PSR about 0.70 of its
+  // level (median in followd-eval --long-term; other people 0.94): at 0.75
+  // (under rule 3's 0.85 x level, above the loss floor min_psr) the target,
+  // otherwise its own image, is re-acquired. Only a PSR under the floor
+  // (0.05 x: under 3 for the NCC fake's levels of about 10-20) refuses it.
+  EXPECT_TRUE(reacquired_with_a_dull_reference(0.75));
+  EXPECT_FALSE(reacquired_with_a_dull_reference(0.05));
+}
+
 /// The target (textured, standing at x 160) is tracked for `tracked_s` on
 /// the frames' clock, with a look-alike (its own texture and clothes) in view
 /// at x 280 until `look_alike_gone_s`; in the last second the target walks
