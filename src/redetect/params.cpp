@@ -52,6 +52,20 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "longest one presence check's detector call may take: the region's margin shrinks (to 0.2 box "
            "heights) to fit the expected time, and a check that does not fit even then is skipped "
            "(neither hit nor miss)");
+    s.real("stall_s", l.stall_s, {0.0, 60.0}, "s",
+           "with the robot's odometry: the tracked box still in the scene (centre less the heading's "
+           "shift, height) and the robot not driving for this long, with no presence hit since, is a "
+           "stall: the box is on something still (an occluder the person walked behind) and the loss "
+           "needs only stall_misses misses (0: off)");
+    s.integer("stall_misses", l.stall_misses, {1, 1000}, "checks",
+              "fewest presence misses in a row that declare a stalled box's target lost (with the hit-rate "
+              "run of presence_false_loss, if longer)");
+    s.real("stall_shift_heights", l.stall_shift_heights, {0.0, 1.0}, "heights",
+           "still: the box's scene centre moved less than this many box heights and its height changed "
+           "less than this fraction since the still span began");
+    s.real("stall_travel_m", l.stall_travel_m, {0.0, 10.0}, "m",
+           "still: the robot drove less than this since the still span began");
+    s.check(l.stall_misses <= l.presence_misses, "stall_misses", "must not be above presence_misses");
     s.integer("anchor_hits", l.anchor_hits, {0, 100}, "checks",
               "scale re-anchor: this many presence hits in a row that give the person another height than "
               "the box's (anchor_margin), agreeing with each other (anchor_agree), resize the tracked box "
@@ -121,8 +135,10 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
               "the start's snapshot), the colour similarity to the start for the colour level. Off: "
               "nothing is adopted then");
     s.boolean("check_reference", r.check_reference,
-              "rule 3 also under the reference snapshot (the first confident one after the start), "
-              "relative to its own level on the tracked target");
+              "rule 3 also under the reference snapshot (the first confident one after the start): "
+              "its peak relative to its own level on the tracked target, its PSR at the loss floor "
+              "min_psr (relative to the level the PSR favoured other people over returning targets: "
+              "followd-eval --long-term, recovery 0.615 -> 0.692 with false acquisitions unchanged)");
     s.real("colour_relative", r.colour_relative, {0.0, 1.0}, "1",
            "rule 3 also: the candidate's colour signature (RGB histogram of the middle of the box) "
            "must be this alike to the frozen snapshot's, as a fraction of how alike the tracked "
@@ -151,6 +167,13 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
               "acquisitions 0.0587 -> 0.0023 (2 places: the same but prec20 0.710 vs 0.733; the tier "
               "without rule 2 in view: 0.931 / 0.615 / 0.0583). Cost: 2 probes per place, about 0.6 ms "
               "each at OTB sizes. 0: off");
+    s.real("impostor_window_s", r.impostor_window_s, {0.0, 600.0}, "s",
+           "rule 2 in view holds against the memory's highest answer away from the target over this "
+           "many seconds of tracking before the loss (a windowed maximum, on the frames' clock; "
+           "0: over the whole track). A look-alike that left the view long ago is no longer in the "
+           "scene the robot searches, and the snapshot that answered it is long out of the memory's "
+           "ring; one seen in the window still blocks every candidate it could be. Without a clock "
+           "(on_tracking without now_s) nothing is forgotten");
     s.real("unique_ratio", r.unique_ratio, {1.0, 5.0}, "1",
            "rule 2 margin: the best response must reach this multiple of the best response found "
            "more than a target width away in the recent passes (two look-alikes: adopt neither)");
@@ -181,6 +204,12 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "target heights per frame, the surfer riding a wave 0.13-0.28)");
     s.real("max_size_ratio", r.max_size_ratio, {1.0, 10.0}, "1",
            "candidate height within [1/r, r] of the memorised height");
+    s.real("rescale_probe_ratio", r.rescale_probe_ratio, {1.0, 10.0}, "1",
+           "a detected person taller or shorter than the memory's height by more than this factor "
+           "is probed twice: on the sample scaled for the memory's height and on the one scaled for "
+           "the detection's, so that the person fills the memory's template (a person who walked "
+           "nearer or away while out of view; the sim's long walk: back 1.6x smaller); the higher "
+           "answer is the candidate, re-located, verified and handed back at that height");
     s.integer("confirm_passes", r.confirm_passes, {1, 10}, "passes",
               "consecutive agreeing passes before a candidate is accepted");
     s.real("confirm_px", r.confirm_px, {0.0, 5.0}, "heights",

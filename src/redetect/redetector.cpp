@@ -38,6 +38,8 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   side_ = core::Side::kUnknown;
   last_box_ = memory_box_ = box;
   velocity_x_px_ = velocity_y_px_ = 0.0;
+  scene_velocity_x_px_ = hit_scene_velocity_x_px_ = 0.0;
+  motion_heading_px_.reset();
   strips_.clear();
   probes_.clear();
   pending_.reset();
@@ -46,6 +48,7 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   early_frames_ = 0;
   impostor_level_ = 0.0;
   memory_impostor_level_ = 0.0;
+  memory_impostors_.reset(params_.rules.impostor_window_s);
   impostor_next_ = 0;
   person_peak_level_ = person_psr_level_ = 0.0;
   person_impostor_levels_ = {};
@@ -57,20 +60,23 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
 }
 
 LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResult& result,
-                                    std::optional<double> now_s, double heading_px) {
+                                    std::optional<double> now_s, double heading_px,
+                                    std::optional<double> travel_m) {
   if (lost_) return {true, false, LossCause::kNone};
   tracked_ = {result.box, now_s.value_or(0.0), heading_px};
   LossVerdict v = loss_.update(result, frame.size());
   // A lock on background answers as strongly as the target: the people
   // detector decides (presence_check.hpp).
-  if (!v.lost && now_s && presence_changes_verdict(frame, result.box, *now_s))
+  if (!v.lost && now_s &&
+      presence_changes_verdict(frame, result.box, *now_s,
+                               travel_m ? std::optional<EgoMotion>({heading_px, *travel_m}) : std::nullopt))
     v = {true, false, LossCause::kNoPerson};
   if (v.lost) {
     // The side is judged on where the target was heading and where it was
     // last seen, so a box that left the image counts too.
     if (v.cause == LossCause::kLeftImage && result.box.valid()) follow_motion(result.box);
     on_loss(frame.size());
-    after_loss(v.cause);
+    after_loss(v.cause, frame.size());
     return v;
   }
   follow_motion(result.box);
@@ -78,6 +84,7 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
   last_box_ = result.box;
   memory_.observe(frame, result.box, v.confident);
   if (v.confident) observe_impostors(frame, result.box);
+  memory_impostor_level_ = memory_impostors_.max(tracked_.t_s);
   if (v.confident && confident_frames_++ % std::max<std::int64_t>(1, params_.memory.snapshot_every) == 0) {
     const ColourSignature colour = ColourSignature::of(frame, result.box);
     context_.observe(frame, result.box, colour);
@@ -101,37 +108,53 @@ void Redetector::observe_impostors(const cv::Mat& frame, const core::Box& box) {
   const double w = box.w_px;
   const double step = 1.25 * w;
   const double keep_off = 2.0 * w;  // window half (1.25) + target half (0.5) + margin
-  const double cx = box.center().x_px;
+  const core::Point2 target = box.center();
   const auto count = static_cast<std::int64_t>(std::floor(static_cast<double>(frame.cols) / step)) + 1;
   for (std::int64_t probed = 0, tried = 0; probed < n && tried < count; ++tried) {
-    const double x = 0.5 * step + static_cast<double>(impostor_next_++ % count) * step;
-    if (std::abs(x - cx) < keep_off) continue;
-    const core::Point2 at{x, box.center().y_px};
+    const core::Point2 at{0.5 * step + static_cast<double>(impostor_next_++ % count) * step, target.y_px};
+    if (std::abs(at.x_px - target.x_px) < keep_off) continue;
     impostor_level_ = std::max(impostor_level_,
                                appearance_.probe_snapshot(Appearance::kReference, frame, at, box.h_px).peak);
     // The newest snapshot stands in for the memory frozen at a loss (a
     // freeze_lag or a presence hit older).
     if (memory_.snapshots() > 0) {
-      memory_impostor_level_ =
-          std::max(memory_impostor_level_,
-                   appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px).peak);
+      memory_impostors_.add(tracked_.t_s,
+                            appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px).peak);
     }
     ++probed;
   }
 }
 
 void Redetector::follow_motion(const core::Box& box) noexcept {
-  velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * (box.center().x_px - last_box_.center().x_px);
+  const double dx = box.center().x_px - last_box_.center().x_px;
+  velocity_x_px_ = 0.7 * velocity_x_px_ + 0.3 * dx;
   velocity_y_px_ = 0.7 * velocity_y_px_ + 0.3 * (box.center().y_px - last_box_.center().y_px);
+  // Turning left (CCW) moves the scene right by the heading's shift.
+  const double turn_px = motion_heading_px_ ? tracked_.heading_px - *motion_heading_px_ : 0.0;
+  scene_velocity_x_px_ = 0.7 * scene_velocity_x_px_ + 0.3 * (dx - turn_px);
+  motion_heading_px_ = tracked_.heading_px;
 }
 
-bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s) {
-  const PresenceVerdict p = presence_.update(frame, box, now_s);
+core::Side Redetector::side_at_last_hit(cv::Size frame_size) const noexcept {
+  const double w = static_cast<double>(frame_size.width);
+  // Where the person was at the hit, moved by the robot's rotation since.
+  const double x = last_hit_->box.center().x_px + (at_loss_.heading_px - last_hit_->heading_px);
+  if (x < 0.25 * w) return core::Side::kLeft;
+  if (x > 0.75 * w) return core::Side::kRight;
+  if (std::abs(hit_scene_velocity_x_px_) > 0.5)
+    return hit_scene_velocity_x_px_ < 0.0 ? core::Side::kLeft : core::Side::kRight;
+  return x < 0.5 * w ? core::Side::kLeft : core::Side::kRight;
+}
+
+bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s,
+                                          std::optional<EgoMotion> ego) {
+  const PresenceVerdict p = presence_.update(frame, box, now_s, ego);
   if (p.person) {
     // The box is on the person now: what the memory holds so far, and the
     // loss detector's levels, are of the person.
     memory_.confirm();
     last_hit_ = tracked_;
+    hit_scene_velocity_x_px_ = scene_velocity_x_px_;
     person_peak_level_ = loss_.peak_level();
     person_psr_level_ = loss_.psr_level();
     person_impostor_levels_ = {impostor_level_, memory_impostor_level_};
@@ -139,7 +162,7 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
   // The detector has seen the person at another height for several checks:
   // the box's size, not the person, is wrong (scale re-anchor), and the
   // box is put where the detector found the person.
-  if (p.anchor_h_px > 0.0) rescale_ = p.anchor_box;
+  if (p.anchor) rescale_ = p.anchor;
   return p.absent;
 }
 
@@ -156,7 +179,7 @@ void Redetector::rescaled(const core::Box& box) noexcept {
   last_box_ = box;
 }
 
-void Redetector::after_loss(LossCause cause) {
+void Redetector::after_loss(LossCause cause, cv::Size frame_size) {
   at_loss_ = tracked_;
   require_person_ = cause == LossCause::kNoPerson;
   if (!require_person_) return;
@@ -172,6 +195,7 @@ void Redetector::after_loss(LossCause cause) {
   // person, who was not on the box.
   impostor_level_ = person_impostor_levels_.reference;
   memory_impostor_level_ = person_impostor_levels_.memory;
+  if (last_hit_) side_ = side_at_last_hit(frame_size);
 }
 
 bool Redetector::person_confirms(const cv::Mat& frame, const core::Box& box) {
@@ -336,16 +360,22 @@ Redetector::GateHeight Redetector::gate_height_px(double radius) const noexcept 
 
 Redetector::Scored Redetector::probe_once(const cv::Mat& frame, core::Point2 c, double h_px) const {
   const Probe p = appearance_.probe(frame, c, h_px);
-  return {{c.x_px + p.offset_px.x_px, c.y_px + p.offset_px.y_px}, p.peak, p.psr};
+  return {{c.x_px + p.offset_px.x_px, c.y_px + p.offset_px.y_px}, p.peak, p.psr, h_px};
 }
 
-Redetector::Scored Redetector::relocate(const cv::Mat& frame, const Scored& first, double h_px) const {
+core::Box Redetector::candidate_box(const Scored& s) const noexcept {
+  const double h = s.h_px > 0.0 ? s.h_px : memory_box_.h_px;
+  return core::Box::from_center(s.center, memory_box_.w_px * h / memory_box_.h_px, h);
+}
+
+Redetector::Scored Redetector::relocate(const cv::Mat& frame, const Scored& first) const {
   // Eq. 26-27: the peak of the dense response over the (larger than the box)
   // sampling window is the value at the peak's offset, so a probe's centre
   // plus offset and its peak belong together; probing again there centres
   // the sample (the cosine window no longer damps it) and refines the offset.
   Scored s = first;
-  for (std::int64_t i = 1; i < params_.rules.relocate_iterations; ++i) s = probe_once(frame, s.center, h_px);
+  for (std::int64_t i = 1; i < params_.rules.relocate_iterations; ++i)
+    s = probe_once(frame, s.center, s.h_px);
   return s;
 }
 
@@ -422,7 +452,7 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // Without learnt levels (lost right after the start) nothing can be
   // verified as the target, and the target is unique: keep searching.
   if (!levels_learnt()) return false;
-  const double h = memory_box_.h_px;
+  const double h = s.h_px > 0.0 ? s.h_px : memory_box_.h_px;
   // Rule 3 again under the reference (the target as it was chosen): a
   // look-alike of the recent appearance that is not the person chosen fails.
   const bool reference = rules.check_reference && reference_peak_level() > 0.0;
@@ -436,7 +466,7 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   const double level = colour_level();
   const bool tier = rules.colour_tier_relative > 0.0 && level > 0.0;
   if ((rules.colour_relative > 0.0 || tier) && level > 0.0) {
-    const auto colour = ColourSignature::of(frame, core::Box::from_center(s.center, memory_box_.w_px, h));
+    const auto colour = ColourSignature::of(frame, candidate_box(s));
     a.colour = colour.similarity(memory_.frozen_colour());
     a.start_colour = colour.similarity(start_colour_);
     a.context = context_.closest(colour);
@@ -445,13 +475,16 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // loss detector's weak-frame floor: the PSR of a target found again after
   // a while falls further below the tracked level than its peak (about 0.48
   // of it against 0.65 in followd-eval --long-term), a sharp peak is not what
-  // identifies it.
+  // identifies it. The reference's PSR is always held to the floor only:
+  // relative to its level it tells the target from others the wrong way
+  // round (followd-eval --long-term, in the gate: returning targets median
+  // 0.70 of the level, 28 % at 0.85; the best other candidates 0.94, 70 %),
+  // so at 0.85 x level it refused mainly returning targets (Basketball 504).
   const auto response_holds = [&](double rel, bool psr_floor) {
     const double min_psr = params_.loss.min_psr;
     return s.peak >= std::max(rules.accept_threshold, rel * peak_level()) &&
            s.psr >= (psr_floor ? min_psr : rel * psr_level()) &&
-           (!reference || (a.reference_peak >= rel * reference_peak_level() &&
-                           a.reference_psr >= (psr_floor ? min_psr : rel * reference_psr_level())));
+           (!reference || (a.reference_peak >= rel * reference_peak_level() && a.reference_psr >= min_psr));
   };
   // Rule 2 over what was in view while the target was tracked (the target
   // is unique): the memory must answer the candidate above anything else it
@@ -498,7 +531,7 @@ Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double secon
   if (!lost_ || frame.empty()) return a;
   const double h = memory_box_.h_px;
   const Gate gate = search_gate(seconds_lost, ego_px);
-  const Scored s = relocate(frame, probe_once(frame, c, h), h);
+  const Scored s = relocate(frame, probe_once(frame, c, h));
   a.peak = s.peak;
   a.psr = s.psr;
   a.center = s.center;
@@ -537,9 +570,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   const auto fits = [&](double ms) {
     return elapsed_ms() + ms + finishing_probes * probe_ms_.bound() <= budget;
   };
-  const auto timed_probe = [&](core::Point2 c) {
+  const auto timed_probe = [&](core::Point2 c, double h_px) {
     const double before = elapsed_ms();
-    scored_.push_back(probe_once(frame, c, h));
+    scored_.push_back(probe_once(frame, c, h_px));
     charge_probes(1.0);
     const double ms = elapsed_ms() - before;
     probe_ms_.add(ms);
@@ -549,7 +582,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   // detector's boxes of a plausible size (on its passes), then the probe row
   // (at the last height: the robot turns, the scene moves sideways).
   scored_.clear();
-  if (pending_) timed_probe(*pending_);
+  if (pending_) timed_probe(pending_->center, pending_->h_px);
   const bool detector_pass = passes_++ % std::max<std::int64_t>(1, params_.detector.every_passes) == 0;
   if (detector_pass) {
     if (next_strip_ >= strips_.size()) plan_strips(frame.size(), predicted, radius, h);
@@ -585,7 +618,14 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       const double r = d.box.h_px / h;
       if (r > ratio || r < 1.0 / ratio) continue;
       if (!fits(probe_ms_.bound())) break;
-      timed_probe(d.box.center());
+      timed_probe(d.box.center(), h);
+      // A person of another size than the memory's (walked nearer or away
+      // while out of view) answers the memory weakly on a sample scaled for
+      // the memory's height: the sample scaled for the detection's height
+      // makes the person fill the memory's template again (the window is
+      // the memorised one, resized). The higher answer is the candidate.
+      if ((r > rules.rescale_probe_ratio || r < 1.0 / rules.rescale_probe_ratio) && fits(probe_ms_.bound()))
+        timed_probe(d.box.center(), d.box.h_px);
     }
   }
   // The probe row: as many probes as the rest of the budget holds (one at
@@ -594,7 +634,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   // elsewhere); the next pass continues the row.
   if (next_probe_ >= probes_.size()) plan_probes(frame.size(), predicted, radius);
   for (bool first = true; next_probe_ < probes_.size() && (first || fits(probe_ms_.bound())); first = false) {
-    timed_probe(probes_[next_probe_++]);
+    timed_probe(probes_[next_probe_++], h);
     ++row_probes_;
   }
   pass_.candidates = static_cast<int>(scored_.size());
@@ -609,7 +649,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   Scored best{};
   for (std::size_t i = 0; i < refine; ++i) {
     if (i > 0 && !fits(0.0)) break;  // the reserve covers exactly this one and the reference check
-    const Scored s = relocate(frame, scored_[i], h);
+    const Scored s = relocate(frame, scored_[i]);
     charge_probes(relocation_probes);
     if (i == 0 || s.peak > best.peak) best = s;
   }
@@ -663,7 +703,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   }
   std::optional<core::Box> found;
   if (pass_.accepted) {
-    if (pending_ && distance_px(*pending_, best.center) <= params_.rules.confirm_px * h) {
+    if (pending_ && distance_px(pending_->center, best.center) <= params_.rules.confirm_px * h) {
       ++confirmations_;
     } else {
       confirmations_ = 1;
@@ -672,7 +712,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       pending_since_probe_ = row_probes_;
       pending_row_ = probes_.size();
     }
-    pending_ = best.center;
+    pending_ = best;
     const bool gate_swept = row_probes_ - pending_since_probe_ >= pending_row_;
     // Weaker evidence under the memory (the colour tier) must hold for
     // twice as many passes: the target walking fully back into view, not a
@@ -681,7 +721,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     const bool weak = pass_.colour_tier;
     const std::int64_t needed = params_.rules.confirm_passes * (weak ? 2 : 1);
     if (confirmations_ >= needed && gate_swept) {
-      const core::Box box = core::Box::from_center(best.center, memory_box_.w_px, h);
+      const core::Box box = candidate_box(best);
       if (!person_confirms(frame, box)) {
         pending_.reset();
         confirmations_ = 0;
@@ -692,6 +732,8 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         presence_.restart();
         last_box_ = box;
         velocity_x_px_ = velocity_y_px_ = 0.0;
+        scene_velocity_x_px_ = 0.0;
+        motion_heading_px_.reset();
         pending_.reset();
         found = box;
       }

@@ -32,7 +32,7 @@
 // inside the gate, rule 3 wants it at `accept_threshold` and at
 // `accept_relative` x the loss detector's peak and PSR levels on this
 // target, and (check_reference) the same fraction of the reference
-// snapshot's own level under the reference. A target found again after a
+// snapshot's own peak level under the reference (its PSR at the loss floor). A target found again after a
 // while answers its old memory weakly (a new pose), so rule 3 has a colour
 // tier: `colour_tier_relative` x the levels (PSR at the loss floor) is
 // enough when the candidate's colours are the target's (frozen and as chosen
@@ -65,6 +65,7 @@
 #include "redetect/params.hpp"
 #include "redetect/presence_check.hpp"
 #include "redetect/target_memory.hpp"
+#include "redetect/windowed_max.hpp"
 #include "track/tracker.hpp"
 
 namespace followd::redetect {
@@ -136,8 +137,12 @@ class Redetector {
   /// causes in the image (fx x heading in rad, CCW positive, any fixed
   /// origin; 0 when unknown): its change from the last presence hit to the
   /// loss moves the gate after a no_person loss (search_gate()).
+  /// `travel_m`: the distance the robot has driven (odometry, any origin;
+  /// nullopt: unknown): with the heading it lets the presence check see a
+  /// box stalled on something still (PresenceCheck's stall).
   LossVerdict on_tracking(const cv::Mat& frame, const track::TrackResult& result,
-                          std::optional<double> now_s = std::nullopt, double heading_px = 0.0);
+                          std::optional<double> now_s = std::nullopt, double heading_px = 0.0,
+                          std::optional<double> travel_m = std::nullopt);
   /// Scale re-anchor (presence_check.hpp): after on_tracking, the box the
   /// tracker should continue from when the people detector has consistently
   /// found the person at another height than the box's (the box's centre,
@@ -166,7 +171,8 @@ class Redetector {
   /// target so far (the impostor tier's bar; 0: none yet).
   [[nodiscard]] double impostor_level() const noexcept { return impostor_level_; }
   /// The highest answer of the memory (the newest snapshot) away from the
-  /// tracked target so far: a candidate must beat it by rule 2's margin.
+  /// tracked target in the last rules.impostor_window_s of tracking (frozen
+  /// at the loss): a candidate must beat it by rule 2's margin.
   [[nodiscard]] double memory_impostor_level() const noexcept { return memory_impostor_level_; }
 
   /// Plans passes with `model`'s costs instead of the wall clock (nullptr:
@@ -199,14 +205,17 @@ class Redetector {
     core::Point2 center;
     double peak = 0.0;
     double psr = 0.0;
+    double h_px = 0.0;  ///< the target height the sample was scaled for (the memory's or a detection's)
   };
   void on_loss(cv::Size frame_size);
   /// The presence check on a tracked frame; true when it declares the
   /// target absent. A hit marks the memory and levels as the person's.
-  bool presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s);
+  bool presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s,
+                                std::optional<EgoMotion> ego);
   /// After a no_person loss: the memory and levels from the last presence
-  /// hit, and adoption only of a box the people detector confirms.
-  void after_loss(LossCause cause);
+  /// hit, the search side from it (side_at_last_hit()), and adoption only
+  /// of a box the people detector confirms.
+  void after_loss(LossCause cause, cv::Size frame_size);
   /// Whether a box about to be adopted may be: after a no_person loss only
   /// when the people detector finds the person on it (one detector call).
   bool person_confirms(const cv::Mat& frame, const core::Box& box);
@@ -214,8 +223,14 @@ class Redetector {
   void plan_probes(cv::Size frame, core::Point2 gate_center, double radius);
   /// The heights of the probe grid's rows (probe_rows_).
   void plan_probe_rows(cv::Size frame, double center_y);
-  /// The smoothed image velocity of the tracked box (side of the loss, gate).
+  /// The smoothed image velocity of the tracked box (side of the loss, gate),
+  /// and its scene velocity (less the robot's rotation).
   void follow_motion(const core::Box& box) noexcept;
+  /// The side to search after a no_person loss: by the target's scene motion
+  /// and place at the last presence hit (the box slid on background after
+  /// it: the pillar scenario turned right, toward the box's drift on the
+  /// pillar, while the person walked on to the left).
+  [[nodiscard]] core::Side side_at_last_hit(cv::Size frame_size) const noexcept;
   /// How far the target may have moved vertically since the loss at the
   /// vertical speed it had before it (gate_motion_gain), px.
   [[nodiscard]] double vertical_motion_px() const noexcept;
@@ -227,9 +242,12 @@ class Redetector {
     double below = 0.0;
   };
   [[nodiscard]] GateHeight gate_height_px(double radius) const noexcept;
-  /// One probe at `c`; the centre moved onto the response peak.
+  /// One probe at `c` for a target `h_px` tall; the centre moved onto the response peak.
   [[nodiscard]] Scored probe_once(const cv::Mat& frame, core::Point2 c, double h_px) const;
-  [[nodiscard]] Scored relocate(const cv::Mat& frame, const Scored& first, double h_px) const;
+  /// Eq. 26-27 at the height `first` was probed for.
+  [[nodiscard]] Scored relocate(const cv::Mat& frame, const Scored& first) const;
+  /// The box of a candidate: its centre and height, the memory's aspect.
+  [[nodiscard]] core::Box candidate_box(const Scored& s) const noexcept;
   /// Rule 1 (eq. 23) for a centre, with the gate of this pass.
   [[nodiscard]] bool in_gate(core::Point2 c, core::Point2 predicted, double radius) const noexcept;
   /// Rule 3 is relative to how this target answers its memory: false while
@@ -282,14 +300,18 @@ class Redetector {
 
   bool lost_ = false;
   core::Side side_ = core::Side::kUnknown;
-  core::Box last_box_{};                ///< last box of a non-lost frame
-  core::Box memory_box_{};              ///< target size at the frozen snapshot
-  double velocity_x_px_ = 0.0;          ///< smoothed horizontal image velocity, px/frame
-  double velocity_y_px_ = 0.0;          ///< and vertical (the gate's vertical growth)
+  core::Box last_box_{};              ///< last box of a non-lost frame
+  core::Box memory_box_{};            ///< target size at the frozen snapshot
+  double velocity_x_px_ = 0.0;        ///< smoothed horizontal image velocity, px/frame
+  double velocity_y_px_ = 0.0;        ///< and vertical (the gate's vertical growth)
+  double scene_velocity_x_px_ = 0.0;  ///< velocity_x_px_ less the heading's shift: the target's own motion
+  std::optional<double> motion_heading_px_;  ///< the heading at follow_motion()'s last box
+  double hit_scene_velocity_x_px_ = 0.0;     ///< scene_velocity_x_px_ at the last presence hit
   double memory_peak_ = 0.0;            ///< the loss detector's peak level at the loss (rule 3 reference)
   double memory_psr_ = 0.0;             ///< and its PSR level
   double impostor_level_ = 0.0;         ///< observe_impostors()
-  double memory_impostor_level_ = 0.0;  ///< the same for the newest snapshot: every candidate's bar
+  double memory_impostor_level_ = 0.0;  ///< the same for the newest snapshot, windowed: every candidate's bar
+  WindowedMax memory_impostors_;        ///< the newest snapshot's answers by the frames' time
   std::int64_t impostor_next_ = 0;
   double early_peak_ = 0.0;  ///< learn_early_levels()
   double early_psr_ = 0.0;
@@ -342,8 +364,8 @@ class Redetector {
     double seconds = 0.0;  ///< seconds_lost of the pass
   };
   std::vector<Seen> seen_;
-  double strip_width_px_ = 0.0;          ///< adapted to keep a pass within the budget
-  std::optional<core::Point2> pending_;  ///< accepted, awaiting confirmation
+  double strip_width_px_ = 0.0;    ///< adapted to keep a pass within the budget
+  std::optional<Scored> pending_;  ///< accepted, awaiting confirmation (centre and height)
   int confirmations_ = 0;
   std::size_t row_probes_ = 0;           ///< probe-row probes since the start
   std::size_t pending_since_probe_ = 0;  ///< row_probes_ when the pending candidate appeared
