@@ -10,6 +10,17 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr std::size_t kSeenCapacity = 512;  ///< rule 2 history bound (no allocation while searching)
 
+/// The search side for a target last at image x moving at `velocity_x_px`
+/// per frame: near an edge the position decides; in the middle, the motion;
+/// standing still, the half it was in.
+core::Side side_of_motion(double x, double velocity_x_px, cv::Size frame_size) noexcept {
+  const double w = static_cast<double>(frame_size.width);
+  if (x < 0.25 * w) return core::Side::kLeft;
+  if (x > 0.75 * w) return core::Side::kRight;
+  if (std::abs(velocity_x_px) > 0.5) return velocity_x_px < 0.0 ? core::Side::kLeft : core::Side::kRight;
+  return x < 0.5 * w ? core::Side::kLeft : core::Side::kRight;
+}
+
 double distance_px(core::Point2 a, core::Point2 b) noexcept {
   return std::hypot(a.x_px - b.x_px, a.y_px - b.y_px);
 }
@@ -136,14 +147,9 @@ void Redetector::follow_motion(const core::Box& box) noexcept {
 }
 
 core::Side Redetector::side_at_last_hit(cv::Size frame_size) const noexcept {
-  const double w = static_cast<double>(frame_size.width);
   // Where the person was at the hit, moved by the robot's rotation since.
   const double x = last_hit_->box.center().x_px + (at_loss_.heading_px - last_hit_->heading_px);
-  if (x < 0.25 * w) return core::Side::kLeft;
-  if (x > 0.75 * w) return core::Side::kRight;
-  if (std::abs(hit_scene_velocity_x_px_) > 0.5)
-    return hit_scene_velocity_x_px_ < 0.0 ? core::Side::kLeft : core::Side::kRight;
-  return x < 0.5 * w ? core::Side::kLeft : core::Side::kRight;
+  return side_of_motion(x, hit_scene_velocity_x_px_, frame_size);
 }
 
 bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s,
@@ -216,18 +222,7 @@ void Redetector::declare_lost(cv::Size frame_size) {
 void Redetector::on_loss(cv::Size frame_size) {
   lost_ = true;
   if (memory_.freeze()) memory_box_ = *memory_.frozen_box();
-  const double w = static_cast<double>(frame_size.width);
-  const double x = last_box_.center().x_px;
-  // Near an edge the position decides; in the middle, the motion.
-  if (x < 0.25 * w) {
-    side_ = core::Side::kLeft;
-  } else if (x > 0.75 * w) {
-    side_ = core::Side::kRight;
-  } else if (std::abs(velocity_x_px_) > 0.5) {
-    side_ = velocity_x_px_ < 0.0 ? core::Side::kLeft : core::Side::kRight;
-  } else {
-    side_ = x < 0.5 * w ? core::Side::kLeft : core::Side::kRight;
-  }
+  side_ = side_of_motion(last_box_.center().x_px, velocity_x_px_, frame_size);
   memory_peak_ = loss_.peak_level();
   memory_psr_ = loss_.psr_level();
   // The loss detector learns its levels only after a warm-up: a loss inside
@@ -452,7 +447,7 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // Without learnt levels (lost right after the start) nothing can be
   // verified as the target, and the target is unique: keep searching.
   if (!levels_learnt()) return false;
-  const double h = s.h_px > 0.0 ? s.h_px : memory_box_.h_px;
+  const double h = candidate_box(s).h_px;
   // Rule 3 again under the reference (the target as it was chosen): a
   // look-alike of the recent appearance that is not the person chosen fails.
   const bool reference = rules.check_reference && reference_peak_level() > 0.0;
