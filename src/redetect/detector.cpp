@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include <opencv2/imgproc.hpp>
 
@@ -11,6 +12,27 @@ namespace followd::redetect {
 namespace {
 constexpr double kWindowHeightPx = 128.0;  // the default people detector's window
 }
+
+namespace {
+/// Sorts hits by position, size, then weight, keeping each with its weight.
+void canonical_order(std::vector<cv::Rect>& rects, std::vector<double>& weights) {
+  std::vector<std::size_t> order(rects.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const auto key = [&](std::size_t i) {
+    return std::tuple(rects[i].y, rects[i].x, rects[i].height, rects[i].width,
+                      i < weights.size() ? weights[i] : 0.0);
+  };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::vector<cv::Rect> r;
+  std::vector<double> w;
+  for (const std::size_t i : order) {
+    r.push_back(rects[i]);
+    w.push_back(i < weights.size() ? weights[i] : 0.0);
+  }
+  rects.swap(r);
+  weights.swap(w);
+}
+}  // namespace
 
 core::Box person_box_from_window(const cv::Rect2d& window) {
   return {window.x + 0.1 * window.width, window.y + 0.07 * window.height, 0.8 * window.width,
@@ -71,8 +93,14 @@ void HogPeopleDetector::detect(const cv::Mat& frame, const SearchRegion& region,
   found_.clear();
   weights_.clear();
   try {
+    // Ungrouped (threshold 0), then grouped here on a canonical order: the
+    // pyramid levels run in parallel and hand their hits over in the order
+    // the threads finish, and grouping them in that order changed even the
+    // scores found (CI's ASan run: 0.747 vs 0.416 for one PETS walker).
     hog_.detectMultiScale(scaled_, found_, weights_, params_.hit_threshold, cv::Size(stride, stride),
-                          cv::Size(0, 0), params_.scale_step, 2.0, false);
+                          cv::Size(0, 0), params_.scale_step, 0.0, false);
+    canonical_order(found_, weights_);
+    hog_.groupRectangles(found_, weights_, 2, 0.2);
   } catch (const cv::Exception&) {
     return;  // a bad frame yields no candidates; the caller keeps searching
   }
