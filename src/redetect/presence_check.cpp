@@ -28,7 +28,6 @@ double area_units(const cv::Rect& roi, double h_px) noexcept {
 
 std::int64_t misses_needed(const LossParams& p, std::int64_t hits, std::int64_t checks_to_last_hit,
                            std::int64_t floor) noexcept {
-  if (floor < 0) floor = p.presence_misses;
   if (hits <= 0 || checks_to_last_hit <= 0) return p.presence_max_misses;
   const double rate = std::min(1.0, static_cast<double>(hits) / static_cast<double>(checks_to_last_hit));
   if (rate >= 1.0) return floor;
@@ -70,7 +69,7 @@ void PresenceCheck::follow_stillness(const core::Box& box, cv::Size frame, doubl
   if (!ego || params_.stall_s <= 0.0 || !box.valid()) {
     still_.reset();
   } else if (!still_ || !still_since_start(box, *ego)) {
-    still_ = StillSpan{box, *ego, now_s, now_s};  // moved: a new span starts here
+    still_ = StillSpan{box, *ego, now_s};  // moved: a new span starts here
   }
   // Only a box whole inside the image: the detector misses a person cut
   // off by the edge (the feet of a person close to the robot), so its

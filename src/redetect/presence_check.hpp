@@ -97,9 +97,9 @@ struct EgoMotion {
 
 /// The miss run that declares a target absent after `hits` hits in the
 /// `checks_to_last_hit` checks up to the last one (see the top): at least
-/// `floor` (default `presence_misses`; `stall_misses` for a stalled box).
+/// `floor` (`presence_misses`; `stall_misses` for a stalled box).
 [[nodiscard]] std::int64_t misses_needed(const LossParams& params, std::int64_t hits,
-                                         std::int64_t checks_to_last_hit, std::int64_t floor = -1) noexcept;
+                                         std::int64_t checks_to_last_hit, std::int64_t floor) noexcept;
 
 class PresenceCheck {
  public:
@@ -189,8 +189,9 @@ class PresenceCheck {
   struct StillSpan {
     core::Box box{};
     EgoMotion ego{};
-    double t_s = 0.0;           ///< when the box and the robot stopped moving
-    double off_person_s = 0.0;  ///< and the later of that and the last hit in the span
+    /// When the box and the robot stopped moving, or the last hit in the
+    /// span if later: the stall is timed from it.
+    double off_person_s = 0.0;
   };
   std::optional<StillSpan> still_;
   bool stalled_ = false;

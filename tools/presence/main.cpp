@@ -64,7 +64,7 @@ double loss_events(const std::vector<bool>& hit, int step, const rd::LossParams&
         checks_to_last_hit = checks;
       }
       run = hit[f] ? 0 : run + 1;
-      if (hits > 0 && run >= rd::misses_needed(params, hits, checks_to_last_hit)) {
+      if (hits > 0 && run >= rd::misses_needed(params, hits, checks_to_last_hit, params.presence_misses)) {
         total += 1.0;
         run = 0;
       }

@@ -184,11 +184,11 @@ TEST(PresenceCheck, looks_around_the_box_at_its_height_and_never_when_off) {
 TEST(PresenceCheck, miss_run_needed_grows_as_the_hit_rate_falls_within_its_bounds) {
   // n = ceil(ln 0.001 / ln(1 - rate)) within [24, 120] (defaults).
   const LossParams p;
-  EXPECT_EQ(misses_needed(p, 5, 5), 24);     // rate 1
-  EXPECT_EQ(misses_needed(p, 5, 10), 24);    // rate 0.5: 9.97 -> 10, under the floor
-  EXPECT_EQ(misses_needed(p, 1, 10), 66);    // rate 0.1: 65.6 -> 66
-  EXPECT_EQ(misses_needed(p, 1, 100), 120);  // rate 0.01: 687, bounded
-  EXPECT_EQ(misses_needed(p, 0, 0), 120);    // never found: the bound (unarmed anyway)
+  EXPECT_EQ(misses_needed(p, 5, 5, p.presence_misses), 24);     // rate 1
+  EXPECT_EQ(misses_needed(p, 5, 10, p.presence_misses), 24);    // rate 0.5: 9.97 -> 10, under the floor
+  EXPECT_EQ(misses_needed(p, 1, 10, p.presence_misses), 66);    // rate 0.1: 65.6 -> 66
+  EXPECT_EQ(misses_needed(p, 1, 100, p.presence_misses), 120);  // rate 0.01: 687, bounded
+  EXPECT_EQ(misses_needed(p, 0, 0, p.presence_misses), 120);    // never found: the bound (unarmed anyway)
 }
 
 TEST(PresenceCheck, target_found_once_in_30_checks_is_not_absent_after_24_misses_but_after_the_bound) {
