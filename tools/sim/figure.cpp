@@ -162,9 +162,9 @@ void FigurePainter::draw(const PersonSpec& spec, const PersonState& s, const Out
   const double H = spec.height_m;
   const Vec2 f{std::cos(s.heading_rad), std::sin(s.heading_rad)};
   const Vec2 l{-f.y, f.x};
-  const double gait = std::min(1.0, s.speed_m_s / 0.6);
+  const double gait = s.gait;
   const double phase = s.walk_phase_rad;
-  const double sway = 0.025 * H / 1.75 * std::sin(phase) * (gait > 0 ? 1.0 : 0.3);
+  const double sway = 0.025 * H / 1.75 * std::sin(phase) * s.sway_share();
   const Vec2 p{s.position.x + sway * l.x, s.position.y + sway * l.y};
   auto at = [&](double lat, double fwd, double z) {
     return Vec3{p.x + lat * l.x + fwd * f.x, p.y + lat * l.y + fwd * f.y, z};

@@ -101,7 +101,7 @@ PersonWalk::PersonWalk(const PersonSpec& spec) : start_s_(spec.start_s), laps_(s
   }
 }
 
-PersonState PersonWalk::at(double t_s) const {
+PersonState PersonWalk::path_at(double t_s) const {
   double tau = std::max(0.0, t_s - start_s_);
   double lap_dist = 0.0;
   if (laps_ == 0 && lap_s_ > 0.0) {
@@ -128,6 +128,22 @@ PersonState PersonWalk::at(double t_s) const {
   s.heading_rad = leg.heading;
   const bool moving = leg_len > 1e-9 && a < 1.0 && tau >= leg.t0 && (t_s - start_s_) >= 0.0;
   s.speed_m_s = moving && span > 0.0 ? leg_len / span : 0.0;
+  return s;
+}
+
+// The stride amplitude is the speed's (up to kFullGait_m_s) averaged over
+// kGaitRamp_s around t_s: a start or stop becomes a linear ramp over that
+// time, centred on the moment the walk starts or stops (sampled, so the
+// same t_s always gives the same figure).
+PersonState PersonWalk::at(double t_s) const {
+  PersonState s = path_at(t_s);
+  constexpr int kSamples = 24;  // one sample per 33 ms: about one a frame at 30 Hz
+  double sum = 0.0;
+  for (int i = 0; i < kSamples; ++i) {
+    const double dt = kGaitRamp_s * ((i + 0.5) / kSamples - 0.5);
+    sum += std::min(1.0, path_at(t_s + dt).speed_m_s / kFullGait_m_s);
+  }
+  s.gait = sum / kSamples;
   return s;
 }
 

@@ -2,6 +2,7 @@
 // The simulator's world is only useful if it is the world the guider thinks
 // it is: the renderer must project with the servo's camera model, ranges and
 // walks must be where the scenario says.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -141,6 +142,30 @@ TEST(PersonWalk, walks_waypoints_at_their_speed_after_pauses) {
   EXPECT_NEAR(walk.at(12.0).position.x, 5.0, 1e-9);
   EXPECT_NEAR(walk.at(20.0).position.x, 5.0, 1e-9);
   EXPECT_NEAR(walk.length_m(), 5.0, 1e-9);
+}
+
+// The stride ramps over PersonWalk::kGaitRamp_s (0.8 s) around the moment
+// the walk starts (2 s) and stops (12 s): standing and walking well away
+// from them, half-way through the ramp at them, never a jump of more than
+// one sample (1/24 of the walk's stride) between two frames at 30 Hz.
+// Before, the stride switched from 0 to the walk's in one frame.
+TEST(PersonWalk, stride_ramps_up_and_down_over_the_ramp_time) {
+  PersonSpec p;
+  p.waypoints = {{0.0, 0.0, 0.5, 2.0}, {5.0, 0.0, 0.5, 0.0}};
+  const PersonWalk walk(p);
+  const double full = 0.5 / PersonWalk::kFullGait_m_s;
+  const double half_ramp = 0.5 * PersonWalk::kGaitRamp_s;
+  EXPECT_NEAR(walk.at(2.0 - half_ramp - 0.01).gait, 0.0, 1e-12);
+  EXPECT_NEAR(walk.at(2.0).gait, 0.5 * full, 0.03);
+  EXPECT_NEAR(walk.at(2.0 + half_ramp + 0.01).gait, full, 1e-12);
+  EXPECT_NEAR(walk.at(12.0).gait, 0.5 * full, 0.03);
+  EXPECT_NEAR(walk.at(12.0 + half_ramp + 0.01).gait, 0.0, 1e-12);
+  double largest_step = 0.0;
+  for (int k = 0; k < 30 * 14; ++k) {
+    largest_step = std::max(largest_step, std::abs(walk.at((k + 1) / 30.0).gait - walk.at(k / 30.0).gait));
+  }
+  EXPECT_LE(largest_step, 2.0 * full / 24.0 + 1e-12);
+  EXPECT_GT(largest_step, 0.0);
 }
 
 // A person walks along x from 4 m ahead to 4 m behind a robot standing at

@@ -4,6 +4,7 @@
 // segments, people walking their waypoints, and the geometric queries the
 // simulator needs (ultrasonic ray casts, clearance, line-of-sight).
 // Rendering lives in renderer.hpp; this file knows nothing about pixels.
+#include <algorithm>
 #include <cstddef>
 #include <deque>
 #include <optional>
@@ -42,12 +43,24 @@ struct PersonState {
   double heading_rad = 0.0;     ///< walking direction
   double walk_phase_rad = 0.0;  ///< gait phase (one cycle = two steps)
   double speed_m_s = 0.0;
+  /// Stride amplitude, 0 (standing) to 1 (full stride): the speed's share of
+  /// PersonWalk::kFullGait_m_s, ramped over PersonWalk::kGaitRamp_s at a
+  /// start, a stop or a change of speed.
+  double gait = 0.0;
+  /// Share of the full sideways sway of the walk: all of it from a quarter
+  /// stride (0.15 m/s) up, a third of it standing (weight shifts).
+  [[nodiscard]] double sway_share() const noexcept { return 0.3 + 0.7 * std::min(1.0, 4.0 * gait); }
 };
 
 /// One person's walk as a timeline: position, heading and gait at any time.
 class PersonWalk {
  public:
-  static constexpr double kStride_m = 1.4;  ///< one gait cycle (two steps) of a walking adult
+  static constexpr double kStride_m = 1.4;      ///< one gait cycle (two steps) of a walking adult
+  static constexpr double kFullGait_m_s = 0.6;  ///< from this speed up the figure walks at full stride
+  /// The stride grows from standing to the walk's (and shrinks at a stop) over this time, as
+  /// people accelerate over 0.5-1 s: a stride that switched in one frame changed the figure's
+  /// appearance at once (the tracker's peak fell 0.90 -> 0.48 at the end of quick's pause).
+  static constexpr double kGaitRamp_s = 0.8;
   explicit PersonWalk(const PersonSpec& spec);
   [[nodiscard]] PersonState at(double t_s) const;
   /// When the walk ends (infinity for laps = 0).
@@ -56,6 +69,9 @@ class PersonWalk {
   [[nodiscard]] double length_m() const noexcept { return length_m_; }
 
  private:
+  /// Position, heading, phase and speed at t_s, without the gait.
+  [[nodiscard]] PersonState path_at(double t_s) const;
+
   struct Leg {
     double t0 = 0.0, t1 = 0.0;  ///< seconds from the start of the lap
     Vec2 from, to;
