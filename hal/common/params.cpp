@@ -39,6 +39,19 @@ void describe(core::FieldVisitor& f, UltrasonicSensorParams& p) {
   f.integer("trigger_line", p.trigger_line, {0, 1023}, "line", "GPIO line offset driving TRIG (output)");
   f.integer("echo_line", p.echo_line, {0, 1023}, "line", "GPIO line offset reading ECHO (both-edge events)");
   f.check(p.trigger_line != p.echo_line, "echo_line", "trigger and echo must be different lines");
+  f.real("forward_m", p.forward_m, {-2.0, 2.0}, "m", "mounted this far ahead of the wheel axis");
+  f.real("left_m", p.left_m, {-2.0, 2.0}, "m", "mounted this far left of the centre line");
+  f.real("yaw_deg", p.yaw_deg, {-180.0, 180.0}, "deg",
+         "looking this far to the left of straight ahead (negative: right); the obstacle stop counts an echo "
+         "when it can lie in the robot's path (servo.body_half_width_m)");
+  f.real("cone_deg", p.cone_deg, {1.0, 120.0}, "deg", "full beam width");
+}
+
+std::vector<UltrasonicSensorParams> default_ultrasonic_layout() {
+  UltrasonicSensorParams front;
+  UltrasonicSensorParams left{"left", "gpiochip0", 5, 6, 0.0, 0.0, 40.0, 30.0};
+  UltrasonicSensorParams right{"right", "gpiochip0", 16, 20, 0.0, 0.0, -40.0, 30.0};
+  return {front, left, right};
 }
 
 void describe(core::FieldVisitor& f, RangeParams& p) {

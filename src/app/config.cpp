@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "app/config.hpp"
 
+#include <numbers>
 #include <numeric>
 
 namespace followd::app {
@@ -32,6 +33,11 @@ servo::ServoParams servo_params(const Config& c) {
   if (const ThreadTableEntry* row = c.daemon.thread("fl-servo"); row != nullptr && row->rate_hz > 0.0)
     s.rate_hz = row->rate_hz;
   s.search_timeout_s = c.guider.search_timeout_s;
+  s.range_mounts.clear();
+  for (const hal::UltrasonicSensorParams& u : c.range.sensors) {
+    constexpr double kRad = std::numbers::pi / 180.0;
+    s.range_mounts.push_back({u.forward_m, u.left_m, u.yaw_deg * kRad, 0.5 * u.cone_deg * kRad});
+  }
   return s;
 }
 

@@ -191,10 +191,33 @@ bool Controller::obstacle_inside_stop_distance(core::Timestamp now) const noexce
   if (feedback_) v = std::max(v, feedback_->linear_m_s);
   const double stop_m =
       v * p_.obstacle_latency_s + v * v / (2.0 * p_.emergency_decel_m_s2) + p_.obstacle_margin_m;
-  for (const auto& r : ranges_) {
-    if (r && r->valid && core::to_seconds(now - r->stamp) <= p_.range_fresh_s && r->range_m < stop_m) {
+  for (std::size_t i = 0; i < ranges_.size(); ++i) {
+    const auto& r = ranges_[i];
+    if (r && r->valid && core::to_seconds(now - r->stamp) <= p_.range_fresh_s &&
+        echo_in_path(mount(i), r->range_m, stop_m, p_.body_half_width_m)) {
       return true;
     }
+  }
+  return false;
+}
+
+const RangeMount& Controller::mount(std::size_t sensor) const noexcept {
+  static const RangeMount straight_ahead{};
+  return sensor < p_.range_mounts.size() ? p_.range_mounts[sensor] : straight_ahead;
+}
+
+bool echo_in_path(const RangeMount& m, double range_m, double stop_m, double half_width_m) noexcept {
+  // The echo comes from somewhere on the arc of the beam at that range; it
+  // is in the path when some point of the arc lies ahead within the stop
+  // distance (from the sensor, as for the front sensor alone) and within
+  // the path's half width of the centre line. A turn in place does not
+  // approach anything (a round footprint), so only the straight path counts.
+  constexpr int kSamples = 9;
+  for (int k = 0; k < kSamples; ++k) {
+    const double a = m.yaw_rad + m.half_cone_rad * (2.0 * k / (kSamples - 1) - 1.0);
+    const double ahead = range_m * std::cos(a);
+    const double lateral = m.left_m + range_m * std::sin(a);
+    if (ahead >= 0.0 && ahead < stop_m && std::abs(lateral) <= half_width_m) return true;
   }
   return false;
 }
@@ -213,11 +236,14 @@ double Controller::estimate_depth(const Corners& c, bool close_range, core::Time
   }
   // The ultrasonic range is the better depth when fresh and it sees the
   // target (consistent with the box), not something nearer or farther.
-  const double sensor_to_camera_m = p_.range_sensor_forward_m - camera_.params().mount_forward_m;
   double best = INFINITY;
-  for (const auto& r : ranges_) {
+  for (std::size_t i = 0; i < ranges_.size(); ++i) {
+    const auto& r = ranges_[i];
     if (!r || !r->valid || core::to_seconds(now - r->stamp) > p_.range_fresh_s) continue;
-    const double zr = r->range_m + sensor_to_camera_m;
+    // Only a sensor whose beam holds the straight-ahead direction sees the person ahead.
+    const RangeMount& m = mount(i);
+    if (std::abs(m.yaw_rad) > m.half_cone_rad) continue;
+    const double zr = r->range_m + m.forward_m - camera_.params().mount_forward_m;
     if (std::abs(zr - z) <= p_.range_consistency * z && std::abs(zr - z) < std::abs(best - z)) {
       best = zr;
     }

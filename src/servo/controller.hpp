@@ -117,6 +117,13 @@ struct StepOutput {
   Counters counters{};
 };
 
+/// Whether an echo at `range_m` from a sensor mounted as `m` can lie in the
+/// robot's straight path within `stop_m` ahead of the sensor: some point of
+/// the beam's arc at that range is ahead, nearer than `stop_m`, and within
+/// `half_width_m` of the centre line.
+[[nodiscard]] bool echo_in_path(const RangeMount& m, double range_m, double stop_m,
+                                double half_width_m) noexcept;
+
 class Controller {
  public:
   Controller(const ServoParams& servo, const core::CameraParams& camera,
@@ -149,6 +156,8 @@ class Controller {
   [[nodiscard]] double step_dt(core::Timestamp now) noexcept;
   void accept_inputs(const StepInput& in) noexcept;
   [[nodiscard]] bool obstacle_inside_stop_distance(core::Timestamp now) const noexcept;
+  /// Sensor `sensor`'s mounting (straight ahead at the axis when not configured).
+  [[nodiscard]] const RangeMount& mount(std::size_t sensor) const noexcept;
   [[nodiscard]] Command servo_law(const StepInput& in, double dt, StepOutput& out) noexcept;
   /// A tracking measurement no older than stale_timeout_s at `now`.
   [[nodiscard]] bool fresh_tracking(core::Timestamp now) const noexcept;

@@ -32,8 +32,6 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
   f.real("range_fresh_s", p.range_fresh_s, {0.0, 2.0}, "s", "ultrasonic readings older than this are unused");
   f.real("range_consistency", p.range_consistency, {0.0, 1.0}, "1",
          "ultrasonic gives the depth when within this fraction of the box-height depth");
-  f.real("range_sensor_forward_m", p.range_sensor_forward_m, {-1.0, 2.0}, "m",
-         "ultrasonic sensors ahead of the wheel axis");
   f.real("range_max_m", p.range_max_m, {0.5, 50.0}, "m", "readings beyond this are absurd and ignored");
   f.real("max_linear_m_s", p.max_linear_m_s, {0.0, 5.0}, "m/s", "forward speed limit");
   f.real("max_angular_rad_s", p.max_angular_rad_s, {0.0, 10.0}, "rad/s", "yaw rate limit");
@@ -58,6 +56,9 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
   f.real("obstacle_latency_s", p.obstacle_latency_s, {0.0, 2.0}, "s",
          "latency in the stop distance v*latency + v^2/(2*a_dec) + margin");
   f.real("obstacle_margin_m", p.obstacle_margin_m, {0.0, 5.0}, "m", "margin in the stop distance");
+  f.real("body_half_width_m", p.body_half_width_m, {0.05, 2.0}, "m",
+         "half the robot's width plus a side margin: an ultrasonic echo this close to the centre line ahead "
+         "is in the path");
   f.real("search_rate_rad_s", p.search_rate_rad_s, {0.0, 3.0}, "rad/s",
          "active search turn rate (method.md 2.1)");
   f.check(p.depth_min_m < p.depth_max_m, "depth_min_m", "must be below depth_max_m");

@@ -2,9 +2,19 @@
 #pragma once
 // Visual-servo parameters (method.md section 3, paper section V). Defaults
 // live here only; `describe` gives every key its range, unit and meaning.
+#include <vector>
+
 #include "core/fields.hpp"
 
 namespace followd::servo {
+
+/// One ultrasonic sensor's mounting, robot frame (x ahead of the wheel axis, y left).
+struct RangeMount {
+  double forward_m = 0.0;
+  double left_m = 0.0;
+  double yaw_rad = 0.0;         ///< CCW from straight ahead
+  double half_cone_rad = 0.26;  ///< half the beam width (HC-SR04: 15 deg)
+};
 
 struct ServoParams {
   // --- Target and desired box (method.md 3.3) ---
@@ -34,11 +44,10 @@ struct ServoParams {
   // --- Depth (method.md 3.2) ---
   double depth_min_m = 0.3;
   double depth_max_m = 15.0;
-  double depth_filter_s = 0.03;         ///< first-order filter time constant on Z
-  double range_fresh_s = 0.2;           ///< ultrasonic reading older than this is not used
-  double range_consistency = 0.25;      ///< ultrasonic used for Z when |range-Z_box| <= this * Z_box
-  double range_sensor_forward_m = 0.0;  ///< ultrasonic sensors ahead of the wheel axis
-  double range_max_m = 8.0;             ///< readings above this (or negative) are absurd: ignored
+  double depth_filter_s = 0.03;     ///< first-order filter time constant on Z
+  double range_fresh_s = 0.2;       ///< ultrasonic reading older than this is not used
+  double range_consistency = 0.25;  ///< ultrasonic used for Z when |range-Z_box| <= this * Z_box
+  double range_max_m = 8.0;         ///< readings above this (or negative) are absurd: ignored
 
   // --- Command shaping ---
   double max_linear_m_s = 1.5;     ///< |v| limit
@@ -66,6 +75,13 @@ struct ServoParams {
   double obstacle_margin_m = 0.5;   ///< added to the stop distance
   double search_rate_rad_s = 0.5;   ///< active search turn rate (method.md 2.1)
   double search_timeout_s = 8.0;    ///< search time before stopping
+  /// Where each ultrasonic sensor (RangeReading::sensor) sits and looks
+  /// ([[range.sensors]]): the depth aid uses the ones looking ahead, the
+  /// obstacle stop the echoes that can lie in the robot's path.
+  std::vector<RangeMount> range_mounts{RangeMount{}};
+
+  // --- Footprint ---
+  double body_half_width_m = 0.35;  ///< half the robot's width plus a side margin: its path's half width
 };
 
 void describe(core::FieldVisitor& f, ServoParams& p);

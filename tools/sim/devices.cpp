@@ -74,12 +74,9 @@ hal::Status PlantDrive::feedback(hal::DriveFeedback& out) {
   return hal::Status::kOk;
 }
 
-std::optional<double> ultrasonic_truth(const World& world, DiffDrivePlant& plant, std::size_t index,
-                                       double t_s) {
-  const auto& mounts = world.scenario().robot.ultrasonic;
-  if (index >= mounts.size()) return std::nullopt;
+std::optional<double> ultrasonic_truth(const World& world, DiffDrivePlant& plant,
+                                       const hal::UltrasonicSensorParams& m, double max_range_m, double t_s) {
   plant.advance_to(t_s);
-  const UltrasonicMount& m = mounts[index];
   const Pose2& p = plant.pose();
   const double c = std::cos(p.yaw_rad), s = std::sin(p.yaw_rad);
   const Vec2 origin{p.x_m + c * m.forward_m - s * m.left_m, p.y_m + s * m.forward_m + c * m.left_m};
@@ -88,7 +85,7 @@ std::optional<double> ultrasonic_truth(const World& world, DiffDrivePlant& plant
   constexpr double kSensorHeight_m = 0.35;
   std::optional<double> best;
   for (int i = -3; i <= 3; ++i) {
-    const auto r = world.ray_cast(origin, axis + half * i / 3.0, kSensorHeight_m, m.max_range_m, t_s);
+    const auto r = world.ray_cast(origin, axis + half * i / 3.0, kSensorHeight_m, max_range_m, t_s);
     if (r && (!best || *r < *best)) best = r;
   }
   return best;

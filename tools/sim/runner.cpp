@@ -6,6 +6,7 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
+#include <numbers>
 #include <thread>
 
 #include <fmt/format.h>
@@ -78,7 +79,8 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   WorldCamera cam(renderer, plant, time, camera.rate_hz);
   PlantDrive drive(plant, time);
   hal::sim::SimRangeSensor range(config.range, clock, [&](std::size_t i, core::Timestamp) {
-    return ultrasonic_truth(world, plant, i, time.now_s());
+    if (i >= config.range.sensors.size()) return std::optional<double>{};
+    return ultrasonic_truth(world, plant, config.range.sensors[i], config.range.max_range_m, time.now_s());
   });
   // The daemon's guider, built exactly as `followd run` builds it.
   app::GuiderStack guider(config, {cam, drive, &range, clock});
@@ -206,6 +208,11 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
             {"truth", box_json(tbox)},
             {"visible", visibility},
             {"distance_m", distance_c},
+            {"robot",
+             {{"x_m", plant.pose().x_m},
+              {"y_m", plant.pose().y_m},
+              {"yaw_deg", plant.pose().yaw_rad * 180.0 / std::numbers::pi},
+              {"obstacle_clearance_m", world.obstacle_clearance_m(robot_xy)}}},
             {"v", step.servo.twist.linear_m_s},
             {"w", step.servo.twist.angular_rad_s},
             {"stop_reason",

@@ -75,14 +75,6 @@ void describe(core::FieldVisitor& f, ShadeRegion& r) {
   f.real("gain", r.gain, {0.05, 3.0}, "1", "brightness while the camera is inside");
 }
 
-void describe(core::FieldVisitor& f, UltrasonicMount& u) {
-  f.real("forward_m", u.forward_m, {-2.0, 2.0}, "m", "ahead of the wheel axis");
-  f.real("left_m", u.left_m, {-2.0, 2.0}, "m", "left of the centre line");
-  f.real("yaw_deg", u.yaw_deg, {-180.0, 180.0}, "deg", "pointing direction");
-  f.real("cone_deg", u.cone_deg, {1.0, 90.0}, "deg", "full beam width");
-  f.real("max_range_m", u.max_range_m, {0.1, 10.0}, "m", "farthest echo");
-}
-
 void describe(core::FieldVisitor& f, RobotSimSpec& r) {
   f.real("x_m", r.x_m, kCoord, "m", "start x");
   f.real("y_m", r.y_m, kCoord, "m", "start y");
@@ -93,8 +85,6 @@ void describe(core::FieldVisitor& f, RobotSimSpec& r) {
   f.real("max_wheel_accel_rad_s2", r.max_wheel_accel_rad_s2, {0.1, 1000.0}, "rad/s^2",
          "motor acceleration limit");
   f.real("slip_noise", r.slip_noise, {0.0, 0.5}, "1", "relative wheel slip, standard deviation");
-  f.list("ultrasonic", "simulated ultrasonic sensors, in the order of [range] sensors", r.ultrasonic,
-         [](core::FieldVisitor& s, UltrasonicMount& u) { describe(s, u); });
 }
 
 }  // namespace
@@ -108,7 +98,7 @@ void describe(core::FieldVisitor& f, Scenario& s) {
   f.choice("ground", s.ground, {"paving", "grass", "asphalt"}, "ground texture");
   f.choice("figures", s.figures, {"blocks", "human"},
            "people as boxes, or as human figures the people detector finds (sim/figure.hpp)");
-  f.table("robot", "simulated robot plant and ultrasonic sensors",
+  f.table("robot", "simulated robot plant (its ultrasonic sensors are the config's [[range.sensors]])",
           [&](core::FieldVisitor& t) { describe(t, s.robot); });
   f.table("camera", "camera effects", [&](core::FieldVisitor& t) {
     t.real("shake_deg", s.camera.shake_deg, {0.0, 10.0}, "deg", "RMS camera jitter");

@@ -95,17 +95,30 @@ struct DriveParams {
   ModbusParams modbus;
 };
 
-/// One HC-SR04 on two GPIO lines of a gpiochip.
+/// One HC-SR04 on two GPIO lines of a gpiochip, and where it sits on the
+/// robot: the servo's obstacle stop needs to know which echoes lie in the
+/// robot's path (a sensor looking sideways sees what the front one's cone
+/// misses: a pillar beside the path as the robot drives past it).
 struct UltrasonicSensorParams {
   std::string name = "front";
   std::string chip = "gpiochip0";
   int trigger_line = 23;
   int echo_line = 24;
+  double forward_m = 0.0;  ///< ahead of the wheel axis
+  double left_m = 0.0;     ///< left of the centre line
+  double yaw_deg = 0.0;    ///< pointing direction, CCW from straight ahead
+  double cone_deg = 30.0;  ///< full beam width (HC-SR04: about 30 deg)
 };
+
+/// The default layout: one sensor straight ahead and one 40 deg to each
+/// side, so that the beams (30 deg each) cover the robot's path from the
+/// bumper on (one front sensor alone leaves a pillar at 35 deg, 0.6 m away,
+/// unseen inside the path of a 0.6 m wide robot).
+[[nodiscard]] std::vector<UltrasonicSensorParams> default_ultrasonic_layout();
 
 struct RangeParams {
   std::string backend = "gpio";  ///< gpio | sim | none
-  std::vector<UltrasonicSensorParams> sensors{UltrasonicSensorParams{}};
+  std::vector<UltrasonicSensorParams> sensors = default_ultrasonic_layout();
   int median_samples = 3;       ///< pings per measurement, median reported
   double temperature_c = 20.0;  ///< air temperature for the speed of sound
   int no_echo_timeout_ms = 38;  ///< HC-SR04 holds echo high 38 ms when nothing returns

@@ -118,16 +118,17 @@ INSTANTIATE_TEST_SUITE_P(Poses, RendererProjection,
 TEST(Ultrasonic, ray_cast_finds_wall_ahead_at_its_distance) {
   Scenario s = empty_scenario();
   s.walls.push_back({3.0, -2.0, 3.0, 2.0, 0.0, 2.0, "brick"});
-  s.robot.ultrasonic = {{0.2, 0.0, 0.0, 30.0, 4.0}};
+  hal::UltrasonicSensorParams front;
+  front.forward_m = 0.2;
   const World w(s);
   DiffDrivePlant plant(s.robot, core::RobotParams{}, 1);
-  const auto r = ultrasonic_truth(w, plant, 0, 0.0);
+  const auto r = ultrasonic_truth(w, plant, front, 4.0, 0.0);
   ASSERT_TRUE(r);
   EXPECT_NEAR(*r, 2.8, 1e-9);
   s.robot.yaw_deg = 180.0;  // facing away: nothing within 4 m
   const World w2(s);
   DiffDrivePlant away(s.robot, core::RobotParams{}, 1);
-  EXPECT_FALSE(ultrasonic_truth(w2, away, 0, 0.0));
+  EXPECT_FALSE(ultrasonic_truth(w2, away, front, 4.0, 0.0));
 }
 
 // 0.5 m/s over a 5 m leg after a 2 s pause at the start: at t = 2 + 5 = 7 s

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "servo/controller.hpp"
@@ -125,6 +126,58 @@ TEST(ServoSafety, obstacle_stop_distance_grows_with_speed) {
   Rig still;
   still.ranges = {{0.9, true, at(0.0), 0}};
   EXPECT_FALSE(still.step(seen(4.0, 0.0, 0.0)).protective_stop_latched);
+}
+
+namespace {
+// Three sensors as in the default layout (front, 40 deg left, 40 deg
+// right, 30 deg beams) and one looking straight to the right.
+ServoParams with_side_sensors() {
+  ServoParams p;
+  const double deg = std::numbers::pi / 180.0;
+  p.range_mounts = {{0.0, 0.0, 0.0, 15 * deg},
+                    {0.0, 0.0, 40 * deg, 15 * deg},
+                    {0.0, 0.0, -40 * deg, 15 * deg},
+                    {0.0, 0.0, -90 * deg, 15 * deg}};
+  return p;
+}
+}  // namespace
+
+TEST(ServoSafety, echo_of_a_side_sensor_stops_when_it_can_lie_in_the_path) {
+  // The pillar scenario's collision: a pillar 0.45 m away at 34 deg right,
+  // outside the front beam, inside the path of a 0.6 m wide robot. The
+  // right sensor's echo stops the robot (0.45 m at 25 deg: 0.41 ahead,
+  // 0.19 right of the centre line, inside the 0.5 m margin and 0.35 m).
+  Rig rig(with_side_sensors());
+  (void)rig.drive_up();
+  rig.ranges = {{0.45, true, at(rig.t), 2}};
+  const StepOutput out = rig.step(seen(4.0, 0.0, rig.t));
+  EXPECT_EQ(out.stop_reason, StopReason::kProtectiveStop);
+  EXPECT_TRUE(out.protective_stop_latched);
+}
+
+TEST(ServoSafety, echo_beside_the_path_does_not_stop) {
+  // The same echo from the sensor looking straight right: a wall beside the
+  // robot (0.43 m or more from the centre line), not in its path.
+  Rig rig(with_side_sensors());
+  rig.ranges = {{0.45, true, at(0.0), 3}};
+  EXPECT_FALSE(rig.step(seen(4.0, 0.0, 0.0)).protective_stop_latched);
+  // Without the mounting (every sensor taken as looking ahead) it would stop.
+  Rig unmounted;
+  unmounted.ranges = {{0.45, true, at(0.0), 3}};
+  EXPECT_TRUE(unmounted.step(seen(4.0, 0.0, 0.0)).protective_stop_latched);
+}
+
+TEST(ServoSafety, echo_of_the_front_sensor_counts_from_anywhere_in_its_beam) {
+  // An echo at range r may come from the beam's edge (15 deg), r cos 15 deg
+  // ahead: 0.51 m is 0.493 m ahead there, inside a 0.5 m stop distance;
+  // 0.52 m is 0.502 m, outside.
+  const RangeMount front{};
+  EXPECT_TRUE(echo_in_path(front, 0.49, 0.5, 0.35));
+  EXPECT_TRUE(echo_in_path(front, 0.51, 0.5, 0.35));
+  EXPECT_FALSE(echo_in_path(front, 0.52, 0.5, 0.35));
+  // Looking backwards: nothing ahead.
+  const RangeMount back{0.0, 0.0, std::numbers::pi, 0.26};
+  EXPECT_FALSE(echo_in_path(back, 0.1, 0.5, 0.35));
 }
 
 TEST(ServoSafety, nan_in_any_input_never_reaches_the_wheels) {

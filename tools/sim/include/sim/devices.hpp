@@ -11,6 +11,7 @@
 #include "hal/camera.hpp"
 #include "hal/clock.hpp"
 #include "hal/drive.hpp"
+#include "hal/params.hpp"
 #include "hal/range_sensor.hpp"
 #include "sim/plant.hpp"
 #include "sim/renderer.hpp"
@@ -86,10 +87,13 @@ class PlantDrive final : public hal::Drive {
   std::uint64_t commands_ = 0;
 };
 
-/// True range from ultrasonic mount `index` of the plant: the nearest hit of
-/// seven rays across the beam, or nullopt beyond max range. Integrates the
+/// True range from an ultrasonic sensor mounted on the plant as `mount`
+/// says (the daemon's own [[range.sensors]] entry, so the simulated robot
+/// carries the sensors the servo believes it has): the nearest hit of seven
+/// rays across the beam, or nullopt beyond `max_range_m`. Integrates the
 /// plant to `t_s` first.
 [[nodiscard]] std::optional<double> ultrasonic_truth(const World& world, DiffDrivePlant& plant,
-                                                     std::size_t index, double t_s);
+                                                     const hal::UltrasonicSensorParams& mount,
+                                                     double max_range_m, double t_s);
 
 }  // namespace followd::sim

@@ -70,14 +70,6 @@ struct ShadeRegion {
   double gain = 0.5;
 };
 
-struct UltrasonicMount {
-  double forward_m = 0.0;  ///< ahead of the wheel axis (servo.range_sensor_forward_m must match)
-  double left_m = 0.0;
-  double yaw_deg = 0.0;
-  double cone_deg = 30.0;  ///< full beam width
-  double max_range_m = 4.0;
-};
-
 struct RobotSimSpec {
   double x_m = 0.0, y_m = 0.0, yaw_deg = 0.0;  ///< start pose
   double body_radius_m = 0.3;                  ///< footprint for clearance and ray casts
@@ -85,7 +77,6 @@ struct RobotSimSpec {
   double max_wheel_rad_s = 20.0;               ///< motor speed limit
   double max_wheel_accel_rad_s2 = 40.0;
   double slip_noise = 0.03;  ///< relative wheel slip (std dev)
-  std::vector<UltrasonicMount> ultrasonic{UltrasonicMount{}};
 };
 
 struct CameraEffects {
