@@ -182,7 +182,9 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "swept over several passes; 0: this pass only)");
     s.real("unique_speed_heights_s", r.unique_speed_heights_s, {0.0, 10.0}, "heights/s",
            "an older response counts as elsewhere only beyond the distance a person walks since, "
-           "in target heights per second (it may be the best candidate itself, moved)");
+           "in target heights per second (it may be the best candidate itself, moved), and, "
+           "vertically, beyond the target's own vertical motion before the loss in as many passes "
+           "(gate_motion_gain, gate_motion_floor)");
     s.real("probe_step_widths", r.probe_step_widths, {0.1, 5.0}, "widths",
            "spacing of the memorised filter's probes along the gate (each probe's response covers "
            "the offsets around it, eq. 26-27), in target widths across; rows of a gate grown by the "

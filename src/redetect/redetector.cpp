@@ -330,7 +330,7 @@ void Redetector::plan_probe_rows(cv::Size frame, double center_y) {
   // gets rows over its vertical motion too, the way it was going.
   probe_rows_.assign(1, center_y);
   const double step = std::max(2.0, params_.rules.probe_step_widths * memory_box_.h_px);
-  const double reach = vertical_motion_px();
+  const double reach = vertical_motion_px(passes_);
   const double toward = velocity_y_px_ < 0.0 ? -1.0 : 1.0;
   for (double d = step; d <= reach + 0.5 * step; d += step) {
     const double y = center_y + toward * d;
@@ -339,17 +339,17 @@ void Redetector::plan_probe_rows(cv::Size frame, double center_y) {
   }
 }
 
-double Redetector::vertical_motion_px() const noexcept {
+double Redetector::vertical_motion_px(std::int64_t passes) const noexcept {
   const auto& r = params_.rules;
   const double speed = std::max(0.0, std::abs(velocity_y_px_) - r.gate_motion_floor * memory_box_.h_px);
-  return r.gate_motion_gain * speed * static_cast<double>(passes_);
+  return r.gate_motion_gain * speed * static_cast<double>(std::max<std::int64_t>(0, passes));
 }
 
 Redetector::GateHeight Redetector::gate_height_px(double radius) const noexcept {
   // People walk on the ground: the gate is flatter than it is wide. A target
   // seen moving up (or down) may have gone on that way, not the other.
   const double flat = 0.75 * memory_box_.h_px + 0.25 * radius;
-  const double motion = vertical_motion_px();
+  const double motion = vertical_motion_px(passes_);
   return velocity_y_px_ < 0.0 ? GateHeight{flat + motion, flat} : GateHeight{flat, flat + motion};
 }
 
@@ -653,19 +653,26 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   // the best must stand out from every response found elsewhere in the
   // recent passes, which together sweep the gate (another person or a
   // look-alike background). An older response counts only beyond the
-  // distance a person can have walked since (it may be the best itself).
+  // distance a person can have walked since (it may be the best itself),
+  // and, vertically, beyond what the target's own vertical motion before
+  // the loss carries it in as many passes (the gate's, vertical_motion_px:
+  // the Surfer rides 0.5 heights a frame, and its own place two passes
+  // before counted as elsewhere and refused it). Not horizontally: the
+  // image's horizontal velocity at a loss is mostly the camera's (the robot
+  // turning, a pan), the gate's ego term covers that.
   const double window_s = params_.rules.unique_window_s;
   std::erase_if(seen_, [&](const Seen& e) { return seconds_lost - e.seconds > window_s; });
   for (const auto& s : scored_) {
     if (seen_.size() == kSeenCapacity) seen_.erase(seen_.begin());
-    seen_.push_back({s.center.x_px - ego_px, s.center.y_px, s.peak, seconds_lost});
+    seen_.push_back({s.center.x_px - ego_px, s.center.y_px, s.peak, seconds_lost, passes_});
   }
   const double best_scene_x = best.center.x_px - ego_px;
   double elsewhere = 0.0;
   for (const auto& e : seen_) {
     const double walked = params_.rules.unique_speed_heights_s * h * std::max(0.0, seconds_lost - e.seconds);
+    const double rode = vertical_motion_px(passes_ - e.pass);
     if (std::abs(e.scene_x - best_scene_x) > memory_box_.w_px + walked ||
-        std::abs(e.y - best.center.y_px) > 0.5 * h + walked) {
+        std::abs(e.y - best.center.y_px) > 0.5 * h + walked + rode) {
       elsewhere = std::max(elsewhere, e.peak);
     }
   }

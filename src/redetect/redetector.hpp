@@ -231,9 +231,10 @@ class Redetector {
   /// it: the pillar scenario turned right, toward the box's drift on the
   /// pillar, while the person walked on to the left).
   [[nodiscard]] core::Side side_at_last_hit(cv::Size frame_size) const noexcept;
-  /// How far the target may have moved vertically since the loss at the
-  /// vertical speed it had before it (gate_motion_gain), px.
-  [[nodiscard]] double vertical_motion_px() const noexcept;
+  /// How far the target may move vertically in `passes` search passes at
+  /// the vertical speed it had before the loss, less a walker's bob
+  /// (gate_motion_gain, gate_motion_floor), px.
+  [[nodiscard]] double vertical_motion_px(std::int64_t passes) const noexcept;
   /// Rule 1's vertical extent around the predicted centre, px: flat (people
   /// walk on the ground), plus the target's own vertical motion on the side
   /// it was moving to.
@@ -361,7 +362,8 @@ class Redetector {
     double scene_x = 0.0;
     double y = 0.0;
     double peak = 0.0;
-    double seconds = 0.0;  ///< seconds_lost of the pass
+    double seconds = 0.0;   ///< seconds_lost of the pass
+    std::int64_t pass = 0;  ///< the pass's number since the loss (passes_)
   };
   std::vector<Seen> seen_;
   double strip_width_px_ = 0.0;    ///< adapted to keep a pass within the budget

@@ -317,6 +317,54 @@ TEST(RedetectorGate, target_seen_climbing_is_found_above_where_it_was_lost) {
   EXPECT_TRUE(climber_found_above(RuleParams{}.gate_motion_gain));
 }
 
+/// A rider (a surfer on a wave) climbing 12 px/frame, 0.12 heights, far
+/// above a walker's bob (gate_motion_floor 0.05), is lost (the guider's decision)
+/// and keeps climbing 12 px per search pass in view, the people detector
+/// blind; with `twin`, a look-alike (its texture) stands still 150 px to its
+/// side. Confirmation takes 8 passes, so rule 2's history (unique_window_s
+/// 0.3 s, 9 passes) holds the rider's own places up to 96 px below.
+/// Returns whether 14 passes adopt a box within 20 px of the rider.
+bool rising_rider_adopted(bool twin) {
+  Scene tall{320, 640, 4};
+  Figure rider{textured_figure(40, 100, 11), {100.0, 560.0}};
+  RedetectParams params = ncc_params();
+  params.rules.confirm_passes = 8;
+  testing::Rig rig{params};
+  const cv::Mat first = tall.render({rider});
+  EXPECT_TRUE(rig.start(first, rider.box()));
+  for (int i = 0; i < 20; ++i) {
+    rider.center.y_px -= 12.0;
+    EXPECT_FALSE(rig.track(tall.render({rider})).lost);
+  }
+  rig.rd.declare_lost(first.size());
+  const Figure other{rider.texture, {250.0, rider.center.y_px - 40.0}};
+  for (int i = 0; i < 14; ++i) {
+    rider.center.y_px -= 12.0;
+    const cv::Mat frame = twin ? tall.render({rider, other}) : tall.render({rider});
+    if (const auto found = rig.rd.search(frame, i / kFps)) {
+      return core::center_distance_px(*found, rider.box()) <= 20.0;
+    }
+  }
+  return false;
+}
+
+TEST(RedetectorRule2, rider_is_not_refused_for_its_own_place_a_few_passes_before) {
+  // An older response counts as elsewhere only beyond where the target may
+  // have moved since: a walker's distance (unique_speed_heights_s, 3.3 px
+  // a pass here) plus, vertically, the target's own excess vertical speed
+  // before the loss (7 px a pass). With the walker's distance alone the
+  // rider's place 6 passes before (72 px) is "elsewhere" (50 + 20 px) and
+  // every pass from the 7th refuses it (the Surfer at frame 181 in
+  // followd-eval --long-term, refused for its own place at frame 179).
+  EXPECT_TRUE(rising_rider_adopted(false));
+}
+
+TEST(RedetectorRule2, rider_next_to_a_look_alike_is_still_refused) {
+  // The vertical allowance is no licence sideways: the twin 150 px to the
+  // side is elsewhere (beyond a width plus a walker's distance).
+  EXPECT_FALSE(rising_rider_adopted(true));
+}
+
 TEST_F(RedetectorScenario, two_look_alikes_are_not_adopted) {
   ASSERT_GT(walk_out_left(), 0);
   // Two figures with the target's own texture: each alone would pass rule 3,
