@@ -35,6 +35,12 @@ struct Measurement {
   Side search_side = Side::kUnknown;  ///< where to look when lost
   Timestamp capture_stamp{};          ///< capture time of the frame measured
   std::uint64_t frame_seq = 0;
+  /// Lost only: a re-detection candidate being confirmed (it passed the
+  /// rules and waits for more passes), its centre in this frame's pixels.
+  /// The search turn keeps it in view instead of sweeping it out of the
+  /// image; it is not the target yet, so nothing drives toward it.
+  bool has_candidate = false;
+  Point2 candidate{};
 };
 
 struct RangeReading {

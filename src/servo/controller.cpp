@@ -156,6 +156,11 @@ void Controller::accept_inputs(const StepInput& in) noexcept {
       ok = ok && b.valid() && b.w_px <= 4.0 * w && b.h_px <= 4.0 * h && ctr.x_px > -w && ctr.x_px < 2.0 * w &&
            ctr.y_px > -h && ctr.y_px < 2.0 * h;
     }
+    if (m.has_candidate) {
+      // The same bounds for a search candidate's centre (NaN fails them).
+      const core::Point2 p = m.candidate;
+      ok = ok && p.x_px > -w && p.x_px < 2.0 * w && p.y_px > -h && p.y_px < 2.0 * h;
+    }
     if (ok) {
       measurement_ = m;
     } else {
@@ -415,6 +420,13 @@ void Controller::shape(const Command& c, double dt, StepOutput& out) noexcept {
   out.emergency = c.emergency || c.emergency_linear;
 }
 
+std::optional<double> Controller::candidate_bearing(core::Timestamp now) const noexcept {
+  if (!measurement_ || measurement_->state != core::TargetState::kLost || !measurement_->has_candidate ||
+      core::to_seconds(now - measurement_->capture_stamp) > p_.stale_timeout_s)
+    return std::nullopt;
+  return std::atan(camera_.normalize(measurement_->candidate).x);  // positive right
+}
+
 bool Controller::fresh_tracking(core::Timestamp now) const noexcept {
   return measurement_ && measurement_->state == core::TargetState::kTracking &&
          core::to_seconds(now - measurement_->capture_stamp) <= p_.stale_timeout_s;
@@ -460,12 +472,23 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     if (core::to_seconds(in.now - *search_start_) > p_.search_timeout_s) {
       out.stop_reason = StopReason::kSearchTimeout;
     } else {
-      // Left is counter-clockwise (w > 0). Unknown side: where the target was last seen.
-      core::Side side = in.search_side;
-      if (side == core::Side::kUnknown) {
-        side = last_bearing_rad_ > 0.0 ? core::Side::kRight : core::Side::kLeft;
+      if (const std::optional<double> bearing = candidate_bearing(in.now)) {
+        // A candidate is being confirmed: face it (the law's proportional
+        // gain on its bearing, no faster than the search turn) instead of
+        // sweeping on. The fixed turn carried the returning person across
+        // and out of the image before the re-detector's passes were done;
+        // turning with the scene also moves the gate with it (ego-motion).
+        // In place: nothing drives toward a candidate that is not the target yet.
+        if (std::abs(*bearing) >= p_.deadband_bearing_rad)
+          cmd.w = std::clamp(-p_.gain_p * *bearing, -p_.search_rate_rad_s, p_.search_rate_rad_s);
+      } else {
+        // Left is counter-clockwise (w > 0). Unknown side: where the target was last seen.
+        core::Side side = in.search_side;
+        if (side == core::Side::kUnknown) {
+          side = last_bearing_rad_ > 0.0 ? core::Side::kRight : core::Side::kLeft;
+        }
+        cmd.w = side == core::Side::kLeft ? p_.search_rate_rad_s : -p_.search_rate_rad_s;
       }
-      cmd.w = side == core::Side::kLeft ? p_.search_rate_rad_s : -p_.search_rate_rad_s;
       out.mode = Mode::kSearching;
       // The stop distance is about motion toward the obstacle: a turn in
       // place does not approach it, so a protective stop keeps v at zero

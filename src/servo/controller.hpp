@@ -40,7 +40,8 @@ namespace followd::servo {
 /// What the guider wants this step.
 enum class Intent : std::uint8_t {
   kFollow,  ///< servo on the measurement
-  kSearch,  ///< target lost: turn in place toward `search_side` (bounded rate and time)
+  kSearch,  ///< target lost: turn in place toward `search_side`, or face the measurement's
+            ///< candidate while it is confirmed (bounded rate and time)
   kStop,    ///< come to rest at the normal deceleration
   kEStop,   ///< zero wheels now, no ramp
 };
@@ -152,6 +153,9 @@ class Controller {
   [[nodiscard]] Command servo_law(const StepInput& in, double dt, StepOutput& out) noexcept;
   /// A tracking measurement no older than stale_timeout_s at `now`.
   [[nodiscard]] bool fresh_tracking(core::Timestamp now) const noexcept;
+  /// The bearing (rad, positive right) of the re-detection candidate of a
+  /// lost measurement no older than stale_timeout_s at `now`, if it has one.
+  [[nodiscard]] std::optional<double> candidate_bearing(core::Timestamp now) const noexcept;
   [[nodiscard]] double estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
                                       DepthSource& source) noexcept;
   void reset_follow_state() noexcept;

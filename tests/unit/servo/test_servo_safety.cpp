@@ -273,6 +273,73 @@ TEST(ServoSafety, search_without_a_side_turns_where_the_target_was_last_seen) {
   EXPECT_LT(out.twist.angular_rad_s, 0.0);
 }
 
+namespace {
+// The vision worker's output while lost with a re-detection candidate being
+// confirmed at pixel column `x_px` (mid-height), captured at `t_s`.
+core::Measurement lost_with_candidate(double x_px, double t_s, std::uint64_t seq) {
+  core::Measurement m;
+  m.state = core::TargetState::kLost;
+  m.search_side = core::Side::kLeft;
+  m.has_candidate = true;
+  m.candidate = {x_px, 240.0};
+  m.capture_stamp = at(t_s);
+  m.frame_seq = seq;
+  return m;
+}
+}  // namespace
+
+TEST(ServoSafety, search_faces_a_pending_candidate_in_place_instead_of_sweeping_it_away) {
+  // Searching left at the search rate; the re-detector is confirming a
+  // candidate right of the centre (x 500: bearing 0.38 rad). The robot turns
+  // right, toward it, no faster than the search rate, and never drives; a
+  // candidate on the optical axis stops the turn; once the candidate's
+  // frames stop coming (stale) the sweep to the left resumes.
+  Rig rig;
+  StepOutput out;
+  for (int i = 0; i < 200; ++i) out = rig.step(std::nullopt, Intent::kSearch, core::Side::kLeft);
+  ASSERT_NEAR(out.twist.angular_rad_s, rig.params.search_rate_rad_s, 1e-9);
+  std::uint64_t seq = 1;
+  for (int i = 0; i < 100; ++i) {
+    out = rig.step(lost_with_candidate(500.0, rig.t, seq++), Intent::kSearch, core::Side::kLeft);
+    ASSERT_EQ(out.mode, Mode::kSearching);
+    ASSERT_EQ(out.twist.linear_m_s, 0.0);
+    ASSERT_LE(std::abs(out.twist.angular_rad_s), rig.params.search_rate_rad_s + 1e-9);
+  }
+  EXPECT_NEAR(out.twist.angular_rad_s, -rig.params.search_rate_rad_s, 1e-9);  // clockwise: to the right
+  EXPECT_LT(out.wheels.left_rad_s * out.wheels.right_rad_s, 0.0);             // in place
+  const double centre_x = core::CameraParams{}.cx_px;
+  for (int i = 0; i < 100; ++i)
+    out = rig.step(lost_with_candidate(centre_x, rig.t, seq++), Intent::kSearch, core::Side::kLeft);
+  EXPECT_EQ(out.twist, core::Twist{});
+  const core::Measurement last = lost_with_candidate(centre_x, rig.t, seq++);
+  for (int i = 0; i < 200; ++i) out = rig.step(last, Intent::kSearch, core::Side::kLeft);
+  EXPECT_NEAR(out.twist.angular_rad_s, rig.params.search_rate_rad_s, 1e-9);
+  EXPECT_EQ(out.stop_reason, StopReason::kNone);
+}
+
+TEST(ServoSafety, search_with_a_pending_candidate_still_times_out) {
+  Rig rig;
+  StepOutput out;
+  std::uint64_t seq = 1;
+  while (rig.t < rig.params.search_timeout_s + 0.01)
+    out = rig.step(lost_with_candidate(500.0, rig.t, seq++), Intent::kSearch, core::Side::kLeft);
+  EXPECT_EQ(out.stop_reason, StopReason::kSearchTimeout);
+  for (int i = 0; i < 200; ++i)
+    out = rig.step(lost_with_candidate(500.0, rig.t, seq++), Intent::kSearch, core::Side::kLeft);
+  EXPECT_EQ(out.stop_reason, StopReason::kSearchTimeout);
+  EXPECT_EQ(out.twist, core::Twist{});
+}
+
+TEST(ServoSafety, search_ignores_an_absurd_candidate) {
+  Rig rig;
+  StepOutput out;
+  for (int i = 0; i < 200; ++i)
+    out = rig.step(lost_with_candidate(kNaN, rig.t, static_cast<std::uint64_t>(i) + 1), Intent::kSearch,
+                   core::Side::kLeft);
+  EXPECT_EQ(out.counters.ignored_measurements, 200U);
+  EXPECT_NEAR(out.twist.angular_rad_s, rig.params.search_rate_rad_s, 1e-9);  // the plain sweep
+}
+
 TEST(ServoSafety, e_stop_zeroes_the_wheels_at_once) {
   Rig rig;
   (void)rig.drive_up();
