@@ -22,6 +22,12 @@ void describe(core::FieldVisitor& f, GuiderParams& p) {
          "a box at most this far from a side edge of the image (or over it) when the target is lost "
          "gives that side for the search, before the re-detector's side and the box's motion (a box "
          "stalled at the edge says by its motion nothing about where the person went)");
+  f.real("candidate_hold_s", p.candidate_hold_s, {0.0, 10.0}, "s",
+         "while lost, a candidate the re-detector is confirming (or a person the people detector found "
+         "in the gate in the target's colours) is faced by the search turn instead of swept out of view; "
+         "it is kept this long after it was last seen, moved with the robot's rotation since (the "
+         "detector sees it on some passes only); 0: only on the frames it is seen. Nothing drives toward "
+         "it, and the search time-out still stops the robot");
   f.integer("bus_error_limit", p.bus_error_limit, {1, 1000}, "cycles",
             "consecutive failed drive commands or feedback reads before a latched E-STOP");
   f.real("protective_resume_s", p.protective_resume_s, {0.0, 600.0}, "s",

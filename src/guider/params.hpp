@@ -18,6 +18,10 @@ struct GuiderParams {
   double search_timeout_s = 8.0;  ///< LOST + SEARCH longer than this -> STOPPED, target reported lost
   double side_velocity_px = 2.0;  ///< |horizontal box velocity| (px/frame) above which it decides the side
   double side_edge_px = 4.0;      ///< a box this close to (or over) a side edge at the loss: that side
+  /// Lost: a re-detection candidate (Reacquirer::pending_candidate) is kept
+  /// for the servo this long after the re-acquirer last reported it, moved
+  /// with the robot's rotation since (the detector sees it on some passes only).
+  double candidate_hold_s = 0.5;
   // Servo stage safety that belongs to the pipeline, not the control law.
   int bus_error_limit = 3;  ///< consecutive drive errors before a latched E-STOP
   /// The law's protective stop (an obstacle inside the stop distance) is

@@ -61,6 +61,10 @@ class Reacquirer {
   virtual std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px) = 0;
   /// Side the target was last seen going; kUnknown lets the worker decide.
   [[nodiscard]] virtual core::Side search_side() const = 0;
+  /// After a search() that found nothing yet: the centre (image px of that
+  /// frame) of a candidate the re-acquirer is confirming over further
+  /// passes, nullopt when none. The servo keeps it in view meanwhile.
+  [[nodiscard]] virtual std::optional<core::Point2> pending_candidate() const { return std::nullopt; }
   /// Wall time of the last search() call in ms (for the budget metrics).
   [[nodiscard]] virtual double last_search_ms() const { return 0.0; }
 };

@@ -65,6 +65,7 @@ void VisionWorker::enter(State to, const char* reason) {
   state_ = to;
   state_since_ = frame_stamp_;
   candidate_.reset();
+  held_candidate_.reset();
   confirmed_ = 0;
 }
 
@@ -131,6 +132,10 @@ VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& s
   m.capture_stamp = frame.stamp;
   m.frame_seq = frame.seq;
   m.search_side = side_;
+  const std::optional<core::Point2> candidate =
+      state_ == State::kLost || state_ == State::kSearch ? held_candidate(frame.image) : std::nullopt;
+  m.has_candidate = candidate.has_value();
+  m.candidate = candidate.value_or(core::Point2{});
   switch (state_) {
     case State::kFollow:
       m.state = core::TargetState::kTracking;
@@ -146,8 +151,9 @@ VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& s
       m.psr = last_result_.psr;
       break;
     default:
-      m = core::Measurement{core::TargetState::kNone, {},          0.0,      0.0,
-                            core::Side::kUnknown,     frame.stamp, frame.seq};
+      m = core::Measurement{};  // kNone: no box, side or candidate
+      m.capture_stamp = frame.stamp;
+      m.frame_seq = frame.seq;
   }
   out_.state = state_;
   out_.processed = now;
@@ -239,6 +245,8 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
     const double ego_px = heading_px(frame.image, heading_rad_ - heading_at_loss_rad_);
     auto box = parts_.reacquirer->search(frame.image, core::to_seconds(frame.stamp - lost_since_), ego_px);
     out_.search_ms = parts_.reacquirer->last_search_ms();
+    if (const auto c = parts_.reacquirer->pending_candidate(); c && !box)
+      held_candidate_ = HeldCandidate{*c, frame.stamp, heading_px(frame.image)};
     if (box) {
       last_box_ = *box;
       last_dx_px_ = 0.0;
@@ -254,6 +262,16 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
     enter(State::kSearch,
           side_ == core::Side::kLeft ? "active search: turning left" : "active search: turning right");
   }
+}
+
+std::optional<core::Point2> VisionWorker::held_candidate(const cv::Mat& image) const noexcept {
+  if (!held_candidate_ || core::to_seconds(frame_stamp_ - held_candidate_->seen) > params_.candidate_hold_s)
+    return std::nullopt;
+  // Turning left (CCW) since it was seen moved the scene, and it, right.
+  core::Point2 c = held_candidate_->center;
+  c.x_px += heading_px(image) - held_candidate_->heading_px;
+  if (c.x_px < 0.0 || c.x_px >= image.cols) return std::nullopt;
+  return c;
 }
 
 double VisionWorker::heading_px(const cv::Mat& image, double heading_rad) const noexcept {

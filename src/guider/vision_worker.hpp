@@ -118,6 +118,16 @@ class VisionWorker {
   bool have_frame_ = false;
   std::vector<core::Box> people_;       ///< detector scratch
   std::optional<core::Box> candidate_;  ///< acquisition candidate
+  /// Lost: the re-acquirer's candidate being confirmed (Measurement::candidate),
+  /// where and when it was last reported, with the heading then (px).
+  struct HeldCandidate {
+    core::Point2 center{};
+    core::Timestamp seen{};
+    double heading_px = 0.0;
+  };
+  std::optional<HeldCandidate> held_candidate_;
+  /// The held candidate in `image` now, if it was seen within candidate_hold_s and is in the image.
+  [[nodiscard]] std::optional<core::Point2> held_candidate(const cv::Mat& image) const noexcept;
   int confirmed_ = 0;
   core::Box last_box_{};     ///< last confident box
   double last_dx_px_ = 0.0;  ///< its horizontal velocity, px/frame

@@ -61,8 +61,10 @@ class FakeReacquirer final : public Reacquirer {
     return found;
   }
   [[nodiscard]] core::Side search_side() const override { return side; }
+  [[nodiscard]] std::optional<core::Point2> pending_candidate() const override { return pending; }
 
   int searches = 0;
+  std::optional<core::Point2> pending;  ///< the candidate being confirmed, reported after each search
   double last_seconds_lost = -1.0;
   double last_ego_px = 0.0;
   std::optional<core::Box> found;

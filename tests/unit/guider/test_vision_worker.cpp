@@ -343,6 +343,60 @@ TEST(VisionWorker, search_gets_the_rotation_since_the_loss_in_pixels) {
   EXPECT_NEAR(rig.reacquirer.last_ego_px, -27.7, 1e-9);
 }
 
+TEST(VisionWorker, lost_measurement_carries_the_candidate_being_confirmed_for_the_servo) {
+  // While lost, the re-acquirer's candidate goes to the servo with the
+  // frame's measurement (the search turn keeps it in view): not before the
+  // loss, held for candidate_hold_s after it was last reported, moved with
+  // the robot's rotation since, and not once the target is adopted.
+  Rig rig;
+  rig.params.candidate_hold_s = 0.18;  // 5 frames (1/30 s each) after it was seen
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  rig.reacquirer.pending = core::Point2{450.0, 250.0};
+  EXPECT_FALSE(rig.next(w).measurement.has_candidate);  // following: none
+  rig.tracker.script = {{{300, 180, 40, 120}, 0.1, 2, true}};
+  VisionOutput out = rig.next(w);
+  ASSERT_EQ(out.state, State::kLost);
+  EXPECT_FALSE(out.measurement.has_candidate);  // no search on the loss frame
+  ServoReport servo;
+  out = rig.next(w, servo);
+  EXPECT_EQ(out.measurement.state, core::TargetState::kLost);
+  ASSERT_TRUE(out.measurement.has_candidate);
+  EXPECT_DOUBLE_EQ(out.measurement.candidate.x_px, 450.0);
+  EXPECT_DOUBLE_EQ(out.measurement.candidate.y_px, 250.0);
+  // Not reported any more: held, and the robot turned 0.1 rad right since
+  // (fx 554 px): the scene, and the candidate, moved 55.4 px left.
+  rig.reacquirer.pending.reset();
+  servo.heading_rad = -0.1;
+  for (int i = 0; i < 5; ++i) {
+    out = rig.next(w, servo);
+    ASSERT_TRUE(out.measurement.has_candidate) << i;
+    EXPECT_NEAR(out.measurement.candidate.x_px, 450.0 - 55.4, 1e-9);
+  }
+  EXPECT_FALSE(rig.next(w, servo).measurement.has_candidate);  // the 6th: 0.2 s since it was seen
+  rig.reacquirer.pending = core::Point2{460.0, 250.0};
+  EXPECT_TRUE(rig.next(w, servo).measurement.has_candidate);
+  rig.reacquirer.found = core::Box{440, 190, 40, 120};
+  out = rig.next(w, servo);
+  EXPECT_EQ(out.state, State::kFollow);
+  EXPECT_FALSE(out.measurement.has_candidate);
+}
+
+TEST(VisionWorker, a_held_candidate_the_rotation_took_out_of_the_image_is_dropped) {
+  Rig rig;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  rig.next(w);
+  rig.tracker.script = {{{300, 180, 40, 120}, 0.1, 2, true}};
+  ASSERT_EQ(rig.next(w).state, State::kLost);
+  rig.reacquirer.pending = core::Point2{600.0, 250.0};
+  ServoReport servo;
+  ASSERT_TRUE(rig.next(w, servo).measurement.has_candidate);
+  rig.reacquirer.pending.reset();
+  servo.heading_rad = 0.1;  // turned left: +55.4 px, past the right edge (640)
+  EXPECT_FALSE(rig.next(w, servo).measurement.has_candidate);
+}
+
 TEST(VisionWorker, loss_judge_gets_the_heading_in_pixels_and_the_travel_of_each_tracked_frame) {
   // The judge keeps the heading of the frame the person was last confirmed
   // on (the gate after a no_person loss moves by the rotation since then);
