@@ -21,6 +21,32 @@ class HogAcquisition final : public guider::PersonDetector {
 
 }  // namespace
 
+void RedetectorPorts::follow_candidate(const cv::Mat& image, bool found) {
+  candidate_.reset();
+  if (found) return;
+  if (const std::optional<core::Point2> pending = rd_.pending_center()) {
+    candidate_ = pending;
+    return;
+  }
+  if (rd_.last_pass().detections < 0) return;  // the detector did not look this pass
+  const redetect::ColourSignature& colours = rd_.memory().frozen_colour();
+  const core::Box& target = rd_.last_box();
+  // The colour tier's bar (rule 3): the clothes are the target's, by its
+  // own similarity between snapshots (1, the strictest, while not learnt).
+  const double level = rd_.memory().colour_level();
+  double best = rules_.colour_tier_colour * (level > 0.0 ? level : 1.0);
+  if (!colours.valid() || !(target.h_px > 0.0)) return;
+  for (const redetect::Detection& d : rd_.last_detections()) {
+    const double ratio = d.box.h_px / target.h_px;
+    if (ratio > rules_.max_size_ratio || ratio < 1.0 / rules_.max_size_ratio) continue;
+    const double similarity = redetect::ColourSignature::of(image, d.box).similarity(colours);
+    if (similarity >= best) {
+      best = similarity;
+      candidate_ = d.box.center();
+    }
+  }
+}
+
 void GuiderParts::warm_up(cv::Size frame) {
   cv::Mat image(frame, CV_8UC3);
   cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));

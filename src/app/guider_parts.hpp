@@ -22,9 +22,12 @@ namespace followd::app {
 /// decision with the target memory (LossJudge: fed on every tracked frame,
 /// so the memory is frozen from confident ones) and the search
 /// (Reacquirer). Borrows the re-detector; tests build one over fakes.
+/// `rules`: the re-detector's (the colour bar and size range of a candidate
+/// the servo keeps in view, pending_candidate()).
 class RedetectorPorts final : public guider::LossJudge, public guider::Reacquirer {
  public:
-  explicit RedetectorPorts(redetect::Redetector& redetector) : rd_(redetector) {}
+  RedetectorPorts(redetect::Redetector& redetector, const redetect::RuleParams& rules)
+      : rd_(redetector), rules_(rules) {}
 
   void start(const cv::Mat& image, const core::Box& box) override { rd_.start(image, box); }
   const char* judge(const cv::Mat& image, const track::TrackResult& r, core::Timestamp stamp,
@@ -36,13 +39,27 @@ class RedetectorPorts final : public guider::LossJudge, public guider::Reacquire
   std::optional<core::Box> rescale_request() override { return rd_.take_rescale(); }
   void rescaled(const core::Box& box) override { rd_.rescaled(box); }
   std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px) override {
-    return rd_.search(image, seconds_lost, ego_px);
+    std::optional<core::Box> found = rd_.search(image, seconds_lost, ego_px);
+    follow_candidate(image, found.has_value());
+    return found;
   }
   [[nodiscard]] core::Side search_side() const override { return rd_.search_side(); }
+  /// The re-detector's candidate awaiting confirmation; else, on a pass
+  /// that ran the people detector, the person it found (in the gate: its
+  /// strips cover only the gate) of a plausible size whose colours are the
+  /// target's by the colour tier's bar. The detector sees the returning
+  /// person passes before the memory answers it well enough for rule 3
+  /// (pillar: 0.43-0.58 against 0.64, colours 0.97-0.98 of the level) while
+  /// the search turn swept it out of view.
+  [[nodiscard]] std::optional<core::Point2> pending_candidate() const override { return candidate_; }
   [[nodiscard]] double last_search_ms() const override { return rd_.last_pass().ms; }
 
  private:
+  void follow_candidate(const cv::Mat& image, bool found);
+
   redetect::Redetector& rd_;
+  redetect::RuleParams rules_;
+  std::optional<core::Point2> candidate_;  ///< pending_candidate(), in the last searched frame
 };
 
 /// followd's re-detection as the daemon runs it: the HOG people detector,
@@ -54,7 +71,7 @@ class Redetection {
         appearance_(tracker),
         redetector_(params, hog_, appearance_),
         fixed_costs_(hog_, params.detector.scale_step, appearance_),
-        ports_(redetector_) {}
+        ports_(redetector_, params.rules) {}
   Redetection(const Redetection&) = delete;
   Redetection& operator=(const Redetection&) = delete;
 

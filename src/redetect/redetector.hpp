@@ -165,6 +165,14 @@ class Redetector {
   /// Last confident box before the loss.
   [[nodiscard]] const core::Box& last_box() const noexcept { return last_box_; }
   [[nodiscard]] const PassReport& last_pass() const noexcept { return pass_; }
+  /// The centre of the candidate awaiting confirmation (accepted by the
+  /// last pass, confirm_passes and a sweep of the gate not yet complete),
+  /// in the last searched frame's pixels; nullopt when none.
+  [[nodiscard]] std::optional<core::Point2> pending_center() const noexcept {
+    return pending_ ? std::optional<core::Point2>(pending_->center) : std::nullopt;
+  }
+  /// The people detector's boxes of the last pass that ran it (last_pass().detections >= 0).
+  [[nodiscard]] const std::vector<Detection>& last_detections() const noexcept { return detections_; }
   [[nodiscard]] const TargetMemory& memory() const noexcept { return memory_; }
   [[nodiscard]] const PresenceCheck& presence() const noexcept { return presence_; }
   /// The highest answer of the reference snapshot away from the tracked

@@ -77,7 +77,7 @@ class GuiderReacquire : public ::testing::Test {
 
   LoopRun run(bool target_returns, double seconds) {
     redetect::Redetector rd(cfg.redetect, detector, tracker);
-    app::RedetectorPorts ports(rd);
+    app::RedetectorPorts ports(rd, cfg.redetect.rules);
     bool target_visible = true;
     const auto place = [&](double t) {
       target.center.x_px = kPanoCenter - kWalkSpeed * std::min(t, kWalkTime);
@@ -191,6 +191,48 @@ TEST_F(GuiderReacquire, a_different_person_where_the_target_went_is_never_adopte
   ASSERT_EQ(r.transitions.size(), 4u) << log;
   EXPECT_EQ(r.transitions[3].to, State::kStopped) << log;
   EXPECT_EQ(std::string(r.transitions[3].reason), "search timeout: target not re-detected") << log;
+}
+
+TEST(RedetectorPorts, a_person_in_the_targets_clothes_is_the_candidate_to_keep_in_view_not_the_target) {
+  // Lost; back in view: someone in the target's clothes but another shading
+  // (the memory answers it weakly: not a pending candidate) and someone in
+  // other clothes. On the passes that ran the people detector, the one in
+  // the target's clothes is the candidate the servo keeps in view; nobody
+  // is adopted.
+  const cv::Vec3b shirt{40, 40, 200}, trousers{90, 40, 40};
+  redetect::testing::Scene scene{320, 240, 3};
+  Figure target{redetect::testing::dressed_figure(40, 100, 11, shirt, trousers), {160, 120}};
+  NccTracker tracker;
+  OracleDetector detector;
+  const redetect::RedetectParams params = redetect::testing::ncc_params();
+  redetect::Redetector rd(params, detector, tracker);
+  app::RedetectorPorts ports(rd, params.rules);
+  const cv::Mat first = scene.render({target});
+  ASSERT_TRUE(tracker.init(first, target.box()));
+  ports.start(first, target.box());
+  for (int i = 1; i < 100 && !rd.lost(); ++i) {
+    target.center.x_px -= 5.0;
+    const cv::Mat frame = scene.render({target});
+    (void)rd.on_tracking(frame, tracker.update(frame));
+  }
+  ASSERT_TRUE(rd.lost());
+  const Figure same_clothes{redetect::testing::dressed_figure(40, 100, 99, shirt, trousers), {40, 120}};
+  const Figure other_clothes{redetect::testing::dressed_figure(40, 100, 7, {200, 200, 40}, {40, 200, 40}),
+                             {110, 120}};
+  detector.visible = {same_clothes, other_clothes};
+  const cv::Mat frame = scene.render({same_clothes, other_clothes});
+  int detector_passes = 0;
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_FALSE(ports.search(frame, 0.1 + i / 30.0, 0.0).has_value()) << i;
+    ASSERT_FALSE(rd.pending_center().has_value()) << i;  // the memory does not vouch for it
+    if (rd.last_pass().detections < 1) continue;
+    ++detector_passes;
+    const std::optional<core::Point2> c = ports.pending_candidate();
+    ASSERT_TRUE(c.has_value()) << i;
+    EXPECT_NEAR(c->x_px, 40.0, 1.0);
+  }
+  EXPECT_GT(detector_passes, 0);
+  EXPECT_TRUE(rd.lost());
 }
 
 }  // namespace
