@@ -165,6 +165,14 @@ class Redetector {
   /// Last confident box before the loss.
   [[nodiscard]] const core::Box& last_box() const noexcept { return last_box_; }
   [[nodiscard]] const PassReport& last_pass() const noexcept { return pass_; }
+  /// The centre of the candidate awaiting confirmation (accepted by the
+  /// last pass, confirm_passes and a sweep of the gate not yet complete),
+  /// in the last searched frame's pixels; nullopt when none.
+  [[nodiscard]] std::optional<core::Point2> pending_center() const noexcept {
+    return pending_ ? std::optional<core::Point2>(pending_->center) : std::nullopt;
+  }
+  /// The people detector's boxes of the last pass that ran it (last_pass().detections >= 0).
+  [[nodiscard]] const std::vector<Detection>& last_detections() const noexcept { return detections_; }
   [[nodiscard]] const TargetMemory& memory() const noexcept { return memory_; }
   [[nodiscard]] const PresenceCheck& presence() const noexcept { return presence_; }
   /// The highest answer of the reference snapshot away from the tracked
@@ -231,9 +239,10 @@ class Redetector {
   /// it: the pillar scenario turned right, toward the box's drift on the
   /// pillar, while the person walked on to the left).
   [[nodiscard]] core::Side side_at_last_hit(cv::Size frame_size) const noexcept;
-  /// How far the target may have moved vertically since the loss at the
-  /// vertical speed it had before it (gate_motion_gain), px.
-  [[nodiscard]] double vertical_motion_px() const noexcept;
+  /// How far the target may move vertically in `passes` search passes at
+  /// the vertical speed it had before the loss, less a walker's bob
+  /// (gate_motion_gain, gate_motion_floor), px.
+  [[nodiscard]] double vertical_motion_px(std::int64_t passes) const noexcept;
   /// Rule 1's vertical extent around the predicted centre, px: flat (people
   /// walk on the ground), plus the target's own vertical motion on the side
   /// it was moving to.
@@ -361,7 +370,8 @@ class Redetector {
     double scene_x = 0.0;
     double y = 0.0;
     double peak = 0.0;
-    double seconds = 0.0;  ///< seconds_lost of the pass
+    double seconds = 0.0;   ///< seconds_lost of the pass
+    std::int64_t pass = 0;  ///< the pass's number since the loss (passes_)
   };
   std::vector<Seen> seen_;
   double strip_width_px_ = 0.0;    ///< adapted to keep a pass within the budget
