@@ -160,7 +160,7 @@ void FigurePainter::draw(const PersonSpec& spec, const PersonState& s, const Out
                          const CameraPose& pose, cv::Mat& img) {
   parts_.clear();
   const double H = spec.height_m;
-  const Vec2 f{std::cos(s.heading_rad), std::sin(s.heading_rad)};
+  const Vec2 f{std::cos(s.facing_rad), std::sin(s.facing_rad)};
   const Vec2 l{-f.y, f.x};
   const double gait = s.gait;
   const double phase = s.walk_phase_rad;

@@ -229,7 +229,7 @@ void Renderer::add_person(std::vector<Quad>& out, std::size_t i, const PersonSta
   const PersonSpec& spec = world_.scenario().people[i];
   const Clothes& cl = clothes_[i];
   const double k = spec.height_m / 1.75;
-  const Vec2 f{std::cos(s.heading_rad), std::sin(s.heading_rad)};
+  const Vec2 f{std::cos(s.facing_rad), std::sin(s.facing_rad)};
   const Vec2 l{-f.y, f.x};
   const double gait = s.gait;
   const double swing = 0.28 * k * gait * std::sin(s.walk_phase_rad);

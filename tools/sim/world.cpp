@@ -133,17 +133,23 @@ PersonState PersonWalk::path_at(double t_s) const {
 
 // The stride amplitude is the speed's (up to kFullGait_m_s) averaged over
 // kGaitRamp_s around t_s: a start or stop becomes a linear ramp over that
-// time, centred on the moment the walk starts or stops (sampled, so the
-// same t_s always gives the same figure).
+// time, centred on the moment the walk starts or stops; the facing is the
+// mean direction of the headings over kTurn_s (a turn back, 180 degrees,
+// still flips at its middle). Sampled, so the same t_s always gives the same
+// figure.
 PersonState PersonWalk::at(double t_s) const {
   PersonState s = path_at(t_s);
   constexpr int kSamples = 24;  // one sample per 33 ms: about one a frame at 30 Hz
-  double sum = 0.0;
+  double gait = 0.0, fx = 0.0, fy = 0.0;
   for (int i = 0; i < kSamples; ++i) {
-    const double dt = kGaitRamp_s * ((i + 0.5) / kSamples - 0.5);
-    sum += std::min(1.0, path_at(t_s + dt).speed_m_s / kFullGait_m_s);
+    const double u = (i + 0.5) / kSamples - 0.5;
+    gait += std::min(1.0, path_at(t_s + kGaitRamp_s * u).speed_m_s / kFullGait_m_s);
+    const double h = path_at(t_s + kTurn_s * u).heading_rad;
+    fx += std::cos(h);
+    fy += std::sin(h);
   }
-  s.gait = sum / kSamples;
+  s.gait = gait / kSamples;
+  s.facing_rad = std::hypot(fx, fy) > 1e-9 ? std::atan2(fy, fx) : s.heading_rad;
   return s;
 }
 

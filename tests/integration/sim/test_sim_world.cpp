@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -165,6 +166,29 @@ TEST(PersonWalk, stride_ramps_up_and_down_over_the_ramp_time) {
     largest_step = std::max(largest_step, std::abs(walk.at((k + 1) / 30.0).gait - walk.at(k / 30.0).gait));
   }
   EXPECT_LE(largest_step, 2.0 * full / 24.0 + 1e-12);
+  EXPECT_GT(largest_step, 0.0);
+}
+
+// A 90-degree left turn at (5, 0), reached at 10 s: the walking direction
+// turns at once, the body over PersonWalk::kTurn_s (0.8 s) centred on the
+// corner, at most 2/24 of the turn between two frames at 30 Hz. Before, the
+// figure faced the new way from one frame to the next.
+TEST(PersonWalk, body_turns_over_the_turn_time_at_a_corner) {
+  PersonSpec p;
+  p.waypoints = {{0.0, 0.0, 0.5, 0.0}, {5.0, 0.0, 0.5, 0.0}, {5.0, 5.0, 0.5, 0.0}};
+  const PersonWalk walk(p);
+  const double half_turn = 0.5 * PersonWalk::kTurn_s;
+  const double quarter = 0.5 * std::numbers::pi;
+  EXPECT_NEAR(walk.at(10.0 + 0.01).heading_rad, quarter, 1e-12);
+  EXPECT_NEAR(walk.at(10.0 - half_turn - 0.01).facing_rad, 0.0, 1e-12);
+  EXPECT_NEAR(walk.at(10.0).facing_rad, 0.5 * quarter, 0.07);
+  EXPECT_NEAR(walk.at(10.0 + half_turn + 0.01).facing_rad, quarter, 1e-12);
+  double largest_step = 0.0;
+  for (int k = 0; k < 30 * 20; ++k) {
+    largest_step =
+        std::max(largest_step, std::abs(walk.at((k + 1) / 30.0).facing_rad - walk.at(k / 30.0).facing_rad));
+  }
+  EXPECT_LT(largest_step, 2.0 * quarter / 24.0 * 1.5);
   EXPECT_GT(largest_step, 0.0);
 }
 

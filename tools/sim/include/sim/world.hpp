@@ -40,7 +40,10 @@ struct Segment {
 
 struct PersonState {
   Vec2 position;
-  double heading_rad = 0.0;     ///< walking direction
+  double heading_rad = 0.0;  ///< walking direction
+  /// Where the body faces: the heading turned over PersonWalk::kTurn_s at a
+  /// corner of the path (the walking direction itself turns at once).
+  double facing_rad = 0.0;
   double walk_phase_rad = 0.0;  ///< gait phase (one cycle = two steps)
   double speed_m_s = 0.0;
   /// Stride amplitude, 0 (standing) to 1 (full stride): the speed's share of
@@ -61,6 +64,9 @@ class PersonWalk {
   /// people accelerate over 0.5-1 s: a stride that switched in one frame changed the figure's
   /// appearance at once (the tracker's peak fell 0.90 -> 0.48 at the end of quick's pause).
   static constexpr double kGaitRamp_s = 0.8;
+  /// The body turns to a new heading over this time, centred on the corner: a figure turned by
+  /// 90 degrees in one frame halved the tracker's peak (0.91 -> 0.46 at quick's turn, 21.5 s).
+  static constexpr double kTurn_s = 0.8;
   explicit PersonWalk(const PersonSpec& spec);
   [[nodiscard]] PersonState at(double t_s) const;
   /// When the walk ends (infinity for laps = 0).
