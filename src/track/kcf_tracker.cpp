@@ -272,7 +272,10 @@ bool KcfTracker::init(const cv::Mat& frame, const core::Box& box) {
     model_ = FilterModel{};
     reset_mask();
     train(bgr, 1.0, 1.0);
-    if (params_.use_scale) scale_filter_.init(bgr, center_, target_px(), scale_config());
+    if (params_.use_scale) {
+      scale_filter_.init(bgr, center_, target_px(), scale_config());
+      scale_frames_ = 0.0;
+    }
     has_target_ = true;
     peak_mean_ = kInitialPeakMean;
     last_ = TrackResult{current_box(), 1.0, 0.0, false};
@@ -361,7 +364,12 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
       train(s.bgr, params_.learning_rate * trust, params_.histogram_learning_rate * trust);
       if (params_.use_scale) {
         // Same frame and centre as the estimate: only the size changed.
-        scale_filter_.learn(target_px(), params_.scale_learning_rate * trust);
+        // A running mean of the frames until it holds 1 / scale_learning_rate
+        // of them, then exponential forgetting: the start frame does not
+        // keep the weight (1 - rate)^k it would have with the fixed rate.
+        scale_frames_ += trust;
+        const double rate = trust * std::max(params_.scale_learning_rate, 1.0 / (1.0 + scale_frames_));
+        scale_filter_.learn(target_px(), rate);
       }
       peak_mean_ += params_.peak_mean_rate * (p.value - peak_mean_);
     }
@@ -433,7 +441,10 @@ bool KcfTracker::rescale(const cv::Mat& frame, const core::Box& box) {
     // weakly (a 1.25x resize halved the peak) and drifts. Retrain it here;
     // the colour model keeps its history (colours do not change with size).
     train(bgr, 1.0, params_.histogram_learning_rate);
-    if (params_.use_scale) scale_filter_.init(bgr, center_, target_px(), scale_config());
+    if (params_.use_scale) {
+      scale_filter_.init(bgr, center_, target_px(), scale_config());
+      scale_frames_ = 0.0;
+    }
     last_.box = current_box();
     return true;
   } catch (const cv::Exception&) {
@@ -464,7 +475,10 @@ bool KcfTracker::resume(const cv::Mat& frame, const core::Box& box, const Filter
     center_ = box.center();
     cos_window_ = hann_window(grid_);
     yf_ = label_spectrum(params_, grid_);
-    if (params_.use_scale) scale_filter_.init(bgr, center_, target_px(), scale_config());
+    if (params_.use_scale) {
+      scale_filter_.init(bgr, center_, target_px(), scale_config());
+      scale_frames_ = 0.0;
+    }
     has_target_ = true;
     peak_mean_ = kInitialPeakMean;
     last_ = TrackResult{current_box(), 1.0, 0.0, false};

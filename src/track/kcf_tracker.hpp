@@ -110,6 +110,7 @@ class KcfTracker final : public Tracker {
   double scale_ = 1.0;
   double peak_mean_ = 1.0;  ///< running mean of the peaks of confident frames
   ScaleFilter scale_filter_;
+  double scale_frames_ = 0.0;  ///< confidence-weighted frames the scale filter has learnt since its start
   StabilityMap stability_;
   ContourBand band_;
   std::int64_t frames_since_extract_ = 0;

@@ -76,7 +76,8 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
          "scale label sigma = sqrt(num_scales) * factor, in scale steps (1.4)");
   f.real("scale_lambda", p.scale_lambda, {1e-8, 10.0}, "1", "scale filter regulariser (1.4)");
   f.real("scale_learning_rate", p.scale_learning_rate, {0.0, 1.0}, "1",
-         "scale filter interpolation factor at full confidence (1.4)");
+         "scale filter interpolation factor at full confidence, once the filter holds 1 / rate frames "
+         "(a running mean of its frames before) (1.4)");
   f.real("scale_model_area", p.scale_model_area, {64.0, 16384.0}, "px^2",
          "scale samples are resampled to at most this area; it sets how many px one scale step moves "
          "the target's outline (a person at 4096: ~2.4 px per 4 % step, at 256: 0.6 px, which the "

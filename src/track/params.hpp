@@ -59,7 +59,10 @@ struct TrackerParams {
   double scale_learning = 1.0;       ///< smoothing of the scale estimate (1 = take the fit)
   double scale_sigma_factor = 0.25;  ///< scale label sigma = sqrt(S) * factor, in scale steps
   double scale_lambda = 0.01;        ///< scale filter regulariser
-  double scale_learning_rate = 0.025;  ///< scale filter interpolation factor at full confidence
+  /// Scale filter interpolation factor at full confidence, once the filter holds 1 / rate frames
+  /// (before, a running mean of its frames). 0.025 let the box grow to 1.12x in 25 s behind a
+  /// walking person (background flowing past the target read as growth; 0.01: 1.06x).
+  double scale_learning_rate = 0.01;
   /// Scale samples are resampled to at most this area (px^2). It sets how far one scale step moves
   /// the target's outline in the sample: a person (aspect ~0.3) at 4096 is ~34x120 px, so a 4 % step
   /// moves its top and bottom by ~2.4 px; at 256 (8x32 px) by 0.6 px, too little for the filter to

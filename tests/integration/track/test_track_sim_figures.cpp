@@ -85,33 +85,32 @@ TEST(TrackerOnHumanFigures, box_height_follows_a_person_walking_nearer_and_away)
   // pause and the walk away to about 4.4 m. Measured (2026-12-12): worst
   // error 0.15 (frame 90) with the shipped scale_model_area 4096; with the former 256
   // 0.88: the box stayed at 0.73 of the person at 1.8 m and ended at 1.87x.
+  // Session 9 (scale_learning_rate 0.01 after a running mean): 0.118 (frame 86).
   // Bound: within 25 % at every frame.
   const ScaleRun run =
       track_scenario(kSource / "tools/sim-sequence/scenarios/human_near_far.toml", TrackerParams{}, 270);
   EXPECT_LT(run.worst, 0.25) << "worst at frame " << run.worst_frame << ", end ratio " << run.end_ratio;
 }
 
-// DISABLED: fails on the shipped tracker (the box grows). The cheap
-// reproduction of the long walk's growth (box / true 1.05 -> 1.3 in 25 s at
-// 2.2 m, until the presence check's re-anchor at 20 %).
-TEST(TrackerOnHumanFigures, DISABLED_box_height_holds_while_the_camera_walks_behind_the_person) {
+// The cheap reproduction of the long walk's growth (box / true 1.05 -> 1.3
+// in 25 s at 2.2 m, until the presence check's re-anchor at 20 %).
+TEST(TrackerOnHumanFigures, box_height_holds_while_the_camera_walks_behind_the_person) {
   // straight.toml: the person walks 15.5 m down a street at 0.5 m/s; the
   // camera follows 2.2 m behind (the servo's set point plus a lag), so the
   // person's true height stays ~350 px while the paving, walls and trees
-  // expand around them in the image. 750 frames (25 s). Measured (2026-12-13):
-  // the box grows steadily, its bottom edge sinking into the flowing ground
-  // while the head edge holds: 1.121x at the end (1.167x at 31 s). The cause
-  // is the background: with plain asphalt instead of paving, or with the
-  // camera standing still, the ratio stays within 0.96-1.01; the translation
-  // filter alone (use_scale off) holds the box within 9 px. The scale filter
-  // sees background that expands around the target (the camera moves toward
-  // it) as target growth, the more the more recent its model's frames are:
-  // scale_learning_rate 0.015 gives 1.07x, 0.06 1.47x, 0.02 with the
-  // screening mask on the scale samples 1.086x (the mask alone 1.101x: the prior keeps the ground
-  // between the feet). Not shipped: every such change moved
-  // Tcb.triangle_target_is_followed_and_mask_weight_concentrates_inside past
-  // its 6 px bound (7.0-8.2 px; main 5.8) and quick lost the person at the
-  // end of the pause (README "Tracker and evaluation").
+  // expand around them in the image. 750 frames (25 s). The box grew
+  // steadily with scale_learning_rate 0.025, its bottom edge sinking into the
+  // flowing ground while the head edge held: worst 0.121 (1.121x at the end,
+  // 1.167x at 31 s). With plain asphalt instead of paving, or with the camera
+  // standing still, the ratio stayed within 0.96-1.01; the translation filter
+  // alone (use_scale off) holds the box within 9 px. The scale filter reads
+  // background that expands around the target (the camera moves toward it)
+  // as target growth, the more the more recent its model's frames are.
+  // Measured (2026-12-13, worst / end): rate 0.015 0.074 / 1.074, 0.01
+  // 0.067 / 1.048; shipped, 0.01 after a running mean of the first 100
+  // frames: 0.063 (frame 98) / 1.058. The screening mask over the box on the
+  // scale samples barely helped (0.102 at 0.025, 0.083 at 0.01 + running
+  // mean: the prior keeps the ground between the feet), not shipped.
   // Bound: within 10 %.
   const ScaleRun run =
       track_scenario(kSource / "tools/sim/scenarios/straight.toml", TrackerParams{}, 750, 2.2);

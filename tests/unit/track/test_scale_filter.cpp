@@ -53,7 +53,7 @@ TEST(ScaleFilter, one_estimate_recovers_part_of_a_two_step_change_both_ways) {
 }
 
 // The tracker's loop (estimate, take the factor, learn at the new size with
-// the shipped rate 0.025) converges on the 1.08x target: the part left after
+// rate 0.025, the tracker's before session 9) converges on the 1.08x target: the part left after
 // one frame (~0.45) shrinks by about that factor per frame, so after 10
 // frames it is < 1 % of the size.
 TEST(ScaleFilter, repeated_estimates_converge_on_the_new_size) {

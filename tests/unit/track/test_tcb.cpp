@@ -70,7 +70,12 @@ TriangleRun run_triangle(const TrackerParams& p) {
 // not masked); no mask at all: the tracker stays on the background (59 px).
 // Before the basin chains, no extraction succeeded on this textured
 // background (ridges everywhere, so ridge-linked chains wandered into it)
-// and the test was disabled.
+// and the test was disabled. Session 9 (scale_learning_rate 0.025 -> 0.01
+// after a running mean of its first 1 / rate frames): 5.50 px (dx -4.7,
+// dy 2.9, box 79 px tall), the error 3.5-7 px over the 40 frames as before.
+// The fixed rate 0.01 without the running mean lost it (57 px: the start
+// frame's background kept 2/3 of the scale model's weight), 0.015-0.02
+// 7.1-7.6 px.
 TEST(Tcb, triangle_target_is_followed_and_mask_weight_concentrates_inside) {
   // With the TCB extracted from D_F the tracker stays within 6 px (1.5 cells)
   // and the mask's weight concentrates inside the triangle more than the
