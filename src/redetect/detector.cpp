@@ -5,6 +5,7 @@
 #include <cmath>
 #include <tuple>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace followd::redetect {
@@ -56,6 +57,54 @@ HogPeopleDetector::Plan HogPeopleDetector::plan(const SearchRegion& region) cons
   return {resize, std::min(levels, static_cast<int>(params_.max_levels))};
 }
 
+void HogPeopleDetector::scan_pyramid(const cv::Mat& image, int levels, double hit_threshold, cv::Size stride,
+                                     double scale_step) {
+  // Not HOGDescriptor::detectMultiScale: it scans the levels in parallel and
+  // appends a level's rectangles and then, in a second locked section, their
+  // weights, so another level's hits can come in between and the weights land
+  // on the wrong rectangles (CI, the same PETS frame twice: one walker scored
+  // 3.13, then 2.45). The same pyramid here (scales scale_step^i while the
+  // window fits, at most `levels`), each level into its own slot.
+  const cv::Size window = hog_.winSize;
+  std::size_t n = 0;
+  double scale = 1.0;
+  for (; n < static_cast<std::size_t>(std::max(1, levels)); ++n) {
+    if (levels_.size() <= n) levels_.emplace_back();
+    levels_[n].scale = scale;
+    if (cvRound(image.cols / scale) < window.width || cvRound(image.rows / scale) < window.height ||
+        scale_step <= 1.0)
+      break;
+    scale *= scale_step;
+  }
+  n = std::max<std::size_t>(n, 1);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      Level& l = levels_[static_cast<std::size_t>(i)];
+      const cv::Size size(cvRound(image.cols / l.scale), cvRound(image.rows / l.scale));
+      if (size == image.size()) {
+        l.image = image;
+      } else {
+        cv::resize(image, l.image, size, 0.0, 0.0, cv::INTER_LINEAR_EXACT);
+      }
+      hog_.detect(l.image, l.hits, l.weights, hit_threshold, stride, cv::Size(0, 0));
+    }
+  });
+  // As detectMultiScale: windows clipped to the image, empty ones dropped.
+  const cv::Rect bounds(0, 0, image.cols, image.rows);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Level& l = levels_[i];
+    const cv::Size win(cvRound(window.width * l.scale), cvRound(window.height * l.scale));
+    for (std::size_t j = 0; j < l.hits.size(); ++j) {
+      const cv::Rect r =
+          cv::Rect(cvRound(l.hits[j].x * l.scale), cvRound(l.hits[j].y * l.scale), win.width, win.height) &
+          bounds;
+      if (r.empty()) continue;
+      found_.push_back(r);
+      weights_.push_back(j < l.weights.size() ? l.weights[j] : 0.0);
+    }
+  }
+}
+
 void HogPeopleDetector::detect(const cv::Mat& frame, const SearchRegion& region,
                                std::vector<Detection>& out) {
   out.clear();
@@ -93,12 +142,8 @@ void HogPeopleDetector::detect(const cv::Mat& frame, const SearchRegion& region,
   found_.clear();
   weights_.clear();
   try {
-    // Ungrouped (threshold 0), then grouped here on a canonical order: the
-    // pyramid levels run in parallel and hand their hits over in the order
-    // the threads finish, and grouping them in that order changed even the
-    // scores found (CI's ASan run: 0.747 vs 0.416 for one PETS walker).
-    hog_.detectMultiScale(scaled_, found_, weights_, params_.hit_threshold, cv::Size(stride, stride),
-                          cv::Size(0, 0), params_.scale_step, 0.0, false);
+    // Ungrouped, then grouped here on a canonical order.
+    scan_pyramid(scaled_, p.levels, params_.hit_threshold, cv::Size(stride, stride), params_.scale_step);
     canonical_order(found_, weights_);
     hog_.groupRectangles(found_, weights_, 2, 0.2);
   } catch (const cv::Exception&) {

@@ -63,6 +63,18 @@ class HogPeopleDetector final : public Detector {
   cv::Mat scaled_;
   std::vector<cv::Rect> found_;
   std::vector<double> weights_;
+  /// One pyramid level's scan (scan_pyramid()).
+  struct Level {
+    double scale = 1.0;
+    cv::Mat image;
+    std::vector<cv::Point> hits;
+    std::vector<double> weights;
+  };
+  std::vector<Level> levels_;
+  /// The multi-scale scan of `image` into found_ / weights_ (ungrouped),
+  /// level by level in parallel, joined in level order.
+  void scan_pyramid(const cv::Mat& image, int levels, double hit_threshold, cv::Size stride,
+                    double scale_step);
 };
 
 /// The window rectangle HOG returns holds the person with a margin; this
