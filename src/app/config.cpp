@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "app/config.hpp"
+#include "core/geometry.hpp"
 
 #include <numbers>
 #include <numeric>
@@ -35,8 +36,8 @@ servo::ServoParams servo_params(const Config& c) {
   s.search_timeout_s = c.guider.search_timeout_s;
   s.range_mounts.clear();
   for (const hal::UltrasonicSensorParams& u : c.range.sensors) {
-    constexpr double kRad = std::numbers::pi / 180.0;
-    s.range_mounts.push_back({u.forward_m, u.left_m, u.yaw_deg * kRad, 0.5 * u.cone_deg * kRad});
+    s.range_mounts.push_back(
+        {u.forward_m, u.left_m, core::deg_to_rad(u.yaw_deg), core::deg_to_rad(0.5 * u.cone_deg)});
   }
   return s;
 }

@@ -4,8 +4,13 @@
 // (x, y) the top-left corner: the convention of cv::Rect2d.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace followd::core {
+
+/// Angles: config files and logs speak degrees, the maths radians.
+[[nodiscard]] constexpr double deg_to_rad(double deg) noexcept { return deg * (std::numbers::pi / 180.0); }
+[[nodiscard]] constexpr double rad_to_deg(double rad) noexcept { return rad * (180.0 / std::numbers::pi); }
 
 struct Point2 {
   double x_px = 0.0;

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "guider/vision_worker.hpp"
+#include "core/geometry.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -171,7 +172,7 @@ void VisionWorker::acquire_step(const hal::Frame& frame) {
   const double fx = camera_.fx_px * scale;
   const double cx = camera_.cx_px * scale;
   const double cy = 0.5 * frame.image.rows;
-  const double cone = std::tan(params_.acquire_cone_deg * std::numbers::pi / 180.0);
+  const double cone = std::tan(core::deg_to_rad(params_.acquire_cone_deg));
   const core::Box* best = nullptr;
   double best_d = 0.0;
   for (const core::Box& b : people_) {

@@ -12,23 +12,21 @@ namespace followd::redetect {
 
 namespace {
 constexpr double kWindowHeightPx = 128.0;  // the default people detector's window
-}
 
-namespace {
-/// Sorts hits by position, size, then weight, keeping each with its weight.
+/// Sorts hits by position, size, then weight, keeping each with its weight
+/// (one weight per rectangle: scan_pyramid pairs them).
 void canonical_order(std::vector<cv::Rect>& rects, std::vector<double>& weights) {
   std::vector<std::size_t> order(rects.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   const auto key = [&](std::size_t i) {
-    return std::tuple(rects[i].y, rects[i].x, rects[i].height, rects[i].width,
-                      i < weights.size() ? weights[i] : 0.0);
+    return std::tuple(rects[i].y, rects[i].x, rects[i].height, rects[i].width, weights[i]);
   };
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
   std::vector<cv::Rect> r;
   std::vector<double> w;
   for (const std::size_t i : order) {
     r.push_back(rects[i]);
-    w.push_back(i < weights.size() ? weights[i] : 0.0);
+    w.push_back(weights[i]);
   }
   rects.swap(r);
   weights.swap(w);
@@ -43,7 +41,6 @@ core::Box person_box_from_window(const cv::Rect2d& window) {
 HogPeopleDetector::HogPeopleDetector(const DetectorParams& params, double max_size_ratio)
     : params_(params), max_size_ratio_(max_size_ratio) {
   hog_.setSVMDetector(cv::HOGDescriptor::getDefaultPeopleDetector());
-  hog_.nlevels = static_cast<int>(params_.max_levels);
 }
 
 HogPeopleDetector::Plan HogPeopleDetector::plan(const SearchRegion& region) const {
@@ -137,7 +134,6 @@ void HogPeopleDetector::detect(const cv::Mat& frame, const SearchRegion& region,
   } else {
     std::swap(scaled_, gray_);
   }
-  hog_.nlevels = p.levels;
   const int stride = static_cast<int>(params_.stride_px);
   found_.clear();
   weights_.clear();
@@ -153,13 +149,10 @@ void HogPeopleDetector::detect(const cv::Mat& frame, const SearchRegion& region,
   for (std::size_t i = 0; i < found_.size(); ++i) {
     const cv::Rect2d w{roi.x + found_[i].x / p.resize, roi.y + found_[i].y / p.resize,
                        found_[i].width / p.resize, found_[i].height / p.resize};
-    out.push_back({person_box_from_window(w), i < weights_.size() ? weights_[i] : 0.0});
+    out.push_back({person_box_from_window(w), weights_[i]});
   }
-  // detectMultiScale scans the pyramid levels in parallel and groups what they
-  // found in the order the threads finished: the list's order changes from run
-  // to run (9 of 29 repeated calls on one PETS frame). Sorted, a run is
-  // repeatable (the simulator's scenarios are deterministic again) and the
-  // surest people are verified first when the budget cannot verify all.
+  // The surest people first: they are verified first when the budget cannot
+  // verify all. Ties by position, so the order is the same on every run.
   std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) {
     if (a.score != b.score) return a.score > b.score;
     if (a.box.y_px != b.box.y_px) return a.box.y_px < b.box.y_px;

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/geometry.hpp"
 #include "sim/renderer.hpp"
 #include "sim/scenario.hpp"
 #include "sim/world.hpp"
@@ -35,7 +36,7 @@ int main(int argc, char** argv) {
     const sim::Scenario s = sim::load_scenario(scenario_path);
     const sim::World world(s);
     sim::Renderer renderer(world, cam);
-    const sim::Pose2 robot{s.robot.x_m, s.robot.y_m, s.robot.yaw_deg * std::numbers::pi / 180.0};
+    const sim::Pose2 robot{s.robot.x_m, s.robot.y_m, core::deg_to_rad(s.robot.yaw_deg)};
     const sim::CameraPose pose = sim::camera_pose(cam, robot);
     const std::size_t target = world.target_index();
     const int n = frames > 0 ? frames : static_cast<int>(world.duration_s() * rate);

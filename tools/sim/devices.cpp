@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "sim/devices.hpp"
+#include "core/geometry.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -80,8 +81,8 @@ std::optional<double> ultrasonic_truth(const World& world, DiffDrivePlant& plant
   const Pose2& p = plant.pose();
   const double c = std::cos(p.yaw_rad), s = std::sin(p.yaw_rad);
   const Vec2 origin{p.x_m + c * m.forward_m - s * m.left_m, p.y_m + s * m.forward_m + c * m.left_m};
-  const double axis = p.yaw_rad + m.yaw_deg * std::numbers::pi / 180.0;
-  const double half = 0.5 * m.cone_deg * std::numbers::pi / 180.0;
+  const double axis = p.yaw_rad + core::deg_to_rad(m.yaw_deg);
+  const double half = core::deg_to_rad(0.5 * m.cone_deg);
   constexpr double kSensorHeight_m = 0.35;
   std::optional<double> best;
   for (int i = -3; i <= 3; ++i) {

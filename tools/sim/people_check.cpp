@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/geometry.hpp"
 #include "redetect/detector.hpp"
 #include "redetect/presence_check.hpp"
 #include "sim/renderer.hpp"
@@ -16,8 +17,7 @@ namespace followd::sim {
 std::optional<PeopleCheckResult> check_person(const Scenario& background, const PersonSpec& person,
                                               const Placement& where, const app::Config& config,
                                               cv::Mat* image) {
-  const Pose2 robot{background.robot.x_m, background.robot.y_m,
-                    background.robot.yaw_deg * std::numbers::pi / 180.0};
+  const Pose2 robot{background.robot.x_m, background.robot.y_m, core::deg_to_rad(background.robot.yaw_deg)};
   const core::CameraParams& cam = config.camera;
   const CameraPose pose = camera_pose(cam, robot);
   const Vec2 fwd{std::cos(pose.yaw_rad), std::sin(pose.yaw_rad)};

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "sim/plant.hpp"
+#include "core/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,10 +10,7 @@ namespace followd::sim {
 
 DiffDrivePlant::DiffDrivePlant(const RobotSimSpec& spec, const core::RobotParams& geometry,
                                std::uint32_t seed)
-    : spec_(spec),
-      geo_(geometry),
-      pose_{spec.x_m, spec.y_m, spec.yaw_deg * std::numbers::pi / 180.0},
-      rng_(seed) {}
+    : spec_(spec), geo_(geometry), pose_{spec.x_m, spec.y_m, core::deg_to_rad(spec.yaw_deg)}, rng_(seed) {}
 
 void DiffDrivePlant::step(double dt_s) {
   constexpr double kStep_s = 0.001;

@@ -10,6 +10,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/geometry.hpp"
 #include "sim/figure.hpp"
 #include "textures.hpp"
 
@@ -373,7 +374,7 @@ void Renderer::apply_effects(const Pose2& robot, double t_s, cv::Mat& img) {
   if (sc.camera.shake_deg > 0.0) {
     // A slow random walk pulled back to zero (Ornstein-Uhlenbeck), per axis.
     std::normal_distribution<double> n(0.0, 1.0);
-    const double sigma = sc.camera.shake_deg * std::numbers::pi / 180.0;
+    const double sigma = core::deg_to_rad(sc.camera.shake_deg);
     for (double& a : shake_) a += -0.3 * a + sigma * 0.77 * n(rng_);  // stationary std = sigma
     // A pure camera rotation is exactly the image homography K R K^-1.
     const cv::Matx33d k(cam_.fx_px, 0, cam_.cx_px, 0, cam_.fy_px, cam_.cy_px, 0, 0, 1);

@@ -15,6 +15,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "app/guider_stack.hpp"
+#include "core/geometry.hpp"
 #include "hal/sim/range_sensor.hpp"
 #include "hal/sim/stepped_clock.hpp"
 #include "redetect/fixed_cost_model.hpp"
@@ -211,7 +212,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
             {"robot",
              {{"x_m", plant.pose().x_m},
               {"y_m", plant.pose().y_m},
-              {"yaw_deg", plant.pose().yaw_rad * 180.0 / std::numbers::pi},
+              {"yaw_deg", core::rad_to_deg(plant.pose().yaw_rad)},
               {"obstacle_clearance_m", world.obstacle_clearance_m(robot_xy)}}},
             {"v", step.servo.twist.linear_m_s},
             {"w", step.servo.twist.angular_rad_s},

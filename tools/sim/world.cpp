@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "sim/world.hpp"
+#include "core/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +9,6 @@
 
 namespace followd::sim {
 namespace {
-
-double deg2rad(double d) { return d * std::numbers::pi / 180.0; }
 
 double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 
@@ -55,8 +54,8 @@ double smoothstep01(double x) {
 }  // namespace
 
 std::vector<Vec2> box_corners(const BoxSpec& b) {
-  const double c = std::cos(deg2rad(b.yaw_deg));
-  const double s = std::sin(deg2rad(b.yaw_deg));
+  const double c = std::cos(core::deg_to_rad(b.yaw_deg));
+  const double s = std::sin(core::deg_to_rad(b.yaw_deg));
   const double hw = 0.5 * b.width_m;
   const double hd = 0.5 * b.depth_m;
   const Vec2 local[4] = {{-hw, -hd}, {hw, -hd}, {hw, hd}, {-hw, hd}};
