@@ -75,6 +75,11 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "a hit gives another height when |detected height / box height - 1| exceeds this");
     s.real("anchor_agree", l.anchor_agree, {0.0, 1.0}, "1",
            "the hits of a run agree when each ratio is within this fraction of the run's mean");
+    s.real("anchor_max_growth", l.anchor_max_growth, {1.0, 10.0}, "1",
+           "a re-anchor grows the box by at most this factor, a larger growth waits for the next run (a "
+           "box too large holds the person's background, which answers the scale filter and keeps it "
+           "large: corner, a box re-anchored 1.23x on a person HOG measured on the padded region stayed "
+           "480 px while the person walked off to 170 px; a box too small still holds the person)");
     s.check(l.presence_max_misses >= l.presence_misses, "presence_max_misses",
             "must not be below presence_misses");
     s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",

@@ -39,9 +39,13 @@ struct LossParams {
   double stall_travel_m = 0.05;      ///< still: the robot drove less than this
   // Scale re-anchor: the tracker's scale filter barely moves on plain-coloured
   // people (measured), so its box stops following a receding person.
-  std::int64_t anchor_hits = 3;   ///< hits in a row agreeing on another height that resize the box (0: off)
-  double anchor_margin = 0.2;     ///< |detected / box height - 1| beyond this is another height
-  double anchor_agree = 0.1;      ///< the run's ratios within this fraction of their mean agree
+  std::int64_t anchor_hits = 3;  ///< hits in a row agreeing on another height that resize the box (0: off)
+  double anchor_margin = 0.2;    ///< |detected / box height - 1| beyond this is another height
+  double anchor_agree = 0.1;     ///< the run's ratios within this fraction of their mean agree
+  /// A re-anchor grows the box by at most this factor (the rest waits for the next run): a box too
+  /// large holds the person's background, which then answers the scale filter (and the KCF model)
+  /// and keeps the box large; a box too small still holds the person, which grows it.
+  double anchor_max_growth = 1.1;
   bool presence_pad = true;       ///< a region reaching beyond the image is padded (edge replicated)
   double presence_margin = 0.6;   ///< the region is the box grown by this many box heights
   double presence_overlap = 0.5;  ///< a detection is on the box when they share this of the smaller

@@ -187,5 +187,41 @@ TEST(ScaleAnchor, resized_box_is_centred_on_the_person_found_not_on_the_old_box)
   EXPECT_LT(core::center_distance_px(*resized, person), 1.0);
 }
 
+/// The first re-anchor the re-detector asks for within 2 s of tracking
+/// `box` on a still frame of `person` that the detector finds exactly.
+std::optional<core::Box> first_rescale(const core::Box& person, const core::Box& box) {
+  using track::test::draw_person;
+  const cv::Mat bg = track::test::texture(cv::Size(320, 240), 11, 2.0);
+  const cv::Mat frame = draw_person(bg, person);
+  track::KcfTracker tracker(track::TrackerParams{});
+  KcfAppearance appearance(tracker);
+  OracleDetector detector;
+  detector.person = person;
+  Redetector rd(RedetectParams{}, detector, appearance);
+  EXPECT_TRUE(tracker.init(frame, box));
+  rd.start(frame, box);
+  for (int k = 1; k <= 60; ++k) {
+    const track::TrackResult r = tracker.update(frame);
+    EXPECT_FALSE(rd.on_tracking(frame, r, at(k)).lost) << "frame " << k;
+    if (auto resized = rd.take_rescale()) return resized;
+  }
+  return std::nullopt;
+}
+
+TEST(ScaleAnchor, a_re_anchor_grows_the_box_by_at_most_anchor_max_growth) {
+  // The person 1.3x the box: the re-anchor grows the box 1.1x (the default
+  // anchor_max_growth), centred on the person, the aspect kept; a larger
+  // growth waits for the next run (a box too large holds the background:
+  // corner, 10.8 s). A box too large shrinks in one step
+  // (resized_box_is_centred_on_the_person_found_not_on_the_old_box).
+  const core::Box person = core::Box::from_center({160.0, 120.0}, 52.0, 130.0);
+  const auto resized = first_rescale(person, core::Box::from_center(person.center(), 40.0, 100.0));
+  ASSERT_TRUE(resized.has_value());
+  // 1.1 x the tracked box (within 1 px of the 100 px it started at).
+  EXPECT_NEAR(resized->h_px, 110.0, 1.0);
+  EXPECT_NEAR(resized->w_px / resized->h_px, 0.4, 1e-3);
+  EXPECT_LT(core::center_distance_px(*resized, person), 1.0);
+}
+
 }  // namespace
 }  // namespace followd::redetect
