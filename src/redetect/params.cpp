@@ -185,6 +185,15 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "in target heights per second (it may be the best candidate itself, moved), and, "
            "vertically, beyond the target's own vertical motion before the loss in as many passes "
            "(gate_motion_gain, gate_motion_floor)");
+    s.boolean("unique_own_trail", r.unique_own_trail,
+              "rule 2 does not count the best's own trail as elsewhere: the best of each pass, "
+              "followed pass to pass while it moves at most confirm_px heights from the one before, "
+              "is one object, and the responses near it in each of those passes (a width across, half "
+              "a height up or down) are its own places. Without it a target that moves in the image "
+              "faster than a person walks (the camera turning with no ego-motion input, "
+              "followd-eval --long-term followd-noego) is refused for where it was a few passes "
+              "before. Responses off the trail still count, another candidate's too (a jump starts a "
+              "new trail)");
     s.real("probe_step_widths", r.probe_step_widths, {0.1, 5.0}, "widths",
            "spacing of the memorised filter's probes along the gate (each probe's response covers "
            "the offsets around it, eq. 26-27), in target widths across; rows of a gate grown by the "

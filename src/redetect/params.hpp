@@ -84,6 +84,8 @@ struct RuleParams {
   double unique_ratio = 1.2;            ///< rule 2 margin: best >= this x the best response elsewhere
   double unique_window_s = 0.3;         ///< rule 2 compares with every response of the passes this recent
   double unique_speed_heights_s = 1.0;  ///< how far a person may have walked since, heights per second
+  bool unique_own_trail =
+      true;  ///< the best's own places in the passes before (followed pass to pass) are not elsewhere
   double probe_step_widths = 0.75;     ///< spacing of the verifier's probe row across the gate, target widths
   double gate_heights = 1.0;           ///< rule 1: gate radius at loss, in target heights (eq. 23)
   double gate_growth_heights_s = 1.0;  ///< rule 1: gate growth per second lost, in target heights

@@ -34,6 +34,7 @@ Redetector::Redetector(const RedetectParams& params, Detector& detector, Appeara
       presence_(params.loss, detector),
       memory_(params.memory, appearance) {
   seen_.reserve(kSeenCapacity);
+  trail_.reserve(kSeenCapacity);
 }
 
 void Redetector::start(const cv::Mat& frame, const core::Box& box) {
@@ -241,6 +242,7 @@ void Redetector::on_loss(cv::Size frame_size) {
   pending_.reset();
   confirmations_ = 0;
   seen_.clear();
+  trail_.clear();
 }
 
 void Redetector::Cost::add(double v) noexcept {
@@ -520,6 +522,15 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   return strict || a.colour_tier || a.impostor_tier;
 }
 
+bool Redetector::on_trail(const Seen& e) const noexcept {
+  // The same nearness as rule 2's within one pass: a target width across,
+  // half a height up or down.
+  return std::any_of(trail_.begin(), trail_.end(), [&](const TrailPoint& p) {
+    return p.pass == e.pass && std::abs(e.scene_x - p.scene_x) <= memory_box_.w_px &&
+           std::abs(e.y - p.y) <= 0.5 * memory_box_.h_px;
+  });
+}
+
 Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double seconds_lost,
                               double ego_px) const {
   Assessment a;
@@ -667,8 +678,18 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     seen_.push_back({s.center.x_px - ego_px, s.center.y_px, s.peak, seconds_lost, passes_});
   }
   const double best_scene_x = best.center.x_px - ego_px;
+  // The best's own trail is not elsewhere: the best of each pass, followed
+  // pass to pass while it moves at most confirm_px heights (in scene
+  // coordinates) from the one before, is one object however fast it moves
+  // in the image (the camera turning with no ego-motion known). A jump
+  // starts a new trail; every response off the trail still counts.
+  const bool on_own_trail = params_.rules.unique_own_trail && refine > 0 && !trail_.empty() &&
+                            trail_.back().pass == passes_ - 1 &&
+                            std::hypot(trail_.back().scene_x - best_scene_x,
+                                       trail_.back().y - best.center.y_px) <= params_.rules.confirm_px * h;
   double elsewhere = 0.0;
   for (const auto& e : seen_) {
+    if (on_own_trail && on_trail(e)) continue;
     const double walked = params_.rules.unique_speed_heights_s * h * std::max(0.0, seconds_lost - e.seconds);
     const double rode = vertical_motion_px(passes_ - e.pass);
     if (std::abs(e.scene_x - best_scene_x) > memory_box_.w_px + walked ||
@@ -677,6 +698,13 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     }
   }
   pass_.runner_up = elsewhere;
+  if (refine == 0) {
+    trail_.clear();
+  } else {
+    if (!on_own_trail) trail_.clear();
+    if (trail_.size() == kSeenCapacity) trail_.erase(trail_.begin());
+    trail_.push_back({best_scene_x, best.center.y_px, passes_});
+  }
 
   // Rule 1 (eq. 23) and rule 3 (eq. 25) must hold for it.
   pass_.best_peak = best.peak;

@@ -376,6 +376,18 @@ class Redetector {
   std::vector<Seen> seen_;
   double strip_width_px_ = 0.0;    ///< adapted to keep a pass within the budget
   std::optional<Scored> pending_;  ///< accepted, awaiting confirmation (centre and height)
+  /// The best of each recent pass, while each lies within confirm_px
+  /// heights of the one before (scene coordinates, as seen_): one object's
+  /// trail, which rule 2 does not count as elsewhere (rules.unique_own_trail).
+  struct TrailPoint {
+    double scene_x = 0.0;
+    double y = 0.0;
+    std::int64_t pass = 0;
+  };
+  std::vector<TrailPoint> trail_;
+  /// Whether `e` lies on the trail: recorded in one of its passes, near
+  /// where the trail was then.
+  [[nodiscard]] bool on_trail(const Seen& e) const noexcept;
   int confirmations_ = 0;
   std::size_t row_probes_ = 0;           ///< probe-row probes since the start
   std::size_t pending_since_probe_ = 0;  ///< row_probes_ when the pending candidate appeared

@@ -365,6 +365,53 @@ TEST(RedetectorRule2, rider_next_to_a_look_alike_is_still_refused) {
   EXPECT_FALSE(rising_rider_adopted(true));
 }
 
+/// The target lost standing at x 300 (the guider's decision) comes back
+/// into view at x 170 and crosses it at 20 px per search pass, with no
+/// ego-motion known (a camera turning back without odometry: the whole scene
+/// slides); the people detector is blind. 20 px a pass is six times a
+/// walker's distance (unique_speed_heights_s, 3.3 px), so the target's place
+/// three passes before is beyond a width plus that. Confirmation takes 8
+/// passes. With `twin`, a look-alike (its texture) stands still 180 px
+/// to its side. Returns whether 12 passes adopt a box within 20 px of it.
+bool sliding_target_adopted(bool own_trail, bool twin) {
+  Scene wide{640, 240, 6};
+  Figure target{textured_figure(40, 100, 11), {300.0, 120.0}};
+  RedetectParams params = ncc_params();
+  params.rules.confirm_passes = 8;
+  params.rules.unique_own_trail = own_trail;
+  testing::Rig rig{params};
+  const cv::Mat first = wide.render({target});
+  EXPECT_TRUE(rig.start(first, target.box()));
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(rig.track(first).lost);
+  rig.rd.declare_lost(first.size());
+  target.center.x_px = 170.0;
+  for (int i = 0; i < 12; ++i) {
+    target.center.x_px += 20.0;
+    const Figure other{target.texture, {target.center.x_px - 180.0, 120.0}};
+    const cv::Mat frame = twin ? wide.render({target, other}) : wide.render({target});
+    if (const auto found = rig.rd.search(frame, 0.2 + i / kFps)) {
+      return core::center_distance_px(*found, target.box()) <= 20.0;
+    }
+  }
+  return false;
+}
+
+TEST(RedetectorRule2, target_sliding_across_the_view_is_not_refused_for_its_own_trail) {
+  // The pending candidate's places in the passes that accepted it are its
+  // own, however fast it moved between them (rules.unique_own_trail): without
+  // that, from the 4th pass on its place 3 passes before (60 px) is
+  // "elsewhere" (40 + 10 px) and every pass refuses it (followd-eval
+  // --long-term followd-noego, Couple 69: refused at 77 for 75's place).
+  EXPECT_FALSE(sliding_target_adopted(false, false));
+  EXPECT_TRUE(sliding_target_adopted(true, false));
+}
+
+TEST(RedetectorRule2, sliding_target_followed_by_a_look_alike_is_still_refused) {
+  // The trail is the candidate's own places only: the twin, 180 px away
+  // in every pass, stays elsewhere.
+  EXPECT_FALSE(sliding_target_adopted(true, true));
+}
+
 TEST_F(RedetectorScenario, two_look_alikes_are_not_adopted) {
   ASSERT_GT(walk_out_left(), 0);
   // Two figures with the target's own texture: each alone would pass rule 3,
