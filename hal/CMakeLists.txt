@@ -5,6 +5,7 @@
 #                    replay and the simulator alike
 followd_library(hal
   SOURCES common/params.cpp common/canopen_params.cpp common/modbus_params.cpp common/clock.cpp
+    common/range_sensor.cpp
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/include
   PUBLIC_LIBS followd::core opencv_core)
 add_subdirectory(linux)

@@ -57,7 +57,8 @@ std::vector<UltrasonicSensorParams> default_ultrasonic_layout() {
 void describe(core::FieldVisitor& f, RangeParams& p) {
   f.choice("backend", p.backend, {"gpio", "sim", "none"}, "ultrasonic range sensors");
   f.integer("median_samples", p.median_samples, {1, 15}, "1",
-            "pings per measurement; the median of the valid ones is reported");
+            "a sensor's reading is the median of its last this many pings (one ping per sensor per fl-range "
+            "cycle, the sensors in turn)");
   f.real("temperature_c", p.temperature_c, {-40.0, 85.0}, "degC",
          "air temperature: speed of sound 331.3 + 0.606 T m/s");
   f.integer("no_echo_timeout_ms", p.no_echo_timeout_ms, {1, 200}, "ms",
@@ -70,8 +71,12 @@ void describe(core::FieldVisitor& f, RangeParams& p) {
   f.real("sim_no_echo_probability", p.sim_no_echo_probability, {0.0, 1.0}, "1",
          "simulated sensors: chance of a missing echo per ping");
   f.integer("sim_seed", p.sim_seed, {0, 2'147'483'647}, "1", "simulated sensors: noise seed");
-  f.list("sensors", "one HC-SR04 (fired in sequence with the others)", p.sensors,
-         [](core::FieldVisitor& s, UltrasonicSensorParams& sp) { describe(s, sp); });
+  f.list("sensors",
+         "one HC-SR04 (fired in turn with the others, one ping per fl-range cycle; servo.range_fresh_s "
+         "bounds how "
+         "many: a reading is replaced every sensors x max(1 / rate_hz, 1 ms + no_echo_timeout_ms + "
+         "inter_ping_gap_ms))",
+         p.sensors, [](core::FieldVisitor& s, UltrasonicSensorParams& sp) { describe(s, sp); });
   f.check(p.max_range_m > p.min_range_m, "max_range_m", "must exceed min_range_m");
   f.check(p.backend == "none" || !p.sensors.empty(), "sensors",
           "the range backend needs at least one [[range.sensors]] entry");

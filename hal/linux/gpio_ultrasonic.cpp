@@ -32,132 +32,155 @@ void sleep_until(core::Timestamp t) {
   }
 }
 
+class LibgpiodLines final : public UltrasonicLines {
+ public:
+  ~LibgpiodLines() override { close(); }
+
+  bool open(const std::vector<UltrasonicSensorParams>& sensors, std::string& error) override {
+    close();
+    for (const auto& sp : sensors) {
+      Lines s;
+      const std::string where = "range sensor '" + sp.name + "' (" + sp.chip + " lines " +
+                                std::to_string(sp.trigger_line) + "/" + std::to_string(sp.echo_line) + "): ";
+      s.chip = gpiod_chip_open_lookup(sp.chip.c_str());
+      if (s.chip == nullptr) {
+        error = where + "cannot open the chip: " + std::strerror(errno);
+        close();
+        return false;
+      }
+      s.trigger = gpiod_chip_get_line(s.chip, static_cast<unsigned>(sp.trigger_line));
+      s.echo = gpiod_chip_get_line(s.chip, static_cast<unsigned>(sp.echo_line));
+      const bool ok = s.trigger != nullptr && s.echo != nullptr &&
+                      gpiod_line_request_output(s.trigger, kConsumer, 0) == 0 &&
+                      gpiod_line_request_both_edges_events(s.echo, kConsumer) == 0;
+      const int err = errno;
+      lines_.push_back(s);
+      if (!ok) {
+        error = where + "cannot request the lines (busy or out of range?): " + std::strerror(err);
+        close();
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void close() noexcept override {
+    for (auto& s : lines_) {
+      if (s.trigger != nullptr) {
+        (void)gpiod_line_set_value(s.trigger, 0);
+        gpiod_line_release(s.trigger);
+      }
+      if (s.echo != nullptr) gpiod_line_release(s.echo);
+      if (s.chip != nullptr) gpiod_chip_close(s.chip);
+    }
+    lines_.clear();
+  }
+
+  void idle() noexcept override {
+    for (auto& s : lines_) (void)gpiod_line_set_value(s.trigger, 0);
+  }
+
+  Status fire(std::size_t sensor, const RangeParams& p, core::Timestamp& trigger, Ping& ping) override {
+    if (sensor >= lines_.size()) return Status::kInvalid;
+    Lines& s = lines_[sensor];
+    const auto timeout = std::chrono::milliseconds(p.no_echo_timeout_ms);
+    // Drop edges left from earlier pings so they are not taken for this one.
+    gpiod_line_event ev{};
+    const timespec zero{0, 0};
+    while (gpiod_line_event_wait(s.echo, &zero) == 1) {
+      if (gpiod_line_event_read(s.echo, &ev) != 0) break;
+    }
+    if (gpiod_line_set_value(s.trigger, 1) != 0) return Status::kBusError;
+    trigger = core::MonotonicClock::now();
+    sleep_until(trigger + kTriggerPulse);
+    if (gpiod_line_set_value(s.trigger, 0) != 0) return Status::kBusError;
+    EchoEdges edges(trigger);
+    // Deadline for the whole ping: the first edge comes within a time-out of
+    // the trigger, the second within a time-out of the first.
+    core::Timestamp deadline = trigger + timeout + kEdgeMargin;
+    while (!edges.complete()) {
+      const core::Timestamp now = core::MonotonicClock::now();
+      if (now >= deadline) break;
+      const timespec wait = to_timespec(deadline - now);
+      const int rc = gpiod_line_event_wait(s.echo, &wait);
+      if (rc < 0) return Status::kBusError;
+      if (rc == 0) break;
+      if (gpiod_line_event_read(s.echo, &ev) != 0) return Status::kBusError;
+      const bool had_rise = edges.rose();
+      edges.on_edge(ev.event_type == GPIOD_LINE_EVENT_RISING_EDGE, from_timespec(ev.ts));
+      if (!had_rise && edges.rose()) deadline = core::MonotonicClock::now() + timeout + kEdgeMargin;
+    }
+    ping = edges.classify(p);
+    return Status::kOk;
+  }
+
+ private:
+  struct Lines {
+    gpiod_chip* chip = nullptr;
+    gpiod_line* trigger = nullptr;
+    gpiod_line* echo = nullptr;
+  };
+  std::vector<Lines> lines_;
+};
+
 }  // namespace
 
-GpioUltrasonic::GpioUltrasonic(const RangeParams& p) : params_(p) {}
+std::unique_ptr<UltrasonicLines> make_libgpiod_lines() { return std::make_unique<LibgpiodLines>(); }
 
-GpioUltrasonic::~GpioUltrasonic() { release(); }
+GpioUltrasonic::GpioUltrasonic(const RangeParams& p)
+    : params_(p), clock_(system_clock_), lines_(make_libgpiod_lines()) {}
 
-void GpioUltrasonic::release() {
-  for (auto& s : sensors_) {
-    if (s.trigger != nullptr) {
-      (void)gpiod_line_set_value(s.trigger, 0);
-      gpiod_line_release(s.trigger);
-    }
-    if (s.echo != nullptr) gpiod_line_release(s.echo);
-    if (s.chip != nullptr) gpiod_chip_close(s.chip);
-  }
-  sensors_.clear();
-  configured_ = active_ = false;
+GpioUltrasonic::GpioUltrasonic(const RangeParams& p, std::unique_ptr<UltrasonicLines> lines, Clock& clock)
+    : params_(p), clock_(clock), lines_(std::move(lines)) {}
+
+GpioUltrasonic::~GpioUltrasonic() {
+  if (lines_) lines_->close();
 }
 
 Status GpioUltrasonic::configure() {
-  release();
+  lines_->close();
+  configured_ = active_ = false;
   error_.clear();
-  for (const auto& sp : params_.sensors) {
-    Sensor s;
-    s.params = sp;
-    const std::string where = "range sensor '" + sp.name + "' (" + sp.chip + " lines " +
-                              std::to_string(sp.trigger_line) + "/" + std::to_string(sp.echo_line) + "): ";
-    s.chip = gpiod_chip_open_lookup(sp.chip.c_str());
-    if (s.chip == nullptr) {
-      error_ = where + "cannot open the chip: " + std::strerror(errno);
-      release();
-      return Status::kUnavailable;
-    }
-    s.trigger = gpiod_chip_get_line(s.chip, static_cast<unsigned>(sp.trigger_line));
-    s.echo = gpiod_chip_get_line(s.chip, static_cast<unsigned>(sp.echo_line));
-    const bool ok = s.trigger != nullptr && s.echo != nullptr &&
-                    gpiod_line_request_output(s.trigger, kConsumer, 0) == 0 &&
-                    gpiod_line_request_both_edges_events(s.echo, kConsumer) == 0;
-    const int err = errno;
-    sensors_.push_back(s);
-    if (!ok) {
-      error_ = where + "cannot request the lines (busy or out of range?): " + std::strerror(err);
-      release();
-      return Status::kUnavailable;
-    }
-  }
-  const auto n = static_cast<std::size_t>(params_.median_samples);
-  pings_.assign(n, Ping{});
-  scratch_.assign(n, 0.0);
+  if (!lines_->open(params_.sensors, error_)) return Status::kUnavailable;
+  windows_.assign(params_.sensors.size(), PingWindow(static_cast<std::size_t>(params_.median_samples)));
   configured_ = true;
   return Status::kOk;
 }
 
 Status GpioUltrasonic::activate() {
   if (!configured_) return Status::kNotActive;
+  for (PingWindow& w : windows_) w.clear();  // a reading after a pause starts afresh
   active_ = true;
   return Status::kOk;
 }
 
 Status GpioUltrasonic::deactivate() {
   active_ = false;
-  for (auto& s : sensors_) (void)gpiod_line_set_value(s.trigger, 0);
+  lines_->idle();
   return Status::kOk;
-}
-
-Ping GpioUltrasonic::ping(Sensor& s, core::Timestamp& trigger_time, bool& gpio_error) {
-  const auto timeout = std::chrono::milliseconds(params_.no_echo_timeout_ms);
-  sleep_until(quiet_until_);
-  // Drop edges left from earlier pings so they are not taken for this one.
-  gpiod_line_event ev{};
-  const timespec zero{0, 0};
-  while (gpiod_line_event_wait(s.echo, &zero) == 1) {
-    if (gpiod_line_event_read(s.echo, &ev) != 0) break;
-  }
-  if (gpiod_line_set_value(s.trigger, 1) != 0) {
-    gpio_error = true;
-    return {};
-  }
-  trigger_time = core::MonotonicClock::now();
-  sleep_until(trigger_time + kTriggerPulse);
-  if (gpiod_line_set_value(s.trigger, 0) != 0) {
-    gpio_error = true;
-    return {};
-  }
-  EchoEdges edges(trigger_time);
-  // Deadline for the whole ping: the first edge comes within a time-out of
-  // the trigger, the second within a time-out of the first.
-  core::Timestamp deadline = trigger_time + timeout + kEdgeMargin;
-  while (!edges.complete()) {
-    const core::Timestamp now = core::MonotonicClock::now();
-    if (now >= deadline) break;
-    const timespec wait = to_timespec(deadline - now);
-    const int rc = gpiod_line_event_wait(s.echo, &wait);
-    if (rc < 0) {
-      gpio_error = true;
-      break;
-    }
-    if (rc == 0) break;
-    if (gpiod_line_event_read(s.echo, &ev) != 0) {
-      gpio_error = true;
-      break;
-    }
-    const bool had_rise = edges.rose();
-    edges.on_edge(ev.event_type == GPIOD_LINE_EVENT_RISING_EDGE, from_timespec(ev.ts));
-    if (!had_rise && edges.rose()) deadline = core::MonotonicClock::now() + timeout + kEdgeMargin;
-  }
-  quiet_until_ = core::MonotonicClock::now() + std::chrono::milliseconds(params_.inter_ping_gap_ms);
-  return edges.classify(params_);
 }
 
 Status GpioUltrasonic::measure(std::size_t index, core::RangeReading& out) {
   if (!active_) return Status::kNotActive;
-  if (index >= sensors_.size()) return Status::kInvalid;
+  if (index >= windows_.size()) return Status::kInvalid;
   out.sensor = static_cast<std::uint8_t>(index);
-  bool gpio_error = false;
-  core::Timestamp trigger_time{};
-  for (auto& p : pings_) {
-    p = ping(sensors_[index], trigger_time, gpio_error);
-    if (gpio_error) break;
-  }
-  out.stamp = trigger_time;
-  if (gpio_error) {
+  clock_.sleep_until(quiet_until_);
+  core::Timestamp trigger{};
+  Ping ping;
+  const Status s = lines_->fire(index, params_, trigger, ping);
+  // Echoes of this ping must die out before any sensor fires again: after
+  // its end, and after its whole no-echo time-out (a near echo ends the
+  // pulse early while the burst still returns from farther away).
+  const auto gap = std::chrono::milliseconds(params_.inter_ping_gap_ms);
+  quiet_until_ =
+      std::max(clock_.now(), trigger + std::chrono::milliseconds(params_.no_echo_timeout_ms)) + gap;
+  out.stamp = trigger;
+  if (s != Status::kOk) {
     out.valid = false;
-    return Status::kBusError;
+    return s;
   }
-  return combine_pings(pings_, scratch_, out);
+  windows_[index].push(ping);
+  return windows_[index].combine(out);
 }
 
 }  // namespace followd::hal::gpio

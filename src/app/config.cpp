@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "app/config.hpp"
 
+#include <fmt/format.h>
+
 #include <numbers>
 #include <numeric>
+
+#include "hal/ultrasonic.hpp"
 
 namespace followd::app {
 
@@ -26,6 +30,25 @@ void describe(core::FieldVisitor& f, Config& c) {
   f.table("range", "ultrasonic range sensors", [&](core::FieldVisitor& s) { hal::describe(s, c.range); });
   f.table("daemon", "the followd process: logging, control socket, real time",
           [&](core::FieldVisitor& s) { describe(s, c.daemon); });
+  check_range_freshness(f, c);
+}
+
+void check_range_freshness(core::FieldVisitor& f, const Config& c) {
+  // fl-range pings one sensor per cycle; the servo drops readings older than
+  // range_fresh_s, so a layout whose readings age past that would leave the
+  // obstacle stop blind to a sensor for part of every round.
+  if (c.range.backend == "none") return;
+  const hal::RangeTiming t = hal::range_timing(c.range, c.daemon.range_period_s());
+  constexpr double kMs = 1e3;
+  f.check(t.worst_age_s <= c.servo.range_fresh_s + 1e-9, "servo.range_fresh_s",
+          fmt::format(
+              "{} [[range.sensors]], one ping each per fl-range cycle of {:.1f} ms (the larger of 1 / "
+              "rate_hz and 1 ms + range.no_echo_timeout_ms + range.inter_ping_gap_ms): a sensor's reading "
+              "is replaced every {:.1f} ms and is {:.1f} ms old when its next ping ends, more than "
+              "servo.range_fresh_s {:.1f} ms; use fewer sensors, a shorter no_echo_timeout_ms or "
+              "inter_ping_gap_ms, a higher fl-range rate_hz, or a larger range_fresh_s",
+              c.range.sensors.size(), kMs * t.slot_s, kMs * t.refresh_s, kMs * t.worst_age_s,
+              kMs * c.servo.range_fresh_s));
 }
 
 servo::ServoParams servo_params(const Config& c) {

@@ -33,6 +33,9 @@ struct Config {
 };
 
 void describe(core::FieldVisitor& f, Config& c);
+/// Fails `servo.range_fresh_s` when the range sensors' round (hal::range_timing
+/// at fl-range's rate) lets a reading get older than it (part of describe()).
+void check_range_freshness(core::FieldVisitor& f, const Config& c);
 
 /// The servo law's parameters, with the two values whose keys live
 /// elsewhere (one key per setting): `rate_hz` from the fl-servo row of

@@ -20,6 +20,11 @@ const ThreadTableEntry* DaemonParams::thread(std::string_view name) const {
   return nullptr;
 }
 
+double DaemonParams::range_period_s() const {
+  const ThreadTableEntry* r = thread("fl-range");
+  return 1.0 / (r != nullptr && r->rate_hz > 0 ? r->rate_hz : 20.0);
+}
+
 void describe(core::FieldVisitor& f, ThreadTableEntry& p) {
   f.choice("name", p.name, {"fl-capture", "fl-vision", "fl-servo", "fl-range"}, "thread");
   f.choice("policy", p.policy, {"other", "fifo"}, "scheduling policy (fifo = SCHED_FIFO, tried)");

@@ -42,6 +42,9 @@ struct DaemonParams {
 
   /// The table row named `name` (nullptr when absent).
   [[nodiscard]] const ThreadTableEntry* thread(std::string_view name) const;
+  /// fl-range's cycle (one ping of one sensor each): 1 / its rate_hz, 20 Hz
+  /// without a row.
+  [[nodiscard]] double range_period_s() const;
 };
 
 void describe(core::FieldVisitor& f, ThreadTableEntry& p);

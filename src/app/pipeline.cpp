@@ -27,8 +27,14 @@ Pipeline::Pipeline(const DaemonParams& params, PipelineDevices devices, guider::
                    guider::ServoStage& servo, core::Duration servo_period)
     : params_(params), dev_(devices), vision_(vision), servo_(servo), servo_period_(servo_period) {
   has_range_ = dev_.range != nullptr && dev_.range->sensor_count() > 0;
-  const ThreadTableEntry* r = params_.thread("fl-range");
-  range_period_ = core::from_seconds(1.0 / (r != nullptr && r->rate_hz > 0 ? r->rate_hz : 20.0));
+  range_period_ = core::from_seconds(params_.range_period_s());
+  if (has_range_) {
+    // Sensors not yet measured read "no echo, stamp 0" under their own index.
+    range_set_.count =
+        static_cast<std::uint8_t>(std::min(dev_.range->sensor_count(), range_set_.readings.size()));
+    for (std::size_t i = 0; i < range_set_.count; ++i)
+      range_set_.readings[i].sensor = static_cast<std::uint8_t>(i);
+  }
 }
 
 bool Pipeline::bring_up(std::string& error) {
@@ -90,22 +96,17 @@ void Pipeline::publish_vision(const hal::Frame& frame, const guider::VisionOutpu
 }
 
 void Pipeline::read_ranges() {
-  RangeSet set;
-  const std::size_t n = std::min(dev_.range->sensor_count(), set.readings.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    core::RangeReading r;
-    if (dev_.range->measure(i, r) == hal::Status::kOk) {
-      counters_.range_readings.fetch_add(1, std::memory_order_relaxed);
-    } else {
-      r.valid = false;
-      r.stamp = dev_.clock.now();
-      counters_.range_errors.fetch_add(1, std::memory_order_relaxed);
-    }
-    r.sensor = static_cast<std::uint8_t>(i);
-    set.readings[i] = r;
+  // One ping of one sensor per cycle, the sensors in turn: every reading is
+  // replaced each round (hal::range_timing); published after each ping so
+  // the servo gets a reading as soon as its ping ended.
+  const hal::Status s =
+      range_rounds_.cycle(*dev_.range, dev_.clock, std::span(range_set_.readings.data(), range_set_.count));
+  if (s == hal::Status::kOk) {
+    counters_.range_readings.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    counters_.range_errors.fetch_add(1, std::memory_order_relaxed);
   }
-  set.count = static_cast<std::uint8_t>(n);
-  ranges_.publish(set);
+  ranges_.publish(range_set_);
 }
 
 guider::ServoOutput Pipeline::servo_tick(core::Timestamp now) {
@@ -222,7 +223,8 @@ StepResult Pipeline::step() {
   jitter_.record(tick.lateness);
   StepResult r;
   if (has_range_ && now >= next_range_) {
-    read_ranges();
+    const std::size_t reads = one_sensor_per_step_ ? 1 : range_set_.count;
+    for (std::size_t i = 0; i < reads; ++i) read_ranges();
     next_range_ += range_period_;
     if (next_range_ <= now) next_range_ = now + range_period_;
   }

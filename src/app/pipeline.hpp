@@ -175,6 +175,12 @@ class Pipeline {
   /// the hand-over happens at a fixed clock time whatever the wall time, and
   /// commands and the servo report reach the worker only at frame starts.
   void set_pipelined_vision(bool on);
+  /// Stepped mode: how often a range sensor is read. false (default): every
+  /// sensor each fl-range period, as the simulated sensors answer at once
+  /// (the simulator's behaviour before the interleaved round). true: one
+  /// sensor per period, in turn, as fl-range does with real sensors (each
+  /// reading replaced every sensors x period: 150 ms for three).
+  void set_stepped_range_round(bool one_sensor_per_period) { one_sensor_per_step_ = one_sensor_per_period; }
   /// The two halves of step(), for a caller that schedules them itself
   /// (a simulator rendering its own frames). Same code the threads run.
   /// process_frame: pending commands, then the vision worker on `frame`.
@@ -239,6 +245,9 @@ class Pipeline {
   guider::VisionOutput servo_vision_{};
   bool servo_has_vision_ = false;
   RangeSet servo_ranges_{};
+  RangeSet range_set_{};  // fl-range's own: the latest reading of each sensor
+  hal::RangeRoundRobin range_rounds_;
+  bool one_sensor_per_step_ = false;
   hal::Status last_command_status_ = hal::Status::kOk;
   guider::ServoReport vision_servo_report_{};  // fl-vision's copy
   FrameObserver observer_;

@@ -119,3 +119,20 @@ TEST(Config, shipped_config_is_complete_and_current) {
   EXPECT_EQ(shipped, print_config(Config{}))
       << "config/followd.toml is out of date: regenerate it with followd --print-config";
 }
+
+TEST(Config, range_layout_that_cannot_meet_range_fresh_s_is_an_error_naming_the_key) {
+  // The default three sensors: 3 x 50 ms + 39 ms = 189 ms <= 0.2 s.
+  EXPECT_EQ(problems_of(""), "");
+  // A fourth sensor: 4 x 50 ms + 39 ms = 239 ms.
+  std::string four;
+  for (int i = 0; i < 4; ++i)
+    four += "[[range.sensors]]\nname = \"s" + std::to_string(i) +
+            "\"\nchip = \"gpiochip0\"\ntrigger_line = " + std::to_string(2 * i) +
+            "\necho_line = " + std::to_string(2 * i + 1) + "\n";
+  const std::string p = problems_of(four);
+  EXPECT_NE(p.find("servo.range_fresh_s"), std::string::npos) << p;
+  EXPECT_NE(p.find("239.0 ms old"), std::string::npos) << p;
+  // ... unless the servo accepts older readings, or nothing is fired.
+  EXPECT_EQ(problems_of(four + "[servo]\nrange_fresh_s = 0.25\n"), "");
+  EXPECT_EQ(problems_of(four + "[range]\nbackend = \"none\"\n"), "");
+}

@@ -78,8 +78,8 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   const SimTime time{clock, clock.now()};
   WorldCamera cam(renderer, plant, time, camera.rate_hz);
   PlantDrive drive(plant, time);
+  // SimRangeSensor::measure checks the index against the same sensor list.
   hal::sim::SimRangeSensor range(config.range, clock, [&](std::size_t i, core::Timestamp) {
-    if (i >= config.range.sensors.size()) return std::optional<double>{};
     return ultrasonic_truth(world, plant, config.range.sensors[i], config.range.max_range_m, time.now_s());
   });
   // The daemon's guider, built exactly as `followd run` builds it.

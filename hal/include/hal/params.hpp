@@ -119,7 +119,7 @@ struct UltrasonicSensorParams {
 struct RangeParams {
   std::string backend = "gpio";  ///< gpio | sim | none
   std::vector<UltrasonicSensorParams> sensors = default_ultrasonic_layout();
-  int median_samples = 3;       ///< pings per measurement, median reported
+  int median_samples = 3;       ///< a reading: the median of the sensor's last this many pings
   double temperature_c = 20.0;  ///< air temperature for the speed of sound
   int no_echo_timeout_ms = 38;  ///< HC-SR04 holds echo high 38 ms when nothing returns
   int inter_ping_gap_ms = 10;   ///< pause between pings so echoes die out

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "core/message.hpp"
 #include "core/time.hpp"
@@ -106,6 +107,59 @@ class EchoEdges {
   out.range_m = *mid;
   out.valid = true;
   return Status::kOk;
+}
+
+/// The last `capacity` pings of one sensor. fl-range fires each sensor once
+/// per round (RangeRoundRobin), so a reading is the median over the sensor's
+/// last rounds: every reading is replaced each round and one outlier ping is
+/// still rejected (a burst of `capacity` pings per reading would make the
+/// round `capacity` times longer).
+class PingWindow {
+ public:
+  /// Allocates: build it in configure(), not on fl-range.
+  explicit PingWindow(std::size_t capacity)
+      : pings_(std::max<std::size_t>(1, capacity)), scratch_(pings_.size()) {}
+  void push(const Ping& ping) noexcept {
+    pings_[next_] = ping;
+    next_ = (next_ + 1) % pings_.size();
+    count_ = std::min(count_ + 1, pings_.size());
+  }
+  void clear() noexcept { next_ = count_ = 0; }
+  [[nodiscard]] std::size_t count() const noexcept { return count_; }
+  /// combine_pings over the pings held (fewer than capacity after a clear()).
+  [[nodiscard]] Status combine(core::RangeReading& out) noexcept {
+    return combine_pings(std::span<const Ping>(pings_.data(), count_), scratch_, out);
+  }
+
+ private:
+  std::vector<Ping> pings_;
+  std::vector<double> scratch_;
+  std::size_t next_ = 0;
+  std::size_t count_ = 0;
+};
+
+/// HC-SR04: ECHO rises about 0.5 ms after the 10 us trigger (the 40 kHz
+/// burst goes out first); counted as 1 ms in the schedule's arithmetic.
+inline constexpr double kTriggerToEchoS = 1e-3;
+
+/// fl-range's schedule in numbers: one ping per cycle, the sensors in turn
+/// (RangeRoundRobin). A reading is stamped with its ping's trigger time and
+/// published when the ping ends, so the oldest reading the servo can hold
+/// is one refresh interval plus the ping that replaces it.
+struct RangeTiming {
+  double ping_s = 0.0;       ///< trigger to the end of a no-echo pulse (the longest a working sensor takes)
+  double slot_s = 0.0;       ///< one cycle: max(loop period, ping + inter_ping_gap_ms)
+  double refresh_s = 0.0;    ///< between two readings of one sensor: sensors x slot
+  double worst_age_s = 0.0;  ///< age of a reading just before the next replaces it: refresh + ping
+};
+
+[[nodiscard]] inline RangeTiming range_timing(const RangeParams& p, double loop_period_s) noexcept {
+  RangeTiming t;
+  t.ping_s = kTriggerToEchoS + 1e-3 * p.no_echo_timeout_ms;
+  t.slot_s = std::max(loop_period_s, t.ping_s + 1e-3 * p.inter_ping_gap_ms);
+  t.refresh_s = static_cast<double>(std::max<std::size_t>(1, p.sensors.size())) * t.slot_s;
+  t.worst_age_s = t.refresh_s + t.ping_s;
+  return t;
 }
 
 }  // namespace followd::hal

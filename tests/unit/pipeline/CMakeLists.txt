@@ -9,3 +9,4 @@ followd_test(test_pipeline_threads unit SOURCES test_pipeline_threads.cpp LIBS f
 followd_test(test_servo_no_alloc unit SOURCES test_servo_no_alloc.cpp LIBS followd::app)
 followd_counting_allocator_test(test_servo_no_alloc)
 followd_test(test_config_keys unit SOURCES test_config_keys.cpp LIBS followd::app)
+followd_test(test_range_rounds unit SOURCES test_range_rounds.cpp LIBS followd::app followd::hal_linux followd::hal_sim)

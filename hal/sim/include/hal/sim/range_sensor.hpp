@@ -3,7 +3,11 @@
 // Simulated ultrasonic sensors: the true range comes from a callback (the
 // simulator's plant, a test's script), the sensor adds what a real HC-SR04
 // does to it: Gaussian noise, missing echoes, a maximum range, a median of
-// several pings, and can be made silent (fault injection).
+// several pings, and can be made silent (fault injection). Unlike the GPIO
+// backend (one ping per measure(), the median over the sensor's last pings)
+// it answers at once with median_samples fresh pings, and the stepped
+// simulator reads every sensor each fl-range period
+// (app::Pipeline::set_stepped_range_round).
 #include <cstddef>
 #include <functional>
 #include <optional>
