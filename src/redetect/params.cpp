@@ -204,6 +204,23 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "the vertical speed that counts for gate_motion_gain is what exceeds this: the bob and jitter "
            "of a walking person's box (at the losses in followd-eval --long-term: walkers 0.002-0.025 "
            "target heights per frame, the surfer riding a wave 0.13-0.28)");
+    s.real("track_gate_heights", r.track_gate_heights, {0.0, 20.0}, "heights",
+           "after a no_person loss the colour tier of rule 3 holds only for a candidate this near (in "
+           "heights of the person at the last presence hit, horizontally) to where the person's own "
+           "walk leads: the place at the last hit, moved by the robot's rotation since and by the "
+           "person's scene velocity over the last hits (track_velocity_window_s) for the time since "
+           "that hit. A twin in the target's clothes elsewhere in the (wide) rule-1 gate does not "
+           "pass on its colours; the strict rule 3 is not limited by it");
+    s.real("track_gate_growth_heights_s", r.track_gate_growth_heights_s, {0.0, 20.0}, "heights/s",
+           "the walk's gate grows by this per second since the last presence hit (0.1 heights/s: a "
+           "change of the person's sideways speed of about 0.17 m/s)");
+    s.real("track_gate_speed_share", r.track_gate_speed_share, {0.0, 5.0}, "1",
+           "and by this fraction of the distance the walk's velocity predicts since the hit (the "
+           "person may have slowed down or sped up behind the occluder)");
+    s.real("track_velocity_window_s", r.track_velocity_window_s, {0.0, 10.0}, "s",
+           "the walk's velocity is the scene displacement (image x less the robot's heading) from "
+           "the oldest presence hit this recent before the last hit to the last hit, per second "
+           "(no earlier hit: the person counts as standing)");
     s.real("max_size_ratio", r.max_size_ratio, {1.0, 10.0}, "1",
            "candidate height within [1/r, r] of the memorised height");
     s.real("rescale_probe_ratio", r.rescale_probe_ratio, {1.0, 10.0}, "1",

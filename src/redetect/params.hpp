@@ -91,7 +91,12 @@ struct RuleParams {
   double gate_motion_gain =
       1.0;  ///< rule 1: vertical gate growth per frame lost, x the target's vertical speed
   double gate_motion_floor = 0.05;  ///< ... above this (target heights per frame: the box's bob and jitter)
-  double max_size_ratio = 1.6;      ///< a candidate's height within [1/r, r] of the memory's
+  double track_gate_heights =
+      0.25;  ///< after a no_person loss the colour tier holds only this near the person's walk (below)
+  double track_gate_growth_heights_s = 0.1;  ///< ... plus this per second since the last presence hit
+  double track_gate_speed_share = 0.5;       ///< ... plus this fraction of the distance the walk predicts
+  double track_velocity_window_s = 1.0;      ///< the walk's velocity: over the presence hits this recent
+  double max_size_ratio = 1.6;               ///< a candidate's height within [1/r, r] of the memory's
   double rescale_probe_ratio =
       1.2;  ///< a detection beyond [1/r, r] of the memory's height: probed at its own too
   std::int64_t confirm_passes = 2;       ///< consecutive passes that must agree before acceptance

@@ -65,6 +65,8 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   person_impostor_levels_ = {};
   require_person_ = false;
   last_hit_.reset();
+  hit_count_ = 0;
+  walk_velocity_px_s_ = 0.0;
   rescale_.reset();
   // The initial box is the user's (or the detector's) choice: trusted.
   memory_.observe(frame, box, true);
@@ -160,6 +162,7 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
     // loss detector's levels, are of the person.
     memory_.confirm();
     last_hit_ = tracked_;
+    learn_walk();
     hit_scene_velocity_x_px_ = scene_velocity_x_px_;
     person_peak_level_ = loss_.peak_level();
     person_psr_level_ = loss_.psr_level();
@@ -170,6 +173,24 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
   // box is put where the detector found the person.
   if (p.anchor) rescale_ = p.anchor;
   return p.absent;
+}
+
+void Redetector::learn_walk() noexcept {
+  hits_[hit_count_++ % hits_.size()] = tracked_;
+  // The person's scene velocity from the oldest hit of the window to this
+  // one: hits are the frames the people detector found the person on the
+  // box, so unlike the box's own motion (which slides onto the background
+  // during the misses before a no_person loss) both ends are the person.
+  const Sighting& newest = tracked_;
+  const Sighting* oldest = &newest;
+  const std::size_t kept = std::min(hit_count_, hits_.size());
+  for (std::size_t back = 1; back < kept; ++back) {
+    const Sighting& h = hits_[(hit_count_ - 1 - back) % hits_.size()];
+    if (newest.t_s - h.t_s > params_.rules.track_velocity_window_s) break;
+    oldest = &h;
+  }
+  const double dt = newest.t_s - oldest->t_s;
+  walk_velocity_px_s_ = dt > 0.0 ? (newest.scene_x() - oldest->scene_x()) / dt : 0.0;
 }
 
 std::optional<core::Box> Redetector::take_rescale() noexcept {
@@ -272,6 +293,20 @@ Redetector::Gate Redetector::search_gate(double seconds_lost, double ego_px) con
   }
   const core::Point2 last = last_box_.center();
   return {{last.x_px + ego_px, last.y_px}, gate_radius_px(h, seconds_lost, ego_px)};
+}
+
+std::optional<Redetector::Gate> Redetector::walk_gate(double seconds_lost, double ego_px) const noexcept {
+  if (!require_person_ || !last_hit_) return std::nullopt;
+  const auto& r = params_.rules;
+  // search_gate() is centred on the place at the last hit, moved by the
+  // robot's rotation since that hit; the person went on walking.
+  const Gate from_hit = search_gate(seconds_lost, ego_px);
+  const double since_hit_s = std::max(0.0, seconds_lost + (at_loss_.t_s - last_hit_->t_s));
+  const double walked_px = walk_velocity_px_s_ * since_hit_s;
+  const double half_width =
+      memory_box_.h_px * (r.track_gate_heights + r.track_gate_growth_heights_s * since_hit_s) +
+      r.track_gate_speed_share * std::abs(walked_px);
+  return Gate{{from_hit.center.x_px + walked_px, from_hit.center.y_px}, half_width};
 }
 
 void Redetector::plan_strips(cv::Size frame, core::Point2 gate_center, double radius, double h_px) {
@@ -442,7 +477,8 @@ double Redetector::peak_threshold() const noexcept {
 
 double Redetector::psr_threshold() const noexcept { return params_.rules.accept_relative * psr_level(); }
 
-bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) const {
+bool Redetector::rule3(const cv::Mat& frame, const Scored& s, double seconds_lost, double ego_px,
+                       Assessment& a) const {
   const auto& rules = params_.rules;
   // Without learnt levels (lost right after the start) nothing can be
   // verified as the target, and the target is unique: keep searching.
@@ -497,14 +533,19 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, Assessment& a) con
   // negatives) by more than the target's own variation between snapshots
   // (1 - colour level): a smaller difference is noise, a twin in the same
   // clothes is not told apart.
-  // Not after a no_person loss: the memory is then the last presence hit's,
-  // seconds old, and the gate grown by those seconds, wide; the target may
-  // still be in view but too close for the people detector, and a twin in
-  // its clothes elsewhere in the gate passes on colour (the human long walk
-  // followed one for 90 s). Only the strict rule re-acquires then.
+  // After a no_person loss only in the walk's gate: the memory is then the
+  // last presence hit's, seconds old, and the rule-1 gate grown by those
+  // seconds, wide; a twin in the target's clothes elsewhere in it passes on
+  // colour (the human long walk followed one for 90 s). What tells the
+  // target from a twin is not how it looks but where its own walk leads
+  // (pillar: the person back 4.4 s after the last hit, 47 px from where the
+  // walk at the hits, 39 px/s, led, 218 px from the hit's place; the walk's
+  // gate +-349 px there, the rule-1 gate over 2000 px).
+  const std::optional<Gate> walk = walk_gate(seconds_lost, ego_px);
+  a.on_walk = walk && std::abs(s.center.x_px - walk->center.x_px) <= walk->radius_px;
   const double start_level = start_colour_level_;
   a.colour_tier =
-      !require_person_ && !strict && tier && start_level > 0.0 &&
+      (!require_person_ || a.on_walk) && !strict && tier && start_level > 0.0 &&
       response_holds(rules.colour_tier_relative, true) && a.colour >= rules.colour_tier_colour * level &&
       a.start_colour >= rules.colour_tier_colour * start_level && a.colour > a.context + (1.0 - level);
   // The impostor tier: where the clothes do not tell the target from its
@@ -531,7 +572,7 @@ Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double secon
   a.psr = s.psr;
   a.center = s.center;
   a.in_gate = in_gate(s.center, gate.center, gate.radius_px);
-  a.rule3 = rule3(frame, s, a);
+  a.rule3 = rule3(frame, s, seconds_lost, ego_px, a);
   return a;
 }
 
@@ -694,13 +735,14 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
                    best.peak >= params_.rules.unique_ratio * elsewhere;
   if (pass_.accepted) {
     Assessment a;
-    pass_.accepted = rule3(frame, best, a);
+    pass_.accepted = rule3(frame, best, seconds_lost, ego_px, a);
     if (rules.check_reference && reference_peak_level() > 0.0) charge_probes(1.0);
     pass_.reference_peak = a.reference_peak;
     pass_.colour = a.colour;
     pass_.context = a.context;
     pass_.colour_tier = a.colour_tier;
     pass_.impostor_tier = a.impostor_tier;
+    pass_.on_walk = a.on_walk;
     pass_.colour_level = colour_level();
   }
   std::optional<core::Box> found;

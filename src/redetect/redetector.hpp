@@ -46,10 +46,15 @@
 // no_person loss (presence check) the memory is the one from the last
 // presence hit and a candidate is adopted only when the people detector also
 // finds a person on it (the background the box was on still answers), and
-// only on the strict rule 3: no colour (or impostor) tier, since that memory
-// is seconds old and the gate wide (a twin in the target's clothes).
+// on the strict rule 3, or on the colour tier only near where the person's
+// own walk leads (the walk's gate: the place at the last presence hit moved
+// by the person's scene velocity over the last hits for the time since, a
+// little wider with that time): the memory is seconds old and the rule-1
+// gate wide, and a twin in the target's clothes elsewhere in it passes on
+// colour. No impostor tier then.
 //
 // Not thread safe; runs in the vision worker. Allocation: the HOG pyramid.
+#include <array>
 #include <chrono>
 #include <optional>
 #include <vector>
@@ -87,6 +92,7 @@ struct PassReport {
   double context = 0.0;         ///< its highest colour similarity to the patches seen beside the target
   bool colour_tier = false;     ///< rule 3 held on the colour tier only
   bool impostor_tier = false;   ///< rule 3 held on the impostor tier only
+  bool on_walk = false;         ///< after a no_person loss: the best is in the walk's gate (colour tier)
   bool best_in_gate = false;    ///< rule 1 held for the best
   bool accepted = false;        ///< all rules held (possibly awaiting confirmation)
   int person_check = -1;        ///< after a no_person loss, the detector on the box to adopt: 1 found, 0 not
@@ -121,6 +127,7 @@ struct Assessment {
   bool rule3 = false;          ///< rule 3 held (strictly or on the colour tier)
   bool colour_tier = false;    ///< rule 3 held on the colour tier only
   bool impostor_tier = false;  ///< rule 3 held on the impostor tier only
+  bool on_walk = false;        ///< after a no_person loss: in the walk's gate (the colour tier may hold)
 };
 
 class Redetector {
@@ -207,6 +214,12 @@ class Redetector {
     double radius_px = 0.0;
   };
   [[nodiscard]] Gate search_gate(double seconds_lost, double ego_px) const noexcept;
+  /// After a no_person loss, where the person's own walk leads: the place at
+  /// the last presence hit moved by the robot's rotation since and by the
+  /// person's scene velocity at the hits for the time since, and the
+  /// horizontal half-width around it (rules.track_gate_*); the colour tier
+  /// holds only inside it. nullopt: not after a no_person loss (no hit).
+  [[nodiscard]] std::optional<Gate> walk_gate(double seconds_lost, double ego_px) const noexcept;
 
  private:
   struct Scored {
@@ -289,7 +302,10 @@ class Redetector {
   /// fractions of the target's levels, or (colour tier) the response at a
   /// lower fraction when the colour is close to the target's and nearer it
   /// than to anything seen beside the target. Fills the figures into `a`.
-  [[nodiscard]] bool rule3(const cv::Mat& frame, const Scored& s, Assessment& a) const;
+  /// After a no_person loss the colour tier holds only in the walk's gate
+  /// (walk_gate(), for a pass `seconds_lost` after the loss, `ego_px`).
+  [[nodiscard]] bool rule3(const cv::Mat& frame, const Scored& s, double seconds_lost, double ego_px,
+                           Assessment& a) const;
 
   RedetectParams params_;
   Detector& detector_;
@@ -338,9 +354,17 @@ class Redetector {
     core::Box box{};
     double t_s = 0.0;
     double heading_px = 0.0;
+    /// The centre's x less the robot's heading: still for a still person.
+    [[nodiscard]] double scene_x() const noexcept { return box.center().x_px - heading_px; }
   };
   Sighting tracked_{};                ///< the frame on_tracking() is judging
   std::optional<Sighting> last_hit_;  ///< the last presence hit (the person on the box)
+  /// The recent presence hits (a ring, newest at hit_count_ - 1), for the
+  /// person's walk: its scene velocity, px/s, over rules.track_velocity_window_s.
+  std::array<Sighting, 64> hits_{};
+  std::size_t hit_count_ = 0;
+  double walk_velocity_px_s_ = 0.0;
+  void learn_walk() noexcept;
   Sighting at_loss_{};                ///< the frame of the loss
   std::optional<core::Box> rescale_;  ///< scale re-anchor not yet taken
   std::vector<cv::Rect> strips_;      ///< detection regions still to scan this round

@@ -748,6 +748,57 @@ TEST(RedetectorAfterNoPerson, twin_in_the_target_clothes_away_from_its_last_box_
   EXPECT_LE(core::center_distance_px(*other.found, other.figure), 20.0);
 }
 
+/// A target in the twin's clothes walks left at 1 px per frame (30 px/s)
+/// across a 640 px wide view; the people detector finds it for the first
+/// second (the presence hits: its walk), then no longer, until the presence
+/// check declares no_person (7.03 s). Then a figure in its clothes and in a
+/// new pose (the NCC fake answers it well under the tracked level, as an old
+/// memory a returning person) stands at `x`. Returns what 30 passes adopted.
+TierOutcome after_a_walk_a_figure_at(double x) {
+  Scene scene{640, 240, 3};
+  Figure target{testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {560, 120}};
+  testing::Rig rig{ncc_params()};
+  EXPECT_TRUE(rig.start(scene.render({target}), target.box()));
+  LossVerdict v;
+  for (int f = 1; f < 600 && !v.lost; ++f) {
+    target.center.x_px -= 1.0;
+    rig.detector.visible.clear();
+    if (f <= 30) rig.detector.visible.push_back(target);
+    v = rig.track(scene.render({target}), f / kFps);
+  }
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, LossCause::kNoPerson);
+  return searched_with_alone_in_view(rig, scene, in_a_new_pose(target, {x, 120.0}), 0.1);
+}
+
+TEST(RedetectorAfterNoPerson, walker_back_where_its_walk_leads_is_reacquired_on_its_clothes) {
+  // The last hit at 1.03 s at x 529, the walk 30 px/s to the left: 6.1 s
+  // later it leads to x 346, where the walker stands in a new pose. Only
+  // the colour tier can adopt it (strict rule 3 refuses the new pose), and
+  // after a no_person loss it does so only in the walk's gate.
+  const TierOutcome back = after_a_walk_a_figure_at(346.0);
+  ASSERT_TRUE(back.found.has_value());
+  EXPECT_LE(core::center_distance_px(*back.found, back.figure), 20.0);
+  EXPECT_TRUE(back.last.on_walk);
+  EXPECT_TRUE(back.last.colour_tier);
+}
+
+TEST(RedetectorAfterNoPerson, twin_where_the_walk_came_from_is_not_adopted) {
+  // The same figure (the target's clothes, the same new pose) at x 560,
+  // where the walker came from: 214 px behind where its walk leads (the
+  // walk's gate is 0.25 + 0.1 x 6.1 heights + half the 183 px walked = 178
+  // px), well inside the rule-1 gate (7.1 heights around the last hit).
+  // It passes every other test of the colour tier; the walk refuses it.
+  const TierOutcome twin = after_a_walk_a_figure_at(560.0);
+  EXPECT_FALSE(twin.found.has_value());
+  EXPECT_TRUE(twin.last.best_in_gate);
+  EXPECT_GE(twin.last.best_peak, RedetectParams{}.rules.colour_tier_relative * 1.0);
+  EXPECT_LT(twin.last.best_peak, twin.last.threshold);
+  EXPECT_GE(twin.last.colour, RedetectParams{}.rules.colour_tier_colour * twin.last.colour_level);
+  EXPECT_FALSE(twin.last.on_walk);
+  EXPECT_FALSE(twin.last.colour_tier);
+}
+
 // The impostor tier is off by default (rules.impostor_probes = 0, see its
 // doc string for the measurement); these tests switch it on (2 probes).
 TEST(RedetectorImpostorTier, target_back_in_a_new_pose_beside_a_kit_mate_is_reacquired) {
