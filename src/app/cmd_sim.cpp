@@ -32,6 +32,8 @@ struct SimOptions {
   bool wall_budget = false;
   bool quiet = false;
   bool serial = false;
+  std::int64_t seed = -1;  ///< -1: the scenario's seed
+  int seeds = 1;           ///< runs with seed, seed + 1, ...
 };
 
 std::filesystem::path resolve_scenario(const std::string& name) {
@@ -45,10 +47,60 @@ std::filesystem::path resolve_scenario(const std::string& name) {
       fmt::format("no scenario '{}' (looked for {}/{}.toml)", name, FOLLOWD_SCENARIO_DIR, name));
 }
 
+std::string summary_line(const sim::Scenario& scenario, const Config& config, const nlohmann::json& m) {
+  return fmt::format(
+      "sim {} (seed {}): {:.0f} s simulated in {:.1f} s wall ({:.1f}x); within {:.1f}+-{:.1f} m {:.1f} % of "
+      "the time; distance mean {:.2f} m, p95 {:.2f} m; collisions {}; distractor frames {}; lost {} "
+      "recovered {}; path {:.1f} m; final state {}; budget {}",
+      scenario.name, m["seed"].is_null() ? std::string("none, shared streams") : m["seed"].dump(),
+      m["sim_seconds"].get<double>(), m["wall_seconds"].get<double>(), m["speedup"].get<double>(),
+      config.servo.follow_distance_m, config.servo.follow_band_m, 100.0 * m["within_band"].get<double>(),
+      m["distance_mean_m"].get<double>(), m["distance_p95_m"].get<double>(), m["collisions"].get<int>(),
+      m["distractor_frames"].get<int>(), m["lost_events"].get<int>(), m["recovered_events"].get<int>(),
+      m["path_m"].get<double>(), m["final_state"].get<std::string>(), m["budget"].get<std::string>());
+}
+
+void write_json(const std::string& path, const std::string& text) {
+  if (path.empty()) return;
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out << text << '\n';
+}
+
+/// `--seeds N`: the scenario once per seed, a line each and the spread of
+/// within_band (one run's figure moves with the noise realisation).
+nlohmann::json seeds_report(const sim::Scenario& scenario, const std::vector<nlohmann::json>& runs) {
+  nlohmann::json seeds = nlohmann::json::array();
+  double sum = 0.0, lo = 1.0, hi = 0.0;
+  int collisions = 0, distractors = 0;
+  for (const nlohmann::json& m : runs) {
+    const double w = m["within_band"].get<double>();
+    seeds.push_back(m["seed"]);
+    sum += w;
+    lo = std::min(lo, w);
+    hi = std::max(hi, w);
+    collisions += m["collisions"].get<int>();
+    distractors += m["distractor_frames"].get<int>();
+  }
+  const double mean = sum / static_cast<double>(runs.size());
+  std::cout << fmt::format(
+      "sim {} over {} seeds: within_band mean {:.1f} %, min {:.1f} %, max {:.1f} %; "
+      "collisions {}, distractor frames {} in all\n",
+      scenario.name, runs.size(), 100.0 * mean, 100.0 * lo, 100.0 * hi, collisions, distractors);
+  return {{"scenario", scenario.name},
+          {"seeds", seeds},
+          {"within_band", {{"mean", mean}, {"min", lo}, {"max", hi}}},
+          {"collisions", collisions},
+          {"distractor_frames", distractors},
+          {"runs", runs}};
+}
+
 int run_sim(const GlobalOptions& g, const SimOptions& o) {
   const Config config = load_effective_config(g);
   sim::Scenario scenario = sim::load_scenario(resolve_scenario(o.scenario));
   if (!o.figures.empty()) scenario.figures = o.figures;
+  if (o.seeds > 1 && (!o.plot_path.empty() || !o.video_path.empty() || !o.trace_path.empty()))
+    throw std::runtime_error("--seeds: --plot, --video and --trace write one run; give --seed N instead");
   sim::RunOptions run;
   run.speed = o.speed;
   run.pipelined = !o.serial;
@@ -58,28 +110,26 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   run.plot_path = o.plot_path;
   run.trace_path = o.trace_path;
   if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
+  // No --seed and one run: the default streams (shared, the run the tests
+  // are bounded on); otherwise one stream per noise source from the seed.
+  const bool seeded = o.seed >= 0 || o.seeds > 1;
+  const std::int64_t first_seed = o.seed >= 0 ? o.seed : scenario.seed;
   spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
-  spdlog::info("sim: re-detection budget: {}; people drawn as {}", sim::budget_mode(run), scenario.figures);
+  spdlog::info(
+      "sim: re-detection budget: {}; people drawn as {}; noise {}", sim::budget_mode(run), scenario.figures,
+      !seeded ? std::string("streams shared (no --seed)")
+      : o.seeds == 1
+          ? fmt::format("seed {}, one stream per source", first_seed)
+          : fmt::format("seeds {} .. {}, one stream per source", first_seed, first_seed + o.seeds - 1));
   if (o.until_s > 0.0) spdlog::info("sim: stopping at {:.1f} s simulated", o.until_s);
-  const sim::RunResult r = sim::run_scenario(scenario, config, run);
-  const std::string text = r.metrics.dump(2);
-  if (!o.json_path.empty()) {
-    std::ofstream out(o.json_path);
-    if (!out) throw std::runtime_error("cannot write " + o.json_path);
-    out << text << '\n';
+  std::vector<nlohmann::json> runs;
+  for (int k = 0; k < o.seeds; ++k) {
+    if (seeded) run.seed = first_seed + k;
+    runs.push_back(sim::run_scenario(scenario, config, run).metrics);
+    if (o.seeds == 1) std::cout << runs.back().dump(2) << '\n';
+    std::cout << summary_line(scenario, config, runs.back()) << '\n' << std::flush;
   }
-  const auto& m = r.metrics;
-  std::cout << text << '\n';
-  std::cout << fmt::format(
-      "sim {}: {:.0f} s simulated in {:.1f} s wall ({:.1f}x); within {:.1f}+-{:.1f} m {:.1f} % of the "
-      "time; distance mean {:.2f} m, p95 {:.2f} m; collisions {}; distractor frames {}; lost {} "
-      "recovered {}; path {:.1f} m; final state {}; budget {}\n",
-      scenario.name, m["sim_seconds"].get<double>(), m["wall_seconds"].get<double>(),
-      m["speedup"].get<double>(), config.servo.follow_distance_m, config.servo.follow_band_m,
-      100.0 * m["within_band"].get<double>(), m["distance_mean_m"].get<double>(),
-      m["distance_p95_m"].get<double>(), m["collisions"].get<int>(), m["distractor_frames"].get<int>(),
-      m["lost_events"].get<int>(), m["recovered_events"].get<int>(), m["path_m"].get<double>(),
-      m["final_state"].get<std::string>(), m["budget"].get<std::string>());
+  write_json(o.json_path, o.seeds == 1 ? runs.front().dump(2) : seeds_report(scenario, runs).dump(2));
   return 0;
 }
 
@@ -108,6 +158,17 @@ void add_sim_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run) 
   sub->add_option("--figures", opts->figures,
                   "draw people as 'blocks' or 'human' figures (default: the scenario's figures key)")
       ->check(CLI::IsMember({"blocks", "human"}));
+  sub->add_option("--seed", opts->seed,
+                  "one noise stream per source (each range sensor, replacing range.sim_seed; wheel slip; "
+                  "camera shake) seeded from N (without: the shared streams the short-scenario tests are "
+                  "bounded on; the world's looks always come from the scenario's seed)")
+      ->check(CLI::Range(0, 2'147'483'647));
+  sub->add_option(
+         "--seeds", opts->seeds,
+         "run the scenario with this many seeds (--seed, default the scenario's seed, then + 1, ...), "
+         "a line each and the mean / min / max of within_band; --json then holds every run")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   sub->add_flag("--quiet", opts->quiet, "no progress lines");
   sub->add_flag("--serial", opts->serial,
                 "one thread, zero capture-to-servo latency (default: vision on a second thread, "

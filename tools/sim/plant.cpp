@@ -10,7 +10,13 @@ namespace followd::sim {
 
 DiffDrivePlant::DiffDrivePlant(const RobotSimSpec& spec, const core::RobotParams& geometry,
                                std::uint32_t seed)
-    : spec_(spec), geo_(geometry), pose_{spec.x_m, spec.y_m, core::deg_to_rad(spec.yaw_deg)}, rng_(seed) {}
+    : DiffDrivePlant(spec, geometry, std::mt19937(seed)) {}
+
+DiffDrivePlant::DiffDrivePlant(const RobotSimSpec& spec, const core::RobotParams& geometry, std::mt19937 slip)
+    : spec_(spec),
+      geo_(geometry),
+      pose_{spec.x_m, spec.y_m, core::deg_to_rad(spec.yaw_deg)},
+      rng_(std::move(slip)) {}
 
 void DiffDrivePlant::step(double dt_s) {
   constexpr double kStep_s = 0.001;

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/geometry.hpp"
+#include "hal/sim/noise_stream.hpp"
 #include "sim/figure.hpp"
 #include "textures.hpp"
 
@@ -116,12 +117,15 @@ double person_visibility(const core::CameraParams& cam, const CameraPose& pose, 
 
 // --------------------------------------------------------------- Renderer --
 
-Renderer::Renderer(const World& world, const core::CameraParams& cam)
+Renderer::Renderer(const World& world, const core::CameraParams& cam, std::optional<std::int64_t> noise_seed)
     : world_(world),
       cam_(cam),
       human_(world.scenario().figures == "human"),
       figure_(cam),
-      rng_(static_cast<std::uint32_t>(world.scenario().seed)) {
+      rng_(static_cast<std::uint32_t>(world.scenario().seed)),
+      shake_rng_(noise_seed
+                     ? std::optional(hal::sim::noise_stream(*noise_seed, hal::sim::NoiseSource::kCameraShake))
+                     : std::nullopt) {
   // Sky: a vertical gradient over the whole frame; the ground overwrites the lower part.
   sky_.create(cam_.height_px, cam_.width_px, CV_8UC3);
   for (int v = 0; v < cam_.height_px; ++v) {
@@ -375,7 +379,8 @@ void Renderer::apply_effects(const Pose2& robot, double t_s, cv::Mat& img) {
     // A slow random walk pulled back to zero (Ornstein-Uhlenbeck), per axis.
     std::normal_distribution<double> n(0.0, 1.0);
     const double sigma = core::deg_to_rad(sc.camera.shake_deg);
-    for (double& a : shake_) a += -0.3 * a + sigma * 0.77 * n(rng_);  // stationary std = sigma
+    std::mt19937& g = shake_rng_ ? *shake_rng_ : rng_;
+    for (double& a : shake_) a += -0.3 * a + sigma * 0.77 * n(g);  // stationary std = sigma
     // A pure camera rotation is exactly the image homography K R K^-1.
     const cv::Matx33d k(cam_.fx_px, 0, cam_.cx_px, 0, cam_.fy_px, cam_.cy_px, 0, 0, 1);
     cv::Matx33d r;

@@ -16,6 +16,7 @@
 
 #include "app/guider_stack.hpp"
 #include "core/geometry.hpp"
+#include "hal/sim/noise_stream.hpp"
 #include "hal/sim/range_sensor.hpp"
 #include "hal/sim/stepped_clock.hpp"
 #include "redetect/fixed_cost_model.hpp"
@@ -73,16 +74,33 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   const core::CameraParams& camera = config.camera;
   const core::RobotParams& robot = config.robot;
   World world(scenario);
-  Renderer renderer(world, camera);
-  DiffDrivePlant plant(scenario.robot, robot, static_cast<std::uint32_t>(scenario.seed) + 7u);
+  // With a seed, every noise source (each range sensor, the wheel slip, the
+  // camera shake) draws from a stream of its own seeded from it; without,
+  // the streams are the ones before session 10 (one generator for all range
+  // sensors seeded by range.sim_seed, the slip by the scenario's seed + 7,
+  // the shake from the texture generator), so the default run is the run
+  // the short-scenario tests were bounded on. The world itself (textures,
+  // clothes, people's paths) always comes from the scenario.
+  const std::optional<std::int64_t> seed = options.seed;
+  Renderer renderer(world, camera, seed);
+  DiffDrivePlant plant =
+      seed ? DiffDrivePlant(scenario.robot, robot,
+                            hal::sim::noise_stream(*seed, hal::sim::NoiseSource::kWheelSlip))
+           : DiffDrivePlant(scenario.robot, robot, static_cast<std::uint32_t>(scenario.seed) + 7u);
   hal::sim::SteppedClock clock;
   const SimTime time{clock, clock.now()};
   WorldCamera cam(renderer, plant, time, camera.rate_hz);
   PlantDrive drive(plant, time);
+  hal::RangeParams range_params = config.range;
+  if (seed) range_params.sim_seed = static_cast<int>(*seed);
   // SimRangeSensor::measure checks the index against the same sensor list.
-  hal::sim::SimRangeSensor range(config.range, clock, [&](std::size_t i, core::Timestamp) {
-    return ultrasonic_truth(world, plant, config.range.sensors[i], config.range.max_range_m, time.now_s());
-  });
+  hal::sim::SimRangeSensor range(
+      range_params, clock,
+      [&](std::size_t i, core::Timestamp) {
+        return ultrasonic_truth(world, plant, config.range.sensors[i], config.range.max_range_m,
+                                time.now_s());
+      },
+      seed ? hal::sim::RangeNoise::kPerSensor : hal::sim::RangeNoise::kShared);
   // The daemon's guider, built exactly as `followd run` builds it.
   app::GuiderStack guider(config, {cam, drive, &range, clock});
   if (!options.wall_clock_budget) guider.use_fixed_cost_budget();
@@ -289,6 +307,8 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   (void)pipeline.shut_down();
   result.metrics = rec.json(sim_s, wall_s);
   result.metrics["scenario"] = scenario.name;
+  result.metrics["seed"] = seed ? nlohmann::json(*seed) : nlohmann::json(nullptr);
+  result.metrics["noise_streams"] = seed ? "one per source" : "shared (before session 10)";
   result.metrics["final_state"] = state;
   result.metrics["transitions"] = transitions;
   // Process CPU time (all threads): the machine is shared, so wall time alone misleads.

@@ -94,7 +94,9 @@ void describe(core::FieldVisitor& f, Scenario& s) {
   f.text("description", s.description, "what it exercises");
   f.real("duration_s", s.duration_s, {0.0, 1e5}, "s",
          "simulated time (0: until the target's walk ends, plus 3 s)");
-  f.integer("seed", s.seed, {0, 1'000'000'000}, "1", "random seed (textures, noise)");
+  f.integer(
+      "seed", s.seed, {0, 1'000'000'000}, "1",
+      "random seed: the world's looks (textures, clothes), and the noise seed of followd sim without --seed");
   f.choice("ground", s.ground, {"paving", "grass", "asphalt"}, "ground texture");
   f.choice("figures", s.figures, {"blocks", "human"},
            "people as boxes, or as human figures the people detector finds (sim/figure.hpp)");

@@ -110,3 +110,50 @@ TEST(SimRangeSensor, certain_echo_loss_gives_no_valid_reading) {
   EXPECT_EQ(s.measure(0, r), Status::kOk);
   EXPECT_FALSE(r.valid);
 }
+
+TEST(SimRangeSensor, each_sensor_draws_its_own_noise_whatever_the_others_do) {
+  // Sensor 0 alone, and sensor 0 beside two others that ping in between:
+  // the same readings (one generator for all used to interleave them, so a
+  // second sensor re-ordered the first one's noise).
+  SteppedClock clock;
+  RangeParams one = two_sensors();
+  one.sensors.resize(1);
+  one.sim_noise_std_m = 0.05;
+  one.median_samples = 1;
+  RangeParams three = one;
+  three.sensors = {one.sensors[0], UltrasonicSensorParams{"left", "gpiochip0", 3, 4},
+                   UltrasonicSensorParams{"right", "gpiochip0", 5, 6}};
+  auto truth = [](std::size_t, followd::core::Timestamp) { return std::optional<double>(2.0); };
+  SimRangeSensor a(one, clock, truth);
+  SimRangeSensor b(three, clock, truth);
+  ASSERT_EQ(a.configure(), Status::kOk);
+  ASSERT_EQ(b.configure(), Status::kOk);
+  ASSERT_EQ(a.activate(), Status::kOk);
+  ASSERT_EQ(b.activate(), Status::kOk);
+  for (int k = 0; k < 20; ++k) {
+    RangeReading ra;
+    RangeReading rb;
+    ASSERT_EQ(a.measure(0, ra), Status::kOk);
+    ASSERT_EQ(b.measure(0, rb), Status::kOk);
+    EXPECT_DOUBLE_EQ(ra.range_m, rb.range_m) << "ping " << k;
+    for (std::size_t other = 1; other <= static_cast<std::size_t>(k % 3); ++other)
+      ASSERT_EQ(b.measure(other, rb), Status::kOk);
+  }
+  // And the streams differ between sensors and between seeds.
+  RangeReading r0;
+  RangeReading r1;
+  ASSERT_EQ(b.measure(1, r0), Status::kOk);
+  ASSERT_EQ(b.measure(2, r1), Status::kOk);
+  EXPECT_NE(r0.range_m, r1.range_m);
+  RangeParams reseeded = one;
+  reseeded.sim_seed = 2;
+  SimRangeSensor c(reseeded, clock, truth);
+  SimRangeSensor d(one, clock, truth);
+  ASSERT_EQ(c.configure(), Status::kOk);
+  ASSERT_EQ(d.configure(), Status::kOk);
+  ASSERT_EQ(c.activate(), Status::kOk);
+  ASSERT_EQ(d.activate(), Status::kOk);
+  ASSERT_EQ(c.measure(0, r0), Status::kOk);
+  ASSERT_EQ(d.measure(0, r1), Status::kOk);
+  EXPECT_NE(r0.range_m, r1.range_m);
+}

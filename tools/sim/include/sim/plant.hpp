@@ -15,7 +15,10 @@ namespace followd::sim {
 
 class DiffDrivePlant {
  public:
+  /// Wheel slip drawn from std::mt19937(seed).
   DiffDrivePlant(const RobotSimSpec& spec, const core::RobotParams& geometry, std::uint32_t seed);
+  /// Wheel slip drawn from `slip` (a stream of its own: hal::sim::noise_stream).
+  DiffDrivePlant(const RobotSimSpec& spec, const core::RobotParams& geometry, std::mt19937 slip);
 
   /// Wheel speed set-points (rad/s, positive forward); held until the next call.
   void command(const core::WheelCommand& cmd) noexcept { cmd_ = cmd; }

@@ -52,7 +52,12 @@ struct CameraPose {
 
 class Renderer {
  public:
-  Renderer(const World& world, const core::CameraParams& cam);
+  /// Textures and the image noise bank come from the scenario's seed (the
+  /// world looks the same in every run). The camera shake: with a
+  /// noise_seed from a stream of its own, hal::sim::noise_stream(noise_seed,
+  /// kCameraShake); without, from the texture generator after the textures
+  /// (the simulator's streams before session 10, kept for the default run).
+  Renderer(const World& world, const core::CameraParams& cam, std::optional<std::int64_t> noise_seed = {});
 
   /// Draws the view from `robot` at time `t_s` into `out` (BGR8, resized).
   void render(const Pose2& robot, double t_s, cv::Mat& out);
@@ -93,8 +98,9 @@ class Renderer {
   std::vector<Quad> frame_quads_;                      ///< scratch: block figures' quads
   std::vector<std::pair<double, std::size_t>> order_;  ///< scratch: depth, index
   std::vector<cv::Mat> noise_pos_, noise_neg_;
-  std::mt19937 rng_;
-  double shake_[3] = {0.0, 0.0, 0.0};  ///< pitch, yaw, roll (rad), a slow random walk
+  std::mt19937 rng_;                       ///< textures, outfits, noise bank (construction only)
+  std::optional<std::mt19937> shake_rng_;  ///< camera shake, per rendered frame (unset: rng_)
+  double shake_[3] = {0.0, 0.0, 0.0};      ///< pitch, yaw, roll (rad), a slow random walk
   std::size_t frame_count_ = 0;
 };
 

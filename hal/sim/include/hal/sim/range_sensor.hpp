@@ -25,11 +25,19 @@ namespace followd::hal::sim {
 /// calls measure(); the callee makes its plant safe to read from there.
 using RangeTruthFn = std::function<std::optional<double>(std::size_t index, core::Timestamp t)>;
 
+/// kPerSensor: sensor i draws from noise_stream(sim_seed, kRange, i), so a
+/// sensor's noise does not depend on how many others there are or how often
+/// they ping. kShared: one generator seeded sim_seed for all (the simulator
+/// before session 10; adding two sensors moved one run's % in band by 14
+/// points by re-ordering the others' noise).
+enum class RangeNoise : std::uint8_t { kPerSensor, kShared };
+
 class SimRangeSensor final : public RangeSensor {
  public:
   /// One simulated sensor per p.sensors entry. Uses median_samples,
   /// min/max_range_m and the sim_* settings. The clock must outlive this.
-  SimRangeSensor(const RangeParams& p, Clock& clock, RangeTruthFn truth);
+  SimRangeSensor(const RangeParams& p, Clock& clock, RangeTruthFn truth,
+                 RangeNoise streams = RangeNoise::kPerSensor);
 
   Status configure() override;
   Status activate() override;
@@ -50,9 +58,12 @@ class SimRangeSensor final : public RangeSensor {
   RangeTruthFn truth_;
   std::vector<bool> silent_;
   std::vector<double> pings_;  ///< scratch for the median, sized once
-  std::mt19937 rng_;
-  std::normal_distribution<double> noise_;
-  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  struct Noise {
+    std::mt19937 rng;
+    std::normal_distribution<double> range;  // keeps a spare draw: one per stream
+    std::uniform_real_distribution<double> loss{0.0, 1.0};
+  };
+  std::vector<Noise> noise_;  ///< one per sensor, or one for all (RangeNoise)
   bool configured_ = false;
   bool active_ = false;
 };
