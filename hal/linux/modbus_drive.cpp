@@ -91,9 +91,11 @@ ModbusDrive::Io ModbusDrive::record(int rc) {
   modbus_flush(ctx_);
   const auto failures = consecutive_failures_.fetch_add(1, std::memory_order_relaxed) + 1;
   if (failures >= static_cast<std::uint32_t>(params_.max_consecutive_failures) && !bus_fault_.load()) {
-    bus_fault_.store(true);
+    // The reason first: whoever sees the fault (stats(), command()) must find
+    // it in last_error() (a test under load read the fault before the reason).
     set_error("modbus " + params_.serial_port + ": " + std::to_string(failures) +
               " failed transactions in a row, last: " + modbus_strerror(err));
+    bus_fault_.store(true);
   }
   return Io::kFailed;
 }
@@ -130,9 +132,9 @@ ModbusDrive::Io ModbusDrive::read_feedback() {
   fb_seq_.fetch_add(1, std::memory_order_release);  // even: done
   fb_valid_.store(true, std::memory_order_release);
   if ((fb.left.fault || fb.right.fault) && !drive_fault_.load()) {
-    drive_fault_.store(true);
     set_error("modbus " + params_.serial_port + ": driver fault code left " +
               std::to_string(fb.left.fault_code) + " right " + std::to_string(fb.right.fault_code));
+    drive_fault_.store(true);  // after the reason, as the bus fault
   }
   return Io::kOk;
 }
