@@ -52,12 +52,12 @@ std::string summary_line(const sim::Scenario& scenario, const Config& config, co
       "sim {} (seed {}): {:.0f} s simulated in {:.1f} s wall ({:.1f}x); within {:.1f}+-{:.1f} m {:.1f} % of "
       "the time; distance mean {:.2f} m, p95 {:.2f} m; collisions {}; distractor frames {}; lost {} "
       "recovered {}; path {:.1f} m; final state {}; budget {}",
-      scenario.name, m["seed"].is_null() ? std::string("none, shared streams") : m["seed"].dump(),
-      m["sim_seconds"].get<double>(), m["wall_seconds"].get<double>(), m["speedup"].get<double>(),
-      config.servo.follow_distance_m, config.servo.follow_band_m, 100.0 * m["within_band"].get<double>(),
-      m["distance_mean_m"].get<double>(), m["distance_p95_m"].get<double>(), m["collisions"].get<int>(),
-      m["distractor_frames"].get<int>(), m["lost_events"].get<int>(), m["recovered_events"].get<int>(),
-      m["path_m"].get<double>(), m["final_state"].get<std::string>(), m["budget"].get<std::string>());
+      scenario.name, m["seed"].dump(), m["sim_seconds"].get<double>(), m["wall_seconds"].get<double>(),
+      m["speedup"].get<double>(), config.servo.follow_distance_m, config.servo.follow_band_m,
+      100.0 * m["within_band"].get<double>(), m["distance_mean_m"].get<double>(),
+      m["distance_p95_m"].get<double>(), m["collisions"].get<int>(), m["distractor_frames"].get<int>(),
+      m["lost_events"].get<int>(), m["recovered_events"].get<int>(), m["path_m"].get<double>(),
+      m["final_state"].get<std::string>(), m["budget"].get<std::string>());
 }
 
 void write_json(const std::string& path, const std::string& text) {
@@ -110,21 +110,17 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   run.plot_path = o.plot_path;
   run.trace_path = o.trace_path;
   if (!o.quiet) run.progress = [](const std::string& line) { spdlog::info("sim: {}", line); };
-  // No --seed and one run: the default streams (shared, the run the tests
-  // are bounded on); otherwise one stream per noise source from the seed.
-  const bool seeded = o.seed >= 0 || o.seeds > 1;
+  // One noise stream per source, seeded from --seed (default: the scenario's seed).
   const std::int64_t first_seed = o.seed >= 0 ? o.seed : scenario.seed;
   spdlog::info("sim: scenario '{}' ({})", scenario.name, scenario.description);
-  spdlog::info(
-      "sim: re-detection budget: {}; people drawn as {}; noise {}", sim::budget_mode(run), scenario.figures,
-      !seeded ? std::string("streams shared (no --seed)")
-      : o.seeds == 1
-          ? fmt::format("seed {}, one stream per source", first_seed)
-          : fmt::format("seeds {} .. {}, one stream per source", first_seed, first_seed + o.seeds - 1));
+  spdlog::info("sim: re-detection budget: {}; people drawn as {}; noise {}, one stream per source",
+               sim::budget_mode(run), scenario.figures,
+               o.seeds == 1 ? fmt::format("seed {}", first_seed)
+                            : fmt::format("seeds {} .. {}", first_seed, first_seed + o.seeds - 1));
   if (o.until_s > 0.0) spdlog::info("sim: stopping at {:.1f} s simulated", o.until_s);
   std::vector<nlohmann::json> runs;
   for (int k = 0; k < o.seeds; ++k) {
-    if (seeded) run.seed = first_seed + k;
+    run.seed = first_seed + k;
     runs.push_back(sim::run_scenario(scenario, config, run).metrics);
     if (o.seeds == 1) std::cout << runs.back().dump(2) << '\n';
     std::cout << summary_line(scenario, config, runs.back()) << '\n' << std::flush;
@@ -159,9 +155,9 @@ void add_sim_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run) 
                   "draw people as 'blocks' or 'human' figures (default: the scenario's figures key)")
       ->check(CLI::IsMember({"blocks", "human"}));
   sub->add_option("--seed", opts->seed,
-                  "one noise stream per source (each range sensor, replacing range.sim_seed; wheel slip; "
-                  "camera shake) seeded from N (without: the shared streams the short-scenario tests are "
-                  "bounded on; the world's looks always come from the scenario's seed)")
+                  "seed of the noise streams, one per source (each range sensor, replacing range.sim_seed; "
+                  "wheel slip; camera shake); default: the scenario's seed. The world's looks always come "
+                  "from the scenario's seed")
       ->check(CLI::Range(0, 2'147'483'647));
   sub->add_option(
          "--seeds", opts->seeds,

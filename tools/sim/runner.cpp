@@ -74,38 +74,34 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   const core::CameraParams& camera = config.camera;
   const core::RobotParams& robot = config.robot;
   World world(scenario);
-  // With a seed, every noise source (each range sensor, the wheel slip, the
-  // camera shake) draws from a stream of its own seeded from it; without,
-  // the streams are the ones before session 10 (one generator for all range
-  // sensors seeded by range.sim_seed, the slip by the scenario's seed + 7,
-  // the shake from the texture generator), so the default run is the run
-  // the short-scenario tests were bounded on. The world itself (textures,
-  // clothes, people's paths) always comes from the scenario.
-  const std::optional<std::int64_t> seed = options.seed;
+  // Every noise source (each range sensor, the wheel slip, the camera shake)
+  // draws from a stream of its own seeded from the run's seed (the
+  // scenario's unless given), so one source's draws never re-order
+  // another's. The world itself (textures, clothes, people's paths) always
+  // comes from the scenario.
+  const std::int64_t seed = options.seed.value_or(scenario.seed);
   Renderer renderer(world, camera, seed);
-  DiffDrivePlant plant =
-      seed ? DiffDrivePlant(scenario.robot, robot,
-                            hal::sim::noise_stream(*seed, hal::sim::NoiseSource::kWheelSlip))
-           : DiffDrivePlant(scenario.robot, robot, static_cast<std::uint32_t>(scenario.seed) + 7u);
+  DiffDrivePlant plant(scenario.robot, robot,
+                       hal::sim::noise_stream(seed, hal::sim::NoiseSource::kWheelSlip));
   hal::sim::SteppedClock clock;
   const SimTime time{clock, clock.now()};
   WorldCamera cam(renderer, plant, time, camera.rate_hz);
   PlantDrive drive(plant, time);
   hal::RangeParams range_params = config.range;
-  if (seed) range_params.sim_seed = static_cast<int>(*seed);
+  range_params.sim_seed = static_cast<int>(seed);
   // SimRangeSensor::measure checks the index against the same sensor list.
-  hal::sim::SimRangeSensor range(
-      range_params, clock,
-      [&](std::size_t i, core::Timestamp) {
-        return ultrasonic_truth(world, plant, config.range.sensors[i], config.range.max_range_m,
-                                time.now_s());
-      },
-      seed ? hal::sim::RangeNoise::kPerSensor : hal::sim::RangeNoise::kShared);
+  hal::sim::SimRangeSensor range(range_params, clock, [&](std::size_t i, core::Timestamp) {
+    return ultrasonic_truth(world, plant, config.range.sensors[i], config.range.max_range_m, time.now_s());
+  });
   // The daemon's guider, built exactly as `followd run` builds it.
   app::GuiderStack guider(config, {cam, drive, &range, clock});
   if (!options.wall_clock_budget) guider.use_fixed_cost_budget();
   app::Pipeline& pipeline = guider.pipeline();
   pipeline.set_pipelined_vision(options.pipelined);
+  // One sensor per fl-range period, in turn, as fl-range reads real sensors
+  // (each reading replaced every 150 ms with three), each reading the median
+  // of that sensor's last pings (SimRangeSensor).
+  pipeline.set_stepped_range_round(true);
   std::string error;
   if (!pipeline.bring_up(error)) throw std::runtime_error("sim: " + error);
 
@@ -135,6 +131,15 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   }
   const auto box_json = [](const std::optional<core::Box>& b) {
     return b ? nlohmann::json{b->x_px, b->y_px, b->w_px, b->h_px} : nlohmann::json(nullptr);
+  };
+  // Each sensor's latest reading (m; null: no echo), what the obstacle stop saw.
+  const auto range_json = [&range] {
+    nlohmann::json r = nlohmann::json::array();
+    for (std::size_t i = 0; i < range.sensor_count(); ++i) {
+      const core::RangeReading& reading = range.last_reading(i);
+      r.push_back(reading.valid ? nlohmann::json(reading.range_m) : nlohmann::json(nullptr));
+    }
+    return r;
   };
 
   // The re-detection pass of each frame that ran one, for the trace: read in
@@ -235,17 +240,36 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
             {"v", step.servo.twist.linear_m_s},
             {"w", step.servo.twist.angular_rad_s},
             {"stop_reason",
-             step.servo.stop_reason != nullptr ? nlohmann::json(step.servo.stop_reason) : nullptr}};
+             step.servo.stop_reason != nullptr ? nlohmann::json(step.servo.stop_reason) : nullptr},
+            {"ranges", range_json()}};
         if (frame_pass && frame_pass->seq == step.frame_seq) {
           const redetect::PassReport& p = frame_pass->pass;
-          line["search"] = {{"detections", p.detections},   {"candidates", p.candidates},
-                            {"best_peak", p.best_peak},     {"best_psr", p.best_psr},
-                            {"threshold", p.threshold},     {"psr_threshold", p.psr_threshold},
-                            {"best_x", p.best_center.x_px}, {"best_y", p.best_center.y_px},
-                            {"in_gate", p.best_in_gate},    {"reference_peak", p.reference_peak},
-                            {"colour", p.colour},           {"colour_level", p.colour_level},
-                            {"runner_up", p.runner_up},     {"accepted", p.accepted}};
+          line["search"] = {
+              {"detections", p.detections},
+              {"candidates", p.candidates},
+              {"best_peak", p.best_peak},
+              {"best_psr", p.best_psr},
+              {"threshold", p.threshold},
+              {"psr_threshold", p.psr_threshold},
+              {"best_x", p.best_center.x_px},
+              {"best_y", p.best_center.y_px},
+              {"in_gate", p.best_in_gate},
+              {"reference_peak", p.reference_peak},
+              {"colour", p.colour},
+              {"colour_level", p.colour_level},
+              {"context", p.context},
+              {"runner_up", p.runner_up},
+              // Which tier of rule 3 held (neither: strictly or not at all).
+              {"colour_tier", p.colour_tier},
+              {"impostor_tier", p.impostor_tier},
+              {"on_walk", p.on_walk},
+              // After a no_person loss, the detector on the box to adopt: 1 found, 0 not, -1 not run.
+              {"person_check", p.person_check},
+              {"strip", {p.strip.x, p.strip.y, p.strip.width, p.strip.height}},
+              {"accepted", p.accepted}};
         }
+        // The candidate being confirmed (the search turn keeps it in view).
+        line["candidate"] = m.has_candidate ? nlohmann::json{m.candidate.x_px, m.candidate.y_px} : nullptr;
         if (frame_presence && frame_presence->seq == step.frame_seq) {
           const redetect::PresenceVerdict& p = frame_presence->verdict;
           line["presence"] = {{"person", p.person},
@@ -307,8 +331,9 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   (void)pipeline.shut_down();
   result.metrics = rec.json(sim_s, wall_s);
   result.metrics["scenario"] = scenario.name;
-  result.metrics["seed"] = seed ? nlohmann::json(*seed) : nlohmann::json(nullptr);
-  result.metrics["noise_streams"] = seed ? "one per source" : "shared (before session 10)";
+  result.metrics["seed"] = seed;
+  result.metrics["noise_streams"] = "one per source";
+  result.metrics["range_round"] = "one sensor per period";
   result.metrics["final_state"] = state;
   result.metrics["transitions"] = transitions;
   // Process CPU time (all threads): the machine is shared, so wall time alone misleads.

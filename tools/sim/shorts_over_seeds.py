@@ -7,9 +7,8 @@ up to 14 points on quick); `followd sim --seeds N` runs a scenario with one
 noise stream per source (each range sensor, wheel slip, camera shake) for
 seeds 1..N. This runs it for each scenario, keeps the JSON, and tables
 within_band per seed with mean / min / max, lost / recovered, collisions
-and distractor frames summed over the seeds, and the default run (shared
-streams, no --seed: the run the short-scenario tests are bounded on) when
-its JSON is given with --default-dir.
+and distractor frames summed over the seeds, and another run per scenario
+(e.g. an earlier binary's) when its JSON is given with --default-dir.
 
   python3 tools/sim/shorts_over_seeds.py --followd build/bin/followd --seeds 5 --out /tmp/shorts
 """

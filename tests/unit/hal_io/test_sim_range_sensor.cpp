@@ -157,3 +157,41 @@ TEST(SimRangeSensor, each_sensor_draws_its_own_noise_whatever_the_others_do) {
   ASSERT_EQ(d.measure(0, r1), Status::kOk);
   EXPECT_NE(r0.range_m, r1.range_m);
 }
+
+TEST(SimRangeSensor, one_ping_per_measure_and_the_reading_is_the_median_of_the_last_pings) {
+  // As the GPIO backend (hal::PingWindow): a step in the truth shows once
+  // most of the window's pings saw it, one ping per measure(). Firing
+  // median_samples fresh pings per measure() showed it at once.
+  SteppedClock clock;
+  RangeParams p = two_sensors();
+  p.median_samples = 3;
+  double truth_m = 2.0;
+  SimRangeSensor s(p, clock,
+                   [&](std::size_t, followd::core::Timestamp) { return std::optional<double>(truth_m); });
+  ASSERT_EQ(s.configure(), Status::kOk);
+  ASSERT_EQ(s.activate(), Status::kOk);
+  RangeReading r;
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(s.measure(0, r), Status::kOk);
+  EXPECT_DOUBLE_EQ(r.range_m, 2.0);
+  truth_m = 1.0;
+  ASSERT_EQ(s.measure(0, r), Status::kOk);  // pings 2.0, 2.0, 1.0
+  EXPECT_DOUBLE_EQ(r.range_m, 2.0);
+  ASSERT_EQ(s.measure(1, r), Status::kOk);  // the other sensor's window is its own: 1.0 alone
+  EXPECT_DOUBLE_EQ(r.range_m, 1.0);
+  ASSERT_EQ(s.measure(0, r), Status::kOk);  // 2.0, 1.0, 1.0
+  EXPECT_DOUBLE_EQ(r.range_m, 1.0);
+  EXPECT_DOUBLE_EQ(s.last_reading(0).range_m, 1.0);
+  // A silent sensor is unavailable once its whole window is silent, as on GPIO.
+  s.set_silent(0, true);
+  EXPECT_EQ(s.measure(0, r), Status::kOk);
+  EXPECT_EQ(s.measure(0, r), Status::kOk);
+  EXPECT_EQ(s.measure(0, r), Status::kUnavailable);
+  EXPECT_FALSE(s.last_reading(0).valid);
+  // activate() starts the windows afresh.
+  s.set_silent(0, false);
+  ASSERT_EQ(s.deactivate(), Status::kOk);
+  ASSERT_EQ(s.activate(), Status::kOk);
+  ASSERT_EQ(s.measure(0, r), Status::kOk);
+  EXPECT_TRUE(r.valid);
+  EXPECT_DOUBLE_EQ(r.range_m, 1.0);
+}

@@ -39,12 +39,12 @@ struct RunOptions {
   /// One JSON line per frame: time, state, the guider's box, the target's
   /// true box, true distance, the commanded twist (empty: none).
   std::string trace_path;
-  /// Set: every noise source draws from a stream of its own seeded from it
+  /// Every noise source draws from a stream of its own seeded from this
   /// (hal::sim::noise_stream: each range sensor, replacing range.sim_seed,
-  /// the wheel slip, the camera shake), so runs over several seeds show the
-  /// spread of a figure. Unset: the streams before session 10 (one generator
-  /// shared by all range sensors), the run the short-scenario tests were
-  /// bounded on. The world (textures, people) comes from the scenario.
+  /// the wheel slip, the camera shake); unset: the scenario's seed. Runs
+  /// over several seeds show the spread of a figure (the short-scenario
+  /// tests are bounded over seeds). The world (textures, people) always
+  /// comes from the scenario.
   std::optional<std::int64_t> seed;
   /// Called about once per simulated 10 s with a one-line progress text.
   std::function<void(const std::string&)> progress;
