@@ -7,9 +7,9 @@
 #include <chrono>
 #include <thread>
 
-#include "../guider/fakes.hpp"
 #include "app/pipeline.hpp"
 #include "fake_camera.hpp"
+#include "fake_guider.hpp"
 #include "guider/servo_law.hpp"
 #include "hal/sim/sim_drive.hpp"
 #include "hal/sim/stepped_clock.hpp"
@@ -33,23 +33,12 @@ class FixedRange final : public hal::RangeSensor {
   double range_m = 3.0;
 };
 
-/// The guider's stages on fakes.
-struct FakeGuider {
-  guider::testing::FakeTracker tracker;
-  guider::testing::FakeLaw law;
-  guider::GuiderParams gp;
-  core::CameraParams cam;
-  guider::VisionWorker vision{gp, cam, guider::VisionParts{tracker}};
-  guider::ServoStage stage{gp, law};
-  DaemonParams dp;
-};
-
 struct Rig {
   hal::MonotonicSystemClock clock;
   testing::FakeCamera camera{clock, 100000, milliseconds(5)};  // 200 FPS: stresses the ring
   hal::sim::SimDrive drive{clock};
   FixedRange range;
-  FakeGuider g;
+  testing::FakeGuider g;
   Pipeline pipeline{g.dp, {camera, drive, &range, clock}, g.vision, g.stage, kServoPeriod};
 };
 
@@ -136,7 +125,7 @@ std::vector<FrameRecord> stepped_records(bool pipelined) {
   hal::sim::SteppedClock clock;
   testing::FakeCamera camera{clock, 12, milliseconds(30)};
   hal::sim::SimDrive drive{clock};
-  FakeGuider g;
+  testing::FakeGuider g;
   for (int i = 1; i <= 12; ++i)  // a box moving 5 px a frame, so frames are told apart by it
     g.tracker.script.push_back({{60.0 + 5.0 * i, 30, 20, 50}, 0.9, 12.0, false});
   Pipeline pipeline{g.dp, {camera, drive, nullptr, clock}, g.vision, g.stage, kServoPeriod};

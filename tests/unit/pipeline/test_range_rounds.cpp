@@ -9,10 +9,10 @@
 #include <functional>
 #include <map>
 
-#include "../guider/fakes.hpp"
 #include "app/pipeline.hpp"
 #include "core/periodic.hpp"
 #include "fake_camera.hpp"
+#include "fake_guider.hpp"
 #include "hal/linux/gpio_ultrasonic.hpp"
 #include "hal/sim/sim_drive.hpp"
 #include "hal/sim/stepped_clock.hpp"
@@ -171,14 +171,8 @@ TEST(RangeRounds, pipeline_reads_gpio_sensors_counted_before_configure) {
   EXPECT_EQ(rig.sensor->sensor_count(), 3u);
   testing::FakeCamera camera{rig.clock, 0, milliseconds(30)};
   hal::sim::SimDrive drive{rig.clock};
-  guider::testing::FakeTracker tracker;
-  guider::testing::FakeLaw law;
-  guider::GuiderParams gp;
-  core::CameraParams cam;
-  guider::VisionWorker vision{gp, cam, guider::VisionParts{tracker}};
-  guider::ServoStage stage{gp, law};
-  DaemonParams dp;
-  Pipeline pipeline{dp, {camera, drive, rig.sensor.get(), rig.clock}, vision, stage, milliseconds(10)};
+  testing::FakeGuider g;
+  Pipeline pipeline{g.dp, {camera, drive, rig.sensor.get(), rig.clock}, g.vision, g.stage, milliseconds(10)};
   std::string error;
   ASSERT_TRUE(pipeline.bring_up(error)) << error;
   EXPECT_EQ(rig.lines->opened, 3u);

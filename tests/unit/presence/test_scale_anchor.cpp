@@ -157,36 +157,6 @@ TEST(ScaleAnchor, box_follows_a_person_shrinking_from_clipped_to_small) {
   EXPECT_GT(without, 1.5);  // the failure the re-anchor is for, on this tracker
 }
 
-TEST(ScaleAnchor, resized_box_is_centred_on_the_person_found_not_on_the_old_box) {
-  // A box grown 1.45x and downward (its top near the person's, its bottom far
-  // below the feet: the human long walk at 144 s), the detector finding the
-  // person every check. The re-anchor after 3 hits (0.75 s) asks for a box of
-  // the person's height centred on the person (here within 1 px: the oracle
-  // finds the person exactly), not on the old box's centre, which is
-  // 0.45 x 100 / 2 - 5 = 17.5 px below the person's.
-  using track::test::draw_person;
-  const cv::Mat bg = track::test::texture(cv::Size(320, 240), 11, 2.0);
-  const core::Box person = core::Box::from_center({160.0, 110.0}, 40.0, 100.0);
-  const cv::Mat frame = draw_person(bg, person);
-  const core::Box grown{160.0 - 29.0, person.y_px - 5.0, 58.0, 145.0};
-  track::KcfTracker tracker(track::TrackerParams{});
-  KcfAppearance appearance(tracker);
-  OracleDetector detector;
-  detector.person = person;
-  Redetector rd(RedetectParams{}, detector, appearance);
-  ASSERT_TRUE(tracker.init(frame, grown));
-  rd.start(frame, grown);
-  std::optional<core::Box> resized;
-  for (int k = 1; k <= 60 && !resized; ++k) {
-    const track::TrackResult r = tracker.update(frame);
-    ASSERT_FALSE(rd.on_tracking(frame, r, at(k)).lost) << "frame " << k;
-    resized = rd.take_rescale();
-  }
-  ASSERT_TRUE(resized.has_value());
-  EXPECT_NEAR(resized->h_px, 100.0, 1.0);
-  EXPECT_LT(core::center_distance_px(*resized, person), 1.0);
-}
-
 /// The first re-anchor the re-detector asks for within 2 s of tracking
 /// `box` on a still frame of `person` that the detector finds exactly.
 std::optional<core::Box> first_rescale(const core::Box& person, const core::Box& box) {
@@ -206,6 +176,21 @@ std::optional<core::Box> first_rescale(const core::Box& person, const core::Box&
     if (auto resized = rd.take_rescale()) return resized;
   }
   return std::nullopt;
+}
+
+TEST(ScaleAnchor, resized_box_is_centred_on_the_person_found_not_on_the_old_box) {
+  // A box grown 1.45x and downward (its top near the person's, its bottom far
+  // below the feet: the human long walk at 144 s), the detector finding the
+  // person every check. The re-anchor after 3 hits (0.75 s) asks for a box of
+  // the person's height centred on the person (here within 1 px: the oracle
+  // finds the person exactly), not on the old box's centre, which is
+  // 0.45 x 100 / 2 - 5 = 17.5 px below the person's.
+  const core::Box person = core::Box::from_center({160.0, 110.0}, 40.0, 100.0);
+  const core::Box grown{160.0 - 29.0, person.y_px - 5.0, 58.0, 145.0};
+  const std::optional<core::Box> resized = first_rescale(person, grown);
+  ASSERT_TRUE(resized.has_value());
+  EXPECT_NEAR(resized->h_px, 100.0, 1.0);
+  EXPECT_LT(core::center_distance_px(*resized, person), 1.0);
 }
 
 TEST(ScaleAnchor, a_re_anchor_grows_the_box_by_at_most_anchor_max_growth) {
