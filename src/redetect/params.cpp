@@ -172,6 +172,15 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
               "acquisitions 0.0587 -> 0.0023 (2 places: the same but prec20 0.710 vs 0.733; the tier "
               "without rule 2 in view: 0.931 / 0.615 / 0.0583). Cost: 2 probes per place, about 0.6 ms "
               "each at OTB sizes. 0: off");
+    s.boolean("impostor_people", r.impostor_people,
+              "with impostor_probes on, the memory and the reference are also probed at every person the "
+              "presence check's detector finds beside the target (not the one on the box; a peak on the "
+              "target itself is not counted): the neighbour right beside or behind the target, whom the "
+              "row's probes keep two widths off. Measured in followd-eval --long-term: PETS09's walker "
+              "beside the target, adopted at f101 (memory 0.44, the row's bar 0.290), is refused (bar "
+              "0.376): false acquisitions 0.0031 -> 0.0023 (noego 0.0027 -> 0.0015), recovery unchanged "
+              "(0.692), every other sequence identical. Cost: 2 probes per person found, on the checks' "
+              "frames only");
     s.real("impostor_window_s", r.impostor_window_s, {0.0, 600.0}, "s",
            "rule 2 in view holds against the memory's highest answer away from the target over this "
            "many seconds of tracking before the loss (a windowed maximum, on the frames' clock; "

@@ -151,6 +151,9 @@ class PresenceCheck {
   /// even the least margin would not fit.
   [[nodiscard]] cv::Rect budgeted_region(const core::Box& box, cv::Size frame) const;
 
+  /// The people the last check's detector found in its region (the person
+  /// on the box among them when it was a hit).
+  [[nodiscard]] const std::vector<Detection>& people() const noexcept { return found_; }
   /// Whether one of `people` is the person on `box`.
   [[nodiscard]] bool covers(const core::Box& box, const std::vector<Detection>& people) const noexcept;
   /// The one of `people` that is the person on `box` (the largest overlap

@@ -90,6 +90,7 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
                                     std::optional<double> travel_m) {
   if (lost_) return {true, false, LossCause::kNone};
   tracked_ = {result.box, now_s.value_or(0.0), heading_px};
+  people_checked_ = false;
   LossVerdict v = loss_.update(result, frame.size());
   // A lock on background answers as strongly as the target: the people
   // detector decides (presence_check.hpp).
@@ -109,7 +110,10 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
   learn_early_levels(result, v.confident);
   last_box_ = result.box;
   memory_.observe(frame, result.box, v.confident);
-  if (v.confident) observe_impostors(frame, result.box);
+  if (v.confident) {
+    observe_impostors(frame, result.box);
+    if (people_checked_) observe_people(frame, result.box);
+  }
   memory_impostor_level_ = memory_impostors_.max(tracked_.t_s);
   if (v.confident && confident_frames_++ % std::max<std::int64_t>(1, params_.memory.snapshot_every) == 0) {
     const ColourSignature colour = ColourSignature::of(frame, result.box);
@@ -139,15 +143,36 @@ void Redetector::observe_impostors(const cv::Mat& frame, const core::Box& box) {
   for (std::int64_t probed = 0, tried = 0; probed < n && tried < count; ++tried) {
     const core::Point2 at{0.5 * step + static_cast<double>(impostor_next_++ % count) * step, target.y_px};
     if (std::abs(at.x_px - target.x_px) < keep_off) continue;
-    impostor_level_ = std::max(impostor_level_,
-                               appearance_.probe_snapshot(Appearance::kReference, frame, at, box.h_px).peak);
-    // The newest snapshot stands in for the memory frozen at a loss (a
-    // freeze_lag or a presence hit older).
-    if (memory_.snapshots() > 0) {
-      memory_impostors_.add(tracked_.t_s,
-                            appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px).peak);
-    }
+    observe_impostor_at(frame, box, at);
     ++probed;
+  }
+}
+
+void Redetector::observe_people(const cv::Mat& frame, const core::Box& box) {
+  if (!params_.rules.impostor_people || params_.rules.impostor_probes <= 0 || !memory_.has_reference())
+    return;
+  const std::vector<Detection>& people = presence_.people();
+  const Detection* person = presence_.person_on(box, people);
+  for (const auto& d : people) {
+    if (&d == person) continue;
+    observe_impostor_at(frame, box, d.box.center());
+  }
+}
+
+void Redetector::observe_impostor_at(const cv::Mat& frame, const core::Box& box, core::Point2 at) {
+  // A probe's dense response spans +-1.25 widths: near the target its peak
+  // may be the target itself, which is no impostor.
+  const auto off_target = [&](const Probe& p) {
+    return std::abs(at.x_px + p.offset_px.x_px - box.center().x_px) > 0.5 * box.w_px ||
+           std::abs(at.y_px + p.offset_px.y_px - box.center().y_px) > 0.25 * box.h_px;
+  };
+  const Probe ref = appearance_.probe_snapshot(Appearance::kReference, frame, at, box.h_px);
+  if (off_target(ref)) impostor_level_ = std::max(impostor_level_, ref.peak);
+  // The newest snapshot stands in for the memory frozen at a loss (a
+  // freeze_lag or a presence hit older).
+  if (memory_.snapshots() > 0) {
+    const Probe mem = appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px);
+    if (off_target(mem)) memory_impostors_.add(tracked_.t_s, mem.peak);
   }
 }
 
@@ -170,6 +195,7 @@ core::Side Redetector::side_at_last_hit(cv::Size frame_size) const noexcept {
 bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box& box, double now_s,
                                           std::optional<EgoMotion> ego) {
   const PresenceVerdict p = presence_.update(frame, box, now_s, ego);
+  people_checked_ = p.checked;
   if (p.person) {
     // The box is on the person now: what the memory holds so far, and the
     // loss detector's levels, are of the person.

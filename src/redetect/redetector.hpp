@@ -40,7 +40,8 @@
 // the things in view most like the target while it was tracked). Rule 2
 // also holds against what was in view while tracking: the memory must
 // answer the candidate above anything else it answered then (probed along
-// the target's row, impostor_probes places per frame). It must
+// the target's row, impostor_probes places per frame, and at every person
+// the presence check's detector finds beside it). It must
 // be found again in `confirm_passes` consecutive passes before tracking is
 // resumed. Otherwise nothing is adopted: the target is unique. After a
 // no_person loss (presence check) the memory is the one from the last
@@ -285,6 +286,14 @@ class Redetector {
   /// highest answers of anything else in view, the impostor tier's bar and
   /// every candidate's.
   void observe_impostors(const cv::Mat& frame, const core::Box& box);
+  /// The same at every person the presence check's detector found beside the
+  /// target on this frame (rules.impostor_people): the neighbour right beside
+  /// or behind the target, whom observe_impostors() keeps off.
+  void observe_people(const cv::Mat& frame, const core::Box& box);
+  /// Probes the reference and the newest snapshot at `at` for a target like
+  /// `box`: the impostor levels (the newest's by the frame's time). A peak
+  /// that lies on the target (`box`) is the target's own answer, not counted.
+  void observe_impostor_at(const cv::Mat& frame, const core::Box& box, core::Point2 at);
   [[nodiscard]] bool early_levels() const noexcept;
   /// The memory's levels (reference response, colour), or the early ones.
   [[nodiscard]] double reference_peak_level() const noexcept;
@@ -338,7 +347,8 @@ class Redetector {
   double memory_impostor_level_ = 0.0;  ///< the same for the newest snapshot, windowed: every candidate's bar
   WindowedMax memory_impostors_;        ///< the newest snapshot's answers by the frames' time
   std::int64_t impostor_next_ = 0;
-  double early_peak_ = 0.0;  ///< learn_early_levels()
+  bool people_checked_ = false;  ///< the presence check ran on the frame on_tracking() is judging
+  double early_peak_ = 0.0;      ///< learn_early_levels()
   double early_psr_ = 0.0;
   std::int64_t early_frames_ = 0;
   double person_peak_level_ = 0.0;  ///< the loss detector's peak level at the last presence hit

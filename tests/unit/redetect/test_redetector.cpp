@@ -464,6 +464,59 @@ TEST(RedetectorRule2, look_alike_seen_in_view_while_the_target_was_tracked_is_no
   EXPECT_TRUE(adopts_a_look_alike_seen_while_tracking(0));
 }
 
+/// The target is tracked walking out on the left with the presence check
+/// on, a second figure with `beside_texture` walking `beside_dx` px to its
+/// right (drawn behind it), the people detector seeing both. Once the
+/// target is lost, the figure (`target_back` false) or the target stands
+/// where it left (x 40), alone. Returns whether 30 passes adopt it.
+bool adopts_after_a_walk_beside(const cv::Mat& beside_texture, double beside_dx, bool impostor_people,
+                                bool target_back) {
+  Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  Figure beside{beside_texture.empty() ? target.texture : beside_texture, {160 + beside_dx, 120}};
+  RedetectParams params = ncc_params();
+  params.rules.impostor_people = impostor_people;
+  testing::Rig rig{params};
+  EXPECT_TRUE(rig.start(scene.render({beside, target}), target.box()));
+  bool lost = false;
+  for (int i = 1; i < 100 && !lost; ++i) {
+    target.center.x_px -= 5.0;
+    beside.center.x_px -= 5.0;
+    rig.detector.visible = {beside, target};
+    lost = rig.track(scene.render({beside, target}), i / kFps).lost;
+  }
+  EXPECT_TRUE(lost);
+  Figure& back = target_back ? target : beside;
+  back.center = {40.0, 120.0};
+  rig.detector.visible = {back};
+  const cv::Mat frame = scene.render({back});
+  for (int i = 0; i < 30; ++i) {
+    if (rig.rd.search(frame, 0.2 + i / kFps)) return true;
+  }
+  return false;
+}
+
+TEST(RedetectorRule2, look_alike_walking_right_beside_the_target_is_not_adopted) {
+  // PETS09 (followd-eval --long-term, f101): a walker beside and behind the
+  // target answered the frozen memory 0.44 against the target's 0.18-0.33
+  // and was adopted; the probes along the row keep two widths off the
+  // target and never answered him. Here a look-alike (the target's texture
+  // and clothes) walks 45 px beside it, 5 px between them: probed where the
+  // presence check's detector found it, the memory's answer to it is rule
+  // 2's bar in view, and nothing it answers that high is adopted. The
+  // control: without those probes the same look-alike is adopted.
+  EXPECT_FALSE(adopts_after_a_walk_beside(cv::Mat(), 45.0, true, false));
+  EXPECT_TRUE(adopts_after_a_walk_beside(cv::Mat(), 45.0, false, false));
+}
+
+TEST(RedetectorRule2, stranger_overlapping_the_target_does_not_block_its_return) {
+  // A stranger half behind the target (25 px off, 40 px wide): the probe at
+  // the stranger's detection finds its peak on the target itself, which is
+  // the target's own answer, not an impostor's; counted, it would block the
+  // target's return (NCC 1.0). The target comes back alone and is adopted.
+  EXPECT_TRUE(adopts_after_a_walk_beside(textured_figure(40, 100, 22), 25.0, true, true));
+}
+
 /// The target walks out on the left and comes back 0.65x as tall (walked
 /// away from the camera while out of view), alone, found by the detector at
 /// its size. Returns the box adopted within 30 passes, with the detection
