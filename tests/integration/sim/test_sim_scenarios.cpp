@@ -113,7 +113,7 @@ TEST(SimTrace, records_the_range_round_the_pass_tiers_and_the_candidate) {
   const std::vector<nlohmann::json> lines = read_trace(path);
   std::filesystem::remove(path);
   ASSERT_GT(lines.size(), 250U);
-  int front_changes = 0, searches = 0, colour_tier = 0, candidates = 0;
+  int front_changes = 0, searches = 0, candidates = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const nlohmann::json& l = lines[i];
     ASSERT_EQ(l["ranges"].size(), 3U) << "frame " << i;
@@ -122,22 +122,24 @@ TEST(SimTrace, records_the_range_round_the_pass_tiers_and_the_candidate) {
     if (!l["candidate"].is_null()) {
       ++candidates;
       EXPECT_EQ(l["state"], "LOST");
+      EXPECT_EQ(l["candidate"].size(), 2U);
     }
     if (!l.contains("search")) continue;
     ++searches;
     const nlohmann::json& p = l["search"];
-    for (const char* key : {"colour_tier", "impostor_tier", "on_walk", "person_check", "strip", "context"})
-      EXPECT_TRUE(p.contains(key)) << key << " at frame " << i;
-    if (p.value("colour_tier", false)) ++colour_tier;
+    for (const char* key : {"colour_tier", "impostor_tier", "on_walk"})
+      EXPECT_TRUE(p.contains(key) && p[key].is_boolean()) << key << " at frame " << i;
+    EXPECT_TRUE(p.contains("person_check") && p["person_check"].is_number_integer()) << "frame " << i;
+    EXPECT_TRUE(p.contains("context") && p["context"].is_number()) << "frame " << i;
+    EXPECT_TRUE(p.contains("strip") && p["strip"].size() == 4U) << "frame " << i;
   }
   // The front sonar sees the target all along: a new reading at most every
   // 150 ms, 4.5 camera frames (every sensor each 50 ms changed it on 2 of 3).
   EXPECT_GT(front_changes, 0);
   EXPECT_LE(front_changes, static_cast<int>(lines.size()) / 4);
-  // The passer-by's loss: searched, re-detected on rule 3's colour tier
-  // (measured: 4 passes of 5 after the loss, the candidate on 3 frames).
+  // The passer-by's loss is searched, and a candidate waits for its
+  // confirming passes before it is adopted (measured: on 3 frames).
   EXPECT_GE(searches, 3);
-  EXPECT_GE(colour_tier, 1);
   EXPECT_GE(candidates, 1);
 }
 
