@@ -80,6 +80,12 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "box too large holds the person's background, which answers the scale filter and keeps it "
            "large: corner, a box re-anchored 1.23x on a person HOG measured on the padded region stayed "
            "480 px while the person walked off to 170 px; a box too small still holds the person)");
+    s.real("anchor_continue_margin", l.anchor_continue_margin, {0.0, 1.0}, "1",
+           "after a growth cut to anchor_max_growth, hits that find the person taller than the box by "
+           "more than this (instead of anchor_margin) continue the growth, until a hit finds the person "
+           "within it (square: the cut box stayed 0.85-0.9x the person while HOG read 1.13-1.18x it)");
+    s.check(l.anchor_continue_margin <= l.anchor_margin, "anchor_continue_margin",
+            "must not be above anchor_margin");
     s.check(l.presence_max_misses >= l.presence_misses, "presence_max_misses",
             "must not be below presence_misses");
     s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",

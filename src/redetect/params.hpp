@@ -46,6 +46,10 @@ struct LossParams {
   /// large holds the person's background, which then answers the scale filter (and the KCF model)
   /// and keeps the box large; a box too small still holds the person, which grows it.
   double anchor_max_growth = 1.1;
+  /// After a growth cut to anchor_max_growth, hits finding the person taller than the box by more than
+  /// this continue it (HOG's 1.13-1.18x readings on square's 0.85x box are inside anchor_margin); the
+  /// first hit within it ends that.
+  double anchor_continue_margin = 0.1;
   bool presence_pad = true;       ///< a region reaching beyond the image is padded (edge replicated)
   double presence_margin = 0.6;   ///< the region is the box grown by this many box heights
   double presence_overlap = 0.5;  ///< a detection is on the box when they share this of the smaller

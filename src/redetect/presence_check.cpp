@@ -89,6 +89,7 @@ void PresenceCheck::restart() noexcept {
   stalled_ = false;
   anchor_run_ = 0;
   anchor_sum_ = 0.0;
+  growth_owed_ = false;
   person_ratio_ = 1.0;
 }
 
@@ -136,12 +137,19 @@ bool PresenceCheck::covers(const core::Box& box, const std::vector<Detection>& p
 
 double PresenceCheck::anchor_on_hit(double ratio) noexcept {
   if (params_.anchor_hits <= 0) return 0.0;
-  const bool other_height = std::abs(ratio - 1.0) > params_.anchor_margin;
+  // After a growth cut to anchor_max_growth, hits that still find the person
+  // taller than the box by anchor_continue_margin continue it (square: the
+  // box grown 1.1x of its 0.8x stayed 0.85-0.9x, every later hit 1.13-1.18x,
+  // inside anchor_margin); the first hit that fits the box ends that.
+  const bool continuing = growth_owed_ && ratio > 1.0;
+  const double margin = continuing ? params_.anchor_continue_margin : params_.anchor_margin;
+  const bool other_height = std::abs(ratio - 1.0) > margin;
   const double mean = anchor_run_ > 0 ? anchor_sum_ / static_cast<double>(anchor_run_) : ratio;
   const bool agrees = std::abs(ratio - mean) <= params_.anchor_agree * mean;
   if (!other_height) {
     anchor_run_ = 0;
     anchor_sum_ = 0.0;
+    growth_owed_ = false;
     return 0.0;
   }
   if (!agrees) {  // a new run starts with this hit
@@ -154,7 +162,13 @@ double PresenceCheck::anchor_on_hit(double ratio) noexcept {
   const double anchor = anchor_sum_ / static_cast<double>(anchor_run_);
   anchor_run_ = 0;
   anchor_sum_ = 0.0;
-  return anchor;
+  // A box too large holds the person's background, which then answers the
+  // scale filter and keeps it large; a box too small still holds the
+  // person: the growth is cut, a shrink is not. (HOG measures a near person
+  // on the padded region 1.0-1.25x too tall: corner, 10.3-10.8 s, a 393 px
+  // figure as 460-493 px; the whole step put the box on the background.)
+  growth_owed_ = anchor > params_.anchor_max_growth;
+  return std::min(anchor, params_.anchor_max_growth);
 }
 
 double PresenceCheck::expected_ms(const cv::Rect& roi, double h_px) const {

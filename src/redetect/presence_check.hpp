@@ -79,9 +79,10 @@ struct PresenceVerdict {
   bool stalled = false;      ///< the box was stalled (see the top) when checked
   double person_h_px = 0.0;  ///< height of the detection that is the person (when person)
   /// Set when `anchor_hits` hits in a row gave the person a height agreeing
-  /// with each other and beyond `anchor_margin` of the box's: the box the
-  /// tracker should have, the run's mean ratio times this box's height, the
-  /// box's aspect, centred on this check's detection. Not on the box's
+  /// with each other and beyond `anchor_margin` of the box's (after a cut
+  /// growth, taller by `anchor_continue_margin`): the box the tracker should
+  /// have, the run's mean ratio (a growth at most `anchor_max_growth`) times
+  /// this box's height, the box's aspect, centred on this check's detection. Not on the box's
   /// centre: a box grown wrong has usually grown to one side (the human long
   /// walk, 144 s: a box 400 px tall reaching 110 px below the image, resized
   /// about its centre, sat on the legs and the ground; every later check
@@ -175,7 +176,8 @@ class PresenceCheck {
   /// larger, so the re-anchor (needs > anchor_margin off) never acted.
   [[nodiscard]] double expected_person_h(const core::Box& box) const noexcept;
   /// The scale re-anchor's run on a hit with this height ratio (detected /
-  /// box); the anchor ratio when the run completes, else 0.
+  /// box); the anchor ratio when the run completes (a growth at most
+  /// anchor_max_growth), else 0.
   double anchor_on_hit(double ratio) noexcept;
 
   /// Follows the box and the robot: where the still span began, whether a
@@ -211,6 +213,9 @@ class PresenceCheck {
   double person_ratio_ = 1.0;    ///< the last hit's person / box height (1 after a miss)
   std::int64_t anchor_run_ = 0;  ///< hits in a row agreeing on another height
   double anchor_sum_ = 0.0;      ///< sum of their ratios
+  /// The last re-anchor was a growth cut to anchor_max_growth, and no hit has
+  /// found the person within anchor_continue_margin of the box since.
+  bool growth_owed_ = false;
 };
 
 }  // namespace followd::redetect

@@ -25,17 +25,6 @@ double distance_px(core::Point2 a, core::Point2 b) noexcept {
   return std::hypot(a.x_px - b.x_px, a.y_px - b.y_px);
 }
 
-/// `anchor` (a re-anchor of `box`) no more than `max_growth` x `box`'s
-/// height, about its own centre, the aspect kept. The near person whom HOG
-/// measures on the padded region beyond the image is measured 1.0-1.25x
-/// too tall (corner, 10.3-10.8 s: a 393 px figure as 460-493 px): the whole
-/// step would make the box hold the background.
-core::Box growth_limited(const core::Box& anchor, const core::Box& box, double max_growth) noexcept {
-  const double limit_h = max_growth * box.h_px;
-  if (!(anchor.h_px > limit_h)) return anchor;
-  const double f = limit_h / anchor.h_px;
-  return core::Box::from_center(anchor.center(), f * anchor.w_px, limit_h);
-}
 }  // namespace
 
 Redetector::Redetector(const RedetectParams& params, Detector& detector, Appearance& appearance)
@@ -184,8 +173,8 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
   // The detector has seen the person at another height for several checks:
   // the box's size, not the person, is wrong (scale re-anchor), and the
   // box is put where the detector found the person; it grows by at most
-  // anchor_max_growth (see LossParams).
-  if (p.anchor) rescale_ = growth_limited(*p.anchor, box, params_.loss.anchor_max_growth);
+  // anchor_max_growth per anchor (PresenceCheck, LossParams).
+  if (p.anchor) rescale_ = *p.anchor;
   return p.absent;
 }
 

@@ -38,10 +38,10 @@ class HeightDetector final : public Detector {
 };
 
 /// The anchor heights the check reports over its first `checks` checks of kBox (0: none).
-std::vector<double> anchors(std::vector<double> ratios, std::size_t checks) {
+std::vector<double> anchors(std::vector<double> ratios, std::size_t checks, const LossParams& params = {}) {
   HeightDetector detector;
   detector.ratios = std::move(ratios);
-  PresenceCheck presence(LossParams{}, detector);
+  PresenceCheck presence(params, detector);
   std::vector<double> out;
   for (int f = 0; out.size() < checks; ++f) {
     const PresenceVerdict v = presence.update(kFrame, kBox, at(f));
@@ -63,6 +63,34 @@ TEST(ScaleAnchor, three_hits_agreeing_on_another_height_give_it_once) {
   EXPECT_NEAR(a[5], 70.0, 1e-9);
 }
 
+TEST(ScaleAnchor, a_cut_growth_continues_while_hits_find_the_person_taller) {
+  // 1.3 x three times: the growth is cut to anchor_max_growth (110 px) and
+  // is owed. Hits 1.15x (inside anchor_margin 0.2, beyond
+  // anchor_continue_margin 0.1) then continue it: three more -> 110 px
+  // again (square: the cut box stayed 0.85x, HOG 1.13-1.18x it for 40 s).
+  const std::vector<double> cut_then_taller{1.3, 1.3, 1.3, 1.15, 1.15, 1.15};
+  const auto a = anchors(cut_then_taller, 6);
+  EXPECT_NEAR(a[2], 110.0, 1e-9);
+  EXPECT_EQ(a[3], 0.0);
+  EXPECT_EQ(a[4], 0.0);
+  EXPECT_NEAR(a[5], 110.0, 1e-9);
+  // With the continuation off (its margin = anchor_margin) the 1.15x hits
+  // never anchor: the box would stay at the cut size.
+  LossParams off;
+  off.anchor_continue_margin = off.anchor_margin;
+  EXPECT_EQ(anchors(cut_then_taller, 6, off)[5], 0.0);
+  // Without a cut growth before, 1.15x is inside the margin: nothing.
+  for (const double h : anchors({1.15}, 6)) EXPECT_EQ(h, 0.0);
+  // A hit that fits the box (1.05x) ends the owed growth: 1.15x no longer
+  // continues it.
+  const auto ended = anchors({1.3, 1.3, 1.3, 1.05, 1.15, 1.15, 1.15, 1.15}, 8);
+  for (std::size_t i = 3; i < ended.size(); ++i) EXPECT_EQ(ended[i], 0.0) << "check " << i;
+  // A shrink owes nothing: 0.7 x 3 then 1.15 x 3 -> only the shrink.
+  const auto shrink = anchors({0.7, 0.7, 0.7, 1.15, 1.15, 1.15}, 6);
+  EXPECT_NEAR(shrink[2], 70.0, 1e-9);
+  for (std::size_t i = 3; i < shrink.size(); ++i) EXPECT_EQ(shrink[i], 0.0) << "check " << i;
+}
+
 TEST(ScaleAnchor, a_fitting_or_disagreeing_hit_ends_the_run) {
   // 0.70, 0.90 (within the margin: the box fits, run ends), 0.70, 0.70,
   // 0.50 (off the run's mean 0.70 by 29 %: a new run starts at 0.50),
@@ -70,8 +98,11 @@ TEST(ScaleAnchor, a_fitting_or_disagreeing_hit_ends_the_run) {
   const auto a = anchors({0.70, 0.90, 0.70, 0.70, 0.50, 0.70, 0.70, 0.70}, 8);
   for (std::size_t i = 0; i + 1 < a.size(); ++i) EXPECT_EQ(a[i], 0.0) << "check " << i;
   EXPECT_NEAR(a.back(), 70.0, 1e-9);
-  // A box too small works the same way: 1.3 x three times -> 130 px.
-  EXPECT_NEAR(anchors({1.3}, 3).back(), 130.0, 1e-9);
+  // A box too small works the same way: 1.3 x three times -> 130 px (with
+  // the growth uncut; a_cut_growth_continues_... has the default cut).
+  LossParams uncut;
+  uncut.anchor_max_growth = 2.0;
+  EXPECT_NEAR(anchors({1.3}, 3, uncut).back(), 130.0, 1e-9);
   // Within the margin nothing ever happens.
   for (const double h : anchors({0.85}, 10)) EXPECT_EQ(h, 0.0);
 }
@@ -206,6 +237,46 @@ TEST(ScaleAnchor, a_re_anchor_grows_the_box_by_at_most_anchor_max_growth) {
   EXPECT_NEAR(resized->h_px, 110.0, 1.0);
   EXPECT_NEAR(resized->w_px / resized->h_px, 0.4, 1e-3);
   EXPECT_LT(core::center_distance_px(*resized, person), 1.0);
+}
+
+/// The box height after 4 s of tracking a 100 px box on a still frame of a
+/// person 130 px tall whom the detector finds exactly, the re-anchors applied
+/// through the guider's glue (take_rescale -> KcfTracker::rescale -> rescaled).
+double height_after_growth(const RedetectParams& params) {
+  using track::test::draw_person;
+  const cv::Mat bg = track::test::texture(cv::Size(320, 240), 11, 2.0);
+  const core::Box person = core::Box::from_center({160.0, 120.0}, 52.0, 130.0);
+  const cv::Mat frame = draw_person(bg, person);
+  track::KcfTracker tracker(track::TrackerParams{});
+  KcfAppearance appearance(tracker);
+  OracleDetector detector;
+  detector.person = person;
+  Redetector rd(params, detector, appearance);
+  const core::Box box = core::Box::from_center(person.center(), 40.0, 100.0);
+  EXPECT_TRUE(tracker.init(frame, box));
+  rd.start(frame, box);
+  track::TrackResult r;
+  for (int k = 1; k <= 120; ++k) {
+    r = tracker.update(frame);
+    EXPECT_FALSE(rd.on_tracking(frame, r, at(k)).lost) << "frame " << k;
+    if (const auto resized = rd.take_rescale(); resized && tracker.rescale(frame, *resized)) {
+      rd.rescaled(*resized);
+      r.box = *resized;
+    }
+  }
+  return r.box.h_px;
+}
+
+TEST(ScaleAnchor, a_cut_growth_goes_on_to_the_person_in_steps) {
+  // 100 px box, 130 px person: the first anchor grows it to 110 px; the
+  // person is then 1.18x the box, inside anchor_margin, so without the
+  // continuation the box stays there (square). With it the next run grows
+  // it to 121 px; then the person is 1.07x, within anchor_continue_margin:
+  // done. The tracker's scale filter moves the box a little in between.
+  RedetectParams params;
+  EXPECT_NEAR(height_after_growth(params), 121.0, 4.0);
+  params.loss.anchor_continue_margin = params.loss.anchor_margin;
+  EXPECT_NEAR(height_after_growth(params), 110.0, 4.0);
 }
 
 }  // namespace
