@@ -36,9 +36,11 @@ void RedetectorPorts::follow_candidate(const cv::Mat& image, bool found) {
   const double level = rd_.memory().colour_level();
   double best = rules_.colour_tier_colour * (level > 0.0 ? level : 1.0);
   if (!colours.valid() || !(target.h_px > 0.0)) return;
+  // The pass's size range (widened with the time since the person was seen).
+  const double range = rd_.last_pass().size_ratio > 0.0 ? rd_.last_pass().size_ratio : rules_.max_size_ratio;
   for (const redetect::Detection& d : rd_.last_detections()) {
     const double ratio = d.box.h_px / target.h_px;
-    if (ratio > rules_.max_size_ratio || ratio < 1.0 / rules_.max_size_ratio) continue;
+    if (ratio > range || ratio < 1.0 / range) continue;
     const double similarity = redetect::ColourSignature::of(image, d.box).similarity(colours);
     if (similarity >= best) {
       best = similarity;
@@ -62,7 +64,10 @@ GuiderParts make_guider_parts(const Config& cfg) {
   // needs its filter model (redetect::KcfAppearance).
   p.tracker = std::make_unique<track::KcfTracker>(cfg.tracker, "followd");
   p.detector = std::make_unique<HogAcquisition>(cfg.redetect.detector);
-  p.redetection = std::make_unique<Redetection>(cfg.redetect, *p.tracker);
+  p.redetection = std::make_unique<Redetection>(
+      cfg.redetect, *p.tracker,
+      redetect::DepthModel{cfg.camera.fy_px, static_cast<double>(cfg.camera.height_px),
+                           cfg.servo.person_height_m});
   return p;
 }
 

@@ -41,6 +41,12 @@ class RedetectorPorts final : public guider::LossJudge, public guider::Reacquire
   std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px) override {
     std::optional<core::Box> found = rd_.search(image, seconds_lost, ego_px);
     follow_candidate(image, found.has_value());
+    // After a no_person loss the re-detector knows where the person's own
+    // walk leads (Redetector::walk_gate): the search faces that place.
+    aim_.reset();
+    if (!found) {
+      if (const auto walk = rd_.walk_gate(seconds_lost, ego_px)) aim_ = walk->center;
+    }
     return found;
   }
   [[nodiscard]] core::Side search_side() const override { return rd_.search_side(); }
@@ -52,6 +58,11 @@ class RedetectorPorts final : public guider::LossJudge, public guider::Reacquire
   /// (pillar: 0.43-0.58 against 0.64, colours 0.97-0.98 of the level) while
   /// the search turn swept it out of view.
   [[nodiscard]] std::optional<core::Point2> pending_candidate() const override { return candidate_; }
+  /// After a no_person loss: the centre of the walk's gate, where the
+  /// person's walk at the last presence hits leads now (the long walk, 171
+  /// s: the constant search turn swept the person off the image as they came
+  /// out from behind a pillar, turning with the prediction kept them in view).
+  [[nodiscard]] std::optional<core::Point2> search_aim() const override { return aim_; }
   [[nodiscard]] double last_search_ms() const override { return rd_.last_pass().ms; }
 
  private:
@@ -60,6 +71,7 @@ class RedetectorPorts final : public guider::LossJudge, public guider::Reacquire
   redetect::Redetector& rd_;
   redetect::RuleParams rules_;
   std::optional<core::Point2> candidate_;  ///< pending_candidate(), in the last searched frame
+  std::optional<core::Point2> aim_;        ///< search_aim(), in the last searched frame
 };
 
 /// followd's re-detection as the daemon runs it: the HOG people detector,
@@ -72,6 +84,13 @@ class Redetection {
         redetector_(params, hog_, appearance_),
         fixed_costs_(hog_, params.detector.scale_step, appearance_),
         ports_(redetector_, params.rules) {}
+  /// With the camera and person height known, the search's size range
+  /// widens with the time since the person was last seen (Redetector::set_depth_model).
+  Redetection(const redetect::RedetectParams& params, track::KcfTracker& tracker,
+              const redetect::DepthModel& depth)
+      : Redetection(params, tracker) {
+    redetector_.set_depth_model(depth);
+  }
   Redetection(const Redetection&) = delete;
   Redetection& operator=(const Redetection&) = delete;
 

@@ -36,9 +36,10 @@ struct Measurement {
   Timestamp capture_stamp{};          ///< capture time of the frame measured
   std::uint64_t frame_seq = 0;
   /// Lost only: a re-detection candidate being confirmed (it passed the
-  /// rules and waits for more passes), its centre in this frame's pixels.
-  /// The search turn keeps it in view instead of sweeping it out of the
-  /// image; it is not the target yet, so nothing drives toward it.
+  /// rules and waits for more passes), its centre in this frame's pixels,
+  /// or with none the place the re-acquirer predicts the target at (in the
+  /// image). The search turn keeps it in view instead of sweeping it out of
+  /// the image; it is not the target yet, so nothing drives toward it.
   bool has_candidate = false;
   Point2 candidate{};
 };

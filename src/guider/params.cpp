@@ -28,6 +28,12 @@ void describe(core::FieldVisitor& f, GuiderParams& p) {
          "it is kept this long after it was last seen, moved with the robot's rotation since (the "
          "detector sees it on some passes only); 0: only on the frames it is seen. Nothing drives toward "
          "it, and the search time-out still stops the robot");
+  f.boolean("search_face_aim", p.search_face_aim,
+            "while lost with no candidate, the search turn faces the place the re-detector predicts the "
+            "target at (after a no_person loss: where the person's walk at the last presence hits leads, "
+            "the walk's gate), clamped to the image edge on that side, instead of sweeping at "
+            "servo.search_rate_rad_s toward the search side (the long walk, 171 s: the sweep carried the "
+            "person out of the image as they came out from behind a pillar)");
   f.integer("bus_error_limit", p.bus_error_limit, {1, 1000}, "cycles",
             "consecutive failed drive commands or feedback reads before a latched E-STOP");
   f.real("protective_resume_s", p.protective_resume_s, {0.0, 600.0}, "s",

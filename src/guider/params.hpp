@@ -22,6 +22,10 @@ struct GuiderParams {
   /// for the servo this long after the re-acquirer last reported it, moved
   /// with the robot's rotation since (the detector sees it on some passes only).
   double candidate_hold_s = 0.5;
+  /// Lost with no candidate: the search turn faces the place the
+  /// re-acquirer predicts the target at (Reacquirer::search_aim), when it
+  /// has one, instead of sweeping toward the search side.
+  bool search_face_aim = true;
   // Servo stage safety that belongs to the pipeline, not the control law.
   int bus_error_limit = 3;  ///< consecutive drive errors before a latched E-STOP
   /// The law's protective stop (an obstacle inside the stop distance) is

@@ -65,6 +65,11 @@ class Reacquirer {
   /// frame) of a candidate the re-acquirer is confirming over further
   /// passes, nullopt when none. The servo keeps it in view meanwhile.
   [[nodiscard]] virtual std::optional<core::Point2> pending_candidate() const { return std::nullopt; }
+  /// After a search() that found nothing: where the target is predicted to
+  /// be now (image px of that frame, possibly beyond it), nullopt when the
+  /// re-acquirer has no prediction. With no candidate pending the search
+  /// turn faces it instead of sweeping at a constant rate.
+  [[nodiscard]] virtual std::optional<core::Point2> search_aim() const { return std::nullopt; }
   /// Wall time of the last search() call in ms (for the budget metrics).
   [[nodiscard]] virtual double last_search_ms() const { return 0.0; }
 };

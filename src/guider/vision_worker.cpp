@@ -2,6 +2,7 @@
 #include "guider/vision_worker.hpp"
 #include "core/geometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -67,6 +68,7 @@ void VisionWorker::enter(State to, const char* reason) {
   state_since_ = frame_stamp_;
   candidate_.reset();
   held_candidate_.reset();
+  aim_.reset();
   confirmed_ = 0;
 }
 
@@ -133,8 +135,11 @@ VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& s
   m.capture_stamp = frame.stamp;
   m.frame_seq = frame.seq;
   m.search_side = side_;
-  const std::optional<core::Point2> candidate =
-      state_ == State::kLost || state_ == State::kSearch ? held_candidate(frame.image) : std::nullopt;
+  std::optional<core::Point2> candidate;
+  if (state_ == State::kLost || state_ == State::kSearch) {
+    candidate = held_candidate(frame.image);
+    if (!candidate) candidate = aim_;
+  }
   m.has_candidate = candidate.has_value();
   m.candidate = candidate.value_or(core::Point2{});
   switch (state_) {
@@ -248,6 +253,13 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
     out_.search_ms = parts_.reacquirer->last_search_ms();
     if (const auto c = parts_.reacquirer->pending_candidate(); c && !box)
       held_candidate_ = HeldCandidate{*c, frame.stamp, heading_px(frame.image)};
+    aim_.reset();
+    if (const auto a = parts_.reacquirer->search_aim(); a && !box && params_.search_face_aim) {
+      // Beyond the image: its edge on that side, the turn goes that way.
+      const cv::Mat& im = frame.image;
+      aim_ = core::Point2{std::clamp(a->x_px, 0.0, static_cast<double>(std::max(0, im.cols - 1))),
+                          std::clamp(a->y_px, 0.0, static_cast<double>(std::max(0, im.rows - 1)))};
+    }
     if (box) {
       last_box_ = *box;
       last_dx_px_ = 0.0;

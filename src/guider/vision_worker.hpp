@@ -128,6 +128,9 @@ class VisionWorker {
   std::optional<HeldCandidate> held_candidate_;
   /// The held candidate in `image` now, if it was seen within candidate_hold_s and is in the image.
   [[nodiscard]] std::optional<core::Point2> held_candidate(const cv::Mat& image) const noexcept;
+  /// Lost: the re-acquirer's predicted place on the last searched frame
+  /// (Reacquirer::search_aim), clamped into the image; faced when no candidate is held.
+  std::optional<core::Point2> aim_;
   int confirmed_ = 0;
   core::Box last_box_{};     ///< last confident box
   double last_dx_px_ = 0.0;  ///< its horizontal velocity, px/frame

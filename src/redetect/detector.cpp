@@ -46,10 +46,11 @@ HogPeopleDetector::HogPeopleDetector(const DetectorParams& params, double max_si
 HogPeopleDetector::Plan HogPeopleDetector::plan(const SearchRegion& region) const {
   if (region.person_h_px <= 0.0) return {params_.upscale, static_cast<int>(params_.max_levels)};
   // Smallest expected person (h / ratio) fills the window exactly: levels
-  // then only need to reach the largest (h * ratio).
-  const double smallest = region.person_h_px / max_size_ratio_;
+  // then only need to reach the largest (h * ratio), or max_levels.
+  const double ratio = region.size_ratio > 0.0 ? region.size_ratio : max_size_ratio_;
+  const double smallest = region.person_h_px / ratio;
   const double resize = std::clamp(params_.window_person_px / smallest, 0.2, 2.5);
-  const double span = max_size_ratio_ * max_size_ratio_;
+  const double span = ratio * ratio;
   const int levels = static_cast<int>(std::ceil(std::log(span) / std::log(params_.scale_step))) + 1;
   return {resize, std::min(levels, static_cast<int>(params_.max_levels))};
 }

@@ -24,6 +24,11 @@ struct Detection {
 struct SearchRegion {
   cv::Rect roi;              ///< frame pixels; the part beyond the frame is its edge replicated
   double person_h_px = 0.0;  ///< expected person height, 0 when unknown
+  /// Heights within [h / r, h x r] of person_h_px are looked for; 0: the
+  /// detector's own range (its max_size_ratio). The re-detector's search
+  /// widens it with the time since the person was last seen (a person may
+  /// have walked away or nearer since); the presence check keeps the narrow one.
+  double size_ratio = 0.0;
 };
 
 class Detector {
@@ -42,7 +47,8 @@ class Detector {
 /// the region is upscaled by `upscale`; with a known size (the memorised
 /// target height) it is rescaled so that a person of 0.6x that height fills
 /// the window and the pyramid is cut to the levels covering up to
-/// `max_size_ratio`x, which also shrinks large people (fast).
+/// `max_size_ratio`x (or the region's own size_ratio), which also shrinks
+/// large people (fast).
 class HogPeopleDetector final : public Detector {
  public:
   explicit HogPeopleDetector(const DetectorParams& params, double max_size_ratio = 1.6);

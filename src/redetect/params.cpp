@@ -236,7 +236,18 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "the oldest presence hit this recent before the last hit to the last hit, per second "
            "(no earlier hit: the person counts as standing)");
     s.real("max_size_ratio", r.max_size_ratio, {1.0, 10.0}, "1",
-           "candidate height within [1/r, r] of the memorised height");
+           "candidate height within [1/r, r] of the memorised height; the presence check's range "
+           "for its hits, and the search's right after a loss");
+    s.real("search_walk_speed_m_s", r.search_walk_speed_m_s, {0.0, 10.0}, "m/s",
+           "after a loss the search's range (the people detector's scale pyramid and the size filter "
+           "on its boxes) widens to (d + v t) / d: a person last seen at distance d (from the box "
+           "height, camera.fy_px and servo.person_height_m; after a no_person loss at the last "
+           "presence hit) walking away at this speed v for the t seconds since, and the same ratio "
+           "nearer (0: stays max_size_ratio). The long walk's person was back 165-246 px tall against "
+           "the memory's 412 px, 8 s after walking away behind a pillar");
+    s.real("search_max_size_ratio", r.search_max_size_ratio, {1.0, 10.0}, "1",
+           "the search's widened range at most this (a wider pyramid costs detector time and "
+           "proposes smaller and smaller things)");
     s.real("rescale_probe_ratio", r.rescale_probe_ratio, {1.0, 10.0}, "1",
            "a detected person taller or shorter than the memory's height by more than this factor "
            "is probed twice: on the sample scaled for the memory's height and on the one scaled for "

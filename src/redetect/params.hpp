@@ -103,6 +103,9 @@ struct RuleParams {
   double track_gate_speed_share = 0.5;       ///< ... plus this fraction of the distance the walk predicts
   double track_velocity_window_s = 1.0;      ///< the walk's velocity: over the presence hits this recent
   double max_size_ratio = 1.6;               ///< a candidate's height within [1/r, r] of the memory's
+  double search_walk_speed_m_s = 1.5;  ///< after a loss that range widens as a person walking this fast ...
+  double search_max_size_ratio =
+      3.0;  ///< ... since last seen changes size, up to this (Redetector::search_size_ratio)
   double rescale_probe_ratio =
       1.2;  ///< a detection beyond [1/r, r] of the memory's height: probed at its own too
   std::int64_t confirm_passes = 2;       ///< consecutive passes that must agree before acceptance

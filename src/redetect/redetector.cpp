@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace followd::redetect {
 
@@ -308,6 +309,30 @@ Redetector::Gate Redetector::search_gate(double seconds_lost, double ego_px) con
   }
   const core::Point2 last = last_box_.center();
   return {{last.x_px + ego_px, last.y_px}, gate_radius_px(h, seconds_lost, ego_px)};
+}
+
+void Redetector::set_depth_model(const DepthModel& depth) {
+  if (!(depth.fy_px > 0.0) || !(depth.frame_height_px > 0.0) || !(depth.person_height_m > 0.0))
+    throw std::invalid_argument(
+        "redetect: a depth model needs fy_px, frame_height_px and person_height_m > 0");
+  depth_ = depth;
+}
+
+double Redetector::search_size_ratio(double seconds_lost, int frame_rows) const noexcept {
+  const auto& r = params_.rules;
+  const double narrow = r.max_size_ratio;
+  if (!depth_ || !(r.search_walk_speed_m_s > 0.0) || frame_rows <= 0) return narrow;
+  // The person was last seen where the box was at the loss; after a
+  // no_person loss at the last presence hit (the box slid over background
+  // for seconds since, the person walked on).
+  const bool at_hit = require_person_ && last_hit_;
+  const double seen_h = at_hit ? last_hit_->box.h_px : last_box_.h_px;
+  if (!(seen_h > 0.0)) return narrow;
+  const double since_s = std::max(0.0, seconds_lost + (at_hit ? at_loss_.t_s - last_hit_->t_s : 0.0));
+  const double fy = depth_->fy_px * static_cast<double>(frame_rows) / depth_->frame_height_px;
+  const double distance_m = fy * depth_->person_height_m / seen_h;
+  const double walked = (distance_m + r.search_walk_speed_m_s * since_s) / distance_m;
+  return std::clamp(walked, narrow, std::max(narrow, r.search_max_size_ratio));
 }
 
 std::optional<Redetector::Gate> Redetector::walk_gate(double seconds_lost, double ego_px) const noexcept {
@@ -619,6 +644,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   const core::Point2 predicted = gate.center;
   const double radius = gate.radius_px;
   const double budget = params_.detector.budget_ms;
+  // Who walked away (or nearer) while out of view is another size.
+  const double size_ratio = search_size_ratio(seconds_lost, frame.rows);
+  pass_.size_ratio = size_ratio;
 
   // The budget is a bound on the whole pass: the probes that finish it (the
   // re-location of the two strongest, eq. 26-27, and the reference check)
@@ -654,7 +682,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         ++next_strip_;
         pass_.strip = strip;
         const double before = elapsed_ms();
-        const SearchRegion region{strip, h};
+        const SearchRegion region{strip, h, size_ratio};
         detector_.detect(frame, region, detections_);
         if (cost_model_ != nullptr) charged_ms_ += cost_model_->detect_ms(region);
         const double ms = elapsed_ms() - before;
@@ -673,10 +701,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         strip_width_px_ = std::min(strip_width_px_ * 1.25, static_cast<double>(frame.cols));
       }
     }
-    const double ratio = rules.max_size_ratio;
     for (const auto& d : detections_) {
       const double r = d.box.h_px / h;
-      if (r > ratio || r < 1.0 / ratio) continue;
+      if (r > size_ratio || r < 1.0 / size_ratio) continue;
       if (!fits(probe_ms_.bound())) break;
       timed_probe(d.box.center(), h);
       // A person of another size than the memory's (walked nearer or away

@@ -96,7 +96,18 @@ struct PassReport {
   bool best_in_gate = false;    ///< rule 1 held for the best
   bool accepted = false;        ///< all rules held (possibly awaiting confirmation)
   int person_check = -1;        ///< after a no_person loss, the detector on the box to adopt: 1 found, 0 not
+  double size_ratio = 0.0;      ///< a candidate's height within [1/r, r] x the memory's this pass
   cv::Rect strip;               ///< the detection region of this pass
+};
+
+/// How far away a person whose box is `h` px tall stands (pinhole, Z = fy x
+/// H / h): with it the search's size range after a loss widens as far as a
+/// person walking since the last sighting can have changed size
+/// (Redetector::search_size_ratio). Without it the range stays fixed.
+struct DepthModel {
+  double fy_px = 0.0;            ///< focal length in px at frame_height_px (frames of another size scale it)
+  double frame_height_px = 0.0;  ///< the camera's frame height fy_px is for
+  double person_height_m = 0.0;  ///< assumed person height H
 };
 
 /// Charges a pass's work by a fixed model instead of the wall clock, so that
@@ -189,6 +200,20 @@ class Redetector {
   /// tracked target in the last rules.impostor_window_s of tracking (frozen
   /// at the loss): a candidate must beat it by rule 2's margin.
   [[nodiscard]] double memory_impostor_level() const noexcept { return memory_impostor_level_; }
+
+  /// The camera and person height that turn a box height into a distance
+  /// (search_size_ratio()); throws std::invalid_argument unless all are > 0.
+  void set_depth_model(const DepthModel& depth);
+  /// The candidates' height range of a search pass `seconds_lost` after the
+  /// loss on frames `frame_rows` tall: [1/r, r] x the memory's height. The
+  /// presence check's rules.max_size_ratio, widened (with a depth model) to
+  /// (d + v t) / d: the size change of a person at the distance d where it
+  /// was last seen (the box at the loss; after a no_person loss the last
+  /// presence hit) walking away at v = rules.search_walk_speed_m_s for the t
+  /// seconds since, and the same ratio nearer; at most
+  /// rules.search_max_size_ratio. Both the people detector's scale range
+  /// (SearchRegion::size_ratio) and the size filter on its boxes use it.
+  [[nodiscard]] double search_size_ratio(double seconds_lost, int frame_rows) const noexcept;
 
   /// Plans passes with `model`'s costs instead of the wall clock (nullptr:
   /// the clock). The model must outlive the re-detector.
@@ -308,6 +333,7 @@ class Redetector {
                            Assessment& a) const;
 
   RedetectParams params_;
+  std::optional<DepthModel> depth_;  ///< set_depth_model()
   Detector& detector_;
   Appearance& appearance_;
   LossDetector loss_;

@@ -235,5 +235,62 @@ TEST(RedetectorPorts, a_person_in_the_targets_clothes_is_the_candidate_to_keep_i
   EXPECT_TRUE(rd.lost());
 }
 
+TEST(RedetectorPorts, after_a_no_person_loss_the_search_aims_where_the_persons_walk_leads) {
+  // The target walks left at 30 px/s on a 640 px view (x = 560 - 30 t);
+  // the people detector finds it for the first second (the presence hits),
+  // then no longer, until the presence check declares no_person (6.8 s).
+  // The search's aim is the walk's gate centre: the last hit's place moved
+  // by the walk at the hits for the 6 s since, and by the robot's rotation:
+  // where the person, walking on, really is (within 0.1 heights).
+  redetect::testing::Scene scene{640, 240, 3};
+  Figure target{redetect::testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {560, 120}};
+  const redetect::RedetectParams params = redetect::testing::ncc_params();
+  redetect::testing::Rig rig{params};
+  app::RedetectorPorts ports(rig.rd, params.rules);
+  ASSERT_TRUE(rig.tracker.init(scene.render({target}), target.box()));
+  ports.start(scene.render({target}), target.box());
+  redetect::LossVerdict v;
+  double lost_at_s = 0.0;
+  for (int f = 1; f < 600 && !v.lost; ++f) {
+    target.center.x_px -= 1.0;
+    rig.detector.visible.clear();
+    if (f <= 30) rig.detector.visible.push_back(target);
+    lost_at_s = f / 30.0;
+    v = rig.track(scene.render({target}), lost_at_s);
+  }
+  ASSERT_TRUE(v.lost);
+  ASSERT_EQ(v.cause, redetect::LossCause::kNoPerson);
+  const cv::Mat empty = scene.render({});
+  ASSERT_FALSE(ports.search(empty, 0.1, 0.0).has_value());
+  std::optional<core::Point2> aim = ports.search_aim();
+  ASSERT_TRUE(aim.has_value());
+  EXPECT_NEAR(aim->x_px, 560.0 - 30.0 * (lost_at_s + 0.1), 10.0);
+  // 2 s later, the robot having turned left (the scene 50 px right).
+  ASSERT_FALSE(ports.search(empty, 2.1, 50.0).has_value());
+  aim = ports.search_aim();
+  ASSERT_TRUE(aim.has_value());
+  EXPECT_NEAR(aim->x_px, 560.0 - 30.0 * (lost_at_s + 2.1) + 50.0, 10.0);
+  EXPECT_NEAR(aim->x_px, rig.rd.walk_gate(2.1, 50.0)->center.x_px, 1e-9);
+}
+
+TEST(RedetectorPorts, after_a_loss_of_another_cause_the_search_has_no_aim) {
+  // Lost by the response (the target walked out of view): no presence hits
+  // to predict a walk from; the search sweeps toward its side.
+  redetect::testing::Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  const redetect::RedetectParams params = redetect::testing::ncc_params();
+  redetect::testing::Rig rig{params};
+  app::RedetectorPorts ports(rig.rd, params.rules);
+  ASSERT_TRUE(rig.tracker.init(scene.render({target}), target.box()));
+  ports.start(scene.render({target}), target.box());
+  for (int i = 1; i < 100 && !rig.rd.lost(); ++i) {
+    target.center.x_px -= 5.0;
+    (void)rig.track(scene.render({target}));
+  }
+  ASSERT_TRUE(rig.rd.lost());
+  ASSERT_FALSE(ports.search(scene.render({}), 0.1, 0.0).has_value());
+  EXPECT_FALSE(ports.search_aim().has_value());
+}
+
 }  // namespace
 }  // namespace followd::guider

@@ -62,9 +62,11 @@ class FakeReacquirer final : public Reacquirer {
   }
   [[nodiscard]] core::Side search_side() const override { return side; }
   [[nodiscard]] std::optional<core::Point2> pending_candidate() const override { return pending; }
+  [[nodiscard]] std::optional<core::Point2> search_aim() const override { return aim; }
 
   int searches = 0;
   std::optional<core::Point2> pending;  ///< the candidate being confirmed, reported after each search
+  std::optional<core::Point2> aim;      ///< the predicted place, reported after each search
   double last_seconds_lost = -1.0;
   double last_ego_px = 0.0;
   std::optional<core::Box> found;

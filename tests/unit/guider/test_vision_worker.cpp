@@ -397,6 +397,38 @@ TEST(VisionWorker, a_held_candidate_the_rotation_took_out_of_the_image_is_droppe
   EXPECT_FALSE(rig.next(w, servo).measurement.has_candidate);
 }
 
+TEST(VisionWorker, with_no_candidate_the_search_faces_the_predicted_place) {
+  // The re-acquirer's prediction (search_aim) goes to the servo as the place
+  // to face while no candidate is held; a candidate comes first; beyond the
+  // image the prediction is its edge on that side (the turn goes that way);
+  // with search_face_aim off the search sweeps (no candidate in the measurement).
+  for (const bool face : {true, false}) {
+    Rig rig;
+    rig.params.search_face_aim = face;
+    VisionWorker w = rig.make();
+    ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+    rig.reacquirer.aim = core::Point2{500.0, 240.0};
+    EXPECT_FALSE(rig.next(w).measurement.has_candidate);  // following: none
+    rig.tracker.script = {{{300, 180, 40, 120}, 0.1, 2, true}};
+    ASSERT_EQ(rig.next(w).state, State::kLost);
+    VisionOutput out = rig.next(w);
+    ASSERT_EQ(out.measurement.has_candidate, face);
+    if (!face) continue;
+    EXPECT_DOUBLE_EQ(out.measurement.candidate.x_px, 500.0);
+    rig.reacquirer.pending = core::Point2{450.0, 250.0};
+    out = rig.next(w);
+    ASSERT_TRUE(out.measurement.has_candidate);
+    EXPECT_DOUBLE_EQ(out.measurement.candidate.x_px, 450.0);
+    rig.reacquirer.pending.reset();
+    rig.reacquirer.aim = core::Point2{-300.0, 240.0};
+    for (int i = 0; i < 20; ++i) out = rig.next(w);  // past candidate_hold_s 0.5 s
+    ASSERT_TRUE(out.measurement.has_candidate);
+    EXPECT_DOUBLE_EQ(out.measurement.candidate.x_px, 0.0);
+    rig.reacquirer.aim.reset();
+    EXPECT_FALSE(rig.next(w).measurement.has_candidate);
+  }
+}
+
 TEST(VisionWorker, loss_judge_gets_the_heading_in_pixels_and_the_travel_of_each_tracked_frame) {
   // The judge keeps the heading of the frame the person was last confirmed
   // on (the gate after a no_person loss moves by the rotation since then);

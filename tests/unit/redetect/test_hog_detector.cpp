@@ -82,6 +82,58 @@ TEST(HogPeopleDetector, known_person_size_sets_magnification_and_levels) {
   EXPECT_EQ(unknown.levels, 12);
 }
 
+TEST(HogPeopleDetector, a_region_size_ratio_replaces_the_detectors_own_range) {
+  DetectorParams p;
+  HogPeopleDetector hog(p, 1.6);
+  // The search's range 2.5: the smallest expected person 160/2.5 = 64 px
+  // fills the window: resize 1.5; its 2.5^2 span would need 21 levels, cut to max_levels.
+  const auto wide = hog.plan({cv::Rect(), 160.0, 2.5});
+  EXPECT_NEAR(wide.resize, 1.5, 1e-9);
+  EXPECT_EQ(wide.levels, 12);
+  // 0: the detector's own 1.6 (the presence check's).
+  const auto own = hog.plan({cv::Rect(), 160.0, 0.0});
+  EXPECT_NEAR(own.resize, 0.96, 1e-9);
+  EXPECT_EQ(own.levels, 11);
+}
+
+TEST(HogPeopleDetector, walkers_half_the_expected_height_are_found_only_in_a_wide_range) {
+  if (!std::filesystem::exists(kVideo) || !std::filesystem::exists(kGt))
+    GTEST_SKIP() << "needs " << kVideo << " (opencv-doc) and " << kGt;
+  // The re-detector expects the memory's height; a person who walked away
+  // since is smaller. Told 2.2x each walker's height, HOG's pyramid with the
+  // detector's own range (the smallest 2.2 / 1.6 = 1.4x) has no level where
+  // they fill the window; with the search's range 2.5 it does.
+  constexpr int kMotFrame = 200;
+  const cv::Mat frame = video_frame(kMotFrame - 1);
+  ASSERT_FALSE(frame.empty());
+  const auto people = people_in_frame(kMotFrame);
+  ASSERT_GE(people.size(), 4U);
+  HogPeopleDetector hog(DetectorParams{}, 1.6);
+  const auto found_with = [&](double size_ratio) {
+    std::vector<Detection> found;
+    std::size_t hits = 0;
+    for (const auto& p : people) {
+      const auto c = p.center();
+      const double side = 3.0 * p.h_px;
+      hog.detect(frame,
+                 {cv::Rect(static_cast<int>(c.x_px - side / 2), static_cast<int>(c.y_px - side / 2),
+                           static_cast<int>(side), static_cast<int>(side)),
+                  2.2 * p.h_px, size_ratio},
+                 found);
+      for (const auto& d : found)
+        if (core::iou(d.box, p) >= 0.5) {
+          ++hits;
+          break;
+        }
+    }
+    return hits;
+  };
+  const std::size_t wide = found_with(2.5);
+  const std::size_t narrow = found_with(0.0);
+  EXPECT_GE(2 * wide, people.size()) << wide << " of " << people.size();
+  EXPECT_LT(narrow, wide);
+}
+
 TEST(HogPeopleDetector, the_same_frame_gives_the_same_people_strongest_first) {
   if (!std::filesystem::exists(kVideo)) GTEST_SKIP() << "needs " << kVideo << " (opencv-doc)";
   // Unsorted, OpenCV's parallel pyramid scan returned this frame's six people

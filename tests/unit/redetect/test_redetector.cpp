@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <optional>
+#include <stdexcept>
 
 #include "fakes.hpp"
 #include "redetect/redetector.hpp"
@@ -464,25 +465,47 @@ TEST(RedetectorRule2, look_alike_seen_in_view_while_the_target_was_tracked_is_no
   EXPECT_TRUE(adopts_a_look_alike_seen_while_tracking(0));
 }
 
-/// The target walks out on the left and comes back 0.65x as tall (walked
-/// away from the camera while out of view), alone, found by the detector at
-/// its size. Returns the box adopted within 30 passes, with the detection
+/// How the target comes back smaller (walked away from the camera while out of view).
+struct BackSmaller {
+  double rescale_probe_ratio = RuleParams{}.rescale_probe_ratio;
+  cv::Size size{26, 65};  ///< its size back (it left 40 x 100)
+  double from_s = 0.2;    ///< the first pass, seconds after the loss
+  std::optional<DepthModel> depth;
+  double walk_speed_m_s = RuleParams{}.search_walk_speed_m_s;
+};
+
+/// Back at half its size (20 x 50) `from_s` after the loss.
+BackSmaller at_half_size(double from_s, std::optional<DepthModel> depth,
+                         double walk_speed_m_s = RuleParams{}.search_walk_speed_m_s) {
+  BackSmaller b;
+  b.size = {20, 50};
+  b.from_s = from_s;
+  b.depth = depth;
+  b.walk_speed_m_s = walk_speed_m_s;
+  return b;
+}
+
+/// The target walks out on the left and comes back `back.size` (walked away
+/// from the camera while out of view), alone, found by the detector at that
+/// size. Returns the box adopted within 30 passes, with the detection
 /// probed at its own height when it differs from the memory's by more than
 /// `rescale_probe_ratio`.
-std::optional<core::Box> reacquired_back_smaller(double rescale_probe_ratio) {
+std::optional<core::Box> reacquired_back_smaller(const BackSmaller& back_as) {
   Scene scene{320, 240, 3};
   Figure target{textured_figure(40, 100, 11), {160, 120}};
   RedetectParams params = ncc_params();
-  params.rules.rescale_probe_ratio = rescale_probe_ratio;
+  params.rules.rescale_probe_ratio = back_as.rescale_probe_ratio;
+  params.rules.search_walk_speed_m_s = back_as.walk_speed_m_s;
   testing::Rig rig{params};
+  if (back_as.depth) rig.rd.set_depth_model(*back_as.depth);
   EXPECT_GT(walk_until_lost(scene, target, rig.tracker, rig.rd), 0);
   cv::Mat smaller;
-  cv::resize(target.texture, smaller, cv::Size(26, 65), 0, 0, cv::INTER_AREA);
+  cv::resize(target.texture, smaller, back_as.size, 0, 0, cv::INTER_AREA);
   const Figure back{smaller, {60.0, 120.0}};
   rig.detector.visible = {back};
   const cv::Mat frame = scene.render({back});
   for (int i = 0; i < 30; ++i) {
-    if (auto box = rig.rd.search(frame, 0.2 + i / kFps)) return box;
+    if (auto box = rig.rd.search(frame, back_as.from_s + i / kFps)) return box;
   }
   return std::nullopt;
 }
@@ -493,12 +516,56 @@ TEST(RedetectorScale, target_back_smaller_is_verified_at_its_own_height) {
   // it is not re-acquired; scaled for the detection's 65 px the person
   // fills the template (the same texture: NCC near 1) and is re-acquired
   // at that height, located within 20 px (60, 120).
-  const auto box = reacquired_back_smaller(RuleParams{}.rescale_probe_ratio);
+  const auto box = reacquired_back_smaller({});
   ASSERT_TRUE(box.has_value());
   EXPECT_NEAR(box->center().x_px, 60.0, 20.0);
   EXPECT_NEAR(box->center().y_px, 120.0, 20.0);
   EXPECT_NEAR(box->h_px, 65.0, 6.5);
-  EXPECT_FALSE(reacquired_back_smaller(10.0).has_value());  // the memory's height only
+  BackSmaller memory_height_only;
+  memory_height_only.rescale_probe_ratio = 10.0;
+  EXPECT_FALSE(reacquired_back_smaller(memory_height_only).has_value());
+}
+
+// A camera with fy 300 px on 240-row frames: the 100 px target, 1.7 m
+// tall, stood 5.1 m away when it was lost. Walking away at 1.5 m/s it is
+// half as tall (10.2 m) 3.4 s later at the soonest.
+constexpr DepthModel kDepth{300.0, 240.0, 1.7};
+
+TEST(RedetectorSizeRange, target_back_at_half_its_size_seconds_after_the_loss_is_reacquired_at_its_height) {
+  // 5 s after the loss it may be up to (5.1 + 7.5) / 5.1 = 2.47x smaller:
+  // the 50 px person (ratio 2, outside max_size_ratio 1.6) is a candidate,
+  // probed at its own height, and re-acquired there.
+  const auto box = reacquired_back_smaller(at_half_size(5.0, kDepth));
+  ASSERT_TRUE(box.has_value());
+  EXPECT_NEAR(box->center().x_px, 60.0, 20.0);
+  EXPECT_NEAR(box->h_px, 50.0, 5.0);
+  // Without the depth model (or with no walking speed) the range stays at
+  // max_size_ratio and the detection is dropped as the wrong size.
+  EXPECT_FALSE(reacquired_back_smaller(at_half_size(5.0, std::nullopt)).has_value());
+  EXPECT_FALSE(reacquired_back_smaller(at_half_size(5.0, kDepth, 0.0)).has_value());
+}
+
+TEST(RedetectorSizeRange, a_person_half_the_target_size_right_after_the_loss_is_not_adopted) {
+  // 0.2-1.2 s after the loss the target can be at most (5.1 + 1.8) / 5.1 =
+  // 1.35x smaller (the range stays max_size_ratio 1.6): a 50 px person
+  // there, in every other way the target's image, is someone else.
+  EXPECT_FALSE(reacquired_back_smaller(at_half_size(0.2, kDepth)).has_value());
+}
+
+TEST(RedetectorSizeRange, the_range_widens_with_the_time_since_the_person_was_last_seen) {
+  Scene scene{320, 240, 3};
+  Figure target{textured_figure(40, 100, 11), {160, 120}};
+  testing::Rig rig{ncc_params()};
+  rig.rd.set_depth_model(kDepth);
+  ASSERT_GT(walk_until_lost(scene, target, rig.tracker, rig.rd), 0);
+  const double narrow = RuleParams{}.max_size_ratio;
+  const double d = 300.0 * 1.7 / rig.rd.last_box().h_px;
+  EXPECT_DOUBLE_EQ(rig.rd.search_size_ratio(0.0, 240), narrow);
+  EXPECT_NEAR(rig.rd.search_size_ratio(6.0, 240), (d + 1.5 * 6.0) / d, 1e-9);
+  // Frames twice the camera's height: fy 600 px, the person twice as far.
+  EXPECT_NEAR(rig.rd.search_size_ratio(6.0, 480), (2.0 * d + 1.5 * 6.0) / (2.0 * d), 1e-9);
+  EXPECT_DOUBLE_EQ(rig.rd.search_size_ratio(60.0, 240), RuleParams{}.search_max_size_ratio);
+  EXPECT_THROW(rig.rd.set_depth_model({0.0, 240.0, 1.7}), std::invalid_argument);
 }
 
 /// The target walks out on the left and comes back where it left (x 40),
