@@ -86,6 +86,13 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "within it (square: the cut box stayed 0.85-0.9x the person while HOG read 1.13-1.18x it)");
     s.check(l.anchor_continue_margin <= l.anchor_margin, "anchor_continue_margin",
             "must not be above anchor_margin");
+    s.real("anchor_shrink_margin", l.anchor_shrink_margin, {0.0, 1.0}, "1",
+           "hits that find the person shorter than the box by more than this (instead of anchor_margin) "
+           "give another height: HOG reads a person 1.0-1.25x too tall, so a shorter reading is a box "
+           "too large, whose background holds the tracker's scale filter (corner: readings 0.85-0.95 "
+           "for 4 s while the box stayed 1.1-1.5x the figure of a person walking off)");
+    s.check(l.anchor_shrink_margin <= l.anchor_margin, "anchor_shrink_margin",
+            "must not be above anchor_margin");
     s.check(l.presence_max_misses >= l.presence_misses, "presence_max_misses",
             "must not be below presence_misses");
     s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",

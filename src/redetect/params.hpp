@@ -50,6 +50,11 @@ struct LossParams {
   /// this continue it (HOG's 1.13-1.18x readings on square's 0.85x box are inside anchor_margin); the
   /// first hit within it ends that.
   double anchor_continue_margin = 0.1;
+  /// Hits finding the person shorter than the box by more than this are another height (instead of
+  /// anchor_margin): HOG reads a person 1.0-1.25x too tall, so a 0.85x reading is a box >= 1.18x the
+  /// figure, whose background then holds the scale filter (corner seed 5: readings 0.85-0.95 for
+  /// 4 s while the box stayed 1.1-1.5x the figure of a person walking off).
+  double anchor_shrink_margin = 0.1;
   bool presence_pad = true;       ///< a region reaching beyond the image is padded (edge replicated)
   double presence_margin = 0.6;   ///< the region is the box grown by this many box heights
   double presence_overlap = 0.5;  ///< a detection is on the box when they share this of the smaller

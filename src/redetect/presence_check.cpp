@@ -141,8 +141,12 @@ double PresenceCheck::anchor_on_hit(double ratio) noexcept {
   // taller than the box by anchor_continue_margin continue it (square: the
   // box grown 1.1x of its 0.8x stayed 0.85-0.9x, every later hit 1.13-1.18x,
   // inside anchor_margin); the first hit that fits the box ends that.
+  // A shorter reading has its own margin: HOG reads a person too tall, not
+  // too short, and a box too large is the side that does not mend itself.
   const bool continuing = growth_owed_ && ratio > 1.0;
-  const double margin = continuing ? params_.anchor_continue_margin : params_.anchor_margin;
+  const double margin = ratio < 1.0  ? params_.anchor_shrink_margin
+                        : continuing ? params_.anchor_continue_margin
+                                     : params_.anchor_margin;
   const bool other_height = std::abs(ratio - 1.0) > margin;
   const double mean = anchor_run_ > 0 ? anchor_sum_ / static_cast<double>(anchor_run_) : ratio;
   const bool agrees = std::abs(ratio - mean) <= params_.anchor_agree * mean;

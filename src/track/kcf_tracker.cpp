@@ -272,18 +272,25 @@ bool KcfTracker::init(const cv::Mat& frame, const core::Box& box) {
     model_ = FilterModel{};
     reset_mask();
     train(bgr, 1.0, 1.0);
-    if (params_.use_scale) {
-      scale_filter_.init(bgr, center_, target_px(), scale_config());
-      scale_frames_ = 0.0;
-    }
-    has_target_ = true;
-    peak_mean_ = kInitialPeakMean;
-    last_ = TrackResult{current_box(), 1.0, 0.0, false};
+    start_tracking(bgr);
     return true;
   } catch (const cv::Exception&) {
     has_target_ = false;
     return false;
   }
+}
+
+void KcfTracker::restart_scale(const cv::Mat& bgr) {
+  if (!params_.use_scale) return;
+  scale_filter_.init(bgr, center_, target_px(), scale_config());
+  scale_frames_ = 0.0;
+}
+
+void KcfTracker::start_tracking(const cv::Mat& bgr) {
+  restart_scale(bgr);
+  has_target_ = true;
+  peak_mean_ = kInitialPeakMean;
+  last_ = TrackResult{current_box(), 1.0, 0.0, false};
 }
 
 ScaleFilterConfig KcfTracker::scale_config() const {
@@ -441,10 +448,7 @@ bool KcfTracker::rescale(const cv::Mat& frame, const core::Box& box) {
     // weakly (a 1.25x resize halved the peak) and drifts. Retrain it here;
     // the colour model keeps its history (colours do not change with size).
     train(bgr, 1.0, params_.histogram_learning_rate);
-    if (params_.use_scale) {
-      scale_filter_.init(bgr, center_, target_px(), scale_config());
-      scale_frames_ = 0.0;
-    }
+    restart_scale(bgr);
     last_.box = current_box();
     return true;
   } catch (const cv::Exception&) {
@@ -475,13 +479,7 @@ bool KcfTracker::resume(const cv::Mat& frame, const core::Box& box, const Filter
     center_ = box.center();
     cos_window_ = hann_window(grid_);
     yf_ = label_spectrum(params_, grid_);
-    if (params_.use_scale) {
-      scale_filter_.init(bgr, center_, target_px(), scale_config());
-      scale_frames_ = 0.0;
-    }
-    has_target_ = true;
-    peak_mean_ = kInitialPeakMean;
-    last_ = TrackResult{current_box(), 1.0, 0.0, false};
+    start_tracking(bgr);
     return true;
   } catch (const cv::Exception&) {
     return false;

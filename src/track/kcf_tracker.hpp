@@ -97,6 +97,11 @@ class KcfTracker final : public Tracker {
     return {base_target_px_.width * scale_, base_target_px_.height * scale_};
   }
   [[nodiscard]] ScaleFilterConfig scale_config() const;
+  /// The scale filter (re)started on the current box of `bgr` (when use_scale).
+  void restart_scale(const cv::Mat& bgr);
+  /// The end of init() / resume(): the scale filter restarted, the peak mean
+  /// and the last result those of a fresh start on the current box.
+  void start_tracking(const cv::Mat& bgr);
 
   TrackerParams params_;
   std::string name_;

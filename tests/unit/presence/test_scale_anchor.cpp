@@ -103,8 +103,30 @@ TEST(ScaleAnchor, a_fitting_or_disagreeing_hit_ends_the_run) {
   LossParams uncut;
   uncut.anchor_max_growth = 2.0;
   EXPECT_NEAR(anchors({1.3}, 3, uncut).back(), 130.0, 1e-9);
-  // Within the margin nothing ever happens.
-  for (const double h : anchors({0.85}, 10)) EXPECT_EQ(h, 0.0);
+  // Within the margins nothing ever happens (anchor_shrink_margin 0.1 below
+  // the box, anchor_margin 0.2 above it).
+  for (const double r : {0.92, 1.15})
+    for (const double h : anchors({r}, 10)) EXPECT_EQ(h, 0.0) << "ratio " << r;
+}
+
+TEST(ScaleAnchor, a_shorter_person_anchors_beyond_the_shrink_margin) {
+  // HOG reads a person too tall, never much too short: 0.85x three times is
+  // a box too large (corner seed 5: readings 0.85-0.95 while the box stayed
+  // 1.1-1.5x a person walking off). Beyond anchor_shrink_margin 0.1, inside
+  // anchor_margin 0.2: the shrink anchors (85 px), uncut.
+  const auto a = anchors({0.85, 0.86, 0.84}, 3);
+  EXPECT_EQ(a[0], 0.0);
+  EXPECT_EQ(a[1], 0.0);
+  EXPECT_NEAR(a[2], 85.0, 1e-9);
+  // With the shrink margin = anchor_margin (the old rule) nothing happens.
+  LossParams off;
+  off.anchor_shrink_margin = off.anchor_margin;
+  for (const double h : anchors({0.85, 0.86, 0.84}, 6, off)) EXPECT_EQ(h, 0.0);
+  // The taller side keeps anchor_margin: 1.15x three times does nothing.
+  for (const double h : anchors({1.15}, 6)) EXPECT_EQ(h, 0.0);
+  // A shorter hit inside the shrink margin (0.95) ends a shrink run.
+  const auto ended = anchors({0.85, 0.85, 0.95, 0.85, 0.85}, 5);
+  for (const double h : ended) EXPECT_EQ(h, 0.0);
 }
 
 TEST(ScaleAnchor, kcf_rescale_keeps_the_centre_and_takes_the_new_size) {
