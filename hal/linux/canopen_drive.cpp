@@ -17,6 +17,12 @@ std::int16_t loss_option(const std::string& action) {
   return 3;  // quick_stop
 }
 
+/// How often deactivate() repeats the quick stop while waiting for both
+/// drives to confirm it: a few TPDO periods, so a lost frame costs little.
+constexpr auto kStopResendPeriod = milliseconds(50);
+/// Attempts (1 ms apart) to get the final disable-voltage frame accepted.
+constexpr int kFinalSendAttempts = 20;
+
 std::uint32_t saturate_u32(double v) {
   return static_cast<std::uint32_t>(std::clamp(std::lround(v), 1L, 0x7FFFFFFFL));
 }
@@ -57,13 +63,28 @@ std::int32_t CanopenDrive::to_counts(const Node& n, double rad_s) const {
   return static_cast<std::int32_t>(std::clamp(c, -lim, lim));
 }
 
-void CanopenDrive::send_rpdo(const Node& n, std::uint16_t controlword, std::int32_t velocity_counts) {
+can::Frame CanopenDrive::rpdo_frame(const Node& n, std::uint16_t controlword, std::int32_t velocity_counts) {
   can::Frame f;
   f.id = kRpdo1Base + n.id;
   f.len = 6;
   put_le(&f.data[0], 2, controlword);
   put_le(&f.data[2], 4, static_cast<std::uint32_t>(velocity_counts));
-  (void)bus_.send(f);  // a failed send shows up as stale feedback
+  return f;
+}
+
+void CanopenDrive::send_rpdo(const Node& n, std::uint16_t controlword, std::int32_t velocity_counts) {
+  (void)bus_.send(rpdo_frame(n, controlword, velocity_counts));  // a failed send shows up as stale feedback
+}
+
+// The last frame a drive gets from this master must arrive: a refused send
+// (full transmit queue) is retried for a few milliseconds. Never on the
+// servo's path, which must not block.
+void CanopenDrive::send_until_sent(const Node& n, std::uint16_t controlword) {
+  const can::Frame f = rpdo_frame(n, controlword, 0);
+  for (int attempt = 0; attempt < kFinalSendAttempts; ++attempt) {
+    if (bus_.send(f) == Status::kOk) return;
+    std::this_thread::sleep_for(milliseconds(1));
+  }
 }
 
 // Called with mutex_ held. Stops the motors before anything else.
@@ -381,15 +402,24 @@ Status CanopenDrive::deactivate() {
   stopping_.store(true);
   active_.store(false);
   // Quick stop ramps both wheels down (drive's 0x6085), after which the
-  // drive goes to "switch on disabled" by itself (quick stop option 2).
-  for (const Node& n : nodes_) send_rpdo(n, cw::kQuickStop, 0);
-  const Status s = wait_both(
-      [](const Node& n) {
-        const DriveState st = decode_statusword(n.statusword);
-        return st == DriveState::kSwitchOnDisabled || st == DriveState::kFault;
-      },
-      milliseconds(p_.state_change_timeout_ms));
-  for (const Node& n : nodes_) send_rpdo(n, cw::kDisableVoltage, 0);
+  // drive goes to "switch on disabled" by itself (quick stop option 2). A
+  // stop frame can be lost (a full transmit queue refuses it; a loaded
+  // kernel test saw a drive that never received one), so it is repeated
+  // until both drives confirm it or the state-change time-out ends.
+  const auto confirmed = [](const Node& n) {
+    const DriveState st = decode_statusword(n.statusword);
+    return st == DriveState::kSwitchOnDisabled || st == DriveState::kFault;
+  };
+  const auto deadline = core::MonotonicClock::now() + milliseconds(p_.state_change_timeout_ms);
+  Status s = Status::kTimeout;
+  for (;;) {
+    for (const Node& n : nodes_) send_rpdo(n, cw::kQuickStop, 0);
+    const auto left = deadline - core::MonotonicClock::now();
+    if (left <= core::Duration::zero()) break;
+    s = wait_both(confirmed, std::min<core::Duration>(left, kStopResendPeriod));
+    if (s == Status::kOk) break;
+  }
+  for (const Node& n : nodes_) send_until_sent(n, cw::kDisableVoltage);
   if (s != Status::kOk) set_error("deactivate: drives did not finish the quick stop in time");
   return s;
 }

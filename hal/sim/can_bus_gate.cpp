@@ -5,6 +5,12 @@ namespace followd::hal::sim {
 
 Status CanBusGate::send(const can::Frame& f) {
   if (tx_cut_.load()) return Status::kOk;  // the sender cannot tell: that is the fault
+  if (f.id == refused_id_.load()) {
+    int left = refusals_left_.load();
+    while (left > 0 && !refusals_left_.compare_exchange_weak(left, left - 1)) {
+    }
+    if (left > 0) return Status::kBusError;
+  }
   return inner_.send(f);
 }
 

@@ -89,6 +89,9 @@ expect('drives stopping before the time-out fail', 'master-loss', session(stop_d
        'kept running until')
 # SIGTERM: the master's last RPDO must be zero velocity + not Enable Operation.
 expect('an orderly stop passes final-stop', 'final-stop', session(final_disable=True), 0)
+expect('a recording with frames dropped by candump fails final-stop', 'final-stop',
+       session(final_disable=True) + "DROPCOUNT: dropped 2 CAN frames on 'vcan0' socket (total drops 2)\n", 1,
+       'candump dropped 2 frames')
 expect('a master that just vanished fails final-stop', 'final-stop', session(), 1,
        'last command is zero velocity (500)')
 # Servo period 10 ms (canlog's default --period-ms): at most 1000/10 * 1.1 + 5 = 115 a second.

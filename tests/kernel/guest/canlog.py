@@ -46,6 +46,18 @@ def load(path):
     return frames
 
 
+def dropped_frames(path):
+    """Frames candump -d says its socket dropped (its "DROPCOUNT: dropped N
+    CAN frame(s) on 'vcan0' socket (total drops M)" lines): a recording with
+    drops cannot show what the master's last frames were."""
+    total = 0
+    with open(path) as f:
+        for line in f:
+            if line.startswith('DROPCOUNT:'):
+                total = max(total, int(line.rsplit('total drops', 1)[1].strip(' )\n')))
+    return total
+
+
 class Report:
     def __init__(self):
         self.failed = 0
@@ -141,8 +153,13 @@ def master_frames(frames, a):
     return [f for f in frames if f[1] in ids]
 
 
+def recording_complete(r, a):
+    return r.check(a.dropped == 0, f'the recording is complete (candump dropped {a.dropped} frames)')
+
+
 def cmd_master_loss(a, frames):
     r = Report()
+    recording_complete(r, a)
     mine = master_frames(frames, a)
     if not r.check(len(mine) > 0, 'the master sent frames before it was killed'):
         return r.done()
@@ -182,6 +199,7 @@ def cmd_master_loss(a, frames):
 
 def cmd_final_stop(a, frames):
     r = Report()
+    recording_complete(r, a)
     for n in a.nodes:
         cmds = [(t, struct.unpack_from('<Hi', d)) for t, i, d in frames if i == RPDO1 + n and len(d) >= 6]
         if not r.check(bool(cmds), f'node {n}: master sent RPDO1 commands ({len(cmds)})'):
@@ -235,6 +253,7 @@ def main():
     p.add_argument('--period-ms', type=float, default=10.0, help='command-rate: the servo period')
     a = p.parse_args()
     frames = load(a.log)
+    a.dropped = dropped_frames(a.log)
     return {'frames': cmd_frames, 'moving': cmd_moving, 'enabled': cmd_enabled, 'master-loss': cmd_master_loss,
             'final-stop': cmd_final_stop, 'command-rate': cmd_command_rate}[a.command](a, frames)
 

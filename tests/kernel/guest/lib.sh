@@ -39,7 +39,10 @@ kt_sentinel=1FFFFFFF
 candump_start() {
   local before; before=$(can_receivers "$1")
   # Line-buffered, so a check can poll the file while the bus runs.
-  stdbuf -oL candump -L "$1" >"$2" & kt_candump_pid=$! kt_candump_iface=$1 kt_candump_file=$2
+  # -d: candump writes a DROPCOUNT line when its socket overflowed (canlog
+  # then refuses to judge the last frames); -r: a 4 MiB receive buffer, so a
+  # candump starved by the real-time threads of an emulated guest can catch up.
+  stdbuf -oL candump -L -d -r 4194304 "$1" >"$2" & kt_candump_pid=$! kt_candump_iface=$1 kt_candump_file=$2
   if ! wait_for 20 bash -c "[[ \$(cat /proc/net/can/rcvlist_* 2>/dev/null | grep -c ' $1 ') -gt $before ]]"; then
     echo "candump_start: no new CAN receiver on $1 within 20 s; continuing"
   fi

@@ -108,6 +108,24 @@ TEST(CanopenDrive, brings_up_both_drives_and_follows_commands) {
   EXPECT_EQ(drive.command({1.0, 1.0}), Status::kNotActive);
 }
 
+// A full transmit queue refuses a frame now and then (the qemu kernel test
+// once recorded a drive that never got the master's stop): deactivate()
+// repeats the quick stop until both drives confirm it, well within the
+// state-change time-out, instead of waiting it out and cutting the voltage
+// of a wheel that is still turning.
+TEST(CanopenDrive, deactivate_repeats_a_refused_quick_stop_until_confirmed) {
+  Rig rig;
+  CanopenDrive drive(rig.gate, rig.params);
+  ASSERT_EQ(drive.configure(), Status::kOk) << drive.last_error();
+  ASSERT_EQ(drive.activate(), Status::kOk) << drive.last_error();
+  ASSERT_TRUE(spin_up(drive, rig, 3.0));
+  rig.gate.refuse_sends(0x200 + 2, 2);  // the right drive's next two RPDO1: the quick stop
+  ASSERT_EQ(drive.deactivate(), Status::kOk) << drive.last_error();
+  EXPECT_EQ(rig.right.snapshot().state, DriveState::kSwitchOnDisabled);
+  EXPECT_DOUBLE_EQ(rig.right.snapshot().velocity_counts_s, 0.0);
+  EXPECT_EQ(rig.left.snapshot().state, DriveState::kSwitchOnDisabled);
+}
+
 TEST(CanopenDrive, drive_fault_latches_and_stops_the_other_wheel) {
   Rig rig;
   CanopenDrive drive(rig.gate, rig.params);

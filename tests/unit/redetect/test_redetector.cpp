@@ -427,6 +427,18 @@ TEST_F(RedetectorScenario, two_look_alikes_are_not_adopted) {
             params.rules.accept_threshold);  // rejected on the margin, not the response
 }
 
+/// After a loss, `figure` stands alone where the target left (x 40), found by
+/// the detector: whether 30 search passes (one second) adopt it.
+bool adopted_alone_where_the_target_left(testing::Rig& rig, const Scene& scene, Figure figure) {
+  figure.center = {40.0, 120.0};
+  rig.detector.visible = {figure};
+  const cv::Mat frame = scene.render({figure});
+  for (int i = 0; i < 30; ++i) {
+    if (rig.rd.search(frame, 0.2 + i / kFps)) return true;
+  }
+  return false;
+}
+
 /// A look-alike (the target's own texture and clothes) stands in view at x
 /// 280 while the target is tracked walking out on the left; once the
 /// target is lost the look-alike stands where it left (x 40), found by the
@@ -446,13 +458,7 @@ bool adopts_a_look_alike_seen_while_tracking(std::int64_t impostor_probes) {
     lost = rig.track(scene.render({target, look_alike})).lost;
   }
   EXPECT_TRUE(lost);
-  look_alike.center = {40.0, 120.0};
-  rig.detector.visible = {look_alike};
-  const cv::Mat frame = scene.render({look_alike});
-  for (int i = 0; i < 30; ++i) {
-    if (rig.rd.search(frame, 0.2 + i / kFps)) return true;
-  }
-  return false;
+  return adopted_alone_where_the_target_left(rig, scene, look_alike);
 }
 
 TEST(RedetectorRule2, look_alike_seen_in_view_while_the_target_was_tracked_is_not_adopted) {
@@ -487,14 +493,7 @@ bool adopts_after_a_walk_beside(const cv::Mat& beside_texture, double beside_dx,
     lost = rig.track(scene.render({beside, target}), i / kFps).lost;
   }
   EXPECT_TRUE(lost);
-  Figure& back = target_back ? target : beside;
-  back.center = {40.0, 120.0};
-  rig.detector.visible = {back};
-  const cv::Mat frame = scene.render({back});
-  for (int i = 0; i < 30; ++i) {
-    if (rig.rd.search(frame, 0.2 + i / kFps)) return true;
-  }
-  return false;
+  return adopted_alone_where_the_target_left(rig, scene, target_back ? target : beside);
 }
 
 TEST(RedetectorRule2, look_alike_walking_right_beside_the_target_is_not_adopted) {

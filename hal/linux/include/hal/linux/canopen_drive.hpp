@@ -8,7 +8,8 @@
 //    controlword + target velocity, TPDO1 = statusword + velocity actual,
 //    TPDO2 = position actual), NMT start.
 //  - activate(): shutdown 0x06 -> switch on 0x07 -> enable operation 0x0F.
-//  - deactivate(): quick stop (ramp to zero), then disable voltage.
+//  - deactivate(): quick stop (ramp to zero), repeated until both drives
+//    confirm it, then disable voltage (retried if the send is refused).
 //  - a receive thread (fl-canopen) decodes PDO/EMCY/heartbeat, produces our
 //    heartbeat, and supervises: drive fault, EMCY, lost drive heartbeat,
 //    stale feedback or a bus-off latch a fault that quick-stops both drives
@@ -82,7 +83,9 @@ class CanopenDrive final : public Drive {
   void dispatch(const can::Frame& f);
   void supervise(core::Timestamp now);
   void latch_fault(const char* reason, const Node* node);
+  static can::Frame rpdo_frame(const Node& n, std::uint16_t controlword, std::int32_t velocity_counts);
   void send_rpdo(const Node& n, std::uint16_t controlword, std::int32_t velocity_counts);
+  void send_until_sent(const Node& n, std::uint16_t controlword);
   Status configure_node(const Node& n);
   Status sdo_write(const Node& n, std::uint16_t index, std::uint8_t sub, std::uint32_t v, std::uint8_t size);
   /// Waits until `pred(state)` holds for both nodes; kTimeout otherwise.
