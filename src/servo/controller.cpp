@@ -189,41 +189,21 @@ void Controller::accept_inputs(const StepInput& in) noexcept {
   }
 }
 
-double Controller::stop_distance(double v) const noexcept {
-  return v * p_.obstacle_latency_s + v * v / (2.0 * p_.emergency_decel_m_s2) + p_.obstacle_margin_m;
-}
-
-const core::RangeReading* Controller::fresh_range(std::size_t i, core::Timestamp now) const noexcept {
-  const auto& r = ranges_[i];
-  return r && core::to_seconds(now - r->stamp) <= p_.range_fresh_s ? &*r : nullptr;
-}
-
 bool Controller::obstacle_inside_stop_distance(core::Timestamp now) const noexcept {
   // Speed toward the obstacle: the larger of what we command and what the
   // wheels report, so a lagging drive does not shorten the distance.
   double v = std::max(0.0, v_.value());
   if (feedback_) v = std::max(v, feedback_->linear_m_s);
-  const double stop_m = stop_distance(v);
+  const double stop_m =
+      v * p_.obstacle_latency_s + v * v / (2.0 * p_.emergency_decel_m_s2) + p_.obstacle_margin_m;
   for (std::size_t i = 0; i < ranges_.size(); ++i) {
-    const core::RangeReading* r = fresh_range(i, now);
-    if (r && r->valid && echo_in_path(mount(i), r->range_m, stop_m, p_.body_half_width_m)) return true;
+    const auto& r = ranges_[i];
+    if (r && r->valid && core::to_seconds(now - r->stamp) <= p_.range_fresh_s &&
+        echo_in_path(mount(i), r->range_m, stop_m, p_.body_half_width_m)) {
+      return true;
+    }
   }
   return false;
-}
-
-bool Controller::path_clear(core::Timestamp now) const noexcept {
-  // An obstacle the robot braked in front of stays inside this distance (it
-  // latched inside the stop distance of a lower speed and the robot came
-  // nearer); one that walked off leaves it. Every configured sensor must
-  // have read since range_fresh_s: a sensor that has not is no evidence.
-  const double stop_m = stop_distance(p_.max_linear_m_s);
-  const std::size_t sensors = std::clamp<std::size_t>(p_.range_mounts.size(), 1, kMaxSensors);
-  for (std::size_t i = 0; i < sensors; ++i) {
-    const core::RangeReading* r = fresh_range(i, now);
-    if (r == nullptr) return false;
-    if (r->valid && echo_in_path(mount(i), r->range_m, stop_m, p_.body_half_width_m)) return false;
-  }
-  return true;
 }
 
 const RangeMount& Controller::mount(std::size_t sensor) const noexcept {
@@ -263,13 +243,12 @@ double Controller::estimate_depth(const Corners& c, bool close_range, core::Time
   // target (consistent with the box), not something nearer or farther.
   double best = INFINITY;
   for (std::size_t i = 0; i < ranges_.size(); ++i) {
-    const core::RangeReading* r = fresh_range(i, now);
-    if (r == nullptr || !r->valid) continue;
+    const auto& r = ranges_[i];
+    if (!r || !r->valid || core::to_seconds(now - r->stamp) > p_.range_fresh_s) continue;
     // Only a sensor whose beam holds the straight-ahead direction sees the person ahead.
     const RangeMount& m = mount(i);
     if (std::abs(m.yaw_rad) > m.half_cone_rad) continue;
-    // The echo is from the person's near surface; the box depth is to their centre.
-    const double zr = r->range_m + p_.person_half_depth_m + m.forward_m - camera_.params().mount_forward_m;
+    const double zr = r->range_m + m.forward_m - camera_.params().mount_forward_m;
     if (std::abs(zr - z) <= p_.range_consistency * z && std::abs(zr - z) < std::abs(best - z)) {
       best = zr;
     }
@@ -486,7 +465,6 @@ StepOutput Controller::step(const StepInput& in) noexcept {
   accept_inputs(in);
 
   out.obstacle_inside = obstacle_inside_stop_distance(in.now);
-  out.path_clear = path_clear(in.now);
   if (out.obstacle_inside && !protective_latched_) {
     protective_latched_ = true;
     ++counters_.protective_stops;
