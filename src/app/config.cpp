@@ -57,6 +57,10 @@ servo::ServoParams servo_params(const Config& c) {
   if (const ThreadTableEntry* row = c.daemon.thread("fl-servo"); row != nullptr && row->rate_hz > 0.0)
     s.rate_hz = row->rate_hz;
   s.search_timeout_s = c.guider.search_timeout_s;
+  if (c.range.backend != "none") {
+    const hal::RangeTiming t = hal::range_timing(c.range, c.daemon.range_period_s());
+    s.range_median_lag_s = 0.5 * (c.range.median_samples - 1) * t.refresh_s;
+  }
   s.range_mounts.clear();
   for (const hal::UltrasonicSensorParams& u : c.range.sensors) {
     s.range_mounts.push_back(

@@ -194,14 +194,19 @@ bool Controller::obstacle_inside_stop_distance(core::Timestamp now) const noexce
   // wheels report, so a lagging drive does not shorten the distance.
   double v = std::max(0.0, v_.value());
   if (feedback_) v = std::max(v, feedback_->linear_m_s);
-  const double stop_m =
-      v * p_.obstacle_latency_s + v * v / (2.0 * p_.emergency_decel_m_s2) + p_.obstacle_margin_m;
+  const double braking_m = v * v / (2.0 * p_.emergency_decel_m_s2) + p_.obstacle_margin_m;
   for (std::size_t i = 0; i < ranges_.size(); ++i) {
     const auto& r = ranges_[i];
-    if (r && r->valid && core::to_seconds(now - r->stamp) <= p_.range_fresh_s &&
-        echo_in_path(mount(i), r->range_m, stop_m, p_.body_half_width_m)) {
-      return true;
-    }
+    if (!r || !r->valid) continue;
+    const double age_s = core::to_seconds(now - r->stamp);
+    if (age_s > p_.range_fresh_s) continue;
+    // The robot has kept driving since the range was true: for the reading's
+    // age (up to a sensor's refresh, ~0.19 s with three sonars in turn) and
+    // the median's lag, on top of the loop's own latency. With the latency
+    // alone the robot came to rest 0.38-0.42 m from the simulated pillar,
+    // under the 0.5 m margin.
+    const double latency_s = p_.obstacle_latency_s + std::max(0.0, age_s) + p_.range_median_lag_s;
+    if (echo_in_path(mount(i), r->range_m, v * latency_s + braking_m, p_.body_half_width_m)) return true;
   }
   return false;
 }

@@ -79,6 +79,12 @@ struct ServoParams {
   /// ([[range.sensors]]): the depth aid uses the ones looking ahead, the
   /// obstacle stop the echoes that can lie in the robot's path.
   std::vector<RangeMount> range_mounts{RangeMount{}};
+  /// How much older than its stamp the range a reading reports is on an
+  /// approaching obstacle: the reading is the median of the sensor's last
+  /// median_samples pings, one refresh apart, stamped with the newest, so it
+  /// is (median_samples - 1) / 2 refreshes behind. Set from [range]
+  /// (app::servo_params); the stop distance adds it and each reading's age.
+  double range_median_lag_s = 0.0;
 
   // --- Footprint ---
   double body_half_width_m = 0.35;  ///< half the robot's width plus a side margin: its path's half width

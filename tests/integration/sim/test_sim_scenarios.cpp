@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "app/config.hpp"
@@ -105,7 +107,9 @@ std::vector<nlohmann::json> read_trace(const std::filesystem::path& path) {
 // replaced every 150 ms, not every 50 ms), and of each re-detection pass
 // which tier of rule 3 held and the candidate the search turn keeps in view.
 TEST(SimTrace, records_the_range_round_the_pass_tiers_and_the_candidate) {
-  const std::filesystem::path path = std::filesystem::path(::testing::TempDir()) / "followd_sim_trace.jsonl";
+  // One file per process: ctest runs of other checkouts share the temp dir.
+  const std::filesystem::path path = std::filesystem::path(::testing::TempDir()) /
+                                     ("followd_sim_trace_" + std::to_string(::getpid()) + ".jsonl");
   RunOptions o;
   o.until_s = 9.0;  // holds the first passer-by's loss and re-detection
   o.trace_path = path.string();

@@ -128,6 +128,25 @@ TEST(ServoSafety, obstacle_stop_distance_grows_with_speed) {
   EXPECT_FALSE(still.step(seen(4.0, 0.0, 0.0)).protective_stop_latched);
 }
 
+TEST(ServoSafety, stop_distance_counts_the_time_since_the_range_was_true) {
+  // At v >= 1.45 m/s the stop distance is at most 1.025 m from a fresh
+  // reading, so an echo at 1.1 m does not stop. The same echo 0.15 s old
+  // (a sensor read once per round) was nearer by then: + v x 0.15 >= 0.22 m
+  // is >= 1.21 m, so it stops; so does a fresh reading whose median lags
+  // 0.15 s behind its stamp (range_median_lag_s, set from [range]).
+  const auto stops_at_speed = [](ServoParams p, double age_s) {
+    Rig rig(p);
+    (void)rig.drive_up(1.45);
+    rig.ranges = {{1.1, true, at(rig.t - age_s), 0}};
+    return rig.step(seen(4.0, 0.0, rig.t)).stop_reason == StopReason::kProtectiveStop;
+  };
+  EXPECT_FALSE(stops_at_speed(ServoParams{}, 0.0));
+  EXPECT_TRUE(stops_at_speed(ServoParams{}, 0.15));
+  ServoParams lagging;
+  lagging.range_median_lag_s = 0.15;
+  EXPECT_TRUE(stops_at_speed(lagging, 0.0));
+}
+
 namespace {
 // Three sensors as in the default layout (front, 40 deg left, 40 deg
 // right, 30 deg beams) and one looking straight to the right.
