@@ -187,6 +187,15 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
               "0.376): false acquisitions 0.0031 -> 0.0023 (noego 0.0027 -> 0.0015), recovery unchanged "
               "(0.692), every other sequence identical. Cost: 2 probes per person found, on the checks' "
               "frames only");
+    s.boolean("rule2_by_clothes", r.rule2_by_clothes,
+              "rule 2 (the target is unique) against rivals whose clothes tell them apart: a candidate "
+              "on rule 3's colour tier (its colours the target's) must beat only what the memory answered "
+              "in view, and in the recent passes, in the target's clothes (colour at colour_tier_colour x "
+              "the level); a rival in other clothes that the memory answers as high or higher (PETS09: a "
+              "walker beside the target, memory 0.44 against the returning target's 0.31-0.33, colours "
+              "0.67-0.70 against 0.84-0.86) does not block it, and when the best of a pass is such a "
+              "rival the strongest candidate more than a width from it is judged too. Strict rule 3 and "
+              "the impostor tier still beat every answer");
     s.real("impostor_window_s", r.impostor_window_s, {0.0, 600.0}, "s",
            "rule 2 in view holds against the memory's highest answer away from the target over this "
            "many seconds of tracking before the loss (a windowed maximum, on the frames' clock; "

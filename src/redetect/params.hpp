@@ -89,6 +89,8 @@ struct RuleParams {
       1;  ///< places probed per tracked frame away from the target: rule 2 in view, impostor tier (0: off)
   bool impostor_people =
       true;  ///< ... and every person the presence check finds beside the target (rule 2 in view)
+  bool rule2_by_clothes =
+      true;  ///< rule 2 on the colour tier holds only against rivals not told apart by their clothes
   double impostor_window_s =
       10.0;  ///< rule 2 in view holds what the memory answered in view this recently (0: ever)
   double unique_ratio = 1.2;            ///< rule 2 margin: best >= this x the best response elsewhere

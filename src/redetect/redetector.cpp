@@ -63,6 +63,8 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   impostor_level_ = 0.0;
   memory_impostor_level_ = 0.0;
   memory_impostors_.reset(params_.rules.impostor_window_s);
+  memory_alike_impostor_level_ = 0.0;
+  memory_alike_impostors_.reset(params_.rules.impostor_window_s);
   impostor_next_ = 0;
   person_peak_level_ = person_psr_level_ = 0.0;
   person_impostor_levels_ = {};
@@ -105,6 +107,7 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
     if (people_checked_) observe_people(frame, result.box);
   }
   memory_impostor_level_ = memory_impostors_.max(tracked_.t_s);
+  memory_alike_impostor_level_ = memory_alike_impostors_.max(tracked_.t_s);
   if (v.confident && confident_frames_++ % std::max<std::int64_t>(1, params_.memory.snapshot_every) == 0) {
     const ColourSignature colour = ColourSignature::of(frame, result.box);
     context_.observe(frame, result.box, colour);
@@ -162,7 +165,19 @@ void Redetector::observe_impostor_at(const cv::Mat& frame, const core::Box& box,
   // freeze_lag or a presence hit older).
   if (memory_.snapshots() > 0) {
     const Probe mem = appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px);
-    if (off_target(mem)) memory_impostors_.add(tracked_.t_s, mem.peak);
+    if (off_target(mem)) {
+      memory_impostors_.add(tracked_.t_s, mem.peak);
+      // Whether its clothes are the target's, looked at only when it could
+      // raise that bar: the colour tier must beat it then.
+      if (params_.rules.rule2_by_clothes && mem.peak > memory_alike_impostors_.max(tracked_.t_s)) {
+        const core::Point2 peak_at{at.x_px + mem.offset_px.x_px, at.y_px + mem.offset_px.y_px};
+        const ColourSignature there =
+            ColourSignature::of(frame, core::Box::from_center(peak_at, box.w_px, box.h_px));
+        const ColourSignature target = ColourSignature::of(frame, box);
+        if (!there.valid() || !target.valid() || !clothes_tell_apart(there.similarity(target)))
+          memory_alike_impostors_.add(tracked_.t_s, mem.peak);
+      }
+    }
   }
 }
 
@@ -195,7 +210,7 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
     hit_scene_velocity_x_px_ = scene_velocity_x_px_;
     person_peak_level_ = loss_.peak_level();
     person_psr_level_ = loss_.psr_level();
-    person_impostor_levels_ = {impostor_level_, memory_impostor_level_};
+    person_impostor_levels_ = {impostor_level_, memory_impostor_level_, memory_alike_impostor_level_};
   }
   // The detector has seen the person at another height for several checks:
   // the box's size, not the person, is wrong (scale re-anchor), and the
@@ -252,6 +267,7 @@ void Redetector::after_loss(LossCause cause, cv::Size frame_size) {
   // person, who was not on the box.
   impostor_level_ = person_impostor_levels_.reference;
   memory_impostor_level_ = person_impostor_levels_.memory;
+  memory_alike_impostor_level_ = person_impostor_levels_.memory_alike;
   if (last_hit_) side_ = side_at_last_hit(frame_size);
 }
 
@@ -577,9 +593,13 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, double seconds_los
   // answered then (observe_impostors, by rule 2's margin). Where the memory
   // answers others as high as the target (Bolt's runners in the next lanes:
   // 0.45-0.49 against his own 0.38) nothing can be told apart: keep searching.
-  if (memory_impostor_level_ > 0.0 && s.peak < rules.unique_ratio * memory_impostor_level_) return false;
+  // (rules.rule2_by_clothes: the colour tier, whose colours are the
+  // target's, only against what was in its clothes.)
+  const auto beats = [&](double bar) { return bar <= 0.0 || s.peak >= rules.unique_ratio * bar; };
+  const bool beats_in_view = beats(memory_impostor_level_);
+  if (!beats_in_view && !(rules.rule2_by_clothes && beats(memory_alike_impostor_level_))) return false;
   const bool strict =
-      response_holds(rules.accept_relative, false) &&
+      beats_in_view && response_holds(rules.accept_relative, false) &&
       (rules.colour_relative <= 0.0 || level <= 0.0 || a.colour >= rules.colour_relative * level);
   // The colour tier: the clothes vouch for a candidate the (pose-sensitive)
   // memory answers weakly, if they are the target's, now and as chosen at
@@ -608,12 +628,24 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, double seconds_los
   // else it answered in view while the target was tracked (by rule 2's
   // margin), with the target's colours at the strict bar.
   // (Not after a no_person loss either, as the colour tier.)
-  a.impostor_tier = !require_person_ && !strict && !a.colour_tier && reference && impostor_level_ > 0.0 &&
-                    start_level > 0.0 && response_holds(rules.colour_tier_relative, true) &&
-                    a.reference_peak >= rules.unique_ratio * impostor_level_ &&
-                    a.colour >= rules.colour_relative * level &&
-                    a.start_colour >= rules.colour_relative * start_level;
+  a.by_clothes = a.colour_tier && !beats_in_view;
+  a.impostor_tier =
+      beats_in_view && !require_person_ && !strict && !a.colour_tier && reference && impostor_level_ > 0.0 &&
+      start_level > 0.0 && response_holds(rules.colour_tier_relative, true) &&
+      a.reference_peak >= rules.unique_ratio * impostor_level_ && a.colour >= rules.colour_relative * level &&
+      a.start_colour >= rules.colour_relative * start_level;
   return strict || a.colour_tier || a.impostor_tier;
+}
+
+bool Redetector::clothes_tell_apart(double colour) const noexcept {
+  const auto& rules = params_.rules;
+  const double level = colour_level();
+  return rules.rule2_by_clothes && rules.colour_tier_relative > 0.0 && level > 0.0 &&
+         colour < rules.colour_tier_colour * level;
+}
+
+double Redetector::colour_of(const cv::Mat& frame, const Scored& s) const {
+  return ColourSignature::of(frame, candidate_box(s)).similarity(memory_.frozen_colour());
 }
 
 bool Redetector::on_trail(const Seen& e) const noexcept {
@@ -783,16 +815,24 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
                             trail_.back().pass == passes_ - 1 &&
                             std::hypot(trail_.back().scene_x - best_scene_x,
                                        trail_.back().y - best.center.y_px) <= params_.rules.confirm_px * h;
-  double elsewhere = 0.0;
-  for (const auto& e : seen_) {
-    if (on_own_trail && on_trail(e)) continue;
-    const double walked = params_.rules.unique_speed_heights_s * h * std::max(0.0, seconds_lost - e.seconds);
-    const double rode = vertical_motion_px(passes_ - e.pass);
-    if (std::abs(e.scene_x - best_scene_x) > memory_box_.w_px + walked ||
-        std::abs(e.y - best.center.y_px) > 0.5 * h + walked + rode) {
-      elsewhere = std::max(elsewhere, e.peak);
+  // The highest response elsewhere than `c`; `by_clothes`: not counting the
+  // rivals whose clothes told them from the target (rules.rule2_by_clothes).
+  const auto elsewhere_than = [&](const Scored& c, bool own_trail, bool by_clothes) {
+    const double c_scene_x = c.center.x_px - ego_px;
+    double highest = 0.0;
+    for (const auto& e : seen_) {
+      if ((own_trail && on_trail(e)) || (by_clothes && e.other_clothes)) continue;
+      const double walked =
+          params_.rules.unique_speed_heights_s * h * std::max(0.0, seconds_lost - e.seconds);
+      const double rode = vertical_motion_px(passes_ - e.pass);
+      if (std::abs(e.scene_x - c_scene_x) > memory_box_.w_px + walked ||
+          std::abs(e.y - c.center.y_px) > 0.5 * h + walked + rode) {
+        highest = std::max(highest, e.peak);
+      }
     }
-  }
+    return highest;
+  };
+  const double elsewhere = elsewhere_than(best, on_own_trail, false);
   pass_.runner_up = elsewhere;
   if (refine == 0) {
     trail_.clear();
@@ -813,13 +853,85 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   const double weakest = rules.colour_tier_relative > 0.0
                              ? std::min(rules.accept_relative, rules.colour_tier_relative)
                              : rules.accept_relative;
-  pass_.accepted = refine > 0 && levels_learnt() && pass_.best_in_gate &&
-                   best.peak >= std::max(rules.accept_threshold, weakest * peak_level()) &&
-                   best.peak >= params_.rules.unique_ratio * elsewhere;
+  const double weakest_peak = std::max(rules.accept_threshold, weakest * peak_level());
+  const double reference_probes = rules.check_reference && reference_peak_level() > 0.0 ? 1.0 : 0.0;
+  Assessment a;
+  bool judged = false;  // rule 3 ran on the best (a holds its figures)
+  const auto judge = [&](const Scored& c, Assessment& out) {
+    out = {};
+    const bool r3 = rule3(frame, c, seconds_lost, ego_px, out);
+    charge_probes(reference_probes);
+    return r3;
+  };
+  pass_.accepted = refine > 0 && levels_learnt() && pass_.best_in_gate && best.peak >= weakest_peak;
+  bool best_r3 = false;
+  bool by_clothes = false;  // rule 2 held only against rivals in the target's clothes
   if (pass_.accepted) {
-    Assessment a;
-    pass_.accepted = rule3(frame, best, seconds_lost, ego_px, a);
-    if (rules.check_reference && reference_peak_level() > 0.0) charge_probes(1.0);
+    // Rule 2 over the passes: against everything elsewhere, or on the colour
+    // tier only against what was not told apart by its clothes.
+    const bool unique = best.peak >= rules.unique_ratio * elsewhere;
+    judged = unique || rules.rule2_by_clothes;
+    best_r3 = judged && judge(best, a);
+    by_clothes = !unique || a.by_clothes;
+    pass_.accepted =
+        best_r3 && (unique || (a.colour_tier &&
+                               best.peak >= rules.unique_ratio * elsewhere_than(best, on_own_trail, true)));
+  }
+  // Rivals in other clothes than the target (PETS09: a walker beside it
+  // that the memory answers above the target): the best of the pass and
+  // the strongest candidate more than a width from it are looked at; one
+  // whose clothes tell it from the target is marked as such for the passes
+  // to come, and the other is judged on the colour tier against the rivals
+  // in the target's clothes only.
+  if (!pass_.accepted && rules.rule2_by_clothes && refine > 0 && levels_learnt()) {
+    const auto mark_other_clothes = [&](const Scored& c) {
+      const double scene_x = c.center.x_px - ego_px;
+      for (auto& e : seen_) {
+        if (e.pass == passes_ && std::abs(e.scene_x - scene_x) <= memory_box_.w_px &&
+            std::abs(e.y - c.center.y_px) <= 0.5 * h)
+          e.other_clothes = true;
+      }
+    };
+    const auto far_from_best = [&](const Scored& c) {
+      return std::abs(c.center.x_px - best.center.x_px) > memory_box_.w_px;
+    };
+    const double best_colour = judged ? a.colour : colour_of(frame, best);
+    const bool best_other = best_colour > 0.0 && clothes_tell_apart(best_colour);
+    if (best_other) mark_other_clothes(best);
+    const Scored* other = nullptr;
+    for (const auto& c : scored_) {
+      if (far_from_best(c) && (other == nullptr || c.peak > other->peak)) other = &c;
+    }
+    if (other != nullptr && (best_other || (best_r3 && a.colour_tier)) &&
+        elapsed_ms() + (relocation_probes + reference_probes) * probe_ms_.bound() <= budget) {
+      const Scored alt = relocate(frame, *other);
+      charge_probes(relocation_probes);
+      const bool alt_other = far_from_best(alt) && clothes_tell_apart(colour_of(frame, alt));
+      if (alt_other) mark_other_clothes(alt);
+      if (best_other && !alt_other) {
+        Assessment alt_a;
+        if (far_from_best(alt) && in_gate(alt.center, predicted, radius) && alt.peak >= weakest_peak &&
+            judge(alt, alt_a) && alt_a.colour_tier &&
+            alt.peak >= rules.unique_ratio * elsewhere_than(alt, false, true)) {
+          best = alt;
+          a = alt_a;
+          pass_.accepted = true;
+          pass_.alternative = true;
+          by_clothes = true;
+          pass_.best_peak = best.peak;
+          pass_.best_center = best.center;
+          pass_.best_psr = best.psr;
+          pass_.best_in_gate = true;
+        }
+      } else if (!best_other && alt_other) {
+        // The best is on the colour tier, the runner-up in other clothes.
+        pass_.accepted = best.peak >= rules.unique_ratio * elsewhere_than(best, on_own_trail, true);
+        by_clothes = true;
+      }
+    }
+  }
+  if (judged || pass_.accepted) {
+    pass_.by_clothes = pass_.accepted && by_clothes;
     pass_.reference_peak = a.reference_peak;
     pass_.colour = a.colour;
     pass_.context = a.context;

@@ -94,11 +94,14 @@ struct PassReport {
   bool colour_tier = false;     ///< rule 3 held on the colour tier only
   bool impostor_tier = false;   ///< rule 3 held on the impostor tier only
   bool on_walk = false;         ///< after a no_person loss: the best is in the walk's gate (colour tier)
-  bool best_in_gate = false;    ///< rule 1 held for the best
-  bool accepted = false;        ///< all rules held (possibly awaiting confirmation)
-  int person_check = -1;        ///< after a no_person loss, the detector on the box to adopt: 1 found, 0 not
-  double size_ratio = 0.0;      ///< a candidate's height within [1/r, r] x the memory's this pass
-  cv::Rect strip;               ///< the detection region of this pass
+  bool by_clothes =
+      false;  ///< rule 2 held only against rivals in the target's clothes (rules.rule2_by_clothes)
+  bool alternative = false;   ///< the candidate judged is not the pass's best (a rival in other clothes)
+  bool best_in_gate = false;  ///< rule 1 held for the best
+  bool accepted = false;      ///< all rules held (possibly awaiting confirmation)
+  int person_check = -1;      ///< after a no_person loss, the detector on the box to adopt: 1 found, 0 not
+  double size_ratio = 0.0;    ///< a candidate's height within [1/r, r] x the memory's this pass
+  cv::Rect strip;             ///< the detection region of this pass
 };
 
 /// How far away a person whose box is `h` px tall stands (pinhole, Z = fy x
@@ -140,6 +143,7 @@ struct Assessment {
   bool colour_tier = false;    ///< rule 3 held on the colour tier only
   bool impostor_tier = false;  ///< rule 3 held on the impostor tier only
   bool on_walk = false;        ///< after a no_person loss: in the walk's gate (the colour tier may hold)
+  bool by_clothes = false;     ///< rule 2 in view held only against what was in the target's clothes
 };
 
 class Redetector {
@@ -201,6 +205,9 @@ class Redetector {
   /// tracked target in the last rules.impostor_window_s of tracking (frozen
   /// at the loss): a candidate must beat it by rule 2's margin.
   [[nodiscard]] double memory_impostor_level() const noexcept { return memory_impostor_level_; }
+  /// The same over the answers in the target's clothes only (rules.rule2_by_clothes):
+  /// a candidate on the colour tier must beat this one.
+  [[nodiscard]] double memory_alike_impostor_level() const noexcept { return memory_alike_impostor_level_; }
 
   /// The camera and person height that turn a box height into a distance
   /// (search_size_ratio()); throws std::invalid_argument unless all are > 0.
@@ -340,6 +347,12 @@ class Redetector {
   /// (walk_gate(), for a pass `seconds_lost` after the loss, `ego_px`).
   [[nodiscard]] bool rule3(const cv::Mat& frame, const Scored& s, double seconds_lost, double ego_px,
                            Assessment& a) const;
+  /// Whether a colour similarity `colour` to the target tells a rival from
+  /// it: under the colour tier's colour bar (rules.rule2_by_clothes; false
+  /// while the colour level is not learnt or the tier is off).
+  [[nodiscard]] bool clothes_tell_apart(double colour) const noexcept;
+  /// The colour similarity of a candidate to the frozen snapshot.
+  [[nodiscard]] double colour_of(const cv::Mat& frame, const Scored& s) const;
 
   RedetectParams params_;
   std::optional<DepthModel> depth_;  ///< set_depth_model()
@@ -372,6 +385,8 @@ class Redetector {
   double impostor_level_ = 0.0;         ///< observe_impostors()
   double memory_impostor_level_ = 0.0;  ///< the same for the newest snapshot, windowed: every candidate's bar
   WindowedMax memory_impostors_;        ///< the newest snapshot's answers by the frames' time
+  double memory_alike_impostor_level_ = 0.0;  ///< the same over the answers in the target's clothes
+  WindowedMax memory_alike_impostors_;        ///< (rules.rule2_by_clothes)
   std::int64_t impostor_next_ = 0;
   bool people_checked_ = false;  ///< the presence check ran on the frame on_tracking() is judging
   double early_peak_ = 0.0;      ///< learn_early_levels()
@@ -382,6 +397,7 @@ class Redetector {
   struct ImpostorLevels {
     double reference = 0.0;
     double memory = 0.0;
+    double memory_alike = 0.0;
   };
   ImpostorLevels person_impostor_levels_{};  ///< the impostor levels at the last presence hit
   bool require_person_ = false;              ///< lost by no_person: adopt only what the detector confirms
@@ -430,8 +446,9 @@ class Redetector {
     double scene_x = 0.0;
     double y = 0.0;
     double peak = 0.0;
-    double seconds = 0.0;   ///< seconds_lost of the pass
-    std::int64_t pass = 0;  ///< the pass's number since the loss (passes_)
+    double seconds = 0.0;        ///< seconds_lost of the pass
+    std::int64_t pass = 0;       ///< the pass's number since the loss (passes_)
+    bool other_clothes = false;  ///< on a candidate whose clothes tell it from the target (rule2_by_clothes)
   };
   std::vector<Seen> seen_;
   double strip_width_px_ = 0.0;    ///< adapted to keep a pass within the budget

@@ -471,6 +471,20 @@ TEST(RedetectorRule2, look_alike_seen_in_view_while_the_target_was_tracked_is_no
   EXPECT_TRUE(adopts_a_look_alike_seen_while_tracking(0));
 }
 
+/// Starts `rig` on `target` and tracks it walking left at 5 px/frame with
+/// the presence check on and `beside` walking along (drawn behind it), the
+/// people detector seeing both, until the target is lost; false: never.
+bool walk_out_beside(testing::Rig& rig, const Scene& scene, Figure& target, Figure& beside) {
+  if (!rig.start(scene.render({beside, target}), target.box())) return false;
+  for (int i = 1; i < 100; ++i) {
+    target.center.x_px -= 5.0;
+    beside.center.x_px -= 5.0;
+    rig.detector.visible = {beside, target};
+    if (rig.track(scene.render({beside, target}), i / kFps).lost) return true;
+  }
+  return false;
+}
+
 /// The target is tracked walking out on the left with the presence check
 /// on, a second figure with `beside_texture` walking `beside_dx` px to its
 /// right (drawn behind it), the people detector seeing both. Once the
@@ -484,15 +498,7 @@ bool adopts_after_a_walk_beside(const cv::Mat& beside_texture, double beside_dx,
   RedetectParams params = ncc_params();
   params.rules.impostor_people = impostor_people;
   testing::Rig rig{params};
-  EXPECT_TRUE(rig.start(scene.render({beside, target}), target.box()));
-  bool lost = false;
-  for (int i = 1; i < 100 && !lost; ++i) {
-    target.center.x_px -= 5.0;
-    beside.center.x_px -= 5.0;
-    rig.detector.visible = {beside, target};
-    lost = rig.track(scene.render({beside, target}), i / kFps).lost;
-  }
-  EXPECT_TRUE(lost);
+  EXPECT_TRUE(walk_out_beside(rig, scene, target, beside));
   return adopted_alone_where_the_target_left(rig, scene, target_back ? target : beside);
 }
 
@@ -963,6 +969,85 @@ TEST(RedetectorAfterNoPerson, twin_where_the_walk_came_from_is_not_adopted) {
   EXPECT_GE(twin.last.colour, RedetectParams{}.rules.colour_tier_colour * twin.last.colour_level);
   EXPECT_FALSE(twin.last.on_walk);
   EXPECT_FALSE(twin.last.colour_tier);
+}
+
+/// Who walked beside the target while it was tracked (rules.rule2_by_clothes).
+enum class Double {
+  kOtherClothes,   ///< its shading, in a green shirt and grey trousers of the same grey levels
+  kTargetClothes,  ///< its shading and its clothes: a look-alike the colours cannot tell
+};
+
+/// The target (red shirt, blue trousers) is tracked walking out on the left
+/// with the presence check on and a double walking 45 px to its right,
+/// drawn behind it: its shading is the target's, so the NCC memory answers
+/// it as high as the target (as the PETS09 walker answered the KCF memory
+/// above the returning target). Then the target stands at x 40 in a new
+/// pose (the memory answers it about 0.65) while the double stands at x
+/// 200; the detector finds both. Returns what 30 passes adopted.
+TierOutcome target_back_with_its_double_in_view(Double clothes, bool rule2_by_clothes) {
+  Scene scene{320, 240, 3};
+  const cv::Vec3b red_shirt(30, 30, 200);
+  const cv::Vec3b blue_trousers(200, 60, 30);
+  Figure target{testing::dressed_figure(40, 100, 11, red_shirt, blue_trousers), {160, 120}};
+  // Green (grey 0.587 x 138 = 81) and grey (67): the grey levels of red
+  // (0.299 x 200 + 0.587 x 30 + 0.114 x 30 = 81) and blue (67).
+  Figure double_{clothes == Double::kOtherClothes
+                     ? testing::dressed_figure(40, 100, 11, {0, 138, 0}, {67, 67, 67})
+                     : target.texture.clone(),
+                 {205, 120}};
+  RedetectParams params = ncc_params();
+  params.rules.rule2_by_clothes = rule2_by_clothes;
+  testing::Rig rig{params};
+  EXPECT_TRUE(walk_out_beside(rig, scene, target, double_));
+  // The memory answered the double in view as high as the target.
+  EXPECT_GE(rig.rd.memory_impostor_level(), 0.9);
+  const Figure back = in_a_new_pose(target, {40.0, 120.0});
+  double_.center = {200.0, 120.0};
+  rig.detector.visible = {back, double_};
+  const cv::Mat frame = scene.render({back, double_});
+  TierOutcome out;
+  out.figure = back.box();
+  for (int i = 0; i < 30 && !out.found; ++i) out.found = rig.rd.search(frame, 0.2 + i / kFps);
+  out.last = rig.rd.last_pass();
+  return out;
+}
+
+TEST(RedetectorRule2ByClothes, target_back_beside_a_double_in_other_clothes_is_reacquired) {
+  // The double in other clothes answers the memory about 1 (its shading is
+  // the target's) in view and in every pass, the target in its new pose
+  // 0.65: rule 2 refuses both, nothing can be told apart by the memory
+  // (control: rule2_by_clothes off). The clothes tell them apart: the
+  // double's are not the target's, the returning target's are (the colour
+  // tier), so the target is judged against rivals in its clothes only.
+  const TierOutcome off = target_back_with_its_double_in_view(Double::kOtherClothes, false);
+  EXPECT_FALSE(off.found.has_value());
+  const TierOutcome on = target_back_with_its_double_in_view(Double::kOtherClothes, true);
+  ASSERT_TRUE(on.found.has_value());
+  EXPECT_LE(core::center_distance_px(*on.found, on.figure), 20.0);
+  EXPECT_TRUE(on.last.colour_tier);
+  EXPECT_TRUE(on.last.by_clothes);
+}
+
+TEST(RedetectorRule2ByClothes, double_in_the_target_clothes_still_blocks_the_target) {
+  // The same double in the target's clothes: its colours cannot tell it
+  // from the target, its answers stay every candidate's bar, and neither the
+  // double nor the returning target is adopted (the target is unique).
+  const TierOutcome twin = target_back_with_its_double_in_view(Double::kTargetClothes, true);
+  EXPECT_FALSE(twin.found.has_value());
+}
+
+TEST(RedetectorRule2ByClothes, double_in_other_clothes_alone_is_not_adopted) {
+  // The double in other clothes comes back alone where the target left:
+  // strict rule 3 still holds it to the memory's answer to it in view (its
+  // own), and the colour tier refuses its clothes.
+  Scene scene{320, 240, 3};
+  Figure target{testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {160, 120}};
+  Figure double_{testing::dressed_figure(40, 100, 11, {0, 138, 0}, {67, 67, 67}), {205, 120}};
+  testing::Rig rig{ncc_params()};
+  EXPECT_TRUE(walk_out_beside(rig, scene, target, double_));
+  const TierOutcome alone =
+      searched_with_alone_in_view(rig, scene, Figure{double_.texture, {40.0, 120.0}}, 0.2);
+  EXPECT_FALSE(alone.found.has_value());
 }
 
 // The impostor tier is off by default (rules.impostor_probes = 0, see its
