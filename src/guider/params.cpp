@@ -41,6 +41,11 @@ void describe(core::FieldVisitor& f, GuiderParams& p) {
          "rate) is released once the obstacle has been clear for this long, and the follow goes on with "
          "the same target (a passer-by crossing close); 0: it latches like an E-STOP until clear-estop. "
          "Drive faults, bus errors and the operator's E-STOP always latch");
+  f.real("protective_resume_clear_s", p.protective_resume_clear_s, {0.0, 600.0}, "s",
+         "a resumable protective stop is released sooner, once the path ahead has been clear for this long "
+         "as far as a stop from servo.max_linear_m_s needs (every sensor read, no echo in it): the obstacle "
+         "moved off (a passer-by walking on), it did not just fall outside the shorter stop distance of the "
+         "braked robot, which waits protective_resume_s");
   f.check(p.lost_hold_s < p.search_timeout_s, "lost_hold_s", "must be shorter than search_timeout_s");
 }
 

@@ -32,6 +32,10 @@ struct GuiderParams {
   /// released after the obstacle has been clear this long, and the follow
   /// goes on; 0: it latches as an E-STOP until clear-estop.
   double protective_resume_s = 2.0;
+  /// Sooner, this long after the path ahead is clear for a stop from full
+  /// speed (no echo in it): the obstacle has moved off (a passer-by), it did
+  /// not just fall outside the shorter stop distance of the braked robot.
+  double protective_resume_clear_s = 0.5;
 };
 
 void describe(core::FieldVisitor& f, GuiderParams& p);

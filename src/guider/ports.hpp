@@ -104,6 +104,7 @@ struct MotionOutput {
   const char* stop_reason = nullptr;  ///< static text while the law holds the robot stopped
   bool latched = false;               ///< the law holds a latched protective stop
   bool obstacle = false;              ///< an obstacle is inside the stop distance now (the latch's cause)
+  bool path_clear = false;            ///< no echo in the path within the full-speed stop distance
 };
 
 /// The visual-servo control law (servo::Controller behind an adapter).

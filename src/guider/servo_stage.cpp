@@ -90,11 +90,26 @@ ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
 bool ServoStage::protective_stop_clear(const MotionOutput& law, core::Timestamp now) noexcept {
   if (law.obstacle) {
     obstacle_clear_since_.reset();
+    path_clear_since_.reset();
     return false;
   }
+  // Outside the stop distance of a robot at rest is not gone: a wall the
+  // robot braked in front of is there still, so that waits the long delay.
+  // A path clear as far as a full-speed stop needs means the obstacle moved
+  // off: the passer-by walked on (crossing: the robot stood 2 s after the
+  // echo had left, the target 1 m further away).
   if (!obstacle_clear_since_) obstacle_clear_since_ = now;
-  if (core::to_seconds(now - *obstacle_clear_since_) < params_.protective_resume_s) return false;
+  if (!law.path_clear) {
+    path_clear_since_.reset();
+  } else if (!path_clear_since_) {
+    path_clear_since_ = now;
+  }
+  const bool clear_long = core::to_seconds(now - *obstacle_clear_since_) >= params_.protective_resume_s;
+  const bool path_clear_long =
+      path_clear_since_ && core::to_seconds(now - *path_clear_since_) >= params_.protective_resume_clear_s;
+  if (!clear_long && !path_clear_long) return false;
   obstacle_clear_since_.reset();
+  path_clear_since_.reset();
   return true;
 }
 

@@ -18,8 +18,10 @@
 // forwarded; clear-estop is taken from the vision output's clear_seq so there
 // is one command path. The law's protective stop (an obstacle inside the
 // stop distance) holds the robot braked; it is released here once the
-// obstacle has been clear for `protective_resume_s` (the vision side keeps
-// its target meanwhile), or, with 0, latches as an E-STOP like the others.
+// obstacle has been clear for `protective_resume_s`, sooner once the path
+// is clear for a stop from full speed for `protective_resume_clear_s` (the
+// vision side keeps its target meanwhile), or, with 0, latches as an E-STOP
+// like the others.
 #include <cstdint>
 #include <optional>
 
@@ -64,12 +66,14 @@ class ServoStage {
   GuiderParams params_;
   MotionLaw& law_;
   ServoReport report_{};
-  /// Whether the law's protective stop may be released now (it has lasted,
-  /// with no obstacle inside the stop distance, protective_resume_s).
+  /// Whether the law's protective stop may be released now: no obstacle
+  /// inside the stop distance for protective_resume_s, or the path clear for
+  /// protective_resume_clear_s.
   [[nodiscard]] bool protective_stop_clear(const MotionOutput& law, core::Timestamp now) noexcept;
 
   bool latched_ = false;                                 ///< stage-level latch (drive fault, bus errors)
   std::optional<core::Timestamp> obstacle_clear_since_;  ///< latched by the law, obstacle gone since
+  std::optional<core::Timestamp> path_clear_since_;      ///< latched by the law, path clear since
   bool release_protective_ = false;                      ///< clear the law's latch on the next tick
   const char* latch_reason_ = nullptr;
   int consecutive_errors_ = 0;

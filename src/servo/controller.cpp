@@ -189,26 +189,49 @@ void Controller::accept_inputs(const StepInput& in) noexcept {
   }
 }
 
+double Controller::stop_distance(double v, const core::RangeReading& r, core::Timestamp now) const noexcept {
+  // The robot has kept driving since the range was true: for the reading's
+  // age (up to a sensor's refresh, ~0.19 s with three sonars in turn) and
+  // the median's lag, on top of the loop's own latency. With the latency
+  // alone the robot came to rest 0.38-0.42 m from the simulated pillar,
+  // under the 0.5 m margin.
+  const double age_s = std::max(0.0, core::to_seconds(now - r.stamp));
+  const double latency_s = p_.obstacle_latency_s + age_s + p_.range_median_lag_s;
+  return v * latency_s + v * v / (2.0 * p_.emergency_decel_m_s2) + p_.obstacle_margin_m;
+}
+
+const core::RangeReading* Controller::fresh_range(std::size_t i, core::Timestamp now) const noexcept {
+  const auto& r = ranges_[i];
+  return r && core::to_seconds(now - r->stamp) <= p_.range_fresh_s ? &*r : nullptr;
+}
+
 bool Controller::obstacle_inside_stop_distance(core::Timestamp now) const noexcept {
   // Speed toward the obstacle: the larger of what we command and what the
   // wheels report, so a lagging drive does not shorten the distance.
   double v = std::max(0.0, v_.value());
   if (feedback_) v = std::max(v, feedback_->linear_m_s);
-  const double braking_m = v * v / (2.0 * p_.emergency_decel_m_s2) + p_.obstacle_margin_m;
   for (std::size_t i = 0; i < ranges_.size(); ++i) {
-    const auto& r = ranges_[i];
-    if (!r || !r->valid) continue;
-    const double age_s = core::to_seconds(now - r->stamp);
-    if (age_s > p_.range_fresh_s) continue;
-    // The robot has kept driving since the range was true: for the reading's
-    // age (up to a sensor's refresh, ~0.19 s with three sonars in turn) and
-    // the median's lag, on top of the loop's own latency. With the latency
-    // alone the robot came to rest 0.38-0.42 m from the simulated pillar,
-    // under the 0.5 m margin.
-    const double latency_s = p_.obstacle_latency_s + std::max(0.0, age_s) + p_.range_median_lag_s;
-    if (echo_in_path(mount(i), r->range_m, v * latency_s + braking_m, p_.body_half_width_m)) return true;
+    const core::RangeReading* r = fresh_range(i, now);
+    if (r && r->valid && echo_in_path(mount(i), r->range_m, stop_distance(v, *r, now), p_.body_half_width_m))
+      return true;
   }
   return false;
+}
+
+bool Controller::path_clear(core::Timestamp now) const noexcept {
+  // An obstacle the robot braked in front of stays inside this distance (it
+  // latched inside the stop distance of a lower speed and the robot came
+  // nearer); one that walked off leaves it. Every configured sensor must
+  // have read since range_fresh_s: a sensor that has not is no evidence.
+  const std::size_t sensors = std::clamp<std::size_t>(p_.range_mounts.size(), 1, kMaxSensors);
+  for (std::size_t i = 0; i < sensors; ++i) {
+    const core::RangeReading* r = fresh_range(i, now);
+    if (r == nullptr) return false;
+    if (r->valid &&
+        echo_in_path(mount(i), r->range_m, stop_distance(p_.max_linear_m_s, *r, now), p_.body_half_width_m))
+      return false;
+  }
+  return true;
 }
 
 const RangeMount& Controller::mount(std::size_t sensor) const noexcept {
@@ -248,12 +271,13 @@ double Controller::estimate_depth(const Corners& c, bool close_range, core::Time
   // target (consistent with the box), not something nearer or farther.
   double best = INFINITY;
   for (std::size_t i = 0; i < ranges_.size(); ++i) {
-    const auto& r = ranges_[i];
-    if (!r || !r->valid || core::to_seconds(now - r->stamp) > p_.range_fresh_s) continue;
+    const core::RangeReading* r = fresh_range(i, now);
+    if (r == nullptr || !r->valid) continue;
     // Only a sensor whose beam holds the straight-ahead direction sees the person ahead.
     const RangeMount& m = mount(i);
     if (std::abs(m.yaw_rad) > m.half_cone_rad) continue;
-    const double zr = r->range_m + m.forward_m - camera_.params().mount_forward_m;
+    // The echo is from the person's near surface; the box depth is to their centre.
+    const double zr = r->range_m + p_.person_half_depth_m + m.forward_m - camera_.params().mount_forward_m;
     if (std::abs(zr - z) <= p_.range_consistency * z && std::abs(zr - z) < std::abs(best - z)) {
       best = zr;
     }
@@ -470,6 +494,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
   accept_inputs(in);
 
   out.obstacle_inside = obstacle_inside_stop_distance(in.now);
+  out.path_clear = path_clear(in.now);
   if (out.obstacle_inside && !protective_latched_) {
     protective_latched_ = true;
     ++counters_.protective_stops;

@@ -114,6 +114,11 @@ struct StepOutput {
   bool emergency = false;  ///< this step braked at the emergency rate
   bool protective_stop_latched = false;
   bool obstacle_inside = false;  ///< an obstacle is inside the stop distance this step (latched or not)
+  /// Every sensor has a fresh reading and no echo lies in the path within the
+  /// stop distance from full speed: whatever latched the stop has moved off
+  /// (a passer-by), not merely fallen outside the shorter stop distance of a
+  /// robot that braked in front of it.
+  bool path_clear = false;
   TrackingErrors errors{};
   Counters counters{};
 };
@@ -156,7 +161,15 @@ class Controller {
   };
   [[nodiscard]] double step_dt(core::Timestamp now) noexcept;
   void accept_inputs(const StepInput& in) noexcept;
+  /// v * (latency + reading r's age at `now` + the median's lag) + braking at
+  /// the emergency rate + margin, at forward speed v.
+  [[nodiscard]] double stop_distance(double v, const core::RangeReading& r,
+                                     core::Timestamp now) const noexcept;
   [[nodiscard]] bool obstacle_inside_stop_distance(core::Timestamp now) const noexcept;
+  /// See StepOutput::path_clear.
+  [[nodiscard]] bool path_clear(core::Timestamp now) const noexcept;
+  /// Sensor i's reading, if it is no older than range_fresh_s at `now`.
+  [[nodiscard]] const core::RangeReading* fresh_range(std::size_t i, core::Timestamp now) const noexcept;
   /// Sensor `sensor`'s mounting (straight ahead at the axis when not configured).
   [[nodiscard]] const RangeMount& mount(std::size_t sensor) const noexcept;
   [[nodiscard]] Command servo_law(const StepInput& in, double dt, StepOutput& out) noexcept;

@@ -32,6 +32,9 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
   f.real("range_fresh_s", p.range_fresh_s, {0.0, 2.0}, "s", "ultrasonic readings older than this are unused");
   f.real("range_consistency", p.range_consistency, {0.0, 1.0}, "1",
          "ultrasonic gives the depth when within this fraction of the box-height depth");
+  f.real("person_half_depth_m", p.person_half_depth_m, {0.0, 1.0}, "m",
+         "the person's centre behind the surface the ultrasonic echo comes from: range + this is the "
+         "depth (the box depth and follow_distance_m mean the centre)");
   f.real("range_max_m", p.range_max_m, {0.5, 50.0}, "m", "readings beyond this are absurd and ignored");
   f.real("max_linear_m_s", p.max_linear_m_s, {0.0, 5.0}, "m/s", "forward speed limit");
   f.real("max_angular_rad_s", p.max_angular_rad_s, {0.0, 10.0}, "rad/s", "yaw rate limit");

@@ -48,6 +48,11 @@ struct ServoParams {
   double range_fresh_s = 0.2;       ///< ultrasonic reading older than this is not used
   double range_consistency = 0.25;  ///< ultrasonic used for Z when |range-Z_box| <= this * Z_box
   double range_max_m = 8.0;         ///< readings above this (or negative) are absurd: ignored
+  /// The ultrasonic echo comes from the person's near surface (back, legs),
+  /// the box depth and follow_distance_m mean their centre: the range plus
+  /// this is the depth. About half an adult's front-to-back depth with the
+  /// legs' swing (the simulator's body is a cylinder of radius 0.22 m).
+  double person_half_depth_m = 0.2;
 
   // --- Command shaping ---
   double max_linear_m_s = 1.5;     ///< |v| limit

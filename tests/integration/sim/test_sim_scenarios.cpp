@@ -182,7 +182,14 @@ INSTANTIATE_TEST_SUITE_P(Seeds, CrossingScenario, kSeeds, seed_name);
 // and (2) short of the band after each crossing, the depth aid holding 2.0 m
 // to the target's front surface (the sonar's echo, 0.22 m nearer than the
 // person's centre the band is measured to). Both in the servo (notes
-// s11/seeds11.md); disabled, not lowered, until they are mended.
+// s11/seeds11.md). Session 12 (band12): the depth aid adds
+// servo.person_half_depth_m to the range and the stop is released
+// guider.protective_resume_clear_s after the path is clear: 1.000 / 0.944 /
+// 1.000, but with a stop distance short of the sonar's latency; with the
+// reading's age and the median's lag counted (session 13): 0.899 / 0.938 /
+// 0.934 (seed 1: stopped 8.74-9.84 s for the first passer-by, then the
+// restart from rest, and after the 16.1 s loss the integral starts empty,
+// v 0.37 -> 0 at 16.5-17.0 s). Disabled, not lowered, until seed 1 holds.
 class CrossingBand : public ::testing::TestWithParam<std::int64_t> {};
 TEST_P(CrossingBand, DISABLED_the_robot_stays_in_the_follow_band) {
   const nlohmann::json m = run("crossing", GetParam());
@@ -200,10 +207,11 @@ TEST_P(StopAndGoScenario, robot_keeps_the_distance_and_never_runs_into_the_targe
   // Measured with the wide default lens (fy 450): within_band 0.681 (25 s),
   // never lost (fy 554 on main 7eb0a7c: 0.717); the tracker's box did not
   // shrink when the person walked away. Session 11, seeds 1 / 2 / 3 (the
-  // sonars read as on the robot): 0.914 / 0.896 / 0.904, never lost. The
-  // bound is the lowest less 1 s (0.04) of slack.
+  // sonars read as on the robot): 0.914 / 0.896 / 0.904, never lost.
+  // Session 12 (the depth aid to the person's centre, band12): 0.988 /
+  // 0.943 / 0.924. The bound is the lowest less 1 s (0.04) of slack.
   EXPECT_EQ(m["lost_events"].get<int>(), 0);
-  EXPECT_GE(m["within_band"].get<double>(), 0.85);
+  EXPECT_GE(m["within_band"].get<double>(), 0.88);
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, StopAndGoScenario, kSeeds, seed_name);
 

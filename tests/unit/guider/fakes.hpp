@@ -107,10 +107,14 @@ class FakeLaw final : public MotionLaw {
     ++steps;
     if (in.clear_latch) latched = false;
     bool obstacle = false;
-    for (const auto& r : in.ranges)
+    bool path_clear = true;  // like the law: no echo within a full-speed stop distance (here 1 m)
+    for (const auto& r : in.ranges) {
       if (r.valid && r.range_m < 0.5) obstacle = latched = true;
+      if (r.valid && r.range_m < 1.0) path_clear = false;
+    }
     MotionOutput out;
     out.obstacle = obstacle;
+    out.path_clear = path_clear;
     if (latched) {
       out.latched = true;
       out.stop_reason = "obstacle";

@@ -58,7 +58,10 @@ class RangeTicker {
 };
 
 constexpr double kInside = 0.3;  ///< inside any stop distance (FakeLaw's 0.5 m, the law's 0.5 m margin)
-constexpr double kClear = 3.0;
+/// Outside the stop distance of the braked robot (FakeLaw's 0.5 m), inside
+/// the full-speed one (FakeLaw's 1 m): a wall the robot stopped in front of.
+constexpr double kOutside = 0.7;
+constexpr double kClear = 3.0;  ///< the path clear: the obstacle moved off
 
 TEST(ServoStage, maps_guider_states_to_motion_modes) {
   EXPECT_EQ(mode_for(State::kFollow), MotionMode::kFollow);
@@ -166,21 +169,84 @@ TEST(ServoStage, protective_stop_is_released_once_the_obstacle_was_clear_for_pro
   EXPECT_FALSE(out.estop_latched);
   EXPECT_FALSE(stage.report().estop_latched);
   EXPECT_EQ(std::string(out.stop_reason), "obstacle");
-  // Gone at 1.0 s, back at 2.5 s (clear for 1.5 s only: still held), gone
-  // again at 3.0 s: released on the tick after 3.0 + 2.0 s.
+  // Outside the stop distance at 1.0 s (but in the path: not moved off),
+  // back at 2.5 s (outside for 1.5 s only: still held), outside again at
+  // 3.0 s: released on the tick after 3.0 + 2.0 s.
   r.tick(500, kInside);
-  r.tick(1000, kClear);
+  r.ticks(1000, 2490, kOutside);
   r.tick(2500, kInside);
-  r.tick(3000, kClear);
-  r.tick(4990, kClear);
+  r.ticks(3000, 4990, kOutside);
   EXPECT_TRUE(law.latched);
-  r.tick(5000, kClear);  // clear for 2.0 s: the release is asked for on the next tick
+  r.tick(5000, kOutside);  // outside for 2.0 s: the release is asked for on the next tick
   EXPECT_TRUE(law.latched);
-  out = r.tick(5010, kClear);
+  out = r.tick(5010, kOutside);
   EXPECT_TRUE(law.last.clear_latch);
   EXPECT_FALSE(law.latched);
   EXPECT_EQ(out.wheels, (core::WheelCommand{5, 5}));  // following again
   EXPECT_EQ(out.stop_reason, nullptr);
+}
+
+TEST(ServoStage, protective_stop_is_released_sooner_once_the_obstacle_has_moved_off_the_path) {
+  // A passer-by crossing close: once the path is clear as far as a stop from
+  // full speed needs, the follow goes on after protective_resume_clear_s
+  // (it waited protective_resume_s 2 s before, the target walking on).
+  GuiderParams p;
+  p.protective_resume_s = 2.0;
+  p.protective_resume_clear_s = 0.5;
+  FakeLaw law;
+  ServoStage stage(p, law);
+  const VisionOutput v = following(1, core::from_ns(0));
+  RangeTicker r(stage, v);
+  r.ticks(0, 300, kInside);
+  // Walking off: first still in the path (outside the stop distance), then gone.
+  r.ticks(310, 600, kOutside);
+  r.ticks(610, 800, kClear);
+  r.tick(810, kInside);  // back inside: both clocks start again
+  r.ticks(820, 1000, kOutside);
+  r.ticks(1010, 1500, kClear);
+  EXPECT_TRUE(law.latched);  // clear for 0.49 s
+  r.tick(1510, kClear);      // 0.5 s: the release is asked for on the next tick
+  EXPECT_TRUE(law.latched);
+  const ServoOutput out = r.tick(1520, kClear);
+  EXPECT_TRUE(law.last.clear_latch);
+  EXPECT_FALSE(law.latched);
+  EXPECT_EQ(out.wheels, (core::WheelCommand{5, 5}));
+}
+
+TEST(ServoControllerLaw,
+     reports_the_path_clear_only_beyond_the_full_speed_stop_distance_with_fresh_readings) {
+  // servo::Controller: the full-speed stop distance is 1.5 * 0.1 + 1.5^2 / 6
+  // + 0.5 = 1.025 m; at rest the stop distance is the 0.5 m margin.
+  ServoControllerLaw law(servo::ServoParams{}, core::CameraParams{}, core::RobotParams{});
+  MotionInput in;
+  in.mode = MotionMode::kStop;
+  core::RangeReading r{};
+  const auto step_with = [&](int ms, double range_m, bool valid = true) {
+    in.now = core::from_ns(std::int64_t{ms} * 1'000'000);
+    r = {range_m, valid, in.now, 0};
+    in.ranges = {&r, 1};
+    return law.step(in);
+  };
+  MotionOutput out = step_with(0, 0.3);
+  EXPECT_TRUE(out.obstacle);
+  EXPECT_FALSE(out.path_clear);
+  out = step_with(10, 0.8);  // a wall the robot stopped in front of
+  EXPECT_FALSE(out.obstacle);
+  EXPECT_FALSE(out.path_clear);
+  out = step_with(20, 1.1);
+  EXPECT_TRUE(out.path_clear);
+  // The same 1.1 m read 100 ms ago: the robot would have driven 0.15 m at
+  // full speed since it was true (the stop distance counts the age).
+  in.now = core::from_ns(std::int64_t{120} * 1'000'000);
+  out = law.step(in);
+  EXPECT_FALSE(out.path_clear);
+  out = step_with(130, 0.0, false);  // no echo at all
+  EXPECT_TRUE(out.path_clear);
+  in.ranges = {};
+  in.now = core::from_ns(std::int64_t{500} * 1'000'000);  // the last reading is 370 ms old
+  out = law.step(in);
+  EXPECT_FALSE(out.path_clear);  // no fresh reading is no evidence
+  EXPECT_TRUE(out.latched);
 }
 
 TEST(ServoControllerLaw, reports_whether_the_obstacle_is_still_inside_while_latched) {

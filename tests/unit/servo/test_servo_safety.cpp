@@ -465,15 +465,34 @@ TEST(ServoModes, large_bearing_rotates_in_place) {
 
 TEST(ServoModes, fresh_consistent_ultrasonic_gives_the_depth) {
   Rig rig;
-  rig.ranges = {{3.9, true, at(0.0), 0}};  // box says 4.0 m: within 25 %
+  // The echo from the person's near surface: 3.7 m + the half depth 0.2 m;
+  // the box says 4.0 m: within 25 %.
+  rig.ranges = {{3.7, true, at(0.0), 0}};
   StepOutput out = rig.step(seen(4.0, 0.0, 0.0));
   EXPECT_EQ(out.errors.depth_source, DepthSource::kUltrasonic);
-  EXPECT_NEAR(out.errors.depth_m, 3.9, 1e-9);
+  EXPECT_NEAR(out.errors.depth_m, 3.7 + rig.params.person_half_depth_m, 1e-9);
   Rig other;
   other.ranges = {{2.0, true, at(0.0), 0}};  // something else, nearer: not the target
   out = other.step(seen(4.0, 0.0, 0.0));
   EXPECT_EQ(out.errors.depth_source, DepthSource::kBoxHeight);
   EXPECT_NEAR(out.errors.depth_m, 4.0, 0.02);
+}
+
+TEST(ServoModes, ultrasonic_depth_is_to_the_persons_centre_behind_the_echoing_surface) {
+  // The box depth and the follow distance mean the person's centre, the
+  // echo comes from their near surface: the range plus person_half_depth_m,
+  // so the robot standing where the box says 2.0 m holds still (it held
+  // 2.0 m to the surface, ~2.2 m to the centre, before).
+  for (const double half_depth : {0.0, 0.22}) {
+    ServoParams p;
+    p.person_half_depth_m = half_depth;
+    Rig rig(p);
+    rig.ranges = {{2.0 - half_depth, true, at(0.0), 0}};
+    const StepOutput out = rig.step(seen(2.0, 0.0, 0.0));
+    EXPECT_EQ(out.errors.depth_source, DepthSource::kUltrasonic);
+    EXPECT_NEAR(out.errors.depth_m, 2.0, 1e-9) << "half depth " << half_depth;
+    EXPECT_NEAR(out.errors.distance_error_m, 0.0, 1e-9);
+  }
 }
 
 TEST(ServoModes, following_resumes_from_the_measured_speed_without_a_jump) {
