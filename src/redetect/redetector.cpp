@@ -42,6 +42,7 @@ Redetector::Redetector(const RedetectParams& params, Detector& detector, Appeara
 void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   memory_.clear();
   context_.clear();
+  person_context_.clear();
   confident_frames_ = 0;
   start_colour_ = ColourSignature::of(frame, box);
   start_colour_level_ = 0.0;
@@ -196,6 +197,7 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
     person_peak_level_ = loss_.peak_level();
     person_psr_level_ = loss_.psr_level();
     person_impostor_levels_ = {impostor_level_, memory_impostor_level_};
+    person_context_ = context_;
   }
   // The detector has seen the person at another height for several checks:
   // the box's size, not the person, is wrong (scale re-anchor), and the
@@ -252,6 +254,13 @@ void Redetector::after_loss(LossCause cause, cv::Size frame_size) {
   // person, who was not on the box.
   impostor_level_ = person_impostor_levels_.reference;
   memory_impostor_level_ = person_impostor_levels_.memory;
+  // So do the hard negatives: in the miss run they were ranked by their
+  // likeness to the box's colours, the background's (the long walk at
+  // 172.0-172.7 s: 8 of the 16 were patches beside the pillar the box was
+  // on, 0.90-0.99 like it, 0.45 like the person), and they evict what was
+  // learnt beside the person (a twin passing it); the patches beside a box
+  // on background may also hold the person who walked out from under it.
+  if (last_hit_) context_ = person_context_;
   if (last_hit_) side_ = side_at_last_hit(frame_size);
 }
 

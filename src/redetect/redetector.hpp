@@ -349,6 +349,7 @@ class Redetector {
   PresenceCheck presence_;
   TargetMemory memory_;
   ContextColours context_;             ///< hard negatives for the colour tier of rule 3
+  ContextColours person_context_;      ///< context_ at the last presence hit (after_loss() after no_person)
   std::int64_t confident_frames_ = 0;  ///< since start(): paces the colour observations like the snapshots
   /// The colours of the target as chosen at start() (the user's or the
   /// detector's box), and the running mean of the tracked target's

@@ -915,6 +915,45 @@ TEST(RedetectorAfterNoPerson, twin_in_the_target_clothes_away_from_its_last_box_
   EXPECT_LE(core::center_distance_px(*other.found, other.figure), 20.0);
 }
 
+/// The target stands tracked at x 160, found by the people detector for the
+/// first second, then no longer (the presence check's miss run until
+/// no_person, about 6 s); during that run (only) a figure in its clothes
+/// stands beside the box at x 240 when `beside_in_the_miss_run`: what the
+/// patches beside a box on background see when the person walked out from
+/// under it. Then the target is back in a new pose at its last hit's place
+/// (it stood: its walk leads there). Returns what 30 passes adopted.
+TierOutcome back_after_a_miss_run(bool beside_in_the_miss_run) {
+  Scene scene{320, 240, 3};
+  const Figure target{testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {160, 120}};
+  const Figure beside = in_a_new_pose(target, {240.0, 120.0});
+  testing::Rig rig{ncc_params()};
+  EXPECT_TRUE(rig.start(scene.render({target}), target.box()));
+  rig.detector.visible = {target};
+  LossVerdict v;
+  for (int f = 1; f < 600 && !v.lost; ++f) {
+    if (f == 31) rig.detector.visible.clear();
+    const bool with_beside = beside_in_the_miss_run && f > 31;
+    v = rig.track(with_beside ? scene.render({target, beside}) : scene.render({target}), f / kFps);
+  }
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, LossCause::kNoPerson);
+  return searched_with_alone_in_view(rig, scene, in_a_new_pose(target, target.center), 0.1);
+}
+
+TEST(RedetectorAfterNoPerson, what_was_beside_the_box_in_the_miss_run_is_no_hard_negative) {
+  // After a no_person loss the hard negatives are those of the last
+  // presence hit, as the memory and levels are: in the miss run the box was
+  // on background and the person may have been beside it. Back in a new
+  // pose (only the colour tier can adopt it) where its walk leads, the
+  // target is re-acquired whether or not its clothes were seen beside the
+  // box then (they were not beside it while it was found on the box).
+  const TierOutcome alone = back_after_a_miss_run(false);
+  ASSERT_TRUE(alone.found.has_value());
+  const TierOutcome seen_beside = back_after_a_miss_run(true);
+  ASSERT_TRUE(seen_beside.found.has_value());
+  EXPECT_LE(core::center_distance_px(*seen_beside.found, seen_beside.figure), 20.0);
+}
+
 /// A target in the twin's clothes walks left at 1 px per frame (30 px/s)
 /// across a 640 px wide view; the people detector finds it for the first
 /// second (the presence hits: its walk), then no longer, until the presence
