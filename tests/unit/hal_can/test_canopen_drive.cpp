@@ -71,6 +71,17 @@ bool spin_up(CanopenDrive& drive, Rig& rig, double rad_s) {
       kPatience);
 }
 
+/// Configures and enables both drives and spins them up to 3 rad/s: where the
+/// stop, fault and heartbeat tests start.
+::testing::AssertionResult enabled_and_spinning(CanopenDrive& drive, Rig& rig) {
+  if (drive.configure() != Status::kOk)
+    return ::testing::AssertionFailure() << "configure: " << drive.last_error();
+  if (drive.activate() != Status::kOk)
+    return ::testing::AssertionFailure() << "activate: " << drive.last_error();
+  if (!spin_up(drive, rig, 3.0)) return ::testing::AssertionFailure() << "the wheels never reached 3 rad/s";
+  return ::testing::AssertionSuccess();
+}
+
 }  // namespace
 
 TEST(CanopenDrive, command_is_refused_before_activation) {
@@ -116,9 +127,7 @@ TEST(CanopenDrive, brings_up_both_drives_and_follows_commands) {
 TEST(CanopenDrive, deactivate_repeats_a_refused_quick_stop_until_confirmed) {
   Rig rig;
   CanopenDrive drive(rig.gate, rig.params);
-  ASSERT_EQ(drive.configure(), Status::kOk) << drive.last_error();
-  ASSERT_EQ(drive.activate(), Status::kOk) << drive.last_error();
-  ASSERT_TRUE(spin_up(drive, rig, 3.0));
+  ASSERT_TRUE(enabled_and_spinning(drive, rig));
   rig.gate.refuse_sends(0x200 + 2, 2);  // the right drive's next two RPDO1: the quick stop
   ASSERT_EQ(drive.deactivate(), Status::kOk) << drive.last_error();
   EXPECT_EQ(rig.right.snapshot().state, DriveState::kSwitchOnDisabled);
@@ -129,9 +138,7 @@ TEST(CanopenDrive, deactivate_repeats_a_refused_quick_stop_until_confirmed) {
 TEST(CanopenDrive, drive_fault_latches_and_stops_the_other_wheel) {
   Rig rig;
   CanopenDrive drive(rig.gate, rig.params);
-  ASSERT_EQ(drive.configure(), Status::kOk) << drive.last_error();
-  ASSERT_EQ(drive.activate(), Status::kOk) << drive.last_error();
-  ASSERT_TRUE(spin_up(drive, rig, 3.0));
+  ASSERT_TRUE(enabled_and_spinning(drive, rig));
   rig.left.inject_fault(kEmcyOverCurrent);
   ASSERT_TRUE(eventually([&] { return drive.fault_latched(); }, kPatience));
   EXPECT_EQ(drive.command({3.0, 3.0}), Status::kDeviceFault);
@@ -151,9 +158,7 @@ TEST(CanopenDrive, drive_fault_latches_and_stops_the_other_wheel) {
 TEST(CanopenDrive, heartbeat_loss_stops_drives_on_their_own) {
   Rig rig;
   CanopenDrive drive(rig.gate, rig.params);
-  ASSERT_EQ(drive.configure(), Status::kOk) << drive.last_error();
-  ASSERT_EQ(drive.activate(), Status::kOk) << drive.last_error();
-  ASSERT_TRUE(spin_up(drive, rig, 3.0));
+  ASSERT_TRUE(enabled_and_spinning(drive, rig));
   rig.gate.cut_transmit(true);  // the master "dies": no heartbeat, no commands
   EXPECT_TRUE(eventually(
       [&] { return rig.left.snapshot().heartbeat_losses > 0 && rig.right.snapshot().heartbeat_losses > 0; },
