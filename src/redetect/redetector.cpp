@@ -61,13 +61,11 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   early_peak_ = early_psr_ = 0.0;
   early_frames_ = 0;
   impostor_level_ = 0.0;
-  memory_impostor_level_ = 0.0;
-  memory_impostors_.reset(params_.rules.impostor_window_s);
-  memory_alike_impostor_level_ = 0.0;
-  memory_alike_impostors_.reset(params_.rules.impostor_window_s);
+  memory_bar_.reset(params_.rules.impostor_window_s);
+  alike_bar_.reset(params_.rules.impostor_window_s);
   impostor_next_ = 0;
   person_peak_level_ = person_psr_level_ = 0.0;
-  person_impostor_levels_ = {};
+  person_impostor_level_ = 0.0;
   require_person_ = false;
   last_hit_.reset();
   hit_count_ = 0;
@@ -82,6 +80,7 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
                                     std::optional<double> travel_m) {
   if (lost_) return {true, false, LossCause::kNone};
   tracked_ = {result.box, now_s.value_or(0.0), heading_px};
+  tracked_colour_.reset();
   people_checked_ = false;
   LossVerdict v = loss_.update(result, frame.size());
   // A lock on background answers as strongly as the target: the people
@@ -106,10 +105,10 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
     observe_impostors(frame, result.box);
     if (people_checked_) observe_people(frame, result.box);
   }
-  memory_impostor_level_ = memory_impostors_.max(tracked_.t_s);
-  memory_alike_impostor_level_ = memory_alike_impostors_.max(tracked_.t_s);
+  memory_bar_.level = memory_bar_.window.max(tracked_.t_s);
+  alike_bar_.level = alike_bar_.window.max(tracked_.t_s);
   if (v.confident && confident_frames_++ % std::max<std::int64_t>(1, params_.memory.snapshot_every) == 0) {
-    const ColourSignature colour = ColourSignature::of(frame, result.box);
+    const ColourSignature& colour = target_clothes(frame);
     context_.observe(frame, result.box, colour);
     if (colour.valid() && start_colour_.valid()) {
       ++start_colour_updates_;
@@ -166,16 +165,14 @@ void Redetector::observe_impostor_at(const cv::Mat& frame, const core::Box& box,
   if (memory_.snapshots() > 0) {
     const Probe mem = appearance_.probe_snapshot(memory_.newest_slot(), frame, at, box.h_px);
     if (off_target(mem)) {
-      memory_impostors_.add(tracked_.t_s, mem.peak);
+      memory_bar_.window.add(tracked_.t_s, mem.peak);
       // Whether its clothes are the target's, looked at only when it could
       // raise that bar: the colour tier must beat it then.
-      if (params_.rules.rule2_by_clothes && mem.peak > memory_alike_impostors_.max(tracked_.t_s)) {
+      if (params_.rules.rule2_by_clothes && mem.peak > alike_bar_.window.max(tracked_.t_s)) {
         const core::Point2 peak_at{at.x_px + mem.offset_px.x_px, at.y_px + mem.offset_px.y_px};
-        const ColourSignature there =
-            ColourSignature::of(frame, core::Box::from_center(peak_at, box.w_px, box.h_px));
-        const ColourSignature target = ColourSignature::of(frame, box);
-        if (!there.valid() || !target.valid() || !clothes_tell_apart(there.similarity(target)))
-          memory_alike_impostors_.add(tracked_.t_s, mem.peak);
+        const core::Box there = core::Box::from_center(peak_at, box.w_px, box.h_px);
+        if (!clothes_tell_apart(likeness_to_clothes(frame, there)))
+          alike_bar_.window.add(tracked_.t_s, mem.peak);
       }
     }
   }
@@ -210,7 +207,9 @@ bool Redetector::presence_changes_verdict(const cv::Mat& frame, const core::Box&
     hit_scene_velocity_x_px_ = scene_velocity_x_px_;
     person_peak_level_ = loss_.peak_level();
     person_psr_level_ = loss_.psr_level();
-    person_impostor_levels_ = {impostor_level_, memory_impostor_level_, memory_alike_impostor_level_};
+    person_impostor_level_ = impostor_level_;
+    memory_bar_.at_hit = memory_bar_.level;
+    alike_bar_.at_hit = alike_bar_.level;
   }
   // The detector has seen the person at another height for several checks:
   // the box's size, not the person, is wrong (scale re-anchor), and the
@@ -265,9 +264,9 @@ void Redetector::after_loss(LossCause cause, cv::Size frame_size) {
   }
   // What the probes away from the box answered since then includes the
   // person, who was not on the box.
-  impostor_level_ = person_impostor_levels_.reference;
-  memory_impostor_level_ = person_impostor_levels_.memory;
-  memory_alike_impostor_level_ = person_impostor_levels_.memory_alike;
+  impostor_level_ = person_impostor_level_;
+  memory_bar_.level = memory_bar_.at_hit;
+  alike_bar_.level = alike_bar_.at_hit;
   if (last_hit_) side_ = side_at_last_hit(frame_size);
 }
 
@@ -596,8 +595,8 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, double seconds_los
   // (rules.rule2_by_clothes: the colour tier, whose colours are the
   // target's, only against what was in its clothes.)
   const auto beats = [&](double bar) { return bar <= 0.0 || s.peak >= rules.unique_ratio * bar; };
-  const bool beats_in_view = beats(memory_impostor_level_);
-  if (!beats_in_view && !(rules.rule2_by_clothes && beats(memory_alike_impostor_level_))) return false;
+  const bool beats_in_view = beats(memory_bar_.level);
+  if (!beats_in_view && !(rules.rule2_by_clothes && beats(alike_bar_.level))) return false;
   const bool strict =
       beats_in_view && response_holds(rules.accept_relative, false) &&
       (rules.colour_relative <= 0.0 || level <= 0.0 || a.colour >= rules.colour_relative * level);
@@ -637,15 +636,136 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, double seconds_los
   return strict || a.colour_tier || a.impostor_tier;
 }
 
-bool Redetector::clothes_tell_apart(double colour) const noexcept {
-  const auto& rules = params_.rules;
-  const double level = colour_level();
-  return rules.rule2_by_clothes && rules.colour_tier_relative > 0.0 && level > 0.0 &&
-         colour < rules.colour_tier_colour * level;
+const ColourSignature& Redetector::target_clothes(const cv::Mat& frame) {
+  if (lost_) return memory_.frozen_colour();
+  if (!tracked_colour_) tracked_colour_ = ColourSignature::of(frame, tracked_.box);
+  return *tracked_colour_;
 }
 
-double Redetector::colour_of(const cv::Mat& frame, const Scored& s) const {
-  return ColourSignature::of(frame, candidate_box(s)).similarity(memory_.frozen_colour());
+std::optional<double> Redetector::likeness_to_clothes(const cv::Mat& frame, const core::Box& box) {
+  const ColourSignature rival = ColourSignature::of(frame, box);
+  const ColourSignature& target = target_clothes(frame);
+  if (!rival.valid() || !target.valid()) return std::nullopt;
+  return rival.similarity(target);
+}
+
+bool Redetector::clothes_tell_apart(std::optional<double> likeness) const noexcept {
+  const auto& rules = params_.rules;
+  const double level = colour_level();
+  return likeness && rules.colour_tier_relative > 0.0 && level > 0.0 &&
+         *likeness < rules.colour_tier_colour * level;
+}
+
+double Redetector::pass_elapsed_ms() const noexcept {
+  return cost_model_ != nullptr
+             ? charged_ms_
+             : std::chrono::duration<double, std::milli>(Clock::now() - pass_start_).count();
+}
+
+void Redetector::charge_probes(double n) noexcept {
+  if (cost_model_ != nullptr) charged_ms_ += n * cost_model_->probe_ms();
+}
+
+bool Redetector::judge_rule3(const cv::Mat& frame, const Scored& c, const PassContext& pass, Assessment& a) {
+  a = {};
+  const bool r3 = rule3(frame, c, pass.seconds_lost, pass.ego_px, a);
+  charge_probes(pass.reference_probes);
+  return r3;
+}
+
+double Redetector::elsewhere_than(const Scored& c, const PassContext& pass, bool own_trail,
+                                  bool by_clothes) const noexcept {
+  const double c_scene_x = c.center.x_px - pass.ego_px;
+  double highest = 0.0;
+  for (const auto& e : seen_) {
+    if ((own_trail && on_trail(e)) || (by_clothes && e.other_clothes)) continue;
+    const double walked =
+        params_.rules.unique_speed_heights_s * pass.h * std::max(0.0, pass.seconds_lost - e.seconds);
+    const double rode = vertical_motion_px(passes_ - e.pass);
+    if (std::abs(e.scene_x - c_scene_x) > memory_box_.w_px + walked ||
+        std::abs(e.y - c.center.y_px) > 0.5 * pass.h + walked + rode) {
+      highest = std::max(highest, e.peak);
+    }
+  }
+  return highest;
+}
+
+void Redetector::mark_other_clothes(const Scored& c, const PassContext& pass) noexcept {
+  const double scene_x = c.center.x_px - pass.ego_px;
+  for (auto& e : seen_) {
+    if (e.pass == passes_ && std::abs(e.scene_x - scene_x) <= memory_box_.w_px &&
+        std::abs(e.y - c.center.y_px) <= 0.5 * pass.h)
+      e.other_clothes = true;
+  }
+}
+
+void Redetector::report_best(const Scored& s, const PassContext& pass) noexcept {
+  pass_.best_peak = s.peak;
+  pass_.best_center = s.center;
+  pass_.best_psr = s.psr;
+  pass_.best_in_gate = in_gate(s.center, pass.predicted, pass.radius);
+}
+
+Redetector::Rule2Verdict Redetector::judge_on_rule2(const cv::Mat& frame, const Scored& best,
+                                                    const PassContext& pass) {
+  const auto& rules = params_.rules;
+  Rule2Verdict v{best};
+  if (!levels_learnt()) return v;
+  bool best_r3 = false;
+  if (in_gate(best.center, pass.predicted, pass.radius) && best.peak >= pass.weakest_peak) {
+    // Rule 2 over the passes: against everything elsewhere, or on the colour
+    // tier only against what was not told apart by its clothes.
+    const bool unique = best.peak >= rules.unique_ratio * pass.runner_up;
+    v.judged = unique || rules.rule2_by_clothes;
+    best_r3 = v.judged && judge_rule3(frame, best, pass, v.a);
+    v.by_clothes = !unique || v.a.by_clothes;
+    v.accepted =
+        best_r3 &&
+        (unique || (v.a.colour_tier &&
+                    best.peak >= rules.unique_ratio * elsewhere_than(best, pass, pass.on_own_trail, true)));
+  }
+  if (!v.accepted && rules.rule2_by_clothes) judge_beside_rival(frame, best, best_r3, pass, v);
+  return v;
+}
+
+void Redetector::judge_beside_rival(const cv::Mat& frame, const Scored& best, bool best_r3,
+                                    const PassContext& pass, Rule2Verdict& v) {
+  // Rivals in other clothes than the target (PETS09: a walker beside it
+  // that the memory answers above the target).
+  const auto& rules = params_.rules;
+  const bool best_other = clothes_tell_apart(likeness_to_clothes(frame, candidate_box(best)));
+  if (best_other) mark_other_clothes(best, pass);
+  const bool best_on_tier = best_r3 && v.a.colour_tier;
+  if (!best_other && !best_on_tier) return;
+  const auto far_from_best = [&](const Scored& c) {
+    return std::abs(c.center.x_px - best.center.x_px) > memory_box_.w_px;
+  };
+  const Scored* other = nullptr;
+  for (const auto& c : scored_) {
+    if (far_from_best(c) && (other == nullptr || c.peak > other->peak)) other = &c;
+  }
+  if (other == nullptr ||
+      pass_elapsed_ms() + (pass.relocation_probes + pass.reference_probes) * probe_ms_.bound() >
+          pass.budget_ms)
+    return;
+  const Scored alt = relocate(frame, *other);
+  charge_probes(pass.relocation_probes);
+  const bool alt_far = far_from_best(alt);
+  const bool alt_other = alt_far && clothes_tell_apart(likeness_to_clothes(frame, candidate_box(alt)));
+  if (alt_other) mark_other_clothes(alt, pass);
+  if (!best_other && alt_other) {
+    // The best is on the colour tier, the runner-up in other clothes.
+    v.accepted = best.peak >= rules.unique_ratio * elsewhere_than(best, pass, pass.on_own_trail, true);
+    v.by_clothes = true;
+    return;
+  }
+  // The best in other clothes: the other one on the colour tier.
+  if (!best_other || alt_other) return;
+  Assessment alt_a;
+  if (alt_far && in_gate(alt.center, pass.predicted, pass.radius) && alt.peak >= pass.weakest_peak &&
+      judge_rule3(frame, alt, pass, alt_a) && alt_a.colour_tier &&
+      alt.peak >= rules.unique_ratio * elsewhere_than(alt, pass, false, true))
+    v = {alt, alt_a, v.judged, true, true, true};
 }
 
 bool Redetector::on_trail(const Seen& e) const noexcept {
@@ -673,16 +793,8 @@ Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double secon
 }
 
 std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds_lost, double ego_px) {
-  const auto t0 = Clock::now();
+  pass_start_ = Clock::now();
   charged_ms_ = 0.0;
-  // Time spent in this pass: measured, or charged by the cost model.
-  const auto elapsed_ms = [&] {
-    return cost_model_ != nullptr ? charged_ms_
-                                  : std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  };
-  const auto charge_probes = [&](double n) {
-    if (cost_model_ != nullptr) charged_ms_ += n * cost_model_->probe_ms();
-  };
   pass_ = {};
   pass_.detections = -1;
   if (!lost_ || frame.empty()) return std::nullopt;
@@ -703,13 +815,13 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   const double relocation_probes = static_cast<double>(rules.relocate_iterations - 1);
   const double finishing_probes = relocation_probes + (rules.check_reference ? 1.0 : 0.0);
   const auto fits = [&](double ms) {
-    return elapsed_ms() + ms + finishing_probes * probe_ms_.bound() <= budget;
+    return pass_elapsed_ms() + ms + finishing_probes * probe_ms_.bound() <= budget;
   };
   const auto timed_probe = [&](core::Point2 c, double h_px) {
-    const double before = elapsed_ms();
+    const double before = pass_elapsed_ms();
     scored_.push_back(probe_once(frame, c, h_px));
     charge_probes(1.0);
-    const double ms = elapsed_ms() - before;
+    const double ms = pass_elapsed_ms() - before;
     probe_ms_.add(ms);
   };
 
@@ -728,11 +840,11 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       if (fits(expected)) {
         ++next_strip_;
         pass_.strip = strip;
-        const double before = elapsed_ms();
+        const double before = pass_elapsed_ms();
         const SearchRegion region{strip, h, size_ratio};
         detector_.detect(frame, region, detections_);
         if (cost_model_ != nullptr) charged_ms_ += cost_model_->detect_ms(region);
-        const double ms = elapsed_ms() - before;
+        const double ms = pass_elapsed_ms() - before;
         detector_ms_per_px_.add(ms / std::max(1, strip.area()));
         pass_.detections = static_cast<int>(detections_.size());
       }
@@ -811,133 +923,45 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   // coordinates) from the one before, is one object however fast it moves
   // in the image (the camera turning with no ego-motion known). A jump
   // starts a new trail; every response off the trail still counts.
-  const bool on_own_trail = params_.rules.unique_own_trail && refine > 0 && !trail_.empty() &&
-                            trail_.back().pass == passes_ - 1 &&
-                            std::hypot(trail_.back().scene_x - best_scene_x,
-                                       trail_.back().y - best.center.y_px) <= params_.rules.confirm_px * h;
-  // The highest response elsewhere than `c`; `by_clothes`: not counting the
-  // rivals whose clothes told them from the target (rules.rule2_by_clothes).
-  const auto elsewhere_than = [&](const Scored& c, bool own_trail, bool by_clothes) {
-    const double c_scene_x = c.center.x_px - ego_px;
-    double highest = 0.0;
-    for (const auto& e : seen_) {
-      if ((own_trail && on_trail(e)) || (by_clothes && e.other_clothes)) continue;
-      const double walked =
-          params_.rules.unique_speed_heights_s * h * std::max(0.0, seconds_lost - e.seconds);
-      const double rode = vertical_motion_px(passes_ - e.pass);
-      if (std::abs(e.scene_x - c_scene_x) > memory_box_.w_px + walked ||
-          std::abs(e.y - c.center.y_px) > 0.5 * h + walked + rode) {
-        highest = std::max(highest, e.peak);
-      }
-    }
-    return highest;
-  };
-  const double elsewhere = elsewhere_than(best, on_own_trail, false);
-  pass_.runner_up = elsewhere;
+  PassContext pass{seconds_lost, ego_px, predicted, radius, h};
+  pass.on_own_trail = params_.rules.unique_own_trail && refine > 0 && !trail_.empty() &&
+                      trail_.back().pass == passes_ - 1 &&
+                      std::hypot(trail_.back().scene_x - best_scene_x, trail_.back().y - best.center.y_px) <=
+                          params_.rules.confirm_px * h;
+  pass.runner_up = elsewhere_than(best, pass, pass.on_own_trail, false);
+  pass_.runner_up = pass.runner_up;
   if (refine == 0) {
     trail_.clear();
   } else {
-    if (!on_own_trail) trail_.clear();
+    if (!pass.on_own_trail) trail_.clear();
     if (trail_.size() == kSeenCapacity) trail_.erase(trail_.begin());
     trail_.push_back({best_scene_x, best.center.y_px, passes_});
   }
 
   // Rule 1 (eq. 23) and rule 3 (eq. 25) must hold for it.
-  pass_.best_peak = best.peak;
-  pass_.best_center = best.center;
-  pass_.best_psr = best.psr;
+  report_best(best, pass);
   pass_.threshold = peak_threshold();
   pass_.psr_threshold = psr_threshold();
-  pass_.best_in_gate = in_gate(best.center, predicted, radius);
-  // (The weakest peak rule 3 can take, before its probes are spent.)
   const double weakest = rules.colour_tier_relative > 0.0
                              ? std::min(rules.accept_relative, rules.colour_tier_relative)
                              : rules.accept_relative;
-  const double weakest_peak = std::max(rules.accept_threshold, weakest * peak_level());
-  const double reference_probes = rules.check_reference && reference_peak_level() > 0.0 ? 1.0 : 0.0;
-  Assessment a;
-  bool judged = false;  // rule 3 ran on the best (a holds its figures)
-  const auto judge = [&](const Scored& c, Assessment& out) {
-    out = {};
-    const bool r3 = rule3(frame, c, seconds_lost, ego_px, out);
-    charge_probes(reference_probes);
-    return r3;
-  };
-  pass_.accepted = refine > 0 && levels_learnt() && pass_.best_in_gate && best.peak >= weakest_peak;
-  bool best_r3 = false;
-  bool by_clothes = false;  // rule 2 held only against rivals in the target's clothes
-  if (pass_.accepted) {
-    // Rule 2 over the passes: against everything elsewhere, or on the colour
-    // tier only against what was not told apart by its clothes.
-    const bool unique = best.peak >= rules.unique_ratio * elsewhere;
-    judged = unique || rules.rule2_by_clothes;
-    best_r3 = judged && judge(best, a);
-    by_clothes = !unique || a.by_clothes;
-    pass_.accepted =
-        best_r3 && (unique || (a.colour_tier &&
-                               best.peak >= rules.unique_ratio * elsewhere_than(best, on_own_trail, true)));
-  }
-  // Rivals in other clothes than the target (PETS09: a walker beside it
-  // that the memory answers above the target): the best of the pass and
-  // the strongest candidate more than a width from it are looked at; one
-  // whose clothes tell it from the target is marked as such for the passes
-  // to come, and the other is judged on the colour tier against the rivals
-  // in the target's clothes only.
-  if (!pass_.accepted && rules.rule2_by_clothes && refine > 0 && levels_learnt()) {
-    const auto mark_other_clothes = [&](const Scored& c) {
-      const double scene_x = c.center.x_px - ego_px;
-      for (auto& e : seen_) {
-        if (e.pass == passes_ && std::abs(e.scene_x - scene_x) <= memory_box_.w_px &&
-            std::abs(e.y - c.center.y_px) <= 0.5 * h)
-          e.other_clothes = true;
-      }
-    };
-    const auto far_from_best = [&](const Scored& c) {
-      return std::abs(c.center.x_px - best.center.x_px) > memory_box_.w_px;
-    };
-    const double best_colour = judged ? a.colour : colour_of(frame, best);
-    const bool best_other = best_colour > 0.0 && clothes_tell_apart(best_colour);
-    if (best_other) mark_other_clothes(best);
-    const Scored* other = nullptr;
-    for (const auto& c : scored_) {
-      if (far_from_best(c) && (other == nullptr || c.peak > other->peak)) other = &c;
-    }
-    if (other != nullptr && (best_other || (best_r3 && a.colour_tier)) &&
-        elapsed_ms() + (relocation_probes + reference_probes) * probe_ms_.bound() <= budget) {
-      const Scored alt = relocate(frame, *other);
-      charge_probes(relocation_probes);
-      const bool alt_other = far_from_best(alt) && clothes_tell_apart(colour_of(frame, alt));
-      if (alt_other) mark_other_clothes(alt);
-      if (best_other && !alt_other) {
-        Assessment alt_a;
-        if (far_from_best(alt) && in_gate(alt.center, predicted, radius) && alt.peak >= weakest_peak &&
-            judge(alt, alt_a) && alt_a.colour_tier &&
-            alt.peak >= rules.unique_ratio * elsewhere_than(alt, false, true)) {
-          best = alt;
-          a = alt_a;
-          pass_.accepted = true;
-          pass_.alternative = true;
-          by_clothes = true;
-          pass_.best_peak = best.peak;
-          pass_.best_center = best.center;
-          pass_.best_psr = best.psr;
-          pass_.best_in_gate = true;
-        }
-      } else if (!best_other && alt_other) {
-        // The best is on the colour tier, the runner-up in other clothes.
-        pass_.accepted = best.peak >= rules.unique_ratio * elsewhere_than(best, on_own_trail, true);
-        by_clothes = true;
-      }
-    }
-  }
-  if (judged || pass_.accepted) {
-    pass_.by_clothes = pass_.accepted && by_clothes;
-    pass_.reference_peak = a.reference_peak;
-    pass_.colour = a.colour;
-    pass_.context = a.context;
-    pass_.colour_tier = a.colour_tier;
-    pass_.impostor_tier = a.impostor_tier;
-    pass_.on_walk = a.on_walk;
+  pass.weakest_peak = std::max(rules.accept_threshold, weakest * peak_level());
+  pass.reference_probes = rules.check_reference && reference_peak_level() > 0.0 ? 1.0 : 0.0;
+  pass.relocation_probes = relocation_probes;
+  pass.budget_ms = budget;
+  const Rule2Verdict v = refine > 0 ? judge_on_rule2(frame, best, pass) : Rule2Verdict{best};
+  best = v.candidate;
+  if (v.alternative) report_best(best, pass);
+  pass_.accepted = v.accepted;
+  pass_.alternative = v.alternative;
+  if (v.judged || v.accepted) {
+    pass_.by_clothes = v.accepted && v.by_clothes;
+    pass_.reference_peak = v.a.reference_peak;
+    pass_.colour = v.a.colour;
+    pass_.context = v.a.context;
+    pass_.colour_tier = v.a.colour_tier;
+    pass_.impostor_tier = v.a.impostor_tier;
+    pass_.on_walk = v.a.on_walk;
     pass_.colour_level = colour_level();
   }
   std::optional<core::Box> found;
@@ -981,7 +1005,7 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     pending_.reset();
     confirmations_ = 0;
   }
-  pass_.ms = elapsed_ms();
+  pass_.ms = pass_elapsed_ms();
   return found;
 }
 

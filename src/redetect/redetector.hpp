@@ -204,10 +204,10 @@ class Redetector {
   /// The highest answer of the memory (the newest snapshot) away from the
   /// tracked target in the last rules.impostor_window_s of tracking (frozen
   /// at the loss): a candidate must beat it by rule 2's margin.
-  [[nodiscard]] double memory_impostor_level() const noexcept { return memory_impostor_level_; }
+  [[nodiscard]] double memory_impostor_level() const noexcept { return memory_bar_.level; }
   /// The same over the answers in the target's clothes only (rules.rule2_by_clothes):
   /// a candidate on the colour tier must beat this one.
-  [[nodiscard]] double memory_alike_impostor_level() const noexcept { return memory_alike_impostor_level_; }
+  [[nodiscard]] double memory_alike_impostor_level() const noexcept { return alike_bar_.level; }
 
   /// The camera and person height that turn a box height into a distance
   /// (search_size_ratio()); throws std::invalid_argument unless all are > 0.
@@ -260,6 +260,41 @@ class Redetector {
     double peak = 0.0;
     double psr = 0.0;
     double h_px = 0.0;  ///< the target height the sample was scaled for (the memory's or a detection's)
+  };
+  /// What judging a search pass's candidates needs to know of the pass.
+  struct PassContext {
+    double seconds_lost = 0.0;
+    double ego_px = 0.0;
+    core::Point2 predicted{};       ///< rule 1's gate: its centre
+    double radius = 0.0;            ///< and radius
+    double h = 0.0;                 ///< the memory's height
+    double weakest_peak = 0.0;      ///< the weakest peak rule 3 can take (before its probes are spent)
+    double reference_probes = 0.0;  ///< probes rule 3 spends on the reference
+    double relocation_probes = 0.0;
+    double budget_ms = 0.0;
+    bool on_own_trail = false;  ///< the pass's best continues the best's trail (rules.unique_own_trail)
+    double runner_up = 0.0;     ///< the highest response elsewhere than the pass's best
+  };
+  /// Rule 2's (and with it rule 3's) verdict on a pass (judge_on_rule2()).
+  struct Rule2Verdict {
+    Scored candidate{};        ///< the one judged: the pass's best, or an alternative to it
+    Assessment a{};            ///< rule 3's figures for it (when judged)
+    bool judged = false;       ///< rule 3 ran on it
+    bool accepted = false;     ///< rules 1-3 held
+    bool by_clothes = false;   ///< rule 2 held only against rivals in the target's clothes
+    bool alternative = false;  ///< the candidate is not the pass's best (the best was in other clothes)
+  };
+  /// A bar of rule 2 in view: the highest answer of the memory (the newest
+  /// snapshot) away from the tracked target over the last
+  /// rules.impostor_window_s of tracking, frozen at the loss.
+  struct ImpostorBar {
+    WindowedMax window;   ///< the answers by the frames' time
+    double level = 0.0;   ///< the window's maximum at the last tracked frame
+    double at_hit = 0.0;  ///< level at the last presence hit (the bar after a no_person loss)
+    void reset(double window_s) noexcept {
+      window.reset(window_s);
+      level = at_hit = 0.0;
+    }
   };
   void on_loss(cv::Size frame_size);
   /// The presence check on a tracked frame; true when it declares the
@@ -347,12 +382,49 @@ class Redetector {
   /// (walk_gate(), for a pass `seconds_lost` after the loss, `ego_px`).
   [[nodiscard]] bool rule3(const cv::Mat& frame, const Scored& s, double seconds_lost, double ego_px,
                            Assessment& a) const;
-  /// Whether a colour similarity `colour` to the target tells a rival from
-  /// it: under the colour tier's colour bar (rules.rule2_by_clothes; false
-  /// while the colour level is not learnt or the tier is off).
-  [[nodiscard]] bool clothes_tell_apart(double colour) const noexcept;
-  /// The colour similarity of a candidate to the frozen snapshot.
-  [[nodiscard]] double colour_of(const cv::Mat& frame, const Scored& s) const;
+  /// rule3() for a candidate of a search pass, its reference probe charged.
+  [[nodiscard]] bool judge_rule3(const cv::Mat& frame, const Scored& c, const PassContext& pass,
+                                 Assessment& a);
+  /// Rules 2 and 3 for the pass's (re-located) best: against every response
+  /// elsewhere, or (rules.rule2_by_clothes) on the colour tier against the
+  /// rivals in the target's clothes only; and when it is not accepted, the
+  /// rivals in other clothes (judge_beside_rival()).
+  [[nodiscard]] Rule2Verdict judge_on_rule2(const cv::Mat& frame, const Scored& best,
+                                            const PassContext& pass);
+  /// The best not accepted (rules.rule2_by_clothes): the best and the
+  /// strongest candidate more than a width from it are looked at; one whose
+  /// clothes tell it from the target is marked for the passes to come, and
+  /// the other is judged on the colour tier against the rivals in the
+  /// target's clothes only. `best_r3`: rule 3 held for the best.
+  void judge_beside_rival(const cv::Mat& frame, const Scored& best, bool best_r3, const PassContext& pass,
+                          Rule2Verdict& v);
+  /// The highest response of the recent passes elsewhere than `c` (rule 2
+  /// over the passes); `own_trail`: not counting the best's trail;
+  /// `by_clothes`: nor the rivals whose clothes told them from the target.
+  [[nodiscard]] double elsewhere_than(const Scored& c, const PassContext& pass, bool own_trail,
+                                      bool by_clothes) const noexcept;
+  /// Marks this pass's responses at `c` as a rival in other clothes (Seen::other_clothes).
+  void mark_other_clothes(const Scored& c, const PassContext& pass) noexcept;
+  /// The pass report's figures of the candidate `s` (rule 1 with the pass's gate).
+  void report_best(const Scored& s, const PassContext& pass) noexcept;
+  /// The target's clothes that rule 2 by the clothes compares rivals with:
+  /// the target's latest sight. While tracked that is the box on this frame
+  /// (the rival in the same light at the same moment); while lost the frozen
+  /// snapshot (the last confident sight, the colours rule 3's colour tier
+  /// compares a candidate with, whose bar clothes_tell_apart() applies).
+  [[nodiscard]] const ColourSignature& target_clothes(const cv::Mat& frame);
+  /// The colour similarity of `box` on `frame` to target_clothes(); nullopt
+  /// when either has no colours (off the image).
+  [[nodiscard]] std::optional<double> likeness_to_clothes(const cv::Mat& frame, const core::Box& box);
+  /// Whether a rival `likeness` to the target's clothes tells it from the
+  /// target: under the colour tier's colour bar (false when not compared, or
+  /// while the colour level is not learnt or the tier is off). Callers use it
+  /// only under rules.rule2_by_clothes.
+  [[nodiscard]] bool clothes_tell_apart(std::optional<double> likeness) const noexcept;
+  /// This search pass's time: measured since its start, or charged by the cost model.
+  [[nodiscard]] double pass_elapsed_ms() const noexcept;
+  /// Charges `n` probes to the pass under the cost model.
+  void charge_probes(double n) noexcept;
 
   RedetectParams params_;
   std::optional<DepthModel> depth_;  ///< set_depth_model()
@@ -380,27 +452,21 @@ class Redetector {
   double scene_velocity_x_px_ = 0.0;  ///< velocity_x_px_ less the heading's shift: the target's own motion
   std::optional<double> motion_heading_px_;  ///< the heading at follow_motion()'s last box
   double hit_scene_velocity_x_px_ = 0.0;     ///< scene_velocity_x_px_ at the last presence hit
-  double memory_peak_ = 0.0;            ///< the loss detector's peak level at the loss (rule 3 reference)
-  double memory_psr_ = 0.0;             ///< and its PSR level
-  double impostor_level_ = 0.0;         ///< observe_impostors()
-  double memory_impostor_level_ = 0.0;  ///< the same for the newest snapshot, windowed: every candidate's bar
-  WindowedMax memory_impostors_;        ///< the newest snapshot's answers by the frames' time
-  double memory_alike_impostor_level_ = 0.0;  ///< the same over the answers in the target's clothes
-  WindowedMax memory_alike_impostors_;        ///< (rules.rule2_by_clothes)
+  double memory_peak_ = 0.0;     ///< the loss detector's peak level at the loss (rule 3 reference)
+  double memory_psr_ = 0.0;      ///< and its PSR level
+  double impostor_level_ = 0.0;  ///< observe_impostors()
+  ImpostorBar memory_bar_;       ///< the same for the newest snapshot, windowed: every candidate's bar
+  ImpostorBar alike_bar_;        ///< over the answers in the target's clothes (rules.rule2_by_clothes)
   std::int64_t impostor_next_ = 0;
+  std::optional<ColourSignature> tracked_colour_;  ///< the box's on the frame on_tracking() judges (once)
   bool people_checked_ = false;  ///< the presence check ran on the frame on_tracking() is judging
   double early_peak_ = 0.0;      ///< learn_early_levels()
   double early_psr_ = 0.0;
   std::int64_t early_frames_ = 0;
-  double person_peak_level_ = 0.0;  ///< the loss detector's peak level at the last presence hit
-  double person_psr_level_ = 0.0;   ///< and its PSR level
-  struct ImpostorLevels {
-    double reference = 0.0;
-    double memory = 0.0;
-    double memory_alike = 0.0;
-  };
-  ImpostorLevels person_impostor_levels_{};  ///< the impostor levels at the last presence hit
-  bool require_person_ = false;              ///< lost by no_person: adopt only what the detector confirms
+  double person_peak_level_ = 0.0;      ///< the loss detector's peak level at the last presence hit
+  double person_psr_level_ = 0.0;       ///< and its PSR level
+  double person_impostor_level_ = 0.0;  ///< impostor_level_ at the last presence hit
+  bool require_person_ = false;         ///< lost by no_person: adopt only what the detector confirms
   /// Where and when a tracked frame was, for the gate after a no_person loss.
   struct Sighting {
     core::Box box{};
@@ -435,9 +501,10 @@ class Redetector {
     [[nodiscard]] double bound() const noexcept { return mean + 2.0 * deviation; }
   };
   const PassCostModel* cost_model_ = nullptr;
-  double charged_ms_ = 0.0;  ///< this pass's cost under cost_model_
-  Cost probe_ms_;            ///< one probe's time (plans how many fit a pass)
-  Cost detector_ms_per_px_;  ///< the detector's time per strip pixel
+  std::chrono::steady_clock::time_point pass_start_{};  ///< this pass's start (pass_elapsed_ms())
+  double charged_ms_ = 0.0;                             ///< this pass's cost under cost_model_
+  Cost probe_ms_;                                       ///< one probe's time (plans how many fit a pass)
+  Cost detector_ms_per_px_;                             ///< the detector's time per strip pixel
   std::int64_t passes_ = 0;
   std::vector<Scored> scored_;
   /// Responses of the recent passes for rule 2, centres in scene coordinates
