@@ -46,7 +46,7 @@ followd_kernel_test(can_bench ${run} --name can_bench --timeout 420 ${can_needs}
                     ${CMAKE_BINARY_DIR} ${kt}/guest/can_bench.sh ${bin})
 
 kernel_needs(daemon_needs followd followd-drive-sim)
-followd_kernel_test(daemon ${run} --name daemon --timeout 300 ${daemon_needs}
+followd_kernel_test(daemon ${run} --name daemon --timeout 420 ${daemon_needs}
                     --require-sub ${bin}/followd run
                     ${CMAKE_BINARY_DIR} ${kt}/guest/daemon.sh ${bin})
 

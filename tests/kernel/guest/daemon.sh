@@ -45,16 +45,30 @@ check "followd-drive-sim running on vcan0" drive_sim_start "$KT_OUT/drive-sim.lo
 
 "$KT_BIN/followd" run --config "$cfg" >"$KT_OUT/followd-run.log" 2>&1 &
 daemon_pid=$!
-# Running = the drives were brought to Operation Enabled by the daemon.
-# The wait covers the daemon's whole start under TCG emulation (config, HOG
-# and tracker warm-up, NMT boot-up, the CiA 402 state walk): it took 31 s once
-# on a host at load 7, against a few seconds when quiet, so 60 s. The
-# elapsed time is printed so a slow start is visible even when it passes.
-enable_wait_start=$SECONDS
-if wait_for 60 $canlog enabled "$KT_OUT/daemon.candump" "${ids[@]}"; then
-  pass "daemon brought the drives to Operation Enabled (after $((SECONDS - enable_wait_start)) s)"
+# Up = the daemon logged "ready" (memory locked, devices configured, threads
+# started). Under TCG emulation that wait is the emulator's speed, not the
+# daemon's: mlockall alone, which faults in every mapped page (OpenCV's
+# libraries too), took 61 s once at host load 5 (the master's first frame
+# 61.7 s after the drives' boot-up, the log's first line "mlockall: memory
+# locked" 0.1 s before it), against a few seconds when quiet. So up to 180 s
+# for that, with the elapsed time printed so a slow start is visible.
+up_wait_start=$SECONDS
+if wait_for 180 grep -q '\] ready:' "$KT_OUT/followd-run.log"; then
+  pass "daemon ready (after $((SECONDS - up_wait_start)) s)"
 else
-  fail "drives never reached Operation Enabled under the daemon within 60 s"
+  fail "daemon not ready within 180 s"
+fi
+# Running = the drives were brought to Operation Enabled by the daemon (NMT
+# boot-up and the CiA 402 state walk). The daemon does that within a second of
+# "ready" (the recording: status 0x0637 0.3 s after its first NMT frame), but
+# this check itself is slow here: canlog.py re-reads the growing recording, on
+# the one emulated CPU the daemon's SCHED_FIFO threads share, and once took
+# 55 s to see it (host load 4). So 120 s; the elapsed time is printed.
+enable_wait_start=$SECONDS
+if wait_for 120 $canlog enabled "$KT_OUT/daemon.candump" "${ids[@]}"; then
+  pass "daemon brought the drives to Operation Enabled (seen after $((SECONDS - enable_wait_start)) s)"
+else
+  fail "drives never reached Operation Enabled under the daemon within 120 s of ready"
 fi
 sleep 3
 check "daemon still running after ~3 s" kill -0 "$daemon_pid"
