@@ -93,6 +93,11 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "for 4 s while the box stayed 1.1-1.5x the figure of a person walking off)");
     s.check(l.anchor_shrink_margin <= l.anchor_margin, "anchor_shrink_margin",
             "must not be above anchor_margin");
+    s.real("anchor_detection_bias", l.anchor_detection_bias, {0.5, 2.0}, "1",
+           "the people detector's box over the person's true height (its excess lies above the head): "
+           "the re-anchor takes the person as the detection's height over this, standing on its bottom "
+           "(measured median: PETS S2L1 1.04, the simulator's figures 1.05; quick seed 2's box 1.16x the "
+           "figure read 0.95x by HOG, inside anchor_shrink_margin; 1: off)");
     s.check(l.presence_max_misses >= l.presence_misses, "presence_max_misses",
             "must not be below presence_misses");
     s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",

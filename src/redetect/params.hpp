@@ -55,6 +55,12 @@ struct LossParams {
   /// figure, whose background then holds the scale filter (corner seed 5: readings 0.85-0.95 for
   /// 4 s while the box stayed 1.1-1.5x the figure of a person walking off).
   double anchor_shrink_margin = 0.1;
+  /// HOG's person box over the person's true height, the excess above the head (the detector takes
+  /// 0.8 of its window for the person, the INRIA window holds one as 0.75 of it): the re-anchor reads
+  /// the person as the detection's height over this, standing on the detection's bottom. Measured:
+  /// PETS S2L1 (followd-detect-eval --mode region) median 1.04, the simulator's figures alone
+  /// (followd-sim-detect) 1.05, both with the feet within 0.02 heights of the detection's bottom.
+  double anchor_detection_bias = 1.05;
   bool presence_pad = true;       ///< a region reaching beyond the image is padded (edge replicated)
   double presence_margin = 0.6;   ///< the region is the box grown by this many box heights
   double presence_overlap = 0.5;  ///< a detection is on the box when they share this of the smaller

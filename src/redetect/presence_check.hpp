@@ -72,12 +72,13 @@ class PassCostModel;
 namespace followd::redetect {
 
 struct PresenceVerdict {
-  bool checked = false;      ///< the detector ran on this frame
-  bool person = false;       ///< it found a person on the box (only when checked)
-  bool absent = false;       ///< armed, and misses_needed() checks in a row found nobody
-  bool skipped = false;      ///< a check was due but did not fit the budget
-  bool stalled = false;      ///< the box was stalled (see the top) when checked
-  double person_h_px = 0.0;  ///< height of the detection that is the person (when person)
+  bool checked = false;                 ///< the detector ran on this frame
+  bool person = false;                  ///< it found a person on the box (only when checked)
+  bool absent = false;                  ///< armed, and misses_needed() checks in a row found nobody
+  bool skipped = false;                 ///< a check was due but did not fit the budget
+  bool stalled = false;                 ///< the box was stalled (see the top) when checked
+  double person_h_px = 0.0;             ///< height of the detection that is the person (when person)
+  std::optional<core::Box> person_box;  ///< the detection that is the person (when person)
   /// Set when `anchor_hits` hits in a row gave the person a height agreeing
   /// with each other and beyond `anchor_margin` of the box's (after a cut
   /// growth, taller by `anchor_continue_margin`): the box the tracker should

@@ -147,6 +147,9 @@ int main(int argc, char** argv) {
   int frames_used = 0;
   long targets = 0;        // region mode: passes, one per person
   long targets_found = 0;  // ... in which that person was detected
+  // Region mode: the best-matching detection (IoU >= 0.5) against the person's
+  // box, in person heights: its height, and where its top and bottom lie (HOG's box bias).
+  std::vector<double> match_h, match_top, match_bottom;
   for (int index = 0; cap.read(frame); ++index) {
     if (index % every != 0) continue;
     const auto it = gt.find(index);
@@ -193,11 +196,19 @@ int main(int argc, char** argv) {
       }
       score(in_region, inside, counts);
       ++targets;
+      const Detection* match = nullptr;
       for (const auto& d : in_region)
-        if (followd::core::iou(d.box, target.box) >= 0.5) {
-          ++targets_found;
-          break;
-        }
+        if (followd::core::iou(d.box, target.box) >= 0.5 &&
+            (match == nullptr ||
+             followd::core::iou(d.box, target.box) > followd::core::iou(match->box, target.box)))
+          match = &d;
+      if (match != nullptr) {
+        ++targets_found;
+        const double h = target.box.h_px;
+        match_h.push_back(match->box.h_px / h);
+        match_top.push_back((match->box.y_px - target.box.y_px) / h);
+        match_bottom.push_back((match->box.bottom_px() - target.box.bottom_px()) / h);
+      }
     }
   }
   const double precision = counts.tp + counts.fp > 0
@@ -224,6 +235,11 @@ int main(int argc, char** argv) {
       {"recall", recall},
       {"target_recall",
        targets > 0 ? static_cast<double>(targets_found) / static_cast<double>(targets) : recall},
+      {"match_h_ratio_p10_p50_p90",
+       {followd::core::percentile(match_h, 0.1), followd::core::percentile(match_h, 0.5),
+        followd::core::percentile(match_h, 0.9)}},
+      {"match_top_p50", followd::core::percentile(match_top, 0.5)},
+      {"match_bottom_p50", followd::core::percentile(match_bottom, 0.5)},
       {"ms_per_pass_p50", followd::core::percentile(ms, 0.5)},
       {"ms_per_pass_p95", followd::core::percentile(ms, 0.95)}};
   std::printf("%s\n", j.dump(2).c_str());

@@ -75,18 +75,24 @@ void run(const followd::app::Config& config, const std::string& figures,
           const std::pair<std::string, double> key(person.role, d);
           by_role[key].add(*r);
           if (d >= 2.0 && d <= 6.0) by_motion[m.name].add(*r);
-          trials.push_back({{"figures", figures},
-                            {"scenario", name},
-                            {"person", person.name},
-                            {"role", person.role},
-                            {"distance_m", d},
-                            {"motion", m.name},
-                            {"box_h_px", r->truth.h_px},
-                            {"clipped", r->clipped},
-                            {"presence", r->presence},
-                            {"strip", r->strip},
-                            {"strip_best_iou", r->strip_best_iou},
-                            {"strip_false", r->strip_false}});
+          trials.push_back(
+              {{"figures", figures},
+               {"scenario", name},
+               {"person", person.name},
+               {"role", person.role},
+               {"distance_m", d},
+               {"motion", m.name},
+               {"box_h_px", r->truth.h_px},
+               {"clipped", r->clipped},
+               {"presence", r->presence},
+               // The detection against the true box (HOG's box bias, presence_check.hpp).
+               {"presence_box", r->presence_box ? nlohmann::json{r->presence_box->x_px, r->presence_box->y_px,
+                                                                 r->presence_box->w_px, r->presence_box->h_px}
+                                                : nlohmann::json(nullptr)},
+               {"truth", {r->truth.x_px, r->truth.y_px, r->truth.w_px, r->truth.h_px}},
+               {"strip", r->strip},
+               {"strip_best_iou", r->strip_best_iou},
+               {"strip_false", r->strip_false}});
           if (!save_dir.empty()) {
             cv::rectangle(img, cv::Rect2d(r->truth.x_px, r->truth.y_px, r->truth.w_px, r->truth.h_px),
                           r->presence ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255), 1);

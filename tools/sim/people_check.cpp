@@ -71,7 +71,10 @@ std::optional<PeopleCheckResult> check_person(const Scenario& background, const 
   const redetect::PresenceCheck presence(config.redetect.loss, hog);
   std::vector<redetect::Detection> found;
   hog.detect(img, {presence.region(r.truth, img.size()), r.truth.h_px}, found);
-  r.presence = presence.covers(r.truth, found);
+  if (const redetect::Detection* d = presence.person_on(r.truth, found); d != nullptr) {
+    r.presence = true;
+    r.presence_box = d->box;
+  }
   // A re-detection strip: the image width over the person's rows (the
   // re-detector's strips are narrower; the width shows false detections too).
   const int y0 = std::max(0, static_cast<int>(r.truth.y_px - 0.3 * r.truth.h_px));

@@ -274,6 +274,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
           const redetect::PresenceVerdict& p = frame_presence->verdict;
           line["presence"] = {{"person", p.person},
                               {"person_h", p.person_h_px},
+                              {"person_box", box_json(p.person_box)},
                               {"anchor_h", p.anchor ? p.anchor->h_px : 0.0},
                               {"stalled", p.stalled},
                               {"absent", p.absent}};

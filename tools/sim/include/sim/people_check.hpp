@@ -31,10 +31,11 @@ struct Placement {
 };
 
 struct PeopleCheckResult {
-  core::Box truth{};            ///< the person's true box in the image
-  bool clipped = false;         ///< the person reaches out of the image (e.g. the feet at 1.5 m)
-  double visibility = 0.0;      ///< of the person (sim::person_visibility)
-  bool presence = false;        ///< the presence check found a person on the true box
+  core::Box truth{};                      ///< the person's true box in the image
+  bool clipped = false;                   ///< the person reaches out of the image (e.g. the feet at 1.5 m)
+  double visibility = 0.0;                ///< of the person (sim::person_visibility)
+  bool presence = false;                  ///< the presence check found a person on the true box
+  std::optional<core::Box> presence_box;  ///< the detection that is the person (when presence)
   bool strip = false;           ///< a re-detection strip found the person (a detection that covers() it)
   double strip_best_iou = 0.0;  ///< the best IoU of a strip detection with the true box
   int strip_false = 0;          ///< strip detections elsewhere (not on the person)
