@@ -96,8 +96,8 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
     s.real("anchor_detection_bias", l.anchor_detection_bias, {0.5, 2.0}, "1",
            "the people detector's box over the person's true height (its excess lies above the head): "
            "the re-anchor takes the person as the detection's height over this, standing on its bottom "
-           "(measured median: PETS S2L1 1.04, the simulator's figures 1.05; quick seed 2's box 1.16x the "
-           "figure read 0.95x by HOG, inside anchor_shrink_margin; 1: off)");
+           "(measured median: PETS S2L1 1.04, the simulator's figures 1.05, square's 0.99; 1: off, the "
+           "default: 1.05 mends quick seed 2 and corner but square seed 1's too-small box no longer grows)");
     s.check(l.presence_max_misses >= l.presence_misses, "presence_max_misses",
             "must not be below presence_misses");
     s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",

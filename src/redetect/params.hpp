@@ -59,8 +59,10 @@ struct LossParams {
   /// 0.8 of its window for the person, the INRIA window holds one as 0.75 of it): the re-anchor reads
   /// the person as the detection's height over this, standing on the detection's bottom. Measured:
   /// PETS S2L1 (followd-detect-eval --mode region) median 1.04, the simulator's figures alone
-  /// (followd-sim-detect) 1.05, both with the feet within 0.02 heights of the detection's bottom.
-  double anchor_detection_bias = 1.05;
+  /// (followd-sim-detect) 1.05, but square's figure 0.99 (its feet read 0.065 heights high) and a
+  /// person cut off by the image bottom 0.98. Off (1) by default: at 1.05 quick seed 2 and corner
+  /// gain 5-16 points in band, square seed 1 loses 15 (its too-small box no longer grows; session 14).
+  double anchor_detection_bias = 1.0;
   bool presence_pad = true;       ///< a region reaching beyond the image is padded (edge replicated)
   double presence_margin = 0.6;   ///< the region is the box grown by this many box heights
   double presence_overlap = 0.5;  ///< a detection is on the box when they share this of the smaller

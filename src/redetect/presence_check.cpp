@@ -235,9 +235,10 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     v.person_h_px = person->box.h_px;
     v.person_box = person->box;
     // The person in the detection: HOG's box reaches above the head by its
-    // bias, the feet stand on its bottom.
+    // bias, the feet stand on its bottom (bias 1: the detection's own centre).
     const double person_h_px = person->box.h_px / params_.anchor_detection_bias;
-    const core::Point2 person_center{person->box.center().x_px, person->box.bottom_px() - 0.5 * person_h_px};
+    const core::Point2 person_center{person->box.center().x_px,
+                                     person->box.y_px + (person->box.h_px - person_h_px) + 0.5 * person_h_px};
     if (const double ratio = anchor_on_hit(person_h_px / box.h_px); ratio > 0.0)
       v.anchor = core::Box::from_center(person_center, ratio * box.w_px, ratio * box.h_px);
     // The next check's pyramid is centred on the height found (relative to

@@ -25,8 +25,9 @@ const core::Box kBox{100, 60, 40, 100};
 
 double at(int frame) { return frame / kFps; }
 
-/// HOG's box on `person`: taller by `bias` (the default
-/// anchor_detection_bias), the excess above the head, the feet on its bottom.
+/// HOG's box on `person` as the check is told to read it: taller by `bias`
+/// (the default anchor_detection_bias), the excess above the head, the feet
+/// on its bottom.
 core::Box as_hog_reads(const core::Box& person, double bias = LossParams{}.anchor_detection_bias) {
   return {person.x_px, person.bottom_px() - bias * person.h_px, person.w_px, bias * person.h_px};
 }
@@ -136,28 +137,43 @@ TEST(ScaleAnchor, a_shorter_person_anchors_beyond_the_shrink_margin) {
 }
 
 TEST(ScaleAnchor, the_detection_is_read_without_its_excess_above_the_head) {
-  // HOG's box is anchor_detection_bias (1.05) x the person, the excess above
-  // the head. quick seed 2: the box 1.16x the figure, HOG 1.09x it, so the
-  // raw reading 0.94x the box lay inside anchor_shrink_margin 0.1 and the
-  // box stayed 16 % too tall for 20 s. A person 0.895x the box, read 0.94x
-  // by HOG: without the bias another height, three hits anchor at 89.5 px.
-  const double person = 0.94 / 1.05;
-  HeightDetector detector;
-  detector.ratios = {person};
-  PresenceCheck presence(LossParams{}, detector);
+  // With anchor_detection_bias 1.05 (off by default) HOG's box is read as
+  // 1.05 x the person, the excess above the head. quick seed 2: the box
+  // 1.16x the figure, HOG 1.09x it, so the raw reading 0.94x the box lay
+  // inside anchor_shrink_margin 0.1 and the box stayed 16 % too tall for
+  // 20 s. A person 0.895x the box, read 0.94x by HOG: without the bias
+  // another height, three hits anchor at 89.5 px.
+  constexpr double kBias = 1.05;
+  const double person = 0.94 / kBias;
+  LossParams biased;
+  biased.anchor_detection_bias = kBias;
+  /// Finds the person 0.895x the box, centred on it, as HOG does: 0.94x.
+  class Hog final : public Detector {
+   public:
+    std::size_t calls = 0;
+    void detect(const cv::Mat&, const SearchRegion&, std::vector<Detection>& out) override {
+      ++calls;
+      const double r = 0.94 / kBias;
+      out = {{as_hog_reads(core::Box::from_center(kBox.center(), r * kBox.w_px, r * kBox.h_px), kBias), 1.0}};
+    }
+  };
+  Hog hog;
+  PresenceCheck presence(biased, hog);
   std::optional<core::Box> anchored;
   for (int f = 0; !anchored && f < 300; ++f) anchored = presence.update(kFrame, kBox, at(f)).anchor;
   ASSERT_TRUE(anchored.has_value());
-  EXPECT_EQ(detector.calls, 3U);
+  EXPECT_EQ(hog.calls, 3U);
   EXPECT_NEAR(anchored->h_px, 100.0 * person, 1e-9);
   // On the person (the feet on the detection's bottom), not on the
   // detection's centre 0.05 x 89.5 / 2 = 2.2 px higher.
   const core::Box truth = core::Box::from_center(kBox.center(), person * kBox.w_px, person * kBox.h_px);
   EXPECT_LT(core::center_distance_px(*anchored, truth), 1e-9);
-  // Taken at its face value (bias 1) HOG's 0.94x never anchors.
-  LossParams raw;
-  raw.anchor_detection_bias = 1.0;
-  for (const double h : anchors({person}, 10, raw)) EXPECT_EQ(h, 0.0);
+  // Taken at its face value (bias 1, the default) HOG's 0.94x never anchors.
+  Hog raw_hog;
+  PresenceCheck raw(LossParams{}, raw_hog);
+  for (int f = 0; f < 300; ++f)
+    EXPECT_FALSE(raw.update(kFrame, kBox, at(f)).anchor.has_value()) << "frame " << f;
+  EXPECT_GE(raw_hog.calls, 10U);
 }
 
 TEST(ScaleAnchor, kcf_rescale_keeps_the_centre_and_takes_the_new_size) {
