@@ -627,10 +627,11 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, double seconds_los
   const std::optional<Gate> walk = walk_gate(seconds_lost, ego_px);
   a.on_walk = walk && std::abs(s.center.x_px - walk->center.x_px) <= walk->radius_px;
   const double start_level = start_colour_level_;
-  a.colour_tier =
-      (!require_person_ || a.on_walk) && !strict && tier && start_level > 0.0 &&
-      response_holds(rules.colour_tier_relative, true) && a.colour >= rules.colour_tier_colour * level &&
-      a.start_colour >= rules.colour_tier_colour * start_level && a.colour > a.context + (1.0 - level);
+  a.clothes_vouch = (!require_person_ || a.on_walk) && tier && start_level > 0.0 &&
+                    a.colour >= rules.colour_tier_colour * level &&
+                    a.start_colour >= rules.colour_tier_colour * start_level &&
+                    a.colour > a.context + (1.0 - level);
+  a.colour_tier = !strict && a.clothes_vouch && response_holds(rules.colour_tier_relative, true);
   // The impostor tier: where the clothes do not tell the target from its
   // surroundings, the reference may: a candidate it answers above anything
   // else it answered in view while the target was tracked (by rule 2's
@@ -728,9 +729,14 @@ Redetector::Rule2Verdict Redetector::judge_on_rule2(const cv::Mat& frame, const 
     v.judged = unique || rules.rule2_by_clothes;
     best_r3 = v.judged && judge_rule3(frame, best, pass, v.a);
     v.by_clothes = !unique || v.a.by_clothes;
+    // By the clothes whenever they vouch for it: strict rule 3 (the memory
+    // answers it as the tracked target) is no weaker evidence than the tier
+    // (Basketball f331 of a retrained memory: strict on the passes its
+    // reference answered 0.231 x its level, refused then for a rival the
+    // tier's passes in between were judged without).
     v.accepted =
         best_r3 &&
-        (unique || (v.a.colour_tier &&
+        (unique || (v.a.clothes_vouch &&
                     best.peak >= rules.unique_ratio * elsewhere_than(best, pass, pass.on_own_trail, true)));
   }
   if (!v.accepted && rules.rule2_by_clothes) judge_beside_rival(frame, best, best_r3, pass, v);
@@ -744,7 +750,7 @@ void Redetector::judge_beside_rival(const cv::Mat& frame, const Scored& best, bo
   const auto& rules = params_.rules;
   const bool best_other = clothes_tell_apart(likeness_to_clothes(frame, candidate_box(best)));
   if (best_other) mark_other_clothes(best, pass);
-  const bool best_on_tier = best_r3 && v.a.colour_tier;
+  const bool best_on_tier = best_r3 && v.a.clothes_vouch;
   if (!best_other && !best_on_tier) return;
   const auto far_from_best = [&](const Scored& c) {
     return std::abs(c.center.x_px - best.center.x_px) > memory_box_.w_px;
@@ -772,7 +778,7 @@ void Redetector::judge_beside_rival(const cv::Mat& frame, const Scored& best, bo
   if (!best_other || alt_other) return;
   Assessment alt_a;
   if (alt_far && in_gate(alt.center, pass.predicted, pass.radius) && alt.peak >= pass.weakest_peak &&
-      judge_rule3(frame, alt, pass, alt_a) && alt_a.colour_tier &&
+      judge_rule3(frame, alt, pass, alt_a) && alt_a.clothes_vouch &&
       alt.peak >= rules.unique_ratio * elsewhere_than(alt, pass, false, true))
     v = {alt, alt_a, v.judged, true, true, true};
 }
@@ -990,7 +996,8 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     // twice as many passes: the target walking fully back into view, not a
     // glimpse of it (or of someone in its clothes) past an occluder. (The
     // impostor tier, off by default, was measured with the plain count.)
-    const bool weak = pass_.colour_tier;
+    // (Rule 2 by the clothes alone, on strict rule 3, counts as weak too.)
+    const bool weak = pass_.colour_tier || pass_.by_clothes;
     const std::int64_t needed = params_.rules.confirm_passes * (weak ? 2 : 1);
     if (confirmations_ >= needed && gate_swept) {
       const core::Box box = candidate_box(best);

@@ -135,12 +135,16 @@ struct Assessment {
   core::Point2 center{};        ///< re-located centre
   double reference_peak = 0.0;  ///< the reference snapshot's response there
   double reference_psr = 0.0;
-  double colour = 0.0;         ///< colour similarity to the frozen snapshot
-  double start_colour = 0.0;   ///< colour similarity to the target as chosen at the start
-  double context = 0.0;        ///< highest colour similarity to the patches seen beside the target
-  bool in_gate = false;        ///< rule 1
-  bool rule3 = false;          ///< rule 3 held (strictly or on the colour tier)
-  bool colour_tier = false;    ///< rule 3 held on the colour tier only
+  double colour = 0.0;        ///< colour similarity to the frozen snapshot
+  double start_colour = 0.0;  ///< colour similarity to the target as chosen at the start
+  double context = 0.0;       ///< highest colour similarity to the patches seen beside the target
+  bool in_gate = false;       ///< rule 1
+  bool rule3 = false;         ///< rule 3 held (strictly or on the colour tier)
+  bool colour_tier = false;   ///< rule 3 held on the colour tier only
+  /// The colours vouch for it as the colour tier wants them (the target's,
+  /// now and at the start, nearer it than any hard negative), whichever of
+  /// the tiers held: with rule 3 held, rule 2 may judge it by the clothes.
+  bool clothes_vouch = false;
   bool impostor_tier = false;  ///< rule 3 held on the impostor tier only
   bool on_walk = false;        ///< after a no_person loss: in the walk's gate (the colour tier may hold)
   bool by_clothes = false;     ///< rule 2 in view held only against what was in the target's clothes

@@ -291,16 +291,16 @@ class FollowdEntry final : public Entry {
                "pk {:.2f} psr {:.1f} tl {} | lost {} fl {} ego {:.0f} cand {} det {} best "
                "{:.3f}@{:.0f},{:.0f} psr "
                "{:.1f} thr {:.2f} {:.1f} ref {:.2f} col {:.2f} lvl {:.2f} ms {:.1f} gate {} acc {} alt {} "
-               "clothes {} tier {} strip "
+               "clothes {} tier {} imp {} ru {:.3f} strip "
                "{},{} "
                "{}x{} "
                "last {:.0f},{:.0f} h {:.0f}",
                last_r_.peak, last_r_.psr, last_r_.lost, redetector_.lost(), frames_lost_, ego_px_,
                p.candidates, p.detections, p.best_peak, p.best_center.x_px, p.best_center.y_px, p.best_psr,
                p.threshold, p.psr_threshold, p.reference_peak, p.colour, p.colour_level, p.ms, p.best_in_gate,
-               p.accepted, p.alternative, p.by_clothes, p.colour_tier, p.strip.x, p.strip.y, p.strip.width,
-               p.strip.height, redetector_.last_box().center().x_px, redetector_.last_box().center().y_px,
-               redetector_.last_box().h_px) +
+               p.accepted, p.alternative, p.by_clothes, p.colour_tier, p.impostor_tier, p.runner_up,
+               p.strip.x, p.strip.y, p.strip.width, p.strip.height, redetector_.last_box().center().x_px,
+               redetector_.last_box().center().y_px, redetector_.last_box().h_px) +
            at_truth;
   }
 

@@ -1075,6 +1075,45 @@ TEST(RedetectorRule2ByClothes, double_in_the_target_clothes_still_blocks_the_tar
   EXPECT_FALSE(twin.found.has_value());
 }
 
+/// The target (red shirt, blue trousers) is tracked walking out on the left
+/// alone; once it is lost it stands back at x 40 in its own pose (the memory
+/// answers it about 1: strict rule 3) while a double in other clothes with
+/// its shading, never seen while tracking, stands at x 110 (the memory
+/// answers it about 1 too). Returns what 30 passes adopted.
+TierOutcome target_back_in_its_pose_as_a_double_arrives(bool rule2_by_clothes) {
+  Scene scene{320, 240, 3};
+  Figure target{testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {160, 120}};
+  const Figure double_{testing::dressed_figure(40, 100, 11, {0, 138, 0}, {67, 67, 67}), {110, 120}};
+  RedetectParams params = ncc_params();
+  params.rules.rule2_by_clothes = rule2_by_clothes;
+  testing::Rig rig{params};
+  EXPECT_GT(walk_until_lost(scene, target, rig.tracker, rig.rd), 0);
+  const Figure back{target.texture, {40.0, 120.0}};
+  rig.detector.visible = {back, double_};
+  const cv::Mat frame = scene.render({back, double_});
+  TierOutcome out;
+  out.figure = back.box();
+  for (int i = 0; i < 30 && !out.found; ++i) out.found = rig.rd.search(frame, 0.2 + i / kFps);
+  out.last = rig.rd.last_pass();
+  return out;
+}
+
+TEST(RedetectorRule2ByClothes, target_back_in_its_own_pose_beside_a_double_in_other_clothes_is_reacquired) {
+  // Strict rule 3 holds for the target (its own pose), but the double answers
+  // the memory as high: rule 2 refuses both on the memory alone (control:
+  // rule2_by_clothes off). The clothes vouch for the target as they do for
+  // it in a new pose on the colour tier (target_back_beside_a_double_in_
+  // other_clothes_is_reacquired): the stronger evidence under the memory is
+  // judged by the clothes too, not refused where the weaker is adopted.
+  const TierOutcome off = target_back_in_its_pose_as_a_double_arrives(false);
+  EXPECT_FALSE(off.found.has_value());
+  const TierOutcome on = target_back_in_its_pose_as_a_double_arrives(true);
+  ASSERT_TRUE(on.found.has_value());
+  EXPECT_LE(core::center_distance_px(*on.found, on.figure), 20.0);
+  EXPECT_FALSE(on.last.colour_tier);  // strict rule 3
+  EXPECT_TRUE(on.last.by_clothes);
+}
+
 TEST(RedetectorRule2ByClothes, double_in_other_clothes_alone_is_not_adopted) {
   // The double in other clothes comes back alone where the target left:
   // strict rule 3 still holds it to the memory's answer to it in view (its
