@@ -79,7 +79,7 @@ Corners corners_of(const CameraModel& cam, const core::Box& b) noexcept {
 
 Controller::Controller(const ServoParams& servo, const core::CameraParams& camera,
                        const core::RobotParams& robot) noexcept
-    : p_(servo), camera_(camera), robot_(robot) {
+    : p_(servo), camera_(camera), robot_(robot), avoid_(servo) {
   // s*: a person of the assumed size standing on the ground, centred, at the
   // following depth, seen by a camera at mount_height_m (y down).
   const double d = p_.follow_distance_m;
@@ -104,6 +104,7 @@ void Controller::reset() noexcept {
   reset_follow_state();
   following_ = false;
   protective_latched_ = false;
+  avoid_.reset();
   search_start_.reset();
   last_bearing_rad_ = 0.0;
 }
@@ -199,7 +200,7 @@ bool Controller::obstacle_inside_stop_distance(core::Timestamp now) const noexce
   for (std::size_t i = 0; i < ranges_.size(); ++i) {
     const auto& r = ranges_[i];
     if (r && r->valid && core::to_seconds(now - r->stamp) <= p_.range_fresh_s &&
-        echo_in_path(mount(i), r->range_m, stop_m, p_.body_half_width_m)) {
+        avoid_.echo_in_path(mount(i), r->range_m, stop_m, v, now)) {
       return true;
     }
   }
@@ -212,19 +213,36 @@ const RangeMount& Controller::mount(std::size_t sensor) const noexcept {
 }
 
 bool echo_in_path(const RangeMount& m, double range_m, double stop_m, double half_width_m) noexcept {
-  // The echo comes from somewhere on the arc of the beam at that range; it
-  // is in the path when some point of the arc lies ahead within the stop
-  // distance (from the sensor, as for the front sensor alone) and within
-  // the path's half width of the centre line. A turn in place does not
-  // approach anything (a round footprint), so only the straight path counts.
-  constexpr int kSamples = 9;
-  for (int k = 0; k < kSamples; ++k) {
-    const double a = m.yaw_rad + m.half_cone_rad * (2.0 * k / (kSamples - 1) - 1.0);
-    const double ahead = range_m * std::cos(a);
-    const double lateral = m.left_m + range_m * std::sin(a);
-    if (ahead >= 0.0 && ahead < stop_m && std::abs(lateral) <= half_width_m) return true;
+  // Some point of the beam's arc at that range lies ahead within the stop
+  // distance (from the sensor, as for the front sensor alone) and within the
+  // path's half width of the centre line.
+  const std::optional<double> ahead = path_ahead_m(m, range_m, half_width_m);
+  return ahead && *ahead < stop_m;
+}
+
+void Controller::avoid(Command& c, bool latched, double dt, StepOutput& out) noexcept {
+  std::array<Echo, kMaxSensors> echoes{};
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < ranges_.size(); ++i) {
+    const auto& r = ranges_[i];
+    if (r && r->valid && core::to_seconds(*last_now_ - r->stamp) <= p_.range_fresh_s)
+      echoes[n++] = {mount(i), r->range_m};
   }
-  return false;
+  AvoidInput in;
+  in.echoes = {echoes.data(), n};
+  in.bearing_rad = out.errors.bearing_rad;
+  in.v_m_s = c.v;
+  in.w_rad_s = c.w;
+  in.latched = latched;
+  in.now = *last_now_;
+  in.speed_m_s = feedback_ ? feedback_->linear_m_s : v_.value();
+  in.dt_s = dt;
+  out.avoidance = avoid_.step(in);
+  // A bent axis did not follow the law: it must not integrate toward undoing the bend.
+  if (out.avoidance.v_m_s != c.v) bent_v_ = true;
+  if (out.avoidance.w_rad_s != c.w) bent_w_ = true;
+  c.v = out.avoidance.v_m_s;
+  c.w = out.avoidance.w_rad_s;
 }
 
 double Controller::estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
@@ -429,8 +447,10 @@ void Controller::shape(const Command& c, double dt, StepOutput& out) noexcept {
     w_.override_value(t.angular_rad_s, dt);
   }
   // Anti-windup input for the next step: the command did not follow the law.
-  saturated_v_ = std::abs(t.linear_m_s - c.v) > 0.05 * p_.max_linear_m_s;
-  saturated_w_ = std::abs(t.angular_rad_s - c.w) > 0.05 * p_.max_angular_rad_s;
+  saturated_v_ = bent_v_ || std::abs(t.linear_m_s - c.v) > 0.05 * p_.max_linear_m_s;
+  saturated_w_ = bent_w_ || std::abs(t.angular_rad_s - c.w) > 0.05 * p_.max_angular_rad_s;
+  bent_v_ = false;
+  bent_w_ = false;
   if (!finite(t) || !std::isfinite(wheels.left_rad_s) || !std::isfinite(wheels.right_rad_s)) {
     // Never reached in a correct build; the wheels must not see it anyway.
     ++counters_.internal_faults;
@@ -463,6 +483,13 @@ StepOutput Controller::step(const StepInput& in) noexcept {
   StepOutput out;
   const double dt = step_dt(in.now);
   accept_inputs(in);
+  {
+    // Odometry and the sonars' looks for obstacle passing's clear space.
+    const core::Twist moved = feedback_ ? *feedback_ : core::Twist{v_.value(), w_.value()};
+    avoid_.move(moved.linear_m_s, moved.angular_rad_s, dt);
+    for (std::size_t i = 0; i < ranges_.size(); ++i)
+      if (ranges_[i]) avoid_.look(i, mount(i), ranges_[i]->valid, ranges_[i]->range_m, ranges_[i]->stamp);
+  }
 
   out.obstacle_inside = obstacle_inside_stop_distance(in.now);
   if (out.obstacle_inside && !protective_latched_) {
@@ -474,6 +501,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
   Command cmd;  // zero unless a law below sets it
   const bool was_following = following_;
   following_ = false;
+  bool latched_follow = false;
   if (in.intent == Intent::kEStop) {
     out.stop_reason = StopReason::kEStop;
     cmd.immediate = true;
@@ -487,7 +515,9 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     cmd = servo_law(in, dt, out);
     cmd.v = 0.0;
     cmd.emergency_linear = true;
+    if (out.stop_reason == StopReason::kNone) avoid(cmd, true, dt, out);  // turn away from the obstacle
     out.stop_reason = StopReason::kProtectiveStop;
+    latched_follow = true;
   } else if (protective_latched_ && in.intent != Intent::kSearch) {
     out.stop_reason = StopReason::kProtectiveStop;
     cmd.emergency = true;
@@ -546,8 +576,10 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     following_ = true;
     cmd = servo_law(in, dt, out);
     if (out.stop_reason != StopReason::kNone) following_ = false;
+    if (following_) avoid(cmd, false, dt, out);
   }
-  if (!following_) reset_follow_state();  // loss: the integrator starts empty next time
+  if (!following_) reset_follow_state();               // loss: the integrator starts empty next time
+  if (!following_ && !latched_follow) avoid_.reset();  // passing belongs to one follow
 
   shape(cmd, dt, out);
   out.protective_stop_latched = protective_latched_;

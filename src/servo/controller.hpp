@@ -33,6 +33,7 @@
 #include "servo/camera.hpp"
 #include "servo/interaction.hpp"
 #include "servo/limiter.hpp"
+#include "servo/obstacle_avoid.hpp"
 #include "servo/params.hpp"
 
 namespace followd::servo {
@@ -115,6 +116,7 @@ struct StepOutput {
   bool protective_stop_latched = false;
   bool obstacle_inside = false;  ///< an obstacle is inside the stop distance this step (latched or not)
   TrackingErrors errors{};
+  AvoidCommand avoidance{};  ///< how obstacle passing bent the follow law's command this step
   Counters counters{};
 };
 
@@ -168,6 +170,8 @@ class Controller {
   [[nodiscard]] double estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
                                       DepthSource& source) noexcept;
   void reset_follow_state() noexcept;
+  /// Obstacle passing (obstacle_avoid.hpp) on the follow law's command.
+  void avoid(Command& c, bool latched, double dt, StepOutput& out) noexcept;
   void shape(const Command& c, double dt, StepOutput& out) noexcept;
 
   ServoParams p_;
@@ -191,12 +195,15 @@ class Controller {
   bool rotating_in_place_ = false;
   bool saturated_v_ = false;
   bool saturated_w_ = false;
+  bool bent_v_ = false;  ///< obstacle passing changed the law's v / w this step (no integration)
+  bool bent_w_ = false;
   // Conditional integration: per axis, is |error| shrinking fast on its own?
   Eigen::Vector2d last_abs_error_ = Eigen::Vector2d::Zero();
   std::optional<core::Timestamp> last_frame_stamp_;
   bool converging_v_ = false;
   bool converging_w_ = false;
   bool protective_latched_ = false;
+  ObstacleAvoid avoid_;
   std::optional<core::Timestamp> search_start_;
   double last_bearing_rad_ = 0.0;
   Counters counters_{};

@@ -61,6 +61,37 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
          "is in the path");
   f.real("search_rate_rad_s", p.search_rate_rad_s, {0.0, 3.0}, "rad/s",
          "active search turn rate (method.md 2.1)");
+  f.real(
+      "avoid_distance_m", p.avoid_distance_m, {0.0, 4.0}, "m",
+      "obstacle passing: a side sonar echo nearer than this is near (turn away from it when blocked, no turn "
+      "back toward it while passing); 0: off (no approach cap, no turn away, no passing)");
+  f.real("avoid_creep_m_s", p.avoid_creep_m_s, {0.0, 1.0}, "m/s",
+         "obstacle passing: the forward speed is capped so the robot comes to rest before the stop distance "
+         "of an echo that "
+         "can lie in its path; a cap below this blocks the robot, which then turns in place away from the "
+         "blocking "
+         "side");
+  f.real("avoid_turn_rad_s", p.avoid_turn_rad_s, {0.0, 3.0}, "rad/s",
+         "obstacle passing: turn-away rate in place");
+  f.real("avoid_max_target_bearing_rad", p.avoid_max_target_bearing_rad, {0.0, 1.6}, "rad",
+         "obstacle passing: the turn away stops when the target's bearing reaches this (keeps it in view)");
+  f.real(
+      "avoid_range_noise_m", p.avoid_range_noise_m, {0.0, 0.5}, "m",
+      "obstacle passing: the approach cap's room to the stop distance is shortened by this (sonar noise), so "
+      "creeping does not flicker the protective stop");
+  f.real(
+      "avoid_memory_s", p.avoid_memory_s, {0.0, 5.0}, "s",
+      "obstacle passing: at a creep (up to 1.5 x avoid_creep_m_s) the protective stop and the approach cap "
+      "leave out the points of a sonar echo's arc that another look (another sensor, or the same at another "
+      "heading, in odometry) found clear within this time: a side echo at the beam's inner edge is not taken "
+      "as "
+      "in the path when the robot's turn showed it is not there; 0: off");
+  f.real("avoid_pass_m", p.avoid_pass_m, {0.0, 10.0}, "m",
+         "obstacle passing: after a turn away the law does not turn back toward that side (and creeps at "
+         "avoid_creep_m_s where it would only turn) until the robot has travelled this far with that side's "
+         "sonars "
+         "seeing nothing nearer than avoid_distance_m");
+  f.check(p.avoid_turn_rad_s <= p.max_angular_rad_s, "avoid_turn_rad_s", "must not exceed max_angular_rad_s");
   f.check(p.depth_min_m < p.depth_max_m, "depth_min_m", "must be below depth_max_m");
   f.check(p.search_rate_rad_s <= p.max_angular_rad_s, "search_rate_rad_s",
           "must not exceed max_angular_rad_s");

@@ -82,6 +82,15 @@ struct ServoParams {
 
   // --- Footprint ---
   double body_half_width_m = 0.35;  ///< half the robot's width plus a side margin: its path's half width
+
+  // --- Obstacle passing (servo/obstacle_avoid.hpp) ---
+  double avoid_distance_m = 1.0;              ///< a side echo nearer than this is "near"; 0: all rules off
+  double avoid_creep_m_s = 0.2;               ///< approach cap below this: blocked (turn away); passing creep
+  double avoid_range_noise_m = 0.03;          ///< the approach cap's room is shortened by this
+  double avoid_turn_rad_s = 0.6;              ///< turn-away rate in place
+  double avoid_max_target_bearing_rad = 0.4;  ///< turn away only while the target's bearing stays inside this
+  double avoid_memory_s = 1.0;                ///< ClearSpace: looks this recent exclude arc points (0: off)
+  double avoid_pass_m = 0.4;  ///< passing ends after this travel with nothing near on that side
 };
 
 void describe(core::FieldVisitor& f, ServoParams& p);

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <span>
 
 #include <Eigen/Core>
 
@@ -16,6 +17,7 @@
 #include "core/geometry.hpp"
 #include "servo/camera.hpp"
 #include "servo/diff_drive.hpp"
+#include "servo/params.hpp"
 
 namespace followd::servo::plant {
 
@@ -90,6 +92,48 @@ inline std::optional<core::Box> observe_box(const Pose2& robot, const core::Came
                          {0.0, 0.0, static_cast<double>(cam.width_px), static_cast<double>(cam.height_px)});
   if (box.w_px < 1.0 || box.h_px < 1.0) return std::nullopt;
   return box;
+}
+
+/// A round obstacle standing on the ground (a pillar), world frame.
+struct Pillar {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double radius_m = 0.15;
+};
+
+/// What an ultrasonic sensor mounted as `m` reads off `pillars`: the nearest
+/// hit of rays fanned across its beam (as the simulator's sensors), none
+/// within `max_m`.
+inline std::optional<double> sonar_range(const Pose2& robot, const RangeMount& m,
+                                         std::span<const Pillar> pillars, double max_m) {
+  const double c = std::cos(robot.yaw_rad);
+  const double s = std::sin(robot.yaw_rad);
+  const Eigen::Vector2d origin(robot.x_m + c * m.forward_m - s * m.left_m,
+                               robot.y_m + s * m.forward_m + c * m.left_m);
+  std::optional<double> best;
+  constexpr int kRays = 7;
+  for (int i = 0; i < kRays; ++i) {
+    const double a = robot.yaw_rad + m.yaw_rad + m.half_cone_rad * (2.0 * i / (kRays - 1) - 1.0);
+    const Eigen::Vector2d d(std::cos(a), std::sin(a));
+    for (const Pillar& p : pillars) {
+      const Eigen::Vector2d to = Eigen::Vector2d(p.x_m, p.y_m) - origin;
+      const double along = to.dot(d);
+      const double miss2 = to.squaredNorm() - along * along;
+      const double r2 = p.radius_m * p.radius_m;
+      if (miss2 > r2) continue;
+      const double t = along - std::sqrt(r2 - miss2);
+      if (t >= 0.0 && t <= max_m && (!best || t < *best)) best = t;
+    }
+  }
+  return best;
+}
+
+/// Clearance from the robot's centre to the nearest pillar's surface.
+inline double pillar_clearance_m(const Pose2& robot, std::span<const Pillar> pillars) {
+  double best = INFINITY;
+  for (const Pillar& p : pillars)
+    best = std::min(best, std::hypot(p.x_m - robot.x_m, p.y_m - robot.y_m) - p.radius_m);
+  return best;
 }
 
 }  // namespace followd::servo::plant

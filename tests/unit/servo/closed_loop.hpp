@@ -14,6 +14,7 @@
 #include <deque>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "servo/controller.hpp"
 #include "servo/diff_drive.hpp"
@@ -27,6 +28,15 @@ struct LoopSetup {
   core::RobotParams robot{};
   double camera_rate_hz = 30.0;
   double vision_latency_s = 0.04;
+  /// Obstacles the range sensors (servo.range_mounts) see, each read every
+  /// step; none: no range input at all. (The camera sees through them.)
+  std::vector<plant::Pillar> pillars;
+  double sonar_max_m = 4.0;
+  bool record_commands = false;  ///< keep every step's command in LoopTrace::commands
+  /// As the guider's servo stage (guider.protective_resume_s): a protective
+  /// stop is released once nothing has been inside the stop distance for
+  /// this long; 0: it stays latched.
+  double protective_resume_s = 0.0;
 };
 
 /// Every limit of the command shaping, asserted on every step.
@@ -100,7 +110,15 @@ struct LoopTrace {
   double final_center_px = 0.0;  ///< |box centre x - cx| of the true projected box
   double max_abs_bearing_rad = 0.0;
   long steps = 0;
-  long stop_steps = 0;  ///< steps with a stop reason
+  long stop_steps = 0;                ///< steps with a stop reason
+  double min_clearance_m = INFINITY;  ///< robot centre to the nearest pillar's surface
+  long avoiding_steps = 0;            ///< steps the command was bent by the obstacle steering
+  double min_angular_rad_s = 0.0;     ///< most negative (rightward) turn command
+  double max_angular_rad_s = 0.0;
+  long echo_steps = 0;                ///< steps on which some sensor had an echo
+  long latched_steps = 0;             ///< steps with the protective stop latched
+  int turned_away_from = 0;           ///< the last side the avoidance turned away from (0 never)
+  std::vector<core::Twist> commands;  ///< with LoopSetup::record_commands
 };
 
 class ClosedLoop {
@@ -132,10 +150,32 @@ class ClosedLoop {
       in.intent = Intent::kFollow;
       in.drive_feedback = last_twist_;
       in.ego_motion = last_twist_;
+      ranges_.clear();
+      for (std::size_t k = 0; k < s_.servo.range_mounts.size() && !s_.pillars.empty(); ++k) {
+        const auto r = plant::sonar_range(robot_, s_.servo.range_mounts[k], s_.pillars, s_.sonar_max_m);
+        ranges_.push_back({r.value_or(0.0), r.has_value(), in.now, static_cast<std::uint8_t>(k)});
+      }
+      in.ranges = {ranges_.data(), ranges_.size()};
       const StepOutput out = ctl_.step(in);
       limits_.check(out, dt, s_.servo.max_wheel_rad_s);
       if (::testing::Test::HasFatalFailure()) return tr;
       if (out.stop_reason != StopReason::kNone) ++tr.stop_steps;
+      if (out.avoidance.active()) ++tr.avoiding_steps;
+      if (out.avoidance.turn_away_from != 0) tr.turned_away_from = out.avoidance.turn_away_from;
+      if (out.protective_stop_latched) ++tr.latched_steps;
+      clear_since_s_ = out.obstacle_inside ? t : clear_since_s_;
+      if (out.protective_stop_latched && s_.protective_resume_s > 0.0 &&
+          t - clear_since_s_ >= s_.protective_resume_s) {
+        ctl_.clear_protective_stop();
+        clear_since_s_ = t;
+      }
+      if (std::any_of(ranges_.begin(), ranges_.end(), [](const core::RangeReading& r) { return r.valid; }))
+        ++tr.echo_steps;
+      if (s_.record_commands) tr.commands.push_back(out.twist);
+      tr.min_angular_rad_s = std::min(tr.min_angular_rad_s, out.twist.angular_rad_s);
+      tr.max_angular_rad_s = std::max(tr.max_angular_rad_s, out.twist.angular_rad_s);
+      if (!s_.pillars.empty())
+        tr.min_clearance_m = std::min(tr.min_clearance_m, plant::pillar_clearance_m(robot_, s_.pillars));
       robot_ = integrate_odometry(robot_, out.twist, dt);
       last_twist_ = out.twist;
       motion(t, dt, person_);
@@ -148,6 +188,14 @@ class ClosedLoop {
             std::max(tr.max_abs_bearing_rad, std::abs(plant::bearing_rad(robot_, s_.camera, person_)));
       }
       tr.final_distance_m = d;
+      if (std::getenv("SERVO_TRACE_RANGES") && !ranges_.empty()) {
+        std::printf("t %.2f x %.2f y %.2f yaw %.3f v %.3f w %.3f cap %.2f away %d pass %d latched %d |", t,
+                    robot_.x_m, robot_.y_m, robot_.yaw_rad, out.twist.linear_m_s, out.twist.angular_rad_s,
+                    out.avoidance.speed_cap_m_s, out.avoidance.turn_away_from, out.avoidance.passing_side,
+                    out.protective_stop_latched ? 1 : 0);
+        for (const core::RangeReading& r : ranges_) std::printf(" %.2f", r.valid ? r.range_m : -1.0);
+        std::printf("\n");
+      }
       if (std::getenv("SERVO_TRACE") && step_ % 10 == 0) {
         std::printf("t %.2f d %.3f v %.3f w %.3f mode %s Z %.3f src %s bearing %.3f I %.3f\n", t, d,
                     out.twist.linear_m_s, out.twist.angular_rad_s, std::string(to_string(out.mode)).c_str(),
@@ -198,6 +246,8 @@ class ClosedLoop {
   std::optional<core::Measurement> delivered_;
   core::Twist last_twist_{};
   StepOutput last_out_{};
+  std::vector<core::RangeReading> ranges_;
+  double clear_since_s_ = 0.0;
 };
 
 /// A person walking straight along +x, speeding up at `accel` to `speed`.

@@ -1,0 +1,219 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "servo/obstacle_avoid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace followd::servo {
+namespace {
+
+/// -1 right, +1 left, 0 a beam that holds straight ahead (cannot tell the side).
+int side_of(const RangeMount& m) noexcept {
+  if (std::abs(m.yaw_rad) <= m.half_cone_rad) return 0;
+  return m.yaw_rad > 0.0 ? 1 : -1;
+}
+
+/// path_ahead_m over the arc samples `keep(angle)` accepts.
+template <class Keep>
+std::optional<double> nearest_in_path(const RangeMount& m, double range_m, double half_width_m,
+                                      const Keep& keep) noexcept {
+  // The echo comes from somewhere on the arc of the beam at that range; the
+  // samples that lie ahead within the path's half width of the centre line
+  // are where it may be in the path (a turn in place does not approach
+  // anything: a round footprint, so only the straight path counts).
+  constexpr int kSamples = 9;
+  std::optional<double> nearest;
+  for (int k = 0; k < kSamples; ++k) {
+    const double a = m.yaw_rad + m.half_cone_rad * (2.0 * k / (kSamples - 1) - 1.0);
+    const double ahead = range_m * std::cos(a);
+    const double lateral = m.left_m + range_m * std::sin(a);
+    if (ahead >= 0.0 && std::abs(lateral) <= half_width_m && (!nearest || ahead < *nearest) && keep(a))
+      nearest = ahead;
+  }
+  return nearest;
+}
+
+double wrap(double a) noexcept { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+}  // namespace
+
+std::optional<double> path_ahead_m(const RangeMount& m, double range_m, double half_width_m) noexcept {
+  return nearest_in_path(m, range_m, half_width_m, [](double) { return true; });
+}
+
+void ClearSpace::move(double v_m_s, double w_rad_s, double dt_s) noexcept {
+  if (!std::isfinite(v_m_s) || !std::isfinite(w_rad_s) || !(dt_s > 0.0)) return;
+  const double mid = yaw_ + 0.5 * w_rad_s * dt_s;
+  x_ += v_m_s * dt_s * std::cos(mid);
+  y_ += v_m_s * dt_s * std::sin(mid);
+  yaw_ = wrap(yaw_ + w_rad_s * dt_s);
+}
+
+void ClearSpace::add(const RangeMount& m, double clear_to_m, core::Timestamp stamp) noexcept {
+  const double c = std::cos(yaw_);
+  const double s = std::sin(yaw_);
+  looks_[next_] = {x_ + c * m.forward_m - s * m.left_m,
+                   y_ + s * m.forward_m + c * m.left_m,
+                   yaw_ + m.yaw_rad,
+                   m.half_cone_rad,
+                   clear_to_m,
+                   stamp};
+  next_ = (next_ + 1) % kLooks;
+  count_ = std::min(count_ + 1, kLooks);
+}
+
+bool ClearSpace::cleared(const RangeMount& m, double range_m, double angle_rad, core::Timestamp now,
+                         double memory_s, double tolerance_m) const noexcept {
+  const double c = std::cos(yaw_);
+  const double s = std::sin(yaw_);
+  const double px = x_ + c * m.forward_m - s * m.left_m + range_m * std::cos(yaw_ + angle_rad);
+  const double py = y_ + s * m.forward_m + c * m.left_m + range_m * std::sin(yaw_ + angle_rad);
+  for (std::size_t i = 0; i < count_; ++i) {
+    const Look& l = looks_[i];
+    if (core::to_seconds(now - l.stamp) > memory_s) continue;
+    const double dx = px - l.x;
+    const double dy = py - l.y;
+    // Inside the look's beam (its outer 10 % left out: the sonar's cone is
+    // not sharp) and nearer than what it found, by the tolerance.
+    if (std::abs(wrap(std::atan2(dy, dx) - l.axis)) <= 0.9 * l.half_cone &&
+        std::hypot(dx, dy) < l.clear_to - tolerance_m)
+      return true;
+  }
+  return false;
+}
+
+void ObstacleAvoid::look(std::size_t sensor, const RangeMount& m, bool valid, double range_m,
+                         core::Timestamp stamp) noexcept {
+  if (sensor >= last_look_.size() || stamp == last_look_[sensor]) return;
+  last_look_[sensor] = stamp;
+  // No echo: clear as far as anything here cares (avoid_distance_m).
+  clear_.add(m, valid ? range_m : p_.avoid_distance_m, stamp);
+}
+
+std::optional<double> ObstacleAvoid::remembered_ahead_m(const RangeMount& m, double range_m,
+                                                        core::Timestamp now) const noexcept {
+  return nearest_in_path(m, range_m, p_.body_half_width_m, [&](double a) {
+    return !clear_.cleared(m, range_m, a, now, p_.avoid_memory_s, p_.avoid_range_noise_m);
+  });
+}
+
+bool ObstacleAvoid::echo_in_path(const RangeMount& m, double range_m, double stop_m, double speed_m_s,
+                                 core::Timestamp now) const noexcept {
+  const bool remember = p_.avoid_distance_m > 0.0 && creeping(speed_m_s);
+  const std::optional<double> ahead =
+      remember ? remembered_ahead_m(m, range_m, now) : path_ahead_m(m, range_m, p_.body_half_width_m);
+  return ahead && *ahead < stop_m;
+}
+
+double ObstacleAvoid::approach_cap(double ahead_m) const noexcept {
+  // The room is shortened by the readings' noise, so a cap that keeps the
+  // robot creeping does not flicker the stop on and off.
+  const double room = ahead_m - p_.obstacle_margin_m - p_.avoid_range_noise_m;
+  if (!(room > 0.0)) return 0.0;
+  // Brake to rest within the room at braking_fraction of the normal rate ...
+  const double braking = std::sqrt(2.0 * p_.braking_fraction * p_.max_linear_decel_m_s2 * room);
+  // ... and keep the stop distance (v latency + v^2 / (2 a_emergency)) inside
+  // 80 % of the room, so the cap itself never latches the stop.
+  const double a = p_.emergency_decel_m_s2;
+  const double lat = p_.obstacle_latency_s;
+  const double inside = a * (-lat + std::sqrt(lat * lat + 2.0 * 0.8 * room / a));
+  return std::min(braking, inside);
+}
+
+int ObstacleAvoid::near_side(std::span<const Echo> echoes) const noexcept {
+  bool left = false;
+  bool right = false;
+  for (const Echo& e : echoes) {
+    if (e.range_m > p_.avoid_distance_m) continue;
+    const int s = side_of(e.mount);
+    left = left || s > 0;
+    right = right || s < 0;
+  }
+  if (left == right) return 0;
+  return left ? 1 : -1;
+}
+
+AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
+  AvoidCommand out;
+  out.v_m_s = in.v_m_s;
+  out.w_rad_s = in.w_rad_s;
+  if (!(p_.avoid_distance_m > 0.0)) return out;
+
+  // Rule 1: the approach cap, and which sides the echoes that block lie on.
+  bool front_blocks = false;
+  bool left_blocks = false;
+  bool right_blocks = false;
+  const bool memory = creeping(in.speed_m_s);
+  for (const Echo& e : in.echoes) {
+    const std::optional<double> ahead = path_ahead_m(e.mount, e.range_m, p_.body_half_width_m);
+    if (!ahead) continue;
+    double cap = approach_cap(*ahead);
+    if (memory && cap < p_.avoid_creep_m_s) {
+      // Where the other looks leave it, the echo may be out of the path: go
+      // on at a creep at most (the remembered clear space is trusted at a
+      // creep only).
+      const std::optional<double> left = remembered_ahead_m(e.mount, e.range_m, in.now);
+      cap = left ? approach_cap(*left) : INFINITY;
+      cap = std::min(cap, p_.avoid_creep_m_s);
+    }
+    out.speed_cap_m_s = std::min(out.speed_cap_m_s, cap);
+    if (cap >= p_.avoid_creep_m_s) continue;
+    const int s = side_of(e.mount);
+    front_blocks = front_blocks || s == 0;
+    left_blocks = left_blocks || s > 0;
+    right_blocks = right_blocks || s < 0;
+  }
+  if (out.v_m_s > out.speed_cap_m_s) {
+    out.v_m_s = out.speed_cap_m_s;
+    out.bent = true;
+  }
+
+  // Rule 2: blocked on one side: turn in place away from it while the target
+  // stays in view (its bearing moves toward the obstacle's side as we turn).
+  int side = 0;
+  if (left_blocks != right_blocks) {
+    side = left_blocks ? 1 : -1;
+    if (front_blocks && near_side(in.echoes) != side) side = 0;
+  } else if (front_blocks && !left_blocks) {
+    side = near_side(in.echoes);
+  }
+  const bool blocked = front_blocks || left_blocks || right_blocks;
+  if (blocked && side != 0) {
+    out.turn_away_from = side;
+    pass_side_ = side;
+    pass_clear_m_ = 0.0;
+    const double target_toward_side = side * -in.bearing_rad;  // > 0: the target lies on that side
+    out.v_m_s = 0.0;
+    out.w_rad_s = target_toward_side < p_.avoid_max_target_bearing_rad ? -side * p_.avoid_turn_rad_s : 0.0;
+    out.bent = true;
+    return out;
+  }
+
+  // Rule 3: passing. No turn back toward the obstacle's side while that
+  // side still sees something near, and for avoid_pass_m of travel after.
+  if (pass_side_ != 0) {
+    bool near = false;
+    for (const Echo& e : in.echoes)
+      near = near || (side_of(e.mount) == pass_side_ && e.range_m <= p_.avoid_distance_m);
+    // Counted in distance travelled: standing still passes nothing.
+    pass_clear_m_ = near ? 0.0 : pass_clear_m_ + std::max(0.0, in.speed_m_s) * in.dt_s;
+    if (pass_clear_m_ >= p_.avoid_pass_m && !in.latched) {
+      pass_side_ = 0;
+      return out;
+    }
+    out.passing_side = pass_side_;
+    if (out.w_rad_s * pass_side_ > 0.0) {
+      out.w_rad_s = 0.0;
+      out.bent = true;
+      // The law's turn in place (the target far off-axis) would now hold the
+      // robot still beside the obstacle: creep on past it instead (capped).
+      if (!in.latched && out.v_m_s < p_.avoid_creep_m_s &&
+          std::abs(in.bearing_rad) >= 0.7 * p_.rotate_in_place_bearing_rad)
+        out.v_m_s = std::min(out.speed_cap_m_s, p_.avoid_creep_m_s);
+    }
+  }
+  return out;
+}
+
+}  // namespace followd::servo

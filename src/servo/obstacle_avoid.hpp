@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// Driving round an obstacle instead of standing at it (issue 8).
+//
+// The protective stop (Controller) stays the hard limit: nothing here makes
+// the robot faster or lets it nearer than the stop distance. Three rules bend
+// the follow law's command, all from the same in-path geometry the stop uses
+// (path_ahead_m):
+//  1. Approach cap: v is capped so the robot comes to rest before the stop
+//     distance of an echo that can lie in its path, braking at the normal
+//     rate, instead of driving on at the law's speed and stopping at the
+//     emergency rate deep inside it (pillar: latched at 0.69 m at 0.73 m/s,
+//     rolled to 0.39 m).
+//  2. Turn away: when that leaves the robot blocked (capped to a creep, or the
+//     stop latched) by echoes on one side only, it turns in place away from
+//     that side, as far as the target stays in view, until the path is clear.
+//     A front echo (its beam holds straight ahead, so it cannot tell the side)
+//     takes the side of a side sensor that sees something within
+//     avoid_distance_m on one side only.
+//  3. Pass: after a turn away the law may not turn back toward that side while
+//     that side's sensors still see something within avoid_distance_m (and
+//     for avoid_pass_m of travel after): the robot drives past the obstacle
+//     first, creeping when the law would only turn.
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <span>
+
+#include "core/time.hpp"
+#include "servo/params.hpp"
+
+namespace followd::servo {
+
+/// Nearest distance ahead (from the sensor) of a point on the arc of the beam
+/// of `m` at `range_m` that lies ahead and within `half_width_m` of the centre
+/// line: where the echo may be in the straight path. None: nowhere in it.
+[[nodiscard]] std::optional<double> path_ahead_m(const RangeMount& m, double range_m,
+                                                 double half_width_m) noexcept;
+
+/// Where the sonars looked lately and saw nothing (odometry frame). A beam
+/// cannot tell where across its 30 deg an echo came from; a point of the arc
+/// that another look (another sensor, or the same one at another heading)
+/// found clear within avoid_memory_s is not where it came from. Used only at
+/// creeping speed (a walker can step into a cleared place; at a creep the
+/// stop is not what protects from that).
+class ClearSpace {
+ public:
+  /// Moves the robot's odometry pose by (v, w) for dt.
+  void move(double v_m_s, double w_rad_s, double dt_s) noexcept;
+  /// A look of sensor `m` that found nothing nearer than `clear_to_m`.
+  void add(const RangeMount& m, double clear_to_m, core::Timestamp stamp) noexcept;
+  /// Whether the point `range_m` along `angle_rad` (robot frame, from the
+  /// sensor mounted as `m`) lies inside a look no older than `memory_s` that
+  /// found it clear (by `tolerance_m`).
+  [[nodiscard]] bool cleared(const RangeMount& m, double range_m, double angle_rad, core::Timestamp now,
+                             double memory_s, double tolerance_m) const noexcept;
+  void reset() noexcept { *this = ClearSpace{}; }
+
+ private:
+  struct Look {
+    double x = 0.0, y = 0.0, axis = 0.0, half_cone = 0.0, clear_to = 0.0;
+    core::Timestamp stamp{};
+  };
+  static constexpr std::size_t kLooks = 32;
+  std::array<Look, kLooks> looks_{};
+  std::size_t next_ = 0;
+  std::size_t count_ = 0;
+  double x_ = 0.0, y_ = 0.0, yaw_ = 0.0;
+};
+
+/// One fresh echo as the avoidance sees it.
+struct Echo {
+  RangeMount mount{};
+  double range_m = 0.0;
+};
+
+struct AvoidInput {
+  std::span<const Echo> echoes;  ///< fresh, valid readings only
+  double bearing_rad = 0.0;      ///< target bearing, positive right
+  double v_m_s = 0.0;            ///< the law's command this step
+  double w_rad_s = 0.0;          ///< the law's command this step (positive left)
+  bool latched = false;          ///< the protective stop holds
+  core::Timestamp now{};
+  double speed_m_s = 0.0;  ///< the robot's speed (measured, else commanded)
+  double dt_s = 0.01;
+};
+
+struct AvoidCommand {
+  double v_m_s = 0.0;
+  double w_rad_s = 0.0;
+  double speed_cap_m_s = INFINITY;  ///< rule 1's cap (infinite: no echo in the path)
+  int turn_away_from = 0;           ///< rule 2 this step: +1 from the left, -1 from the right, 0 none
+  int passing_side = 0;             ///< rule 3: the side the obstacle is passed on, 0 none
+  /// The command was bent (rules 1-3 changed v or w).
+  [[nodiscard]] bool active() const noexcept { return turn_away_from != 0 || passing_side != 0 || bent; }
+  bool bent = false;
+};
+
+class ObstacleAvoid {
+ public:
+  explicit ObstacleAvoid(const ServoParams& p) noexcept : p_(p) {}
+
+  /// Bends the follow law's command (in.v_m_s, in.w_rad_s). Real-time safe.
+  [[nodiscard]] AvoidCommand step(const AvoidInput& in) noexcept;
+  /// Ends a pass (a new follow).
+  void reset() noexcept {
+    pass_side_ = 0;
+    pass_clear_m_ = 0.0;
+  }
+  /// Every step, before the stop test: the robot's motion since the last step
+  /// and sensor `sensor`'s reading (valid or not) when it is a new one.
+  void move(double v_m_s, double w_rad_s, double dt_s) noexcept { clear_.move(v_m_s, w_rad_s, dt_s); }
+  void look(std::size_t sensor, const RangeMount& m, bool valid, double range_m,
+            core::Timestamp stamp) noexcept;
+  /// The stop's test (echo_in_path), where at creeping speed `speed_m_s`
+  /// the arc points found clear by other looks are left out.
+  [[nodiscard]] bool echo_in_path(const RangeMount& m, double range_m, double stop_m, double speed_m_s,
+                                  core::Timestamp now) const noexcept;
+
+ private:
+  /// path_ahead_m without the arc points found clear (ClearSpace).
+  [[nodiscard]] std::optional<double> remembered_ahead_m(const RangeMount& m, double range_m,
+                                                         core::Timestamp now) const noexcept;
+  [[nodiscard]] bool creeping(double speed_m_s) const noexcept {
+    return p_.avoid_memory_s > 0.0 && std::abs(speed_m_s) <= 1.5 * p_.avoid_creep_m_s;
+  }
+  /// Rule 1's cap for an echo whose in-path point is `ahead_m` ahead.
+  [[nodiscard]] double approach_cap(double ahead_m) const noexcept;
+  /// +1 / -1 when something within avoid_distance_m is seen by side sensors
+  /// on the left / right only, else 0.
+  [[nodiscard]] int near_side(std::span<const Echo> echoes) const noexcept;
+
+  ServoParams p_;
+  ClearSpace clear_;
+  std::array<core::Timestamp, 8> last_look_{};
+  int pass_side_ = 0;
+  double pass_clear_m_ = 0.0;  ///< travel since the passing side's sensors last saw something near
+};
+
+}  // namespace followd::servo

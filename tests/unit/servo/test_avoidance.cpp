@@ -1,0 +1,253 @@
+// SPDX-License-Identifier: Apache-2.0
+// Obstacle passing (servo/obstacle_avoid.hpp): the rules on their own, and the
+// robot following a person past a pillar seen by the three default ultrasonic
+// sensors, in a closed loop against the kinematic plant; the protective stop
+// stays the hard limit.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <numbers>
+#include <vector>
+
+#include "closed_loop.hpp"
+#include "servo/obstacle_avoid.hpp"
+
+using namespace followd;
+using namespace followd::servo;
+using namespace followd::servo::test;
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// config/followd.toml's layout: front, 40 deg left, 40 deg right, 30 deg beams, at the axis.
+const RangeMount kFront{0.0, 0.0, 0.0, 15 * kDeg};
+const RangeMount kLeft{0.0, 0.0, 40 * kDeg, 15 * kDeg};
+const RangeMount kRight{0.0, 0.0, -40 * kDeg, 15 * kDeg};
+
+LoopSetup three_sensors() {
+  LoopSetup s;
+  s.servo.range_mounts = {kFront, kLeft, kRight};
+  s.protective_resume_s = 2.0;  // guider.protective_resume_s
+  return s;
+}
+
+void print(const char* name, const LoopTrace& t, const ClosedLoop& loop) {
+  std::printf(
+      "%s: robot (%.2f, %.2f), clearance min %.3f m, final distance %.2f m, w [%.2f, %.2f], avoiding %ld "
+      "steps, "
+      "latched %ld steps (now %d)\n",
+      name, loop.robot().x_m, loop.robot().y_m, t.min_clearance_m, t.final_distance_m, t.min_angular_rad_s,
+      t.max_angular_rad_s, t.avoiding_steps, t.latched_steps,
+      loop.last_output().protective_stop_latched ? 1 : 0);
+}
+
+AvoidCommand step_with(ObstacleAvoid& a, std::vector<Echo> echoes, double bearing_rad, double v, double w,
+                       double speed = 0.0) {
+  AvoidInput in;
+  in.echoes = {echoes.data(), echoes.size()};
+  in.bearing_rad = bearing_rad;
+  in.v_m_s = v;
+  in.w_rad_s = w;
+  in.speed_m_s = speed;
+  return a.step(in);
+}
+
+}  // namespace
+
+TEST(ObstacleAvoid, path_ahead_is_the_nearest_arc_point_inside_the_path) {
+  // Front beam, 1 m: the arc's centre is 1 m ahead, its edges (15 deg) 0.97 m.
+  EXPECT_NEAR(*path_ahead_m(kFront, 1.0, 0.35), std::cos(15 * kDeg), 1e-9);
+  // Side beam: its inner edge (25 deg) is inside the path for ranges below
+  // 0.35 / sin 25 = 0.83 m, not beyond. At 0.6 m the arc is inside it out to
+  // asin(0.35 / 0.6) = 35.7 deg; the nearest sample there is at 32.5 deg
+  // (9 samples, 3.75 deg apart).
+  EXPECT_NEAR(*path_ahead_m(kRight, 0.6, 0.35), 0.6 * std::cos(32.5 * kDeg), 1e-9);
+  EXPECT_FALSE(path_ahead_m(kRight, 0.9, 0.35).has_value());
+  // echo_in_path is the same test against the stop distance.
+  EXPECT_TRUE(echo_in_path(kRight, 0.6, 0.51, 0.35));
+  EXPECT_FALSE(echo_in_path(kRight, 0.6, 0.50, 0.35));
+}
+
+TEST(ObstacleAvoid, speed_is_capped_to_stop_short_of_the_stop_distance) {
+  const ServoParams p;
+  ObstacleAvoid a(p);
+  // Nothing in the path: the command is left alone.
+  const AvoidCommand free = step_with(a, {{kFront, 3.0}}, 0.0, 1.2, 0.1);
+  EXPECT_EQ(free.v_m_s, 1.2);
+  EXPECT_EQ(free.w_rad_s, 0.1);
+  EXPECT_FALSE(free.active());
+  // 1.2 m ahead: 0.67 m of room (less the noise margin): at most
+  // sqrt(2 * 0.5 * 1.5 * 0.67) = 1.0 m/s, whose stop distance fits the room.
+  const AvoidCommand near = step_with(a, {{kFront, 1.2}}, 0.0, 1.2, 0.1);
+  EXPECT_LT(near.v_m_s, 1.01);
+  EXPECT_GT(near.v_m_s, 0.9);
+  const double v = near.v_m_s;
+  EXPECT_LT(v * p.obstacle_latency_s + v * v / (2 * p.emergency_decel_m_s2) + p.obstacle_margin_m,
+            *path_ahead_m(kFront, 1.2, p.body_half_width_m));
+  // Off: untouched.
+  ServoParams off = p;
+  off.avoid_distance_m = 0.0;
+  ObstacleAvoid none(off);
+  EXPECT_EQ(step_with(none, {{kFront, 0.6}}, 0.0, 1.2, 0.1).v_m_s, 1.2);
+}
+
+TEST(ObstacleAvoid, blocked_on_one_side_turns_away_while_the_target_stays_in_view) {
+  const ServoParams p;
+  ObstacleAvoid a(p);
+  // Right sensor 0.55 m (inside the path's stop distance at its inner edge): turn left in place.
+  const AvoidCommand c = step_with(a, {{kRight, 0.55}}, 0.1, 0.3, -0.3);
+  EXPECT_EQ(c.turn_away_from, -1);
+  EXPECT_EQ(c.v_m_s, 0.0);
+  EXPECT_EQ(c.w_rad_s, p.avoid_turn_rad_s);
+  // The target already at the limit on the right: hold, do not turn it out of view.
+  const AvoidCommand held = step_with(a, {{kRight, 0.55}}, p.avoid_max_target_bearing_rad + 0.01, 0.3, -0.3);
+  EXPECT_EQ(held.turn_away_from, -1);
+  EXPECT_EQ(held.w_rad_s, 0.0);
+  // Mirrored.
+  ObstacleAvoid b(p);
+  EXPECT_EQ(step_with(b, {{kLeft, 0.55}}, -0.1, 0.3, 0.3).w_rad_s, -p.avoid_turn_rad_s);
+  // Front blocked: it takes the side of a side sensor that sees something near on one side only ...
+  ObstacleAvoid f(p);
+  EXPECT_EQ(step_with(f, {{kFront, 0.55}, {kLeft, 0.8}}, 0.0, 0.3, 0.0).turn_away_from, 1);
+  // ... and with no side (or both) to tell, it does not turn: it stands.
+  ObstacleAvoid g(p);
+  const AvoidCommand dead = step_with(g, {{kFront, 0.55}}, 0.0, 0.3, 0.2);
+  EXPECT_EQ(dead.turn_away_from, 0);
+  EXPECT_EQ(dead.w_rad_s, 0.2);
+  EXPECT_LT(dead.v_m_s, p.avoid_creep_m_s);
+  ObstacleAvoid h(p);
+  EXPECT_EQ(step_with(h, {{kFront, 0.55}, {kLeft, 0.8}, {kRight, 0.9}}, 0.0, 0.3, 0.2).turn_away_from, 0);
+}
+
+TEST(ObstacleAvoid, passing_holds_the_turn_back_until_the_robot_has_driven_past) {
+  const ServoParams p;
+  ObstacleAvoid a(p);
+  (void)step_with(a, {{kRight, 0.55}}, 0.1, 0.3, -0.3);  // turned away from the right
+  // The right sensor still sees it, out of the path: no turn back to the right.
+  AvoidCommand c = step_with(a, {{kRight, 0.7}}, 0.3, 0.3, -0.5, 0.3);
+  EXPECT_EQ(c.passing_side, -1);
+  EXPECT_EQ(c.w_rad_s, 0.0);
+  // A turn away from it is left alone.
+  EXPECT_EQ(step_with(a, {{kRight, 0.7}}, -0.1, 0.3, 0.2, 0.3).w_rad_s, 0.2);
+  // The law only turning (target far off-axis): creep on instead of standing beside it.
+  c = step_with(a, {{kRight, 0.7}}, 0.4, 0.0, -1.0, 0.0);
+  EXPECT_EQ(c.w_rad_s, 0.0);
+  EXPECT_NEAR(c.v_m_s, p.avoid_creep_m_s, 1e-12);
+  // Gone from the sensor: still held while standing still ...
+  for (int i = 0; i < 500; ++i) c = step_with(a, {}, 0.3, 0.0, -0.5, 0.0);
+  EXPECT_EQ(c.passing_side, -1);
+  // ... and released after avoid_pass_m of travel (0.3 m/s for 0.01 s a step).
+  const int steps = static_cast<int>(p.avoid_pass_m / (0.3 * 0.01)) + 2;
+  for (int i = 0; i < steps; ++i) c = step_with(a, {}, 0.3, 0.3, -0.5, 0.3);
+  EXPECT_EQ(c.passing_side, 0);
+  EXPECT_EQ(c.w_rad_s, -0.5);
+}
+
+TEST(ObstacleSteering, pillar_left_of_the_line_is_passed_instead_of_waited_at) {
+  // The person walks straight along y = 0 at 0.5 m/s past a pillar (0.15 m
+  // radius) 0.6 m to the left of their line: its surface is 0.45 m from the
+  // robot's centre line, outside the 0.35 m path, but the left sensor's echo
+  // can come from its beam's inner edge (25 deg), which is in the path: the
+  // stop alone latches at the pillar and never releases (the echo stays in
+  // the path), the robot standing there while the person walks away (the
+  // pillar scenario). With the passing rules the robot turns away, drives
+  // past and follows on.
+  LoopSetup setup = three_sensors();
+  setup.pillars = {{4.5, 0.6, 0.15}};
+  ClosedLoop loop(setup, Pose2{}, plant::Person{2.0, 0.0});
+  const LoopTrace t = loop.run(30.0, walk_straight(0.5));
+  print("passing", t, loop);
+  EXPECT_GT(t.avoiding_steps, 0);
+  EXPECT_GE(t.min_clearance_m, 0.3);
+  EXPECT_GT(loop.robot().x_m, 4.5 + 1.0);  // past it
+  EXPECT_FALSE(loop.last_output().protective_stop_latched);
+  EXPECT_NEAR(t.final_distance_m, 2.0, 0.6);
+
+  LoopSetup stop_only = setup;
+  stop_only.servo.avoid_distance_m = 0.0;
+  ClosedLoop waiting(stop_only, Pose2{}, plant::Person{2.0, 0.0});
+  const LoopTrace w = waiting.run(30.0, walk_straight(0.5));
+  print("stop only", w, waiting);
+  EXPECT_GT(w.latched_steps, 1000);  // over 10 s
+  EXPECT_EQ(t.latched_steps, 0);
+  EXPECT_LT(waiting.robot().x_m, 4.5);
+  EXPECT_GT(w.final_distance_m, 5.0);
+}
+
+TEST(ObstacleSteering, obstacle_dead_ahead_is_approached_without_latching_the_stop) {
+  // A wide obstacle (0.5 m radius) right on the line to a person standing
+  // behind it (the camera sees over it): nothing tells a side, so the robot
+  // does not turn; the approach cap brings it to rest short of the stop
+  // distance at the normal rate instead of latching the stop at speed.
+  LoopSetup setup = three_sensors();
+  setup.pillars = {{3.0, 0.0, 0.5}};
+  ClosedLoop loop(setup, Pose2{}, plant::Person{5.0, 0.0});
+  const LoopTrace t = loop.run(20.0, stand_still());
+  print("dead ahead", t, loop);
+  EXPECT_EQ(t.latched_steps, 0);
+  EXPECT_GE(t.min_clearance_m, setup.servo.obstacle_margin_m);
+  EXPECT_NEAR(loop.last_output().twist.linear_m_s, 0.0, 1e-3);
+  EXPECT_NEAR(loop.robot().y_m, 0.0, 1e-6);
+  EXPECT_LT(std::max(-t.min_angular_rad_s, t.max_angular_rad_s), 1e-6);
+
+  LoopSetup stop_only = setup;
+  stop_only.servo.avoid_distance_m = 0.0;
+  ClosedLoop latching(stop_only, Pose2{}, plant::Person{5.0, 0.0});
+  const LoopTrace s = latching.run(20.0, stand_still());
+  print("stop only", s, latching);
+  EXPECT_GT(s.latched_steps, 0);
+  EXPECT_LT(s.min_clearance_m, t.min_clearance_m);
+}
+
+TEST(ObstacleSteering, echoes_out_of_the_path_leave_the_command_bit_for_bit) {
+  // The person walks a left curve; a pillar 2 m to the right of their start
+  // line: the right sensor sees it, never in the path: every step's command
+  // is the one of the stop-only law, bit for bit.
+  LoopSetup setup = three_sensors();
+  setup.pillars = {{4.0, -2.0, 0.15}};
+  setup.record_commands = true;
+  LoopSetup stop_only = setup;
+  stop_only.servo.avoid_distance_m = 0.0;
+  ClosedLoop with(setup, Pose2{}, plant::Person{2.0, 0.0});
+  ClosedLoop without(stop_only, Pose2{}, plant::Person{2.0, 0.0});
+  const LoopTrace a = with.run(20.0, walk_circle(0.5, 8.0));
+  const LoopTrace b = without.run(20.0, walk_circle(0.5, 8.0));
+  EXPECT_GT(a.echo_steps, 100);
+  EXPECT_EQ(a.avoiding_steps, 0);
+  ASSERT_EQ(a.commands.size(), b.commands.size());
+  for (std::size_t i = 0; i < a.commands.size(); ++i) {
+    ASSERT_EQ(a.commands[i].linear_m_s, b.commands[i].linear_m_s) << "step " << i;
+    ASSERT_EQ(a.commands[i].angular_rad_s, b.commands[i].angular_rad_s) << "step " << i;
+  }
+}
+
+TEST(ObstacleAvoid, a_side_echo_where_an_earlier_look_saw_nothing_is_not_in_the_path) {
+  // The robot faces 25 deg right of its final heading: the front beam
+  // (-40..-10 deg of the final heading) sees nothing. It turns left and the
+  // right beam (-55..-25 deg) has an echo at 0.55 m. Alone it may come from
+  // the inner edge, in the path (0.55 sin 36 deg = 0.32 m beside the centre
+  // line, 0.44 m ahead: inside the 0.5 m stop distance); but the front beam
+  // found that part of the arc clear, so it comes from its outer part, beside
+  // the path. Trusted at a creep only, and for avoid_memory_s.
+  const ServoParams p;
+  ObstacleAvoid a(p);
+  const core::Timestamp t0 = ClosedLoop::stamp(1.0);
+  a.move(0.0, -25 * kDeg, 1.0);
+  a.look(0, kFront, false, 0.0, t0);
+  a.move(0.0, 25 * kDeg, 1.0);
+  const core::Timestamp t1 = ClosedLoop::stamp(1.5);
+  a.look(2, kRight, true, 0.55, t1);
+  EXPECT_TRUE(echo_in_path(kRight, 0.55, p.obstacle_margin_m, p.body_half_width_m));
+  EXPECT_FALSE(a.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0, t1));
+  EXPECT_TRUE(a.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 1.0, t1));  // at speed: not trusted
+  EXPECT_TRUE(a.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0,
+                             ClosedLoop::stamp(1.0 + p.avoid_memory_s + 0.1)));
+  // The front beam's look had found something at 0.5 m instead: nothing is cleared.
+  ObstacleAvoid b(p);
+  b.move(0.0, -25 * kDeg, 1.0);
+  b.look(0, kFront, true, 0.5, t0);
+  b.move(0.0, 25 * kDeg, 1.0);
+  b.look(2, kRight, true, 0.55, t1);
+  EXPECT_TRUE(b.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0, t1));
+}
