@@ -62,7 +62,7 @@ class ClearSpace {
     double x = 0.0, y = 0.0, axis = 0.0, half_cone = 0.0, clear_to = 0.0;
     core::Timestamp stamp{};
   };
-  static constexpr std::size_t kLooks = 32;
+  static constexpr std::size_t kLooks = 128;  // 6.4 s of looks at the default 20 per second
   std::array<Look, kLooks> looks_{};
   std::size_t next_ = 0;
   std::size_t count_ = 0;
