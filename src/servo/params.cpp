@@ -80,7 +80,7 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
       "obstacle passing: the approach cap's room to the stop distance is shortened by this (sonar noise), so "
       "creeping does not flicker the protective stop");
   f.real(
-      "avoid_memory_s", p.avoid_memory_s, {0.0, 5.0}, "s",
+      "avoid_memory_s", p.avoid_memory_s, {0.0, 6.0}, "s",
       "obstacle passing: at a creep (up to 1.5 x avoid_creep_m_s) the protective stop and the approach cap "
       "leave out the points of a sonar echo's arc that another look (another sensor, or the same at another "
       "heading, in odometry) found clear within this time: a side echo at the beam's inner edge is not taken "
