@@ -106,6 +106,8 @@ void Controller::reset() noexcept {
   protective_latched_ = false;
   avoid_.reset();
   search_start_.reset();
+  search_round_ = false;
+  search_driven_m_ = 0.0;
   last_bearing_rad_ = 0.0;
 }
 
@@ -225,16 +227,21 @@ bool echo_in_path(const RangeMount& m, double range_m, double stop_m, double hal
   return ahead && *ahead < stop_m;
 }
 
-void Controller::avoid(Command& c, bool latched, double dt, StepOutput& out) noexcept {
-  std::array<Echo, kMaxSensors> echoes{};
+std::size_t Controller::fresh_echoes(std::array<Echo, 8>& echoes) const noexcept {
+  static_assert(kMaxSensors <= 8);
   std::size_t n = 0;
   for (std::size_t i = 0; i < ranges_.size(); ++i) {
     const auto& r = ranges_[i];
     if (r && r->valid && core::to_seconds(*last_now_ - r->stamp) <= p_.range_fresh_s)
       echoes[n++] = {mount(i), r->range_m};
   }
+  return n;
+}
+
+void Controller::avoid(Command& c, bool latched, double dt, StepOutput& out) noexcept {
+  std::array<Echo, 8> echoes{};
   AvoidInput in;
-  in.echoes = {echoes.data(), n};
+  in.echoes = {echoes.data(), fresh_echoes(echoes)};
   in.bearing_rad = out.errors.bearing_rad;
   in.v_m_s = c.v;
   in.w_rad_s = c.w;
@@ -248,6 +255,30 @@ void Controller::avoid(Command& c, bool latched, double dt, StepOutput& out) noe
   if (out.avoidance.w_rad_s != c.w) bent_w_ = true;
   c.v = out.avoidance.v_m_s;
   c.w = out.avoidance.w_rad_s;
+}
+
+void Controller::search_drive(int side, bool latched, Command& c, double dt, StepOutput& out) noexcept {
+  if (!(p_.search_drive_m_s > 0.0)) return;
+  if (!search_round_) {
+    // The person went out of view behind something only when something near
+    // lies ahead or on the side they went: elsewhere the search turns in
+    // place as it always did.
+    std::array<Echo, 8> echoes{};
+    if (!avoid_.hides_toward({echoes.data(), fresh_echoes(echoes)}, side)) return;
+    search_round_ = true;
+    search_driven_m_ = 0.0;
+    avoid_.reset();  // the follow's pass is over: this one is the search's
+  }
+  const double speed = feedback_ ? feedback_->linear_m_s : v_.value();
+  search_driven_m_ += std::max(0.0, speed) * dt;
+  if (search_driven_m_ >= p_.search_drive_max_m) return;
+  // Drive on while turning toward the search side: beside the obstacle the
+  // passing rules hold the turn back until it is passed (and turn away from
+  // it when blocked, the approach cap slows for it), then the turn curves
+  // round its far side, where the person went. Stood at the corner's kiosk
+  // (0.54 m), the turn in place alone never saw behind it.
+  c.v = latched ? 0.0 : p_.search_drive_m_s;
+  avoid(c, latched, dt, out);  // no target: bearing 0, the turn away is not limited by it
 }
 
 double Controller::estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
@@ -501,7 +532,10 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     protective_latched_ = true;
     ++counters_.protective_stops;
   }
-  if (in.intent != Intent::kSearch) search_start_.reset();
+  if (in.intent != Intent::kSearch) {
+    search_start_.reset();
+    search_round_ = false;
+  }
 
   Command cmd;  // zero unless a law below sets it
   const bool was_following = following_;
@@ -551,6 +585,10 @@ StepOutput Controller::step(const StepInput& in) noexcept {
         cmd.w = side == core::Side::kLeft ? p_.search_rate_rad_s : -p_.search_rate_rad_s;
       }
       out.mode = Mode::kSearching;
+      // Toward the side the turn goes (the candidate's or aim's, else the search side).
+      int drive_side = cmd.w > 0.0 ? 1 : -1;
+      if (cmd.w == 0.0) drive_side = in.search_side == core::Side::kLeft ? 1 : -1;
+      search_drive(drive_side, protective_latched_, cmd, dt, out);
       // The stop distance is about motion toward the obstacle: a turn in
       // place does not approach it, so a protective stop keeps v at zero
       // (braked at the emergency rate) and lets the search turn. Otherwise a
@@ -584,7 +622,8 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     if (following_) avoid(cmd, false, dt, out);
   }
   if (!following_) reset_follow_state();               // loss: the integrator starts empty next time
-  if (!following_ && !latched_follow) avoid_.reset();  // passing belongs to one follow
+  // Passing belongs to one follow, or to one search's drive.
+  if (!following_ && !latched_follow && !search_round_) avoid_.reset();
 
   shape(cmd, dt, out);
   out.protective_stop_latched = protective_latched_;

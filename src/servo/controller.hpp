@@ -172,6 +172,11 @@ class Controller {
   void reset_follow_state() noexcept;
   /// Obstacle passing (obstacle_avoid.hpp) on the follow law's command.
   void avoid(Command& c, bool latched, double dt, StepOutput& out) noexcept;
+  /// The fresh valid echoes as obstacle passing sees them; returns how many.
+  std::size_t fresh_echoes(std::array<Echo, 8>& echoes) const noexcept;
+  /// The active search's drive round an obstacle (search_drive_m_s) on the
+  /// search turn `c` toward `side` (+1 left, -1 right).
+  void search_drive(int side, bool latched, Command& c, double dt, StepOutput& out) noexcept;
   void shape(const Command& c, double dt, StepOutput& out) noexcept;
 
   ServoParams p_;
@@ -205,6 +210,8 @@ class Controller {
   bool protective_latched_ = false;
   ObstacleAvoid avoid_;
   std::optional<core::Timestamp> search_start_;
+  bool search_round_ = false;     ///< this search met an obstacle on its side: it drives round it
+  double search_driven_m_ = 0.0;  ///< travel of this search's drive
   double last_bearing_rad_ = 0.0;
   Counters counters_{};
 };

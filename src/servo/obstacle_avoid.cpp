@@ -136,6 +136,14 @@ int ObstacleAvoid::near_side(std::span<const Echo> echoes) const noexcept {
   return left ? 1 : -1;
 }
 
+bool ObstacleAvoid::hides_toward(std::span<const Echo> echoes, int side) const noexcept {
+  if (!(p_.avoid_distance_m > 0.0)) return false;
+  return std::any_of(echoes.begin(), echoes.end(), [&](const Echo& e) {
+    const int s = side_of(e.mount);
+    return e.range_m <= p_.avoid_distance_m && (s == 0 || s == side);
+  });
+}
+
 AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
   AvoidCommand out;
   out.v_m_s = in.v_m_s;

@@ -103,6 +103,10 @@ class ObstacleAvoid {
 
   /// Bends the follow law's command (in.v_m_s, in.w_rad_s). Real-time safe.
   [[nodiscard]] AvoidCommand step(const AvoidInput& in) noexcept;
+  /// Whether an echo within avoid_distance_m comes from a beam ahead or on
+  /// side `side` (+1 left, -1 right): something there can hide a person who
+  /// went out of view that way.
+  [[nodiscard]] bool hides_toward(std::span<const Echo> echoes, int side) const noexcept;
   /// Ends a pass (a new follow).
   void reset() noexcept {
     pass_side_ = 0;

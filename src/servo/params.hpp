@@ -97,6 +97,13 @@ struct ServoParams {
   double avoid_max_target_bearing_rad = 0.4;  ///< turn away only while the target's bearing stays inside this
   double avoid_memory_s = 6.0;                ///< ClearSpace: looks this recent exclude arc points (0: off)
   double avoid_pass_m = 0.4;  ///< passing ends after this travel with nothing near on that side
+  /// Active search round an obstacle: when the front beam or a beam on the
+  /// search side has an echo within avoid_distance_m (the person went out of
+  /// view behind it), the search drives at this speed, turning toward the
+  /// search side, bent by the passing rules (round the obstacle, under the
+  /// stop distance) instead of only turning in place; 0: off.
+  double search_drive_m_s = 0.4;
+  double search_drive_max_m = 4.0;  ///< the search's drive ends after this travel (then it turns in place)
 };
 
 void describe(core::FieldVisitor& f, ServoParams& p);

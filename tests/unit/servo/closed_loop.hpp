@@ -37,6 +37,10 @@ struct LoopSetup {
   /// stop is released once nothing has been inside the stop distance for
   /// this long; 0: it stays latched.
   double protective_resume_s = 0.0;
+  /// As the guider: while the target is not in view, search toward this side
+  /// (kUnknown: follow on, the servo stops for the lost target).
+  core::Side search_when_lost = core::Side::kUnknown;
+  bool target_hidden = false;  ///< the camera never sees the person (gone behind something)
 };
 
 /// Every limit of the command shaping, asserted on every step.
@@ -148,6 +152,11 @@ class ClosedLoop {
       in.now = stamp(t);
       in.measurement = delivered_;
       in.intent = Intent::kFollow;
+      if (s_.search_when_lost != core::Side::kUnknown &&
+          (!delivered_ || delivered_->state != core::TargetState::kTracking)) {
+        in.intent = Intent::kSearch;
+        in.search_side = s_.search_when_lost;
+      }
       in.drive_feedback = last_twist_;
       in.ego_motion = last_twist_;
       ranges_.clear();
@@ -222,7 +231,7 @@ class ClosedLoop {
     core::Measurement m;
     m.capture_stamp = stamp(t);
     m.frame_seq = ++seq_;
-    const auto box = plant::observe_box(robot_, s_.camera, person_);
+    const auto box = s_.target_hidden ? std::nullopt : plant::observe_box(robot_, s_.camera, person_);
     if (box) {
       m.state = core::TargetState::kTracking;
       m.box = *box;

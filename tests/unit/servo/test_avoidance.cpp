@@ -251,3 +251,50 @@ TEST(ObstacleAvoid, a_side_echo_where_an_earlier_look_saw_nothing_is_not_in_the_
   b.look(2, kRight, true, 0.55, t1);
   EXPECT_TRUE(b.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0, t1));
 }
+
+TEST(ObstacleSteering, search_after_a_loss_behind_an_obstacle_drives_round_it) {
+  // The robot stands 0.55 m from a wide obstacle (0.6 m radius, its centre
+  // 0.35 m right of the robot's line) the person went out of view behind,
+  // to the right (the corner scenario's kiosk): the turn in place alone
+  // never sees behind it. The search drives on, the passing rules holding
+  // its turn back until the obstacle is passed, and curves round its far
+  // side, under the stop distance.
+  LoopSetup setup = three_sensors();
+  setup.pillars = {{1.13, -0.35, 0.6}};
+  setup.search_when_lost = core::Side::kRight;
+  setup.target_hidden = true;
+  const plant::Person hidden{4.0, -1.5};
+  ClosedLoop loop(setup, Pose2{}, hidden);
+  const LoopTrace t = loop.run(setup.servo.search_timeout_s, stand_still());
+  print("search round", t, loop);
+  EXPECT_GT(t.avoiding_steps, 0);
+  EXPECT_GE(t.min_clearance_m, 0.3);
+  // Past the obstacle's centre and round toward its far (right) side.
+  EXPECT_GT(loop.robot().x_m, 1.13);
+  EXPECT_LT(loop.robot().yaw_rad, 0.0);
+
+  LoopSetup in_place = setup;
+  in_place.servo.search_drive_m_s = 0.0;
+  ClosedLoop turning(in_place, Pose2{}, hidden);
+  const LoopTrace s = turning.run(in_place.servo.search_timeout_s, stand_still());
+  print("search in place", s, turning);
+  EXPECT_NEAR(turning.robot().x_m, 0.0, 1e-6);
+  EXPECT_NEAR(turning.robot().y_m, 0.0, 1e-6);
+  // Nearer to where the person went (4, -1.5) than standing there.
+  EXPECT_LT(t.final_distance_m, s.final_distance_m - 0.4);
+}
+
+TEST(ObstacleSteering, search_with_nothing_near_turns_in_place) {
+  // Nothing within avoid_distance_m ahead or on the search side (a pillar
+  // 0.8 m to the left): the search's drive stays off.
+  LoopSetup setup = three_sensors();
+  setup.pillars = {{0.4, 0.9, 0.15}};
+  setup.search_when_lost = core::Side::kRight;
+  setup.target_hidden = true;
+  ClosedLoop loop(setup, Pose2{}, plant::Person{4.0, -1.5});
+  const LoopTrace t = loop.run(3.0, stand_still());
+  print("search, obstacle on the other side", t, loop);
+  EXPECT_NEAR(loop.robot().x_m, 0.0, 1e-6);
+  EXPECT_NEAR(loop.robot().y_m, 0.0, 1e-6);
+  EXPECT_LT(t.min_angular_rad_s, -0.4);
+}
