@@ -621,7 +621,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     if (out.stop_reason != StopReason::kNone) following_ = false;
     if (following_) avoid(cmd, false, dt, out);
   }
-  if (!following_) reset_follow_state();               // loss: the integrator starts empty next time
+  if (!following_) reset_follow_state();  // loss: the integrator starts empty next time
   // Passing belongs to one follow, or to one search's drive.
   if (!following_ && !latched_follow && !search_round_) avoid_.reset();
 

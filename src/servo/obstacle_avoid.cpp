@@ -92,8 +92,12 @@ void ObstacleAvoid::look(std::size_t sensor, const RangeMount& m, bool valid, do
 }
 
 std::optional<double> ObstacleAvoid::remembered_ahead_m(const RangeMount& m, double range_m,
+                                                        double half_width_m,
                                                         core::Timestamp now) const noexcept {
-  return nearest_in_path(m, range_m, p_.body_half_width_m, [&](double a) {
+  // An echo nearer than the margin is never explained away: the robot is not
+  // to come that near, whatever the other looks say.
+  if (range_m < p_.obstacle_margin_m + p_.avoid_range_noise_m) return path_ahead_m(m, range_m, half_width_m);
+  return nearest_in_path(m, range_m, half_width_m, [&](double a) {
     return !clear_.cleared(m, range_m, a, now, p_.avoid_memory_s, p_.avoid_range_noise_m);
   });
 }
@@ -101,8 +105,8 @@ std::optional<double> ObstacleAvoid::remembered_ahead_m(const RangeMount& m, dou
 bool ObstacleAvoid::echo_in_path(const RangeMount& m, double range_m, double stop_m, double speed_m_s,
                                  core::Timestamp now) const noexcept {
   const bool remember = p_.avoid_distance_m > 0.0 && creeping(speed_m_s);
-  const std::optional<double> ahead =
-      remember ? remembered_ahead_m(m, range_m, now) : path_ahead_m(m, range_m, p_.body_half_width_m);
+  const std::optional<double> ahead = remember ? remembered_ahead_m(m, range_m, p_.body_half_width_m, now)
+                                               : path_ahead_m(m, range_m, p_.body_half_width_m);
   return ahead && *ahead < stop_m;
 }
 
@@ -156,14 +160,19 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
   bool right_blocks = false;
   const bool memory = creeping(in.speed_m_s);
   for (const Echo& e : in.echoes) {
-    const std::optional<double> ahead = path_ahead_m(e.mount, e.range_m, p_.body_half_width_m);
+    // The passing berth: what lies within the margin of the centre line
+    // ahead is driven round, not only what the stop's path holds, so the
+    // robot passes (and comes to rest beside) an obstacle no nearer than
+    // the margin (pillar, avoid12: beside it at 0.41-0.44 m).
+    const double berth = std::max(p_.body_half_width_m, p_.obstacle_margin_m);
+    const std::optional<double> ahead = path_ahead_m(e.mount, e.range_m, berth);
     if (!ahead) continue;
     double cap = approach_cap(*ahead);
     if (memory && cap < p_.avoid_creep_m_s) {
       // Where the other looks leave it, the echo may be out of the path: go
       // on at a creep at most (the remembered clear space is trusted at a
       // creep only).
-      const std::optional<double> left = remembered_ahead_m(e.mount, e.range_m, in.now);
+      const std::optional<double> left = remembered_ahead_m(e.mount, e.range_m, berth, in.now);
       cap = left ? approach_cap(*left) : INFINITY;
       cap = std::min(cap, p_.avoid_creep_m_s);
     }

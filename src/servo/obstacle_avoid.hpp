@@ -125,6 +125,7 @@ class ObstacleAvoid {
  private:
   /// path_ahead_m without the arc points found clear (ClearSpace).
   [[nodiscard]] std::optional<double> remembered_ahead_m(const RangeMount& m, double range_m,
+                                                         double half_width_m,
                                                          core::Timestamp now) const noexcept;
   [[nodiscard]] bool creeping(double speed_m_s) const noexcept {
     return p_.avoid_memory_s > 0.0 && std::abs(speed_m_s) <= 1.5 * p_.avoid_creep_m_s;

@@ -124,14 +124,15 @@ TEST(ObstacleAvoid, passing_holds_the_turn_back_until_the_robot_has_driven_past)
   const ServoParams p;
   ObstacleAvoid a(p);
   (void)step_with(a, {{kRight, 0.55}}, 0.1, 0.3, -0.3);  // turned away from the right
-  // The right sensor still sees it, out of the path: no turn back to the right.
-  AvoidCommand c = step_with(a, {{kRight, 0.7}}, 0.3, 0.3, -0.5, 0.3);
+  // The right sensor still sees it, out of the passing berth (the margin of the
+  // centre line) but near: no turn back to the right.
+  AvoidCommand c = step_with(a, {{kRight, 0.9}}, 0.3, 0.3, -0.5, 0.3);
   EXPECT_EQ(c.passing_side, -1);
   EXPECT_EQ(c.w_rad_s, 0.0);
   // A turn away from it is left alone.
-  EXPECT_EQ(step_with(a, {{kRight, 0.7}}, -0.1, 0.3, 0.2, 0.3).w_rad_s, 0.2);
+  EXPECT_EQ(step_with(a, {{kRight, 0.9}}, -0.1, 0.3, 0.2, 0.3).w_rad_s, 0.2);
   // The law only turning (target far off-axis): creep on instead of standing beside it.
-  c = step_with(a, {{kRight, 0.7}}, 0.4, 0.0, -1.0, 0.0);
+  c = step_with(a, {{kRight, 0.9}}, 0.4, 0.0, -1.0, 0.0);
   EXPECT_EQ(c.w_rad_s, 0.0);
   EXPECT_NEAR(c.v_m_s, p.avoid_creep_m_s, 1e-12);
   // Gone from the sensor: still held while standing still ...
@@ -250,6 +251,10 @@ TEST(ObstacleAvoid, a_side_echo_where_an_earlier_look_saw_nothing_is_not_in_the_
   b.move(0.0, 25 * kDeg, 1.0);
   b.look(2, kRight, true, 0.55, t1);
   EXPECT_TRUE(b.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0, t1));
+  // An echo nearer than the margin is never cleared (the front look saw nothing there either).
+  const core::Timestamp t2 = ClosedLoop::stamp(1.6);
+  a.look(2, kRight, true, 0.45, t2);
+  EXPECT_TRUE(a.echo_in_path(kRight, 0.45, p.obstacle_margin_m, 0.0, t2));
 }
 
 TEST(ObstacleSteering, search_after_a_loss_behind_an_obstacle_drives_round_it) {
@@ -297,4 +302,19 @@ TEST(ObstacleSteering, search_with_nothing_near_turns_in_place) {
   EXPECT_NEAR(loop.robot().x_m, 0.0, 1e-6);
   EXPECT_NEAR(loop.robot().y_m, 0.0, 1e-6);
   EXPECT_LT(t.min_angular_rad_s, -0.4);
+}
+
+TEST(ObstacleAvoid, what_lies_within_the_margin_of_the_centre_line_is_driven_round) {
+  // The right sensor's echo at 0.7 m: its axis point is 0.45 m beside the
+  // centre line, outside the stop's 0.35 m path but inside the margin
+  // (0.5 m), and 0.54 m ahead. The stop would let the robot brush past it
+  // (the pillar scenario: at rest beside it at 0.41-0.44 m); the passing
+  // berth blocks and turns away from it.
+  const ServoParams p;
+  ObstacleAvoid a(p);
+  const AvoidCommand c = step_with(a, {{kRight, 0.7}}, 0.0, 0.3, 0.0);
+  EXPECT_EQ(c.turn_away_from, -1);
+  EXPECT_EQ(c.v_m_s, 0.0);
+  // Beyond the margin of the line (1.0 m: 0.64 m beside it at the axis), only slowed if at all.
+  EXPECT_EQ(step_with(a, {{kRight, 1.0}}, 0.0, 0.3, 0.0).turn_away_from, 0);
 }
