@@ -95,7 +95,8 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
          "active search round an obstacle: when the front sonar or one on the search side has an echo within "
          "avoid_distance_m (the person went out of view behind an obstacle), the search drives at this speed "
          "turning toward the search side, bent by the obstacle passing rules (round the obstacle, under the "
-         "stop distance), instead of only turning in place; 0: off");
+         "stop distance), instead of only turning in place (0.4 drives round the corner scenario's kiosk); "
+         "0: off");
   f.real("search_drive_max_m", p.search_drive_max_m, {0.0, 20.0}, "m",
          "active search round an obstacle: the drive ends after this travel, the search turns in place on");
   f.check(p.avoid_turn_rad_s <= p.max_angular_rad_s, "avoid_turn_rad_s", "must not exceed max_angular_rad_s");

@@ -101,8 +101,10 @@ struct ServoParams {
   /// search side has an echo within avoid_distance_m (the person went out of
   /// view behind it), the search drives at this speed, turning toward the
   /// search side, bent by the passing rules (round the obstacle, under the
-  /// stop distance) instead of only turning in place; 0: off.
-  double search_drive_m_s = 0.4;
+  /// stop distance) instead of only turning in place; 0: off (the default:
+  /// on, pillar seed 2 came to a time-out after a short loss the turn in
+  /// place recovers, and the kiosk's person, back in view, was not re-detected).
+  double search_drive_m_s = 0.0;
   double search_drive_max_m = 4.0;  ///< the search's drive ends after this travel (then it turns in place)
 };
 

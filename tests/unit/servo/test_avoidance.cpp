@@ -268,6 +268,7 @@ TEST(ObstacleSteering, search_after_a_loss_behind_an_obstacle_drives_round_it) {
   setup.pillars = {{1.13, -0.35, 0.6}};
   setup.search_when_lost = core::Side::kRight;
   setup.target_hidden = true;
+  setup.servo.search_drive_m_s = 0.4;  // off by default
   const plant::Person hidden{4.0, -1.5};
   ClosedLoop loop(setup, Pose2{}, hidden);
   const LoopTrace t = loop.run(setup.servo.search_timeout_s, stand_still());
@@ -296,6 +297,7 @@ TEST(ObstacleSteering, search_with_nothing_near_turns_in_place) {
   setup.pillars = {{0.4, 0.9, 0.15}};
   setup.search_when_lost = core::Side::kRight;
   setup.target_hidden = true;
+  setup.servo.search_drive_m_s = 0.4;
   ClosedLoop loop(setup, Pose2{}, plant::Person{4.0, -1.5});
   const LoopTrace t = loop.run(3.0, stand_still());
   print("search, obstacle on the other side", t, loop);
