@@ -83,6 +83,81 @@ bool ClearSpace::cleared(const RangeMount& m, double range_m, double angle_rad, 
   return false;
 }
 
+void ClearSpace::point(const RangeMount& m, double range_m, double angle_rad, double& x,
+                       double& y) const noexcept {
+  const double c = std::cos(yaw_);
+  const double s = std::sin(yaw_);
+  x = x_ + c * m.forward_m - s * m.left_m + range_m * std::cos(yaw_ + angle_rad);
+  y = y_ + s * m.forward_m + c * m.left_m + range_m * std::sin(yaw_ + angle_rad);
+}
+
+bool ClearSpace::cleared_since(double x, double y, core::Timestamp since, core::Timestamp now,
+                               double memory_s, double tolerance_m) const noexcept {
+  for (std::size_t i = 0; i < count_; ++i) {
+    const Look& l = looks_[i];
+    if (!(l.stamp > since) || core::to_seconds(now - l.stamp) > memory_s) continue;
+    const double dx = x - l.x;
+    const double dy = y - l.y;
+    if (std::abs(wrap(std::atan2(dy, dx) - l.axis)) <= 0.9 * l.half_cone &&
+        std::hypot(dx, dy) < l.clear_to - tolerance_m)
+      return true;
+  }
+  return false;
+}
+
+void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noexcept {
+  constexpr int kSamples = 9;
+  for (const Echo& e : echoes) {
+    if (side_of(e.mount) != pass_side_ || e.range_m > p_.avoid_distance_m) continue;
+    // The arc's two edge samples only: what goes out of a beam's sight (the
+    // robot turning or driving) leaves it through an edge, so the last look
+    // that held it had it there (the outer 10 % of a cone no look of that
+    // sonar ever clears); what lies inside the cone stays in its sight. Every
+    // sample held a wide obstacle's free side as "maybe there" (the search's
+    // drive round a kiosk: beside the robot at 0.44 m, never re-looked).
+    for (int k = 0; k < kSamples; k += kSamples - 1) {
+      const double a = e.mount.yaw_rad + e.mount.half_cone_rad * (2.0 * k / (kSamples - 1) - 1.0);
+      // Where another look found it clear, the echo did not come from there.
+      if (p_.avoid_memory_s > 0.0 &&
+          clear_.cleared(e.mount, e.range_m, a, now, p_.avoid_memory_s, p_.avoid_range_noise_m))
+        continue;
+      Mark m;
+      clear_.point(e.mount, e.range_m, a, m.x, m.y);
+      m.stamp = now;
+      // The same reading comes every step: keep one mark per 2 cm.
+      bool known = false;
+      for (std::size_t i = 0; i < marks_count_ && !known; ++i) {
+        if (std::hypot(marks_[i].x - m.x, marks_[i].y - m.y) < 0.02) {
+          marks_[i].stamp = now;
+          known = true;
+        }
+      }
+      if (known) continue;
+      marks_[marks_next_] = m;
+      marks_next_ = (marks_next_ + 1) % kMarks;
+      marks_count_ = std::min(marks_count_ + 1, kMarks);
+    }
+  }
+}
+
+bool ObstacleAvoid::marked_near(core::Timestamp now) const noexcept {
+  // Beyond berth / sin(edge) an unseen point (outside every beam, |angle| >
+  // edge) stays outside the berth on a straight drive after any turn.
+  double edge = 0.0;
+  for (const RangeMount& m : p_.range_mounts) edge = std::max(edge, std::abs(m.yaw_rad) + m.half_cone_rad);
+  const double berth = std::max(p_.body_half_width_m, p_.obstacle_margin_m);
+  const double reach = edge > 0.0 && edge < 0.5 * std::numbers::pi ? berth / std::sin(edge) : berth;
+  for (std::size_t i = 0; i < marks_count_; ++i) {
+    const Mark& m = marks_[i];
+    if (clear_.distance_to(m.x, m.y) >= reach) continue;
+    if (p_.avoid_memory_s > 0.0 &&
+        clear_.cleared_since(m.x, m.y, m.stamp, now, p_.avoid_memory_s, p_.avoid_range_noise_m))
+      continue;
+    return true;
+  }
+  return false;
+}
+
 void ObstacleAvoid::look(std::size_t sensor, const RangeMount& m, bool valid, double range_m,
                          core::Timestamp stamp) noexcept {
   if (sensor >= last_look_.size() || stamp == last_look_[sensor]) return;
@@ -200,8 +275,10 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
   const bool blocked = front_blocks || left_blocks || right_blocks;
   if (blocked && side != 0) {
     out.turn_away_from = side;
+    if (side != pass_side_) marks_count_ = 0;
     pass_side_ = side;
     pass_clear_m_ = 0.0;
+    mark(in.echoes, in.now);
     const double target_toward_side = side * -in.bearing_rad;  // > 0: the target lies on that side
     out.v_m_s = 0.0;
     out.w_rad_s = target_toward_side < p_.avoid_max_target_bearing_rad ? -side * p_.avoid_turn_rad_s : 0.0;
@@ -217,8 +294,12 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
       near = near || (side_of(e.mount) == pass_side_ && e.range_m <= p_.avoid_distance_m);
     // Counted in distance travelled: standing still passes nothing.
     pass_clear_m_ = near ? 0.0 : pass_clear_m_ + std::max(0.0, in.speed_m_s) * in.dt_s;
-    if (pass_clear_m_ >= p_.avoid_pass_m && !in.latched) {
+    mark(in.echoes, in.now);
+    // Not seen is not passed: what was seen may now be beside the body, in
+    // no beam (pillar seed 1: released there, turned back and driven at it).
+    if (pass_clear_m_ >= p_.avoid_pass_m && !in.latched && !marked_near(in.now)) {
       pass_side_ = 0;
+      marks_count_ = 0;
       return out;
     }
     out.passing_side = pass_side_;

@@ -20,7 +20,15 @@
 //  3. Pass: after a turn away the law may not turn back toward that side while
 //     that side's sensors still see something within avoid_distance_m (and
 //     for avoid_pass_m of travel after): the robot drives past the obstacle
-//     first, creeping when the law would only turn.
+//     first, creeping when the law would only turn. "No echo" is not "passed":
+//     the beams cover -55..55 deg, an obstacle beside the body is seen by none,
+//     so the pass also lasts while a point where a passing-side echo may have
+//     gone out of sight (its arc's edges, remembered in odometry; not found
+//     clear by another look)
+//     lies within berth / sin(edge) of the robot (edge: the beams' outermost
+//     angle, 55 deg: 0.61 m). Past that a turn in place cannot bring it into
+//     the berth unseen: outside every beam a straight drive keeps it more than
+//     the berth beside the line; inside one it is seen.
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -56,6 +64,14 @@ class ClearSpace {
   [[nodiscard]] bool cleared(const RangeMount& m, double range_m, double angle_rad, core::Timestamp now,
                              double memory_s, double tolerance_m) const noexcept;
   void reset() noexcept { *this = ClearSpace{}; }
+  /// Odometry position of the point `range_m` along `angle_rad` from sensor `m`.
+  void point(const RangeMount& m, double range_m, double angle_rad, double& x, double& y) const noexcept;
+  /// Distance of the robot from the odometry point (x, y).
+  [[nodiscard]] double distance_to(double x, double y) const noexcept { return std::hypot(x - x_, y - y_); }
+  /// Whether a look newer than `since` (and no older than `memory_s`) found
+  /// the odometry point (x, y) clear (by `tolerance_m`).
+  [[nodiscard]] bool cleared_since(double x, double y, core::Timestamp since, core::Timestamp now,
+                                   double memory_s, double tolerance_m) const noexcept;
 
  private:
   struct Look {
@@ -111,6 +127,7 @@ class ObstacleAvoid {
   void reset() noexcept {
     pass_side_ = 0;
     pass_clear_m_ = 0.0;
+    marks_count_ = 0;
   }
   /// Every step, before the stop test: the robot's motion since the last step
   /// and sensor `sensor`'s reading (valid or not) when it is a new one.
@@ -136,8 +153,21 @@ class ObstacleAvoid {
   /// on the left / right only, else 0.
   [[nodiscard]] int near_side(std::span<const Echo> echoes) const noexcept;
 
+  /// Rule 3: remembers where the passing side's near echoes may go out of sight (arc edges).
+  void mark(std::span<const Echo> echoes, core::Timestamp now) noexcept;
+  /// Whether a remembered point lies within avoid_distance_m (not cleared since).
+  [[nodiscard]] bool marked_near(core::Timestamp now) const noexcept;
+
   ServoParams p_;
   ClearSpace clear_;
+  struct Mark {
+    double x = 0.0, y = 0.0;
+    core::Timestamp stamp{};
+  };
+  static constexpr std::size_t kMarks = 144;  // 72 echoes' two arc edges
+  std::array<Mark, kMarks> marks_{};
+  std::size_t marks_next_ = 0;
+  std::size_t marks_count_ = 0;
   std::array<core::Timestamp, 8> last_look_{};
   int pass_side_ = 0;
   double pass_clear_m_ = 0.0;  ///< travel since the passing side's sensors last saw something near

@@ -121,7 +121,8 @@ TEST(ObstacleAvoid, blocked_on_one_side_turns_away_while_the_target_stays_in_vie
 }
 
 TEST(ObstacleAvoid, passing_holds_the_turn_back_until_the_robot_has_driven_past) {
-  const ServoParams p;
+  ServoParams p;
+  p.range_mounts = {kFront, kLeft, kRight};
   ObstacleAvoid a(p);
   (void)step_with(a, {{kRight, 0.55}}, 0.1, 0.3, -0.3);  // turned away from the right
   // The right sensor still sees it, out of the passing berth (the margin of the
@@ -138,9 +139,23 @@ TEST(ObstacleAvoid, passing_holds_the_turn_back_until_the_robot_has_driven_past)
   // Gone from the sensor: still held while standing still ...
   for (int i = 0; i < 500; ++i) c = step_with(a, {}, 0.3, 0.0, -0.5, 0.0);
   EXPECT_EQ(c.passing_side, -1);
-  // ... and released after avoid_pass_m of travel (0.3 m/s for 0.01 s a step).
+  // ... and after avoid_pass_m of travel (0.3 m/s for 0.01 s a step) while
+  // where the echo may have come from (0.9 m out along the right beam) is
+  // still beside the body, in no beam: not seen is not passed (pillar seed 1:
+  // released there, turned back and drove at it, at rest 0.47 m from it) ...
   const int steps = static_cast<int>(p.avoid_pass_m / (0.3 * 0.01)) + 2;
-  for (int i = 0; i < steps; ++i) c = step_with(a, {}, 0.3, 0.3, -0.5, 0.3);
+  for (int i = 0; i < steps; ++i) {
+    a.move(0.3, 0.0, 0.01);
+    c = step_with(a, {}, 0.3, 0.3, -0.5, 0.3);
+  }
+  EXPECT_EQ(c.passing_side, -1);
+  EXPECT_EQ(c.w_rad_s, 0.0);
+  // ... released once the robot has driven on past it (2 m: every point of
+  // that arc is then more than the berth / sin 55 deg away).
+  for (int i = 0; i < 700 && c.passing_side != 0; ++i) {
+    a.move(0.3, 0.0, 0.01);
+    c = step_with(a, {}, 0.3, 0.3, -0.5, 0.3);
+  }
   EXPECT_EQ(c.passing_side, 0);
   EXPECT_EQ(c.w_rad_s, -0.5);
 }
