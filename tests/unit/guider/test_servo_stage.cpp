@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdint>
 #include <string>
 
 #include "fakes.hpp"
@@ -304,6 +305,17 @@ TEST(ServoStage, search_turns_in_place_while_a_wall_holds_the_protective_stop) {
   EXPECT_NEAR(out.twist.angular_rad_s, servo::ServoParams{}.search_rate_rad_s, 1e-9);
 }
 
+/// Ticks `stage` at ticks first..last (10 ms apart) with one vision output and
+/// the drive's feedback status (kOk: the law's measured rates count).
+void tick_every_10ms(ServoStage& stage, const VisionOutput& vision, int first, int last,
+                     hal::Status feedback) {
+  for (int i = first; i <= last; ++i) {
+    ServoInput in = at(core::from_ns(std::int64_t{i} * 10'000'000), &vision);
+    in.feedback_status = feedback;
+    (void)stage.tick(in);
+  }
+}
+
 TEST(ServoStage, heading_integrates_the_measured_yaw_rate_else_the_commanded_one) {
   GuiderParams p;
   FakeLaw law;
@@ -313,16 +325,11 @@ TEST(ServoStage, heading_integrates_the_measured_yaw_rate_else_the_commanded_one
   search.measurement.state = core::TargetState::kLost;
   search.measurement.search_side = core::Side::kLeft;  // FakeLaw commands w = +0.5 rad/s
   law.measured_yaw_rate_rad_s = 0.3;                   // the drive lags the command
-  // 101 ticks 10 ms apart with valid feedback: the first only starts the
-  // clock, then 100 x 10 ms at the measured 0.3 rad/s = 0.3 rad.
-  for (int i = 0; i <= 100; ++i) (void)stage.tick(at(core::from_ns(i * 10'000'000), &search));
+  // The first tick only starts the clock, then 100 x 10 ms at the measured 0.3 rad/s = 0.3 rad.
+  tick_every_10ms(stage, search, 0, 100, hal::Status::kOk);
   EXPECT_NEAR(stage.report().heading_rad, 0.3, 1e-9);
   // Then 50 ticks without feedback: the commanded 0.5 rad/s, 50 x 10 ms = +0.25 rad.
-  for (int i = 101; i <= 150; ++i) {
-    ServoInput in = at(core::from_ns(i * 10'000'000), &search);
-    in.feedback_status = hal::Status::kNoData;
-    (void)stage.tick(in);
-  }
+  tick_every_10ms(stage, search, 101, 150, hal::Status::kNoData);
   EXPECT_NEAR(stage.report().heading_rad, 0.55, 1e-9);
 }
 
@@ -334,16 +341,11 @@ TEST(ServoStage, travel_integrates_the_measured_speed_else_the_commanded_one) {
   follow.state = State::kFollow;
   follow.measurement.state = core::TargetState::kTracking;  // FakeLaw commands v = 0.5 m/s
   law.measured_speed_m_s = 0.4;                             // the drive lags the command
-  // 101 ticks 10 ms apart with valid feedback: the first only starts the
-  // clock, then 100 x 10 ms at the measured 0.4 m/s = 0.4 m.
-  for (int i = 0; i <= 100; ++i) (void)stage.tick(at(core::from_ns(i * 10'000'000), &follow));
+  // The first tick only starts the clock, then 100 x 10 ms at the measured 0.4 m/s = 0.4 m.
+  tick_every_10ms(stage, follow, 0, 100, hal::Status::kOk);
   EXPECT_NEAR(stage.report().travel_m, 0.4, 1e-9);
   // Then 50 ticks without feedback: the commanded 0.5 m/s, 50 x 10 ms = +0.25 m.
-  for (int i = 101; i <= 150; ++i) {
-    ServoInput in = at(core::from_ns(i * 10'000'000), &follow);
-    in.feedback_status = hal::Status::kNoData;
-    (void)stage.tick(in);
-  }
+  tick_every_10ms(stage, follow, 101, 150, hal::Status::kNoData);
   EXPECT_NEAR(stage.report().travel_m, 0.65, 1e-9);
 }
 
