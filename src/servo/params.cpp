@@ -92,8 +92,8 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
   f.real("avoid_pass_m", p.avoid_pass_m, {0.0, 10.0}, "m",
          "obstacle passing: after a turn away the law does not turn back toward that side (and creeps at "
          "avoid_creep_m_s where it would only turn) until the robot has travelled this far with that side's "
-         "sonars "
-         "seeing nothing nearer than avoid_distance_m");
+         "sonars seeing nothing nearer than avoid_distance_m and no remembered edge of a passing-side echo's "
+         "arc lies within berth / sin(outermost beam angle) of the robot (beside the body no beam sees)");
   f.real("search_drive_m_s", p.search_drive_m_s, {0.0, 1.0}, "m/s",
          "active search round an obstacle: when the front sonar or one on the search side has an echo within "
          "avoid_distance_m (the person went out of view behind an obstacle), the search drives at this speed "
