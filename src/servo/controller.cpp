@@ -102,6 +102,7 @@ void Controller::reset() noexcept {
   v_.reset();
   w_.reset();
   reset_follow_state();
+  held_since_.reset();
   following_ = false;
   protective_latched_ = false;
   search_start_.reset();
@@ -120,6 +121,22 @@ void Controller::reset_follow_state() noexcept {
   // no integration on the first frame after (re-)acquisition.
   converging_v_ = true;
   converging_w_ = true;
+}
+
+void Controller::restore_held_integral(core::Timestamp now) noexcept {
+  // The person walked on while the robot could not follow (a short loss
+  // behind a passer-by, a protective stop for one): their speed is what the
+  // integral had learnt. Started empty instead, the law took the whole
+  // catch-up from the proportional part and fell behind (crossing seed 1,
+  // 16.4-18.3 s: v 0.37 -> 0 after a 0.34 s loss while the person walked on).
+  // Never after a long gap (the person may have stopped or turned), and not
+  // when an echo lies inside the stop distance at the speed it stands for: a
+  // held speed must not carry the robot into the obstacle it stopped for
+  // (a wall released by the rest-distance timer is still there).
+  if (!held_since_ || core::to_seconds(now - *held_since_) > p_.integral_hold_s) return;
+  const double held_speed = std::max(0.0, p_.gain_i * held_integral_v_);
+  if (obstacle_inside_stop_distance(std::max(held_speed, std::max(0.0, v_.value())), now)) return;
+  integral_(0) = held_integral_v_;
 }
 
 double Controller::step_dt(core::Timestamp now) noexcept {
@@ -210,6 +227,10 @@ bool Controller::obstacle_inside_stop_distance(core::Timestamp now) const noexce
   // wheels report, so a lagging drive does not shorten the distance.
   double v = std::max(0.0, v_.value());
   if (feedback_) v = std::max(v, feedback_->linear_m_s);
+  return obstacle_inside_stop_distance(v, now);
+}
+
+bool Controller::obstacle_inside_stop_distance(double v, core::Timestamp now) const noexcept {
   for (std::size_t i = 0; i < ranges_.size(); ++i) {
     const core::RangeReading* r = fresh_range(i, now);
     if (r && r->valid && echo_in_path(mount(i), r->range_m, stop_distance(v, *r, now), p_.body_half_width_m))
@@ -565,9 +586,11 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     cmd.emergency = true;
   } else {
     if (!was_following) {
-      // (Re-)acquisition: fresh integrator and depth; the limiter continues
-      // from the measured speed, so following resumes without a jump.
+      // (Re-)acquisition: fresh integrator (but for a held linear part) and
+      // depth; the limiter continues from the measured speed, so following
+      // resumes without a jump.
       reset_follow_state();
+      restore_held_integral(in.now);
       if (feedback_) {
         v_.reset(feedback_->linear_m_s);
         w_.reset(feedback_->angular_rad_s);
@@ -577,7 +600,19 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     cmd = servo_law(in, dt, out);
     if (out.stop_reason != StopReason::kNone) following_ = false;
   }
-  if (!following_) reset_follow_state();  // loss: the integrator starts empty next time
+  if (following_) {
+    held_since_.reset();
+  } else {
+    // Loss or stop: the law's state starts empty next time, but for the
+    // linear integral held (frozen, unused) from the moment following
+    // stopped; an e-stop drops it too.
+    if (was_following) {
+      held_integral_v_ = integral_(0);
+      held_since_ = in.now;
+    }
+    if (in.intent == Intent::kEStop) held_since_.reset();
+    reset_follow_state();
+  }
 
   shape(cmd, dt, out);
   out.protective_stop_latched = protective_latched_;

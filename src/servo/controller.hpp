@@ -166,6 +166,8 @@ class Controller {
   [[nodiscard]] double stop_distance(double v, const core::RangeReading& r,
                                      core::Timestamp now) const noexcept;
   [[nodiscard]] bool obstacle_inside_stop_distance(core::Timestamp now) const noexcept;
+  /// Whether an echo lies in the path inside the stop distance at forward speed v.
+  [[nodiscard]] bool obstacle_inside_stop_distance(double v, core::Timestamp now) const noexcept;
   /// See StepOutput::path_clear.
   [[nodiscard]] bool path_clear(core::Timestamp now) const noexcept;
   /// Sensor i's reading, if it is no older than range_fresh_s at `now`.
@@ -181,6 +183,10 @@ class Controller {
   [[nodiscard]] double estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
                                       DepthSource& source) noexcept;
   void reset_follow_state() noexcept;
+  /// At (re-)acquisition: the linear integral held since following stopped,
+  /// if that was at most integral_hold_s ago and no echo lies inside the stop
+  /// distance at the speed it stands for.
+  void restore_held_integral(core::Timestamp now) noexcept;
   void shape(const Command& c, double dt, StepOutput& out) noexcept;
 
   ServoParams p_;
@@ -200,6 +206,10 @@ class Controller {
   AxisLimiter w_;
   Eigen::Vector2d integral_ = Eigen::Vector2d::Zero();  ///< of -J+ e, in (v, w) units * s
   double depth_m_ = 0.0;                                ///< filtered; 0 when unset
+  // The linear integral when following last stopped, and since when (unset:
+  // nothing held). Frozen: nothing integrates or applies it meanwhile.
+  double held_integral_v_ = 0.0;
+  std::optional<core::Timestamp> held_since_;
   bool following_ = false;  ///< last step ran the servo law (re-acquisition detection)
   bool rotating_in_place_ = false;
   bool saturated_v_ = false;

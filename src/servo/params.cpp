@@ -22,6 +22,10 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
          "proportional approach speed <= sqrt(2 * this * decel * depth error)");
   f.real("integral_max_fraction", p.integral_max_fraction, {0.0, 1.0}, "1",
          "anti-windup: |k2*integral| at most this fraction of the speed limits");
+  f.real("integral_hold_s", p.integral_hold_s, {0.0, 10.0}, "s",
+         "the linear integral (the person's speed) is held frozen this long after following stops and "
+         "restored when following resumes within it with no echo inside the stop distance at that speed "
+         "(0: never)");
   f.real("singular_value_min", p.singular_value_min, {1e-12, 1.0}, "1",
          "pseudo-inverse singular-value threshold (eq. 33)");
   f.real("condition_max", p.condition_max, {1.0, 1e12}, "1",

@@ -38,8 +38,14 @@ struct ServoParams {
   /// the goal: v_p <= sqrt(2 * braking_fraction * decel * depth error).
   double braking_fraction = 0.5;
   double integral_max_fraction = 1.0;  ///< |k2 * integral| <= this * speed limit (anti-windup)
-  double singular_value_min = 1e-4;    ///< pseudo-inverse drops singular values below this
-  double condition_max = 1e4;          ///< larger condition number: ill-posed, stop
+  /// The linear integral is the law's estimate of the person's own speed. When
+  /// the law stops running (target lost, a protective or guider stop) it is
+  /// held, frozen and unused, this long, and restored if following resumes
+  /// within it and no echo lies inside the stop distance at that speed;
+  /// otherwise following starts from an empty integral. 0: always empty.
+  double integral_hold_s = 1.5;
+  double singular_value_min = 1e-4;  ///< pseudo-inverse drops singular values below this
+  double condition_max = 1e4;        ///< larger condition number: ill-posed, stop
 
   // --- Depth (method.md 3.2) ---
   double depth_min_m = 0.3;

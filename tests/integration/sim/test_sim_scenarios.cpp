@@ -189,9 +189,13 @@ INSTANTIATE_TEST_SUITE_P(Seeds, CrossingScenario, kSeeds, seed_name);
 // reading's age and the median's lag counted (session 13): 0.899 / 0.938 /
 // 0.934 (seed 1: stopped 8.74-9.84 s for the first passer-by, then the
 // restart from rest, and after the 16.1 s loss the integral starts empty,
-// v 0.37 -> 0 at 16.5-17.0 s). Disabled, not lowered, until seed 1 holds.
+// v 0.37 -> 0 at 16.5-17.0 s). Disabled then, not lowered. Session 14
+// (band14): the linear integral is held across a short loss
+// (servo.integral_hold_s), the 17.64-18.30 s fall-out is gone: 0.933 /
+// 0.938 / 0.934; seed 1's remaining loss is the restart from rest after the
+// protective stop (out 9.94-11.20 s, the acceleration limit).
 class CrossingBand : public ::testing::TestWithParam<std::int64_t> {};
-TEST_P(CrossingBand, DISABLED_the_robot_stays_in_the_follow_band) {
+TEST_P(CrossingBand, the_robot_stays_in_the_follow_band) {
   const nlohmann::json m = run("crossing", GetParam());
   EXPECT_GE(m["within_band"].get<double>(), 0.93);
 }

@@ -514,6 +514,106 @@ TEST(ServoModes, following_resumes_from_the_measured_speed_without_a_jump) {
   EXPECT_EQ(out.errors.integral_linear_m_s, 0.0);  // integrator reset on re-acquisition
 }
 
+namespace {
+
+// Behind a person who keeps 2.5 m ahead (the error holds, so the integral
+// grows to their speed), the front sonar reading `range` (no echo: nothing ahead).
+// Returns the learnt linear integral part.
+double follow_a_walking_person(Rig& rig, core::RangeReading range = {0.0, false, {}, 0}) {
+  rig.ranges = {range};
+  StepOutput out;
+  for (int i = 0; i < 300; ++i) {
+    rig.ranges[0].stamp = at(rig.t);
+    out = rig.step(seen(2.5, 0.0, rig.t, 1 + static_cast<std::uint64_t>(i)));
+  }
+  return out.errors.integral_linear_m_s;
+}
+
+// `seconds` with the target lost (the guider's hold, then its search turn), the
+// sonar still reading; every command drives nothing forward once braked.
+void lose_the_target_for(Rig& rig, double seconds) {
+  core::Measurement lost = seen(2.5, 0.0, rig.t, 5000);
+  lost.state = core::TargetState::kLost;
+  const int steps = static_cast<int>(std::lround(seconds / kDt));
+  for (int i = 0; i < steps; ++i) {
+    rig.ranges[0].stamp = at(rig.t);
+    const StepOutput out = rig.step(lost, i < steps / 2 ? Intent::kStop : Intent::kSearch, core::Side::kLeft);
+    ASSERT_EQ(out.errors.integral_linear_m_s, 0.0);  // held, never applied while lost
+  }
+}
+
+StepOutput reacquire(Rig& rig) {
+  rig.ranges[0].stamp = at(rig.t);
+  return rig.step(seen(2.5, 0.0, rig.t, 9000));
+}
+
+}  // namespace
+
+TEST(ServoModes, a_short_loss_keeps_the_persons_speed_in_the_integral) {
+  Rig rig;
+  const double learnt = follow_a_walking_person(rig);
+  ASSERT_GT(learnt, 0.2);
+  lose_the_target_for(rig, 0.4);
+  const StepOutput out = reacquire(rig);
+  EXPECT_EQ(out.stop_reason, StopReason::kNone);
+  // Frozen through the loss (and the first frame back does not integrate).
+  EXPECT_NEAR(out.errors.integral_linear_m_s, learnt, 1e-9);
+}
+
+TEST(ServoModes, a_loss_longer_than_the_hold_starts_the_integral_empty) {
+  Rig rig;
+  ASSERT_GT(follow_a_walking_person(rig), 0.2);
+  lose_the_target_for(rig, rig.params.integral_hold_s + 0.2);
+  EXPECT_EQ(reacquire(rig).errors.integral_linear_m_s, 0.0);
+}
+
+TEST(ServoModes, a_held_integral_is_dropped_when_an_echo_lies_inside_its_stop_distance) {
+  // The robot has come to rest during the loss; an echo 0.55 m ahead is
+  // outside the stop distance at rest (0.5 m: no latch) but inside the one
+  // at the held speed (> 0.3 m/s: > 0.55 m), so the held speed is not used.
+  Rig rig;
+  ASSERT_GT(follow_a_walking_person(rig), 0.3);
+  lose_the_target_for(rig, 1.2);
+  rig.ranges[0] = {0.55, true, at(rig.t), 0};
+  const StepOutput out = reacquire(rig);
+  ASSERT_FALSE(out.protective_stop_latched);
+  ASSERT_EQ(out.stop_reason, StopReason::kNone);
+  EXPECT_EQ(out.errors.integral_linear_m_s, 0.0);
+}
+
+TEST(ServoModes, a_short_protective_stop_for_a_passer_by_keeps_the_integral) {
+  Rig rig;
+  const double learnt = follow_a_walking_person(rig);
+  ASSERT_GT(learnt, 0.2);
+  // A passer-by 0.4 m ahead latches the stop; the law turns in place, v held at 0.
+  rig.ranges[0] = {0.4, true, at(rig.t), 0};
+  StepOutput out;
+  for (int i = 0; i < 50; ++i) {
+    rig.ranges[0].stamp = at(rig.t);
+    out = rig.step(seen(2.5, 0.0, rig.t, 3000 + static_cast<std::uint64_t>(i)));
+    ASSERT_EQ(out.stop_reason, StopReason::kProtectiveStop);
+  }
+  // They walk off; the path is clear, the guider releases the stop.
+  rig.ranges[0] = {0.0, false, at(rig.t), 0};
+  for (int i = 0; i < 50; ++i) {
+    rig.ranges[0].stamp = at(rig.t);
+    out = rig.step(seen(2.5, 0.0, rig.t, 4000 + static_cast<std::uint64_t>(i)));
+  }
+  ASSERT_TRUE(out.path_clear);
+  rig.ctl.clear_protective_stop();
+  out = reacquire(rig);
+  EXPECT_EQ(out.stop_reason, StopReason::kNone);
+  EXPECT_NEAR(out.errors.integral_linear_m_s, learnt, 1e-9);
+}
+
+TEST(ServoModes, an_e_stop_drops_the_held_integral) {
+  Rig rig;
+  ASSERT_GT(follow_a_walking_person(rig), 0.2);
+  rig.ranges[0].stamp = at(rig.t);
+  (void)rig.step(seen(2.5, 0.0, rig.t, 7000), Intent::kEStop);
+  EXPECT_EQ(reacquire(rig).errors.integral_linear_m_s, 0.0);
+}
+
 TEST(ServoModes, centred_person_at_the_follow_distance_is_in_the_dead_band) {
   // Desired box = the box of the assumed person at 2 m: no command at all.
   ServoParams p;
