@@ -33,6 +33,7 @@
 #include "servo/camera.hpp"
 #include "servo/interaction.hpp"
 #include "servo/limiter.hpp"
+#include "servo/obstacle_avoid.hpp"
 #include "servo/params.hpp"
 
 namespace followd::servo {
@@ -120,6 +121,7 @@ struct StepOutput {
   /// robot that braked in front of it.
   bool path_clear = false;
   TrackingErrors errors{};
+  AvoidCommand avoidance{};  ///< how obstacle passing bent the follow law's command this step
   Counters counters{};
 };
 
@@ -187,6 +189,13 @@ class Controller {
   /// if that was at most integral_hold_s ago and no echo lies inside the stop
   /// distance at the speed it stands for.
   void restore_held_integral(core::Timestamp now) noexcept;
+  /// Obstacle passing (obstacle_avoid.hpp) on the follow law's command.
+  void avoid(Command& c, bool latched, double dt, StepOutput& out) noexcept;
+  /// The fresh valid echoes as obstacle passing sees them; returns how many.
+  std::size_t fresh_echoes(std::array<Echo, 8>& echoes) const noexcept;
+  /// The active search's drive round an obstacle (search_drive_m_s) on the
+  /// search turn `c` toward `side` (+1 left, -1 right).
+  void search_drive(int side, bool latched, Command& c, double dt, StepOutput& out) noexcept;
   void shape(const Command& c, double dt, StepOutput& out) noexcept;
 
   ServoParams p_;
@@ -214,13 +223,18 @@ class Controller {
   bool rotating_in_place_ = false;
   bool saturated_v_ = false;
   bool saturated_w_ = false;
+  bool bent_v_ = false;  ///< obstacle passing changed the law's v / w this step (no integration)
+  bool bent_w_ = false;
   // Conditional integration: per axis, is |error| shrinking fast on its own?
   Eigen::Vector2d last_abs_error_ = Eigen::Vector2d::Zero();
   std::optional<core::Timestamp> last_frame_stamp_;
   bool converging_v_ = false;
   bool converging_w_ = false;
   bool protective_latched_ = false;
+  ObstacleAvoid avoid_;
   std::optional<core::Timestamp> search_start_;
+  bool search_round_ = false;     ///< this search met an obstacle on its side: it drives round it
+  double search_driven_m_ = 0.0;  ///< travel of this search's drive
   double last_bearing_rad_ = 0.0;
   Counters counters_{};
 };
