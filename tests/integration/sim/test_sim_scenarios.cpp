@@ -192,8 +192,10 @@ INSTANTIATE_TEST_SUITE_P(Seeds, CrossingScenario, kSeeds, seed_name);
 // v 0.37 -> 0 at 16.5-17.0 s). Disabled then, not lowered. Session 14
 // (band14): the linear integral is held across a short loss
 // (servo.integral_hold_s), the 17.64-18.30 s fall-out is gone: 0.933 /
-// 0.938 / 0.934; seed 1's remaining loss is the restart from rest after the
-// protective stop (out 9.94-11.20 s, the acceleration limit).
+// 0.938 / 0.934; with obstacle passing (avoid13, landed before it; 0.933 /
+// 0.891 / 0.935 without the hold) 0.933 / 0.933 / 0.935. Seed 1's remaining
+// loss is the restart from rest after the protective stop (out 9.94-11.20 s,
+// the acceleration limit).
 class CrossingBand : public ::testing::TestWithParam<std::int64_t> {};
 TEST_P(CrossingBand, the_robot_stays_in_the_follow_band) {
   const nlohmann::json m = run("crossing", GetParam());
