@@ -11,9 +11,12 @@
 
 #include "app/config.hpp"
 #include "redetect/detector.hpp"
+#include "redetect/fixed_cost_model.hpp"
+#include "redetect/kcf_appearance.hpp"
 #include "redetect/presence_check.hpp"
 #include "sim/people_check.hpp"
 #include "sim/scenario.hpp"
+#include "track/kcf_tracker.hpp"
 
 namespace followd::sim {
 namespace {
@@ -94,6 +97,13 @@ Measured presence_heights(double distance_m, double box_scale, int checks) {
       core::Box::from_center(c->truth.center(), box_scale * c->truth.w_px, box_scale * c->truth.h_px);
   redetect::HogPeopleDetector hog(cfg.redetect.detector, cfg.redetect.rules.max_size_ratio);
   redetect::PresenceCheck presence(cfg.redetect.loss, hog);
+  // The simulator's budget (FixedCostModel), not the wall clock: with
+  // measured times the check's region shrinks on a loaded machine and the
+  // heights found depend on the load (a failure at load ~14, 1.154 x).
+  track::KcfTracker tracker(cfg.tracker);
+  const redetect::KcfAppearance appearance(tracker);
+  const redetect::FixedCostModel costs(hog, cfg.redetect.detector.scale_step, appearance);
+  presence.set_cost_model(&costs);
   for (int f = 0; static_cast<int>(m.found_h.size()) < checks && f < 100 * checks; ++f) {
     const redetect::PresenceVerdict v = presence.update(image, box, f / 30.0);
     if (!v.checked) continue;
