@@ -206,8 +206,9 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
               "the level); a rival in other clothes that the memory answers as high or higher (PETS09: a "
               "walker beside the target, memory 0.44 against the returning target's 0.31-0.33, colours "
               "0.67-0.70 against 0.84-0.86) does not block it, and when the best of a pass is such a "
-              "rival the strongest candidate more than a width from it is judged too. Strict rule 3 and "
-              "the impostor tier still beat every answer");
+              "rival the strongest candidate more than a width from it is judged too. So is a candidate "
+              "on strict rule 3 whose colours pass the tier's colour test (stronger evidence under the "
+              "memory is not judged harder); the impostor tier still beats every answer");
     s.real("impostor_window_s", r.impostor_window_s, {0.0, 600.0}, "s",
            "rule 2 in view holds against the memory's highest answer away from the target over this "
            "many seconds of tracking before the loss (a windowed maximum, on the frames' clock; "

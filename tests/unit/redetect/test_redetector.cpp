@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <stdexcept>
+#include <vector>
 
 #include "fakes.hpp"
 #include "redetect/redetector.hpp"
@@ -787,15 +788,23 @@ struct TierOutcome {
 };
 /// 30 search passes from `from_s` seconds lost with `figure` alone in view
 /// (the detector finds it).
-TierOutcome searched_with_alone_in_view(testing::Rig& rig, const Scene& scene, const Figure& figure,
-                                        double from_s) {
-  rig.detector.visible = {figure};
-  const cv::Mat frame = scene.render({figure});
+/// The same with `others` in view too (the detector finds them as well).
+TierOutcome searched_with_in_view(testing::Rig& rig, const Scene& scene, const Figure& figure,
+                                  const std::vector<Figure>& others, double from_s) {
+  std::vector<Figure> all{figure};
+  all.insert(all.end(), others.begin(), others.end());
+  rig.detector.visible = all;
+  const cv::Mat frame = scene.render(all);
   TierOutcome out;
   out.figure = figure.box();
   for (int i = 0; i < 30 && !out.found; ++i) out.found = rig.rd.search(frame, from_s + i / kFps);
   out.last = rig.rd.last_pass();
   return out;
+}
+
+TierOutcome searched_with_alone_in_view(testing::Rig& rig, const Scene& scene, const Figure& figure,
+                                        double from_s) {
+  return searched_with_in_view(rig, scene, figure, {}, from_s);
 }
 
 TierOutcome returns_in_a_new_pose(double colour_tier_relative, Beside beside,
@@ -1040,15 +1049,8 @@ TierOutcome target_back_with_its_double_in_view(Double clothes, bool rule2_by_cl
   EXPECT_TRUE(walk_out_beside(rig, scene, target, double_));
   // The memory answered the double in view as high as the target.
   EXPECT_GE(rig.rd.memory_impostor_level(), 0.9);
-  const Figure back = in_a_new_pose(target, {40.0, 120.0});
   double_.center = {200.0, 120.0};
-  rig.detector.visible = {back, double_};
-  const cv::Mat frame = scene.render({back, double_});
-  TierOutcome out;
-  out.figure = back.box();
-  for (int i = 0; i < 30 && !out.found; ++i) out.found = rig.rd.search(frame, 0.2 + i / kFps);
-  out.last = rig.rd.last_pass();
-  return out;
+  return searched_with_in_view(rig, scene, in_a_new_pose(target, {40.0, 120.0}), {double_}, 0.2);
 }
 
 TEST(RedetectorRule2ByClothes, target_back_beside_a_double_in_other_clothes_is_reacquired) {
@@ -1088,14 +1090,7 @@ TierOutcome target_back_in_its_pose_as_a_double_arrives(bool rule2_by_clothes) {
   params.rules.rule2_by_clothes = rule2_by_clothes;
   testing::Rig rig{params};
   EXPECT_GT(walk_until_lost(scene, target, rig.tracker, rig.rd), 0);
-  const Figure back{target.texture, {40.0, 120.0}};
-  rig.detector.visible = {back, double_};
-  const cv::Mat frame = scene.render({back, double_});
-  TierOutcome out;
-  out.figure = back.box();
-  for (int i = 0; i < 30 && !out.found; ++i) out.found = rig.rd.search(frame, 0.2 + i / kFps);
-  out.last = rig.rd.last_pass();
-  return out;
+  return searched_with_in_view(rig, scene, Figure{target.texture, {40.0, 120.0}}, {double_}, 0.2);
 }
 
 TEST(RedetectorRule2ByClothes, target_back_in_its_own_pose_beside_a_double_in_other_clothes_is_reacquired) {
