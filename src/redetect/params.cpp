@@ -95,9 +95,15 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
             "must not be above anchor_margin");
     s.real("anchor_detection_bias", l.anchor_detection_bias, {0.5, 2.0}, "1",
            "the people detector's box over the person's true height (its excess lies above the head): "
-           "the re-anchor takes the person as the detection's height over this, standing on its bottom "
-           "(measured median: PETS S2L1 1.04, the simulator's figures 1.05, square's 0.99; 1: off, the "
-           "default: 1.05 mends quick seed 2 and corner but square seed 1's too-small box no longer grows)");
+           "a hit finding the person shorter than the box is read as the detection's height over this, "
+           "standing on its bottom (measured median: PETS S2L1 1.04, the simulator's figures 1.05, "
+           "square's 0.99; quick seed 2 90.8 -> 97.4 %: its box 1.1-1.2x the figure, HOG's raw 0.90-0.95x "
+           "readings lay inside anchor_shrink_margin; 1: off)");
+    s.boolean("anchor_bias_taller", l.anchor_bias_taller,
+              "anchor_detection_bias corrects also the hits that find the person taller than the box "
+              "(false: only the shorter ones, a taller hit is read at its face value: a box too small "
+              "still holds the person, and square seed 1's 0.82-0.88x box reaches anchor_margin only on "
+              "the raw reading, 1.13-1.20x)");
     s.check(l.presence_max_misses >= l.presence_misses, "presence_max_misses",
             "must not be below presence_misses");
     s.real("presence_margin", l.presence_margin, {0.0, 3.0}, "heights",

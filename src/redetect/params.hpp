@@ -56,13 +56,18 @@ struct LossParams {
   /// 4 s while the box stayed 1.1-1.5x the figure of a person walking off).
   double anchor_shrink_margin = 0.1;
   /// HOG's person box over the person's true height, the excess above the head (the detector takes
-  /// 0.8 of its window for the person, the INRIA window holds one as 0.75 of it): the re-anchor reads
-  /// the person as the detection's height over this, standing on the detection's bottom. Measured:
-  /// PETS S2L1 (followd-detect-eval --mode region) median 1.04, the simulator's figures alone
-  /// (followd-sim-detect) 1.05, but square's figure 0.99 (its feet read 0.065 heights high) and a
-  /// person cut off by the image bottom 0.98. Off (1) by default: at 1.05 quick seed 2 and corner
-  /// gain 5-16 points in band, square seed 1 loses 15 (its too-small box no longer grows; session 14).
-  double anchor_detection_bias = 1.0;
+  /// 0.8 of its window for the person, the INRIA window holds one as 0.75 of it): a hit finding the
+  /// person shorter than the box is read as the detection's height over this, standing on the
+  /// detection's bottom. Measured: PETS S2L1 (followd-detect-eval --mode region) median 1.04, the
+  /// simulator's figures alone (followd-sim-detect) 1.05, but square's figure 0.99 (its feet read
+  /// 0.065 heights high) and a person cut off by the image bottom 0.98. 1: off. Session 15: on shorter
+  /// hits only (anchor_bias_taller off) quick seeds 1-3 97.3 / 90.8 / 95.7 -> 97.3 / 97.4 / 97.3 %,
+  /// square and the rest as before; on every hit (session 14) square seed 1 fell 92.2 -> 76.8.
+  double anchor_detection_bias = 1.05;
+  /// anchor_detection_bias corrects also the hits that find the person taller than the box (off: only
+  /// shorter ones; a taller hit is taken at its face value, as a box too small still holds the person
+  /// and square seed 1's 0.82-0.88x box reaches the growth margin only on the raw reading).
+  bool anchor_bias_taller = false;
   bool presence_pad = true;       ///< a region reaching beyond the image is padded (edge replicated)
   double presence_margin = 0.6;   ///< the region is the box grown by this many box heights
   double presence_overlap = 0.5;  ///< a detection is on the box when they share this of the smaller

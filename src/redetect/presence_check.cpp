@@ -236,7 +236,14 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     v.person_box = person->box;
     // The person in the detection: HOG's box reaches above the head by its
     // bias, the feet stand on its bottom (bias 1: the detection's own centre).
-    const double person_h_px = person->box.h_px / params_.anchor_detection_bias;
+    // Only a hit finding the person shorter than the box is read so, unless
+    // anchor_bias_taller: a box too large is the side that does not mend
+    // itself, while a box too small only just reaches the growth margin on
+    // the raw reading (square seed 1: the box 0.82-0.88x the figure, HOG
+    // 1.13-1.20x the box; corrected, its one growth at 12.3 s never came).
+    const double corrected_h_px = person->box.h_px / params_.anchor_detection_bias;
+    const double person_h_px =
+        corrected_h_px < box.h_px || params_.anchor_bias_taller ? corrected_h_px : person->box.h_px;
     const core::Point2 person_center{person->box.center().x_px,
                                      person->box.y_px + (person->box.h_px - person_h_px) + 0.5 * person_h_px};
     if (const double ratio = anchor_on_hit(person_h_px / box.h_px); ratio > 0.0)

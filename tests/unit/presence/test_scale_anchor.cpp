@@ -25,10 +25,9 @@ const core::Box kBox{100, 60, 40, 100};
 
 double at(int frame) { return frame / kFps; }
 
-/// HOG's box on `person` as the check is told to read it: taller by `bias`
-/// (the default anchor_detection_bias), the excess above the head, the feet
-/// on its bottom.
-core::Box as_hog_reads(const core::Box& person, double bias = LossParams{}.anchor_detection_bias) {
+/// HOG's box on `person`: taller by `bias`, the excess above the head, the
+/// feet on its bottom (bias 1: the person's own box).
+core::Box as_hog_reads(const core::Box& person, double bias = 1.0) {
   return {person.x_px, person.bottom_px() - bias * person.h_px, person.w_px, bias * person.h_px};
 }
 
@@ -44,8 +43,25 @@ class HeightDetector final : public Detector {
   }
 };
 
+/// The check taking each hit at its face value (anchor_detection_bias 1): the
+/// margins' tests script the readings themselves.
+LossParams at_face_value() {
+  LossParams p;
+  p.anchor_detection_bias = 1.0;
+  return p;
+}
+
+/// The re-detector's defaults with the check taking hits at face value: the
+/// oracle detectors below find the person exactly, without HOG's excess.
+RedetectParams oracle_params() {
+  RedetectParams p;
+  p.loss = at_face_value();
+  return p;
+}
+
 /// The anchor heights the check reports over its first `checks` checks of kBox (0: none).
-std::vector<double> anchors(std::vector<double> ratios, std::size_t checks, const LossParams& params = {}) {
+std::vector<double> anchors(std::vector<double> ratios, std::size_t checks,
+                            const LossParams& params = at_face_value()) {
   HeightDetector detector;
   detector.ratios = std::move(ratios);
   PresenceCheck presence(params, detector);
@@ -83,7 +99,7 @@ TEST(ScaleAnchor, a_cut_growth_continues_while_hits_find_the_person_taller) {
   EXPECT_NEAR(a[5], 110.0, 1e-9);
   // With the continuation off (its margin = anchor_margin) the 1.15x hits
   // never anchor: the box would stay at the cut size.
-  LossParams off;
+  LossParams off = at_face_value();
   off.anchor_continue_margin = off.anchor_margin;
   EXPECT_EQ(anchors(cut_then_taller, 6, off)[5], 0.0);
   // Without a cut growth before, 1.15x is inside the margin: nothing.
@@ -107,7 +123,7 @@ TEST(ScaleAnchor, a_fitting_or_disagreeing_hit_ends_the_run) {
   EXPECT_NEAR(a.back(), 70.0, 1e-9);
   // A box too small works the same way: 1.3 x three times -> 130 px (with
   // the growth uncut; a_cut_growth_continues_... has the default cut).
-  LossParams uncut;
+  LossParams uncut = at_face_value();
   uncut.anchor_max_growth = 2.0;
   EXPECT_NEAR(anchors({1.3}, 3, uncut).back(), 130.0, 1e-9);
   // Within the margins nothing ever happens (anchor_shrink_margin 0.1 below
@@ -126,7 +142,7 @@ TEST(ScaleAnchor, a_shorter_person_anchors_beyond_the_shrink_margin) {
   EXPECT_EQ(a[1], 0.0);
   EXPECT_NEAR(a[2], 85.0, 1e-9);
   // With the shrink margin = anchor_margin (the old rule) nothing happens.
-  LossParams off;
+  LossParams off = at_face_value();
   off.anchor_shrink_margin = off.anchor_margin;
   for (const double h : anchors({0.85, 0.86, 0.84}, 6, off)) EXPECT_EQ(h, 0.0);
   // The taller side keeps anchor_margin: 1.15x three times does nothing.
@@ -168,12 +184,31 @@ TEST(ScaleAnchor, the_detection_is_read_without_its_excess_above_the_head) {
   // detection's centre 0.05 x 89.5 / 2 = 2.2 px higher.
   const core::Box truth = core::Box::from_center(kBox.center(), person * kBox.w_px, person * kBox.h_px);
   EXPECT_LT(core::center_distance_px(*anchored, truth), 1e-9);
-  // Taken at its face value (bias 1, the default) HOG's 0.94x never anchors.
+  // Taken at its face value (bias 1) HOG's 0.94x never anchors.
   Hog raw_hog;
-  PresenceCheck raw(LossParams{}, raw_hog);
+  PresenceCheck raw(at_face_value(), raw_hog);
   for (int f = 0; f < 300; ++f)
     EXPECT_FALSE(raw.update(kFrame, kBox, at(f)).anchor.has_value()) << "frame " << f;
   EXPECT_GE(raw_hog.calls, 10U);
+}
+
+TEST(ScaleAnchor, a_taller_reading_is_taken_at_its_face_value) {
+  // The bias corrects the hits that find the person shorter than the box
+  // (the_detection_is_read_without_its_excess_above_the_head); a taller hit
+  // is read raw. square seed 1: the box 0.82-0.88x the figure, HOG reading
+  // 1.13-1.20x the box (its figure's feet read high, so the excess above
+  // the head is not on top of the person's height there); corrected by
+  // 1.05 its one growth anchor (12.3 s) never came and the run fell from
+  // 92.2 to 76.8 % in band. A detection 1.24x the box three times:
+  LossParams biased;
+  biased.anchor_detection_bias = 1.05;
+  const auto raw = anchors({1.24}, 3, biased);
+  EXPECT_NEAR(raw[2], biased.anchor_max_growth * kBox.h_px, 1e-9);  // grown, cut to 1.1x
+  // Corrected too (anchor_bias_taller), 1.24 / 1.05 = 1.18 lies inside
+  // anchor_margin 0.2: the box would stay.
+  LossParams corrected = biased;
+  corrected.anchor_bias_taller = true;
+  for (const double h : anchors({1.24}, 10, corrected)) EXPECT_EQ(h, 0.0);
 }
 
 TEST(ScaleAnchor, kcf_rescale_keeps_the_centre_and_takes_the_new_size) {
@@ -222,7 +257,7 @@ double final_height_ratio(bool anchor) {
   track::KcfTracker tracker(track::TrackerParams{});
   KcfAppearance appearance(tracker);
   OracleDetector detector;
-  RedetectParams params;
+  RedetectParams params = oracle_params();
   if (!anchor) params.loss.anchor_hits = 0;
   Redetector rd(params, detector, appearance);
   core::Box box = core::Box::from_center({160.0, 180.0}, 70.0, 200.0);
@@ -268,7 +303,7 @@ std::optional<core::Box> first_rescale(const core::Box& person, const core::Box&
   KcfAppearance appearance(tracker);
   OracleDetector detector;
   detector.person = person;
-  Redetector rd(RedetectParams{}, detector, appearance);
+  Redetector rd(oracle_params(), detector, appearance);
   EXPECT_TRUE(tracker.init(frame, box));
   rd.start(frame, box);
   for (int k = 1; k <= 60; ++k) {
@@ -343,7 +378,7 @@ TEST(ScaleAnchor, a_cut_growth_goes_on_to_the_person_in_steps) {
   // continuation the box stays there (square). With it the next run grows
   // it to 121 px; then the person is 1.07x, within anchor_continue_margin:
   // done. The tracker's scale filter moves the box a little in between.
-  RedetectParams params;
+  RedetectParams params = oracle_params();
   EXPECT_NEAR(height_after_growth(params), 121.0, 4.0);
   params.loss.anchor_continue_margin = params.loss.anchor_margin;
   EXPECT_NEAR(height_after_growth(params), 110.0, 4.0);
