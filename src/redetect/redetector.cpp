@@ -578,6 +578,7 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, double seconds_los
   if ((rules.colour_relative > 0.0 || tier) && level > 0.0) {
     const auto colour = ColourSignature::of(frame, candidate_box(s));
     a.colour = colour.similarity(memory_.frozen_colour());
+    if (colour.valid() && memory_.frozen_colour().valid()) a.likeness = a.colour;
     a.start_colour = colour.similarity(start_colour_);
     a.context = context_.closest(colour);
   }
@@ -748,7 +749,10 @@ void Redetector::judge_beside_rival(const cv::Mat& frame, const Scored& best, bo
   // Rivals in other clothes than the target (PETS09: a walker beside it
   // that the memory answers above the target).
   const auto& rules = params_.rules;
-  const bool best_other = clothes_tell_apart(likeness_to_clothes(frame, candidate_box(best)));
+  // Rule 3 compared the best's colours when it judged it (v.judged), with the
+  // frozen snapshot, which target_clothes() is while lost.
+  const bool best_other =
+      clothes_tell_apart(v.judged ? v.a.likeness : likeness_to_clothes(frame, candidate_box(best)));
   if (best_other) mark_other_clothes(best, pass);
   const bool best_on_tier = best_r3 && v.a.clothes_vouch;
   if (!best_other && !best_on_tier) return;

@@ -135,7 +135,11 @@ struct Assessment {
   core::Point2 center{};        ///< re-located centre
   double reference_peak = 0.0;  ///< the reference snapshot's response there
   double reference_psr = 0.0;
-  double colour = 0.0;        ///< colour similarity to the frozen snapshot
+  double colour = 0.0;  ///< colour similarity to the frozen snapshot
+  /// colour, when both signatures had colours (what likeness_to_clothes()
+  /// gives while lost, so rule 2 by the clothes need not compute it again);
+  /// nullopt when not compared.
+  std::optional<double> likeness;
   double start_colour = 0.0;  ///< colour similarity to the target as chosen at the start
   double context = 0.0;       ///< highest colour similarity to the patches seen beside the target
   bool in_gate = false;       ///< rule 1
