@@ -42,7 +42,12 @@ candump_start() {
   # -d: candump writes a DROPCOUNT line when its socket overflowed (canlog
   # then refuses to judge the last frames); -r: a 4 MiB receive buffer, so a
   # candump starved by the real-time threads of an emulated guest can catch up.
-  stdbuf -oL candump -L -d -r 4194304 "$1" >"$2" & kt_candump_pid=$! kt_candump_iface=$1 kt_candump_file=$2
+  # The buffer alone was not enough: in a 69 s daemon run on the one emulated
+  # CPU candump dropped 2940 of 23190 frames, its process starved by the
+  # daemon's SCHED_FIFO threads (priorities up to 80). So the recorder runs at
+  # SCHED_FIFO 90, above them: it does little work per frame, and a test's
+  # recording must not depend on how long the run lasted.
+  chrt -f 90 stdbuf -oL candump -L -d -r 4194304 "$1" >"$2" & kt_candump_pid=$! kt_candump_iface=$1 kt_candump_file=$2
   if ! wait_for 20 bash -c "[[ \$(cat /proc/net/can/rcvlist_* 2>/dev/null | grep -c ' $1 ') -gt $before ]]"; then
     echo "candump_start: no new CAN receiver on $1 within 20 s; continuing"
   fi
