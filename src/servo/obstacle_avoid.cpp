@@ -65,22 +65,9 @@ void ClearSpace::add(const RangeMount& m, double clear_to_m, core::Timestamp sta
 
 bool ClearSpace::cleared(const RangeMount& m, double range_m, double angle_rad, core::Timestamp now,
                          double memory_s, double tolerance_m) const noexcept {
-  const double c = std::cos(yaw_);
-  const double s = std::sin(yaw_);
-  const double px = x_ + c * m.forward_m - s * m.left_m + range_m * std::cos(yaw_ + angle_rad);
-  const double py = y_ + s * m.forward_m + c * m.left_m + range_m * std::sin(yaw_ + angle_rad);
-  for (std::size_t i = 0; i < count_; ++i) {
-    const Look& l = looks_[i];
-    if (core::to_seconds(now - l.stamp) > memory_s) continue;
-    const double dx = px - l.x;
-    const double dy = py - l.y;
-    // Inside the look's beam (its outer 10 % left out: the sonar's cone is
-    // not sharp) and nearer than what it found, by the tolerance.
-    if (std::abs(wrap(std::atan2(dy, dx) - l.axis)) <= 0.9 * l.half_cone &&
-        std::hypot(dx, dy) < l.clear_to - tolerance_m)
-      return true;
-  }
-  return false;
+  double x = 0.0, y = 0.0;
+  point(m, range_m, angle_rad, x, y);
+  return cleared_since(x, y, std::nullopt, now, memory_s, tolerance_m);
 }
 
 void ClearSpace::point(const RangeMount& m, double range_m, double angle_rad, double& x,
@@ -91,13 +78,15 @@ void ClearSpace::point(const RangeMount& m, double range_m, double angle_rad, do
   y = y_ + s * m.forward_m + c * m.left_m + range_m * std::sin(yaw_ + angle_rad);
 }
 
-bool ClearSpace::cleared_since(double x, double y, core::Timestamp since, core::Timestamp now,
+bool ClearSpace::cleared_since(double x, double y, std::optional<core::Timestamp> since, core::Timestamp now,
                                double memory_s, double tolerance_m) const noexcept {
   for (std::size_t i = 0; i < count_; ++i) {
     const Look& l = looks_[i];
-    if (!(l.stamp > since) || core::to_seconds(now - l.stamp) > memory_s) continue;
+    if ((since && !(l.stamp > *since)) || core::to_seconds(now - l.stamp) > memory_s) continue;
     const double dx = x - l.x;
     const double dy = y - l.y;
+    // Inside the look's beam (its outer 10 % left out: the sonar's cone is
+    // not sharp) and nearer than what it found, by the tolerance.
     if (std::abs(wrap(std::atan2(dy, dx) - l.axis)) <= 0.9 * l.half_cone &&
         std::hypot(dx, dy) < l.clear_to - tolerance_m)
       return true;

@@ -68,10 +68,10 @@ class ClearSpace {
   void point(const RangeMount& m, double range_m, double angle_rad, double& x, double& y) const noexcept;
   /// Distance of the robot from the odometry point (x, y).
   [[nodiscard]] double distance_to(double x, double y) const noexcept { return std::hypot(x - x_, y - y_); }
-  /// Whether a look newer than `since` (and no older than `memory_s`) found
-  /// the odometry point (x, y) clear (by `tolerance_m`).
-  [[nodiscard]] bool cleared_since(double x, double y, core::Timestamp since, core::Timestamp now,
-                                   double memory_s, double tolerance_m) const noexcept;
+  /// Whether a look no older than `memory_s`, and newer than `since` when
+  /// set, found the odometry point (x, y) clear (by `tolerance_m`).
+  [[nodiscard]] bool cleared_since(double x, double y, std::optional<core::Timestamp> since,
+                                   core::Timestamp now, double memory_s, double tolerance_m) const noexcept;
 
  private:
   struct Look {
