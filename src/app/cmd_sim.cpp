@@ -29,6 +29,7 @@ struct SimOptions {
   std::string figures;  ///< empty: the scenario's
   double speed = 0.0;
   double until_s = 0.0;
+  double start_s = 0.0;
   bool wall_budget = false;
   bool quiet = false;
   bool serial = false;
@@ -105,6 +106,7 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
   run.speed = o.speed;
   run.pipelined = !o.serial;
   run.until_s = o.until_s;
+  run.start_s = o.start_s;
   run.wall_clock_budget = o.wall_budget;
   run.video_path = o.video_path;
   run.plot_path = o.plot_path;
@@ -117,6 +119,9 @@ int run_sim(const GlobalOptions& g, const SimOptions& o) {
                sim::budget_mode(run), scenario.figures,
                o.seeds == 1 ? fmt::format("seed {}", first_seed)
                             : fmt::format("seeds {} .. {}", first_seed, first_seed + o.seeds - 1));
+  if (o.start_s > 0.0)
+    spdlog::info("sim: starting at {:.1f} s, the robot on the target's path {:.1f} m behind her", o.start_s,
+                 config.servo.follow_distance_m);
   if (o.until_s > 0.0) spdlog::info("sim: stopping at {:.1f} s simulated", o.until_s);
   std::vector<nlohmann::json> runs;
   for (int k = 0; k < o.seeds; ++k) {
@@ -147,6 +152,11 @@ void add_sim_command(CLI::App& app, const GlobalOptions& g, CommandRunner& run) 
       ->capture_default_str();
   sub->add_option("--until", opts->until_s,
                   "stop at this simulated time (s) and report the metrics of the run so far (0: the end)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--start-at", opts->start_s,
+                  "begin at this scenario time (s): the robot on the target's own path follow_distance_m "
+                  "behind her, facing her, the follow started on her box then (0: the scenario's start); "
+                  "a late stretch of a long walk without the walk before it")
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--wall-budget", opts->wall_budget,
                 "plan re-detection passes by the wall clock as the daemon does (default: a fixed cost "

@@ -97,7 +97,8 @@ void Metrics::still(double t, double linear_m_s, double angular_rad_s) {
   if (std::abs(linear_m_s) > kRest_m_s || std::abs(angular_rad_s) > kRest_rad_s) moving_until_ = t;
 }
 
-nlohmann::json Metrics::json(double sim_s, double wall_s) const {
+nlohmann::json Metrics::json(double end_s, double wall_s) const {
+  const double sim_s = end_s - start_s_;
   double sum = 0.0;
   for (double d : distances_) sum += d;
   nlohmann::json events = nlohmann::json::array();
@@ -148,7 +149,8 @@ nlohmann::json Metrics::json(double sim_s, double wall_s) const {
       {"frames_by_state", state_frames_},
       {"final_speed_m_s", final_speed_},
       {"final_turn_rad_s", final_turn_},
-      {"at_rest_for_s", sim_s - moving_until_},
+      {"at_rest_for_s", end_s - moving_until_},
+      {"start_s", start_s_},
       {"sim_seconds", sim_s},
       {"wall_seconds", wall_s},
       {"speedup", wall_s > 0.0 ? sim_s / wall_s : 0.0},

@@ -65,6 +65,36 @@ void write_plot(const std::string& path, const World& world, const Trajectories&
   cv::imwrite(path, img);
 }
 
+namespace {
+
+// Where RunOptions::start_s puts the robot: on the target's own path (so
+// clear of walls she walked past) where she last was `distance_m` away
+// before `t_s`, facing her. Throws when she has not walked that far yet or
+// the spot leaves the robot's body no room.
+RobotSimSpec start_behind_target(const World& world, double t_s, double distance_m) {
+  constexpr double kStepBack_s = 0.05;
+  const PersonWalk& walk = world.walk(world.target_index());
+  const Vec2 now = walk.at(t_s).position;
+  for (double t = t_s - kStepBack_s; t >= 0.0; t -= kStepBack_s) {
+    const Vec2 p = walk.at(t).position;
+    if (std::hypot(now.x - p.x, now.y - p.y) < distance_m) continue;
+    RobotSimSpec spec = world.scenario().robot;
+    spec.x_m = p.x;
+    spec.y_m = p.y;
+    spec.yaw_deg = core::rad_to_deg(std::atan2(now.y - p.y, now.x - p.x));
+    if (world.obstacle_clearance_m(p) <= spec.body_radius_m)
+      throw std::runtime_error(
+          fmt::format("--start-at {:.1f}: the start pose ({:.2f}, {:.2f}) m behind the "
+                      "target leaves the robot's body no room",
+                      t_s, p.x, p.y));
+    return spec;
+  }
+  throw std::runtime_error(
+      fmt::format("--start-at {:.1f}: the target has not yet walked {:.1f} m by then", t_s, distance_m));
+}
+
+}  // namespace
+
 std::string budget_mode(const RunOptions& options) {
   return options.wall_clock_budget ? "wall clock (the daemon's; decisions vary with the machine's load)"
                                    : redetect::FixedCostModel::describe();
@@ -74,6 +104,15 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   const core::CameraParams& camera = config.camera;
   const core::RobotParams& robot = config.robot;
   World world(scenario);
+  if (options.start_s < 0.0 || options.start_s >= world.duration_s())
+    throw std::runtime_error(fmt::format("--start-at {:.1f}: outside scenario '{}' (0 to {:.1f} s)",
+                                         options.start_s, scenario.name, world.duration_s()));
+  const double start_s = options.start_s;
+  if (options.until_s > 0.0 && options.until_s <= start_s)
+    throw std::runtime_error(
+        fmt::format("--until {:.1f} is not after --start-at {:.1f}", options.until_s, start_s));
+  const RobotSimSpec robot_start =
+      start_s > 0.0 ? start_behind_target(world, start_s, config.servo.follow_distance_m) : scenario.robot;
   // Every noise source (each range sensor, the wheel slip, the camera shake)
   // draws from a stream of its own seeded from the run's seed (the
   // scenario's unless given), so one source's draws never re-order
@@ -81,10 +120,13 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   // comes from the scenario.
   const std::int64_t seed = options.seed.value_or(scenario.seed);
   Renderer renderer(world, camera, seed);
-  DiffDrivePlant plant(scenario.robot, robot,
-                       hal::sim::noise_stream(seed, hal::sim::NoiseSource::kWheelSlip));
+  DiffDrivePlant plant(robot_start, robot, hal::sim::noise_stream(seed, hal::sim::NoiseSource::kWheelSlip));
+  // Idle until the start: wheels at rest, so the pose stays.
+  plant.advance_to(start_s);
+  world.start_avoiding_at(start_s);
   hal::sim::SteppedClock clock;
-  const SimTime time{clock, clock.now()};
+  // Scenario time = the clock's time since the start, plus start_s.
+  const SimTime time{clock, clock.now() - core::from_seconds(start_s)};
   WorldCamera cam(renderer, plant, time, camera.rate_hz);
   PlantDrive drive(plant, time);
   hal::RangeParams range_params = config.range;
@@ -111,7 +153,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   // the person moves under 2 cm in that time.
   const std::size_t target = world.target_index();
   const auto first_box = person_box(camera, camera_pose(camera, plant.pose()), scenario.people[target],
-                                    world.person(target, 0.0));
+                                    world.person(target, start_s));
   if (!first_box)
     throw std::runtime_error("scenario '" + scenario.name + "': the target is not in the first frame");
   if (guider::Refusal r = pipeline.command({guider::CommandKind::kStart, true, *first_box}))
@@ -168,7 +210,8 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
       presence_checks = presence.checks();
     });
 
-  Metrics rec(config.servo.follow_distance_m, config.servo.follow_band_m, camera.width_px, camera.height_px);
+  Metrics rec(config.servo.follow_distance_m, config.servo.follow_band_m, camera.width_px, camera.height_px,
+              start_s);
   RunResult result;
   result.paths.others.resize(world.person_count() - 1);
   nlohmann::json transitions = nlohmann::json::array();
@@ -176,7 +219,7 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
   const std::clock_t cpu_start = std::clock();
   int last_lost = 0;
   double step_wall_s = 0.0, search_wall_s = 0.0;
-  double prev_t = 0.0, next_sample = 0.0, next_progress = 10.0;
+  double prev_t = start_s, next_sample = start_s, next_progress = start_s + 10.0;
   std::string state = "IDLE";
   const double end_s =
       options.until_s > 0.0 ? std::min(options.until_s, world.duration_s()) : world.duration_s();
@@ -320,17 +363,17 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
     if (options.speed > 0.0)
       std::this_thread::sleep_until(wall_start +
                                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                        std::chrono::duration<double>(t / options.speed)));
+                                        std::chrono::duration<double>((t - start_s) / options.speed)));
     if (options.progress && t >= next_progress) {
       next_progress += 10.0;
       options.progress(fmt::format("t {:6.0f} s  {}  distance {:.2f} m", t, state, distance));
     }
   }
-  const double sim_s = time.now_s();
+  const double end_time_s = time.now_s();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const double cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   (void)pipeline.shut_down();
-  result.metrics = rec.json(sim_s, wall_s);
+  result.metrics = rec.json(end_time_s, wall_s);
   result.metrics["scenario"] = scenario.name;
   result.metrics["seed"] = seed;
   result.metrics["noise_streams"] = "one per source";

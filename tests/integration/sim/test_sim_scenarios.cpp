@@ -147,6 +147,55 @@ TEST(SimTrace, records_the_range_round_the_pass_tiers_and_the_candidate) {
   EXPECT_GE(candidates, 1);
 }
 
+// `--start-at` begins a run late in a scenario: the robot stands on the
+// target's path follow_distance_m (2 m) behind her, facing her, and follows
+// from there. straight.toml: she waits 1 s at x = 2.5 m, then walks +x at
+// 0.5 m/s, so at 11 s she is at 7.5 m and the robot starts at 5.5 m.
+TEST(StartAt, begins_on_the_target_path_behind_her_and_follows_from_there) {
+  const std::filesystem::path path = std::filesystem::path(::testing::TempDir()) /
+                                     ("followd_sim_start_" + std::to_string(::getpid()) + ".jsonl");
+  RunOptions o;
+  o.start_s = 11.0;
+  o.until_s = 15.0;
+  o.trace_path = path.string();
+  const nlohmann::json m = run("straight", o);
+  const std::vector<nlohmann::json> lines = read_trace(path);
+  std::filesystem::remove(path);
+  EXPECT_DOUBLE_EQ(m["start_s"].get<double>(), 11.0);
+  EXPECT_NEAR(m["sim_seconds"].get<double>(), 4.0, 0.011);
+  EXPECT_NEAR(m["frames"].get<int>(), 120, 1);  // 30 Hz
+  ASSERT_FALSE(lines.empty());
+  const nlohmann::json& first = lines.front();
+  EXPECT_NEAR(first["t_s"].get<double>(), 11.0, 0.05);
+  EXPECT_NEAR(first["robot"]["x_m"].get<double>(), 5.5, 0.05);
+  EXPECT_NEAR(first["robot"]["y_m"].get<double>(), 0.0, 0.01);
+  EXPECT_NEAR(first["robot"]["yaw_deg"].get<double>(), 0.0, 0.5);
+  EXPECT_NEAR(first["distance_m"].get<double>(), 2.0, 0.05);
+  // It follows her from there: tracked all along, never lost.
+  EXPECT_EQ(lines.back()["state"], "FOLLOW");
+  EXPECT_EQ(m["lost_events"].get<int>(), 0);
+  EXPECT_EQ(m["distractor_frames"].get<int>(), 0);
+  EXPECT_GT(m["path_m"].get<double>(), 1.0);
+}
+
+TEST(StartAt, refuses_a_time_the_target_is_not_yet_2_m_along_or_outside_the_scenario) {
+  const auto refusal = [](double start_s, double until_s = 0.0) {
+    RunOptions o;
+    o.start_s = start_s;
+    o.until_s = until_s;
+    try {
+      (void)run("straight", o);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // At 3 s she has walked 1 m of her path: no spot 2 m behind her on it.
+  EXPECT_NE(refusal(3.0).find("has not yet walked 2.0 m"), std::string::npos) << refusal(3.0);
+  EXPECT_NE(refusal(1000.0).find("outside scenario 'straight'"), std::string::npos) << refusal(1000.0);
+  EXPECT_NE(refusal(11.0, 10.0).find("--until 10.0 is not after --start-at 11.0"), std::string::npos);
+}
+
 // Two passers-by walk between the robot and the target (crossing.toml).
 class CrossingScenario : public ::testing::TestWithParam<std::int64_t> {};
 TEST_P(CrossingScenario, passers_by_are_never_followed_and_never_hit) {

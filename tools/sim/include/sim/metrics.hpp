@@ -39,8 +39,14 @@ class Metrics {
   /// `image_w_px` x `image_h_px`: the camera image, to tell a true box that
   /// is whole from one clipped at the border (the scale error is only scored
   /// on whole ones).
-  Metrics(double follow_m, double band_m, int image_w_px = 640, int image_h_px = 480)
-      : follow_m_(follow_m), band_m_(band_m), image_w_(image_w_px), image_h_(image_h_px) {}
+  /// `start_s`: the scenario time the run begins at (RunOptions::start_s).
+  Metrics(double follow_m, double band_m, int image_w_px = 640, int image_h_px = 480, double start_s = 0.0)
+      : follow_m_(follow_m),
+        band_m_(band_m),
+        image_w_(image_w_px),
+        image_h_(image_h_px),
+        start_s_(start_s),
+        moving_until_(start_s) {}
 
   /// One servo tick: the robot's pose, camera and target positions, the
   /// clearances to obstacles and people, the body speed; `dt` since the last.
@@ -57,7 +63,9 @@ class Metrics {
   /// (neither driving nor turning).
   void still(double t, double linear_m_s, double angular_rad_s);
 
-  [[nodiscard]] nlohmann::json json(double sim_s, double wall_s) const;
+  /// The run's figures, ended at scenario time `end_s` after `wall_s` of
+  /// wall time (sim_seconds: end_s - the start).
+  [[nodiscard]] nlohmann::json json(double end_s, double wall_s) const;
 
   [[nodiscard]] int lost_events() const noexcept { return lost_events_; }
 
@@ -71,6 +79,8 @@ class Metrics {
   };
   double follow_m_, band_m_;
   int image_w_, image_h_;
+  double start_s_;
+  double moving_until_;
   /// Guider box height / true box height, one per FOLLOW frame tracking on
   /// the target whose true box lies whole inside the image (the tracker's
   /// scale error; the servo's depth Z = fy*H/h is off by its inverse).
@@ -83,7 +93,7 @@ class Metrics {
   bool prev_tracking_ = false, awaiting_recovery_ = false, in_contact_ = false, out_of_view_ = false;
   std::vector<OutOfViewEvent> events_;
   std::map<std::string, std::size_t> state_frames_;
-  double final_speed_ = 0.0, final_turn_ = 0.0, moving_until_ = 0.0, min_visibility_ = 1.0;
+  double final_speed_ = 0.0, final_turn_ = 0.0, min_visibility_ = 1.0;
   double min_obstacle_ = std::numeric_limits<double>::infinity();
   double min_people_ = std::numeric_limits<double>::infinity();
   double peak_accel_ = 0.0, peak_jerk_ = 0.0, path_m_ = 0.0;

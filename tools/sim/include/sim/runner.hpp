@@ -30,6 +30,11 @@ struct RunOptions {
   /// Stop at this simulated time (s) and report the run so far (0: the
   /// scenario's end; a later time than the end is the end).
   double until_s = 0.0;
+  /// Begin the run at this scenario time (s) instead of 0: the robot stands
+  /// on the target's own path, follow_distance_m behind her, facing her, and
+  /// the follow starts on her box then, so a late stretch of a long walk can
+  /// be run without the whole walk before it. 0: the scenario's start pose.
+  double start_s = 0.0;
   /// false: re-detection passes are charged by redetect::FixedCostModel, so
   /// a run's decisions do not depend on the machine's load (reproducible
   /// metrics); true: by the wall clock, as the daemon plans them.

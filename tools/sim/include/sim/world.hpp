@@ -128,6 +128,9 @@ class World {
   /// (a robot driving at someone faster than they can step aside hits them). They do not step
   /// into walls (the other side, or no sidestep).
   void avoid_robot(double t_s, Vec2 robot_xy);
+  /// A run that begins at scenario time `t_s` (RunOptions::start_s): the
+  /// first avoid_robot() step counts from there, not from 0.
+  void start_avoiding_at(double t_s) { last_avoid_s_ = t_s; }
   /// Simulated time the scenario runs for.
   [[nodiscard]] double duration_s() const noexcept { return duration_s_; }
 
