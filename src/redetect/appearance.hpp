@@ -39,6 +39,10 @@ class Appearance {
                                              double target_h_px) const = 0;
   /// Restarts the tracker on `box` with its model restored from the memory.
   virtual bool resume(const cv::Mat& frame, const core::Box& box) = 0;
+  /// After resume(): trains the tracker's model on `box` as on a first frame
+  /// (the memory answered the target there weakly: a new pose). Default:
+  /// nothing to learn.
+  virtual bool relearn(const cv::Mat& /*frame*/, const core::Box& /*box*/) { return true; }
 };
 
 }  // namespace followd::redetect

@@ -26,4 +26,8 @@ bool KcfAppearance::resume(const cv::Mat& frame, const core::Box& box) {
   return tracker_.resume(frame, box, slots_[frozen_]);
 }
 
+bool KcfAppearance::relearn(const cv::Mat& frame, const core::Box& box) {
+  return tracker_.rescale(frame, box);
+}
+
 }  // namespace followd::redetect

@@ -21,6 +21,9 @@ class KcfAppearance final : public Appearance {
   [[nodiscard]] Probe probe_snapshot(std::size_t slot, const cv::Mat& frame, core::Point2 center,
                                      double target_h_px) const override;
   bool resume(const cv::Mat& frame, const core::Box& box) override;
+  /// The filter retrained on `box` (KcfTracker::rescale: the colour model
+  /// keeps its history).
+  bool relearn(const cv::Mat& frame, const core::Box& box) override;
   /// Cells of the frozen model's feature grid (what one probe evaluates;
   /// 0 before a freeze). For FixedCostModel.
   [[nodiscard]] int frozen_grid_cells() const noexcept { return slots_[frozen_].grid.area(); }

@@ -297,6 +297,16 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "how close two passes' centres must be to agree");
     s.integer("relocate_iterations", r.relocate_iterations, {1, 5}, "1",
               "eq. 26-27 probes of a candidate's centre, the first one included");
+    s.boolean("relearn_weak_resume", r.relearn_weak_resume,
+              "a target resumed on weak evidence under the memory (rule 3's colour tier, or rule 2 by "
+              "the clothes alone) comes back in a pose the frozen memory answers weakly: the tracker's "
+              "filter is retrained on the found box (the colour model keeps its history); a strict resume "
+              "keeps the memory's model. Measured in followd-eval --long-term: followd prec20 0.707 -> "
+              "0.732 (Couple 0.48 -> 0.94: resumed at f77 and kept, where the memory's model lost it "
+              "again and it was resumed at f83; Woman 0.926 -> 0.932), noego 0.657 -> 0.670; recovery, "
+              "absent_tnr and false acquisitions unchanged. Retraining at every resume raised prec20 to "
+              "0.745 but cost 2 of 13 recoveries (s13, the memory's later snapshots are of the retrained "
+              "model)");
   });
 }
 

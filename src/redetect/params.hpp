@@ -132,6 +132,8 @@ struct RuleParams {
   std::int64_t confirm_passes = 2;       ///< consecutive passes that must agree before acceptance
   double confirm_px = 0.5;               ///< agreement radius of two passes, in target heights
   std::int64_t relocate_iterations = 2;  ///< eq. 26-27 probes of a candidate's centre, the first included
+  bool relearn_weak_resume =
+      true;  ///< a resume on weak evidence (colour tier, rule 2 by the clothes) retrains the filter there
 };
 
 struct RedetectParams {

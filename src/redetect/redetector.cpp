@@ -1005,6 +1005,9 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         pending_.reset();
         confirmations_ = 0;
       } else if (appearance_.resume(frame, box)) {
+        // The memory answered it weakly (a new pose the clothes vouched
+        // for): handed back as it is, the tracker loses it within frames.
+        if (weak && params_.rules.relearn_weak_resume) appearance_.relearn(frame, box);
         require_person_ = false;
         lost_ = false;
         loss_.restart();

@@ -160,11 +160,17 @@ class NccTracker final : public track::Tracker, public Appearance {
     ++resumes;
     return true;
   }
+  bool relearn(const cv::Mat& frame, const core::Box& box) override {
+    model_ = cut(frame, box);
+    ++relearns;
+    return true;
+  }
   /// Lets a test make the live model drift (as a real tracker's does).
   void replace_model(const cv::Mat& frame, const core::Box& box) { model_ = cut(frame, box); }
 
   int stores = 0;
   int resumes = 0;
+  int relearns = 0;
   std::size_t frozen_slot = 99;
 
  private:
@@ -239,6 +245,7 @@ class DullReference final : public Appearance {
     return p;
   }
   bool resume(const cv::Mat& frame, const core::Box& box) override { return memory_.resume(frame, box); }
+  bool relearn(const cv::Mat& frame, const core::Box& box) override { return memory_.relearn(frame, box); }
 
   double reference_psr_scale = 1.0;
 

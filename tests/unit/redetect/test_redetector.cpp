@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "fakes.hpp"
@@ -849,6 +850,39 @@ TEST(RedetectorColourTier, target_back_in_a_new_pose_is_reacquired_on_its_clothe
       returns_in_a_new_pose(RedetectParams{}.rules.colour_tier_relative, Beside::kNobody);
   ASSERT_TRUE(tier.found.has_value());
   EXPECT_LE(core::center_distance_px(*tier.found, tier.figure), 20.0);
+}
+
+/// The target walks out on the left and stands back at x 40 in a new pose;
+/// returns the tracker's peak on the first frame after the resume (0: not
+/// resumed) and how often the tracker relearnt.
+std::pair<double, int> tracked_after_a_return_in_a_new_pose(bool relearn_weak_resume, bool new_pose) {
+  Scene scene{320, 240, 3};
+  Figure target{testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {160, 120}};
+  RedetectParams params = ncc_params();
+  params.rules.relearn_weak_resume = relearn_weak_resume;
+  testing::Rig rig{params};
+  EXPECT_GT(walk_until_lost(scene, target, rig.tracker, rig.rd), 0);
+  const Figure back = new_pose ? in_a_new_pose(target, {40.0, 120.0}) : Figure{target.texture, {40.0, 120.0}};
+  if (!searched_with_alone_in_view(rig, scene, back, 0.2).found) return {0.0, rig.tracker.relearns};
+  return {rig.tracker.update(scene.render({back})).peak, rig.tracker.relearns};
+}
+
+TEST(RedetectorColourTier, target_resumed_on_its_clothes_is_tracked_on_its_new_pose) {
+  // Resumed on the colour tier, the memory's model answers the new pose
+  // about 0.65 (what the tier adopted it on), a real tracker's soon too
+  // little to keep it (PETS09 f106). Relearnt at the resume, the tracker
+  // answers it as the target it tracks.
+  const auto [kept_peak, kept_relearns] = tracked_after_a_return_in_a_new_pose(false, true);
+  EXPECT_GT(kept_peak, 0.0);  // resumed
+  EXPECT_LT(kept_peak, 0.8);
+  EXPECT_EQ(kept_relearns, 0);
+  const auto [relearnt_peak, relearns] = tracked_after_a_return_in_a_new_pose(true, true);
+  EXPECT_GE(relearnt_peak, 0.95);
+  EXPECT_EQ(relearns, 1);
+  // Back in its own pose (strict rule 3) the memory's model is kept.
+  const auto [strict_peak, strict_relearns] = tracked_after_a_return_in_a_new_pose(true, false);
+  EXPECT_GE(strict_peak, 0.95);
+  EXPECT_EQ(strict_relearns, 0);
 }
 
 TEST(RedetectorColourTier, figure_in_the_target_clothes_seen_while_tracking_is_not_adopted) {
