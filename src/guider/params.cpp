@@ -45,7 +45,8 @@ void describe(core::FieldVisitor& f, GuiderParams& p) {
          "a resumable protective stop is released sooner, once the path ahead has been clear for this long "
          "as far as a stop from servo.max_linear_m_s needs (every sensor read, no echo in it): the obstacle "
          "moved off (a passer-by walking on), it did not just fall outside the shorter stop distance of the "
-         "braked robot, which waits protective_resume_s");
+         "braked robot, which waits protective_resume_s; at once when every echo that blocked the path was "
+         "measured farther since the stop (servo.moved_off_m: walked off, not a missed ping)");
   f.check(p.lost_hold_s < p.search_timeout_s, "lost_hold_s", "must be shorter than search_timeout_s");
 }
 

@@ -105,6 +105,7 @@ struct MotionOutput {
   bool latched = false;               ///< the law holds a latched protective stop
   bool obstacle = false;              ///< an obstacle is inside the stop distance now (the latch's cause)
   bool path_clear = false;            ///< no echo in the path within the full-speed stop distance
+  bool moved_off = false;             ///< latched, and what blocked the path measured walking off
 };
 
 /// The visual-servo control law (servo::Controller behind an adapter).

@@ -107,7 +107,12 @@ bool ServoStage::protective_stop_clear(const MotionOutput& law, core::Timestamp 
   const bool clear_long = core::to_seconds(now - *obstacle_clear_since_) >= params_.protective_resume_s;
   const bool path_clear_long =
       path_clear_since_ && core::to_seconds(now - *path_clear_since_) >= params_.protective_resume_clear_s;
-  if (!clear_long && !path_clear_long) return false;
+  // The wait is for a clear path that may be a missed ping; measured walking
+  // off (every echo that blocked the path read farther since), the obstacle
+  // is gone now. Standing on, the robot let the target walk out of the band
+  // (crossing: 0.5 s more at rest, 1.3 s out of band on the restart).
+  const bool walked_off = law.path_clear && law.moved_off;
+  if (!clear_long && !path_clear_long && !walked_off) return false;
   obstacle_clear_since_.reset();
   path_clear_since_.reset();
   return true;

@@ -88,6 +88,7 @@ Controller::Controller(const ServoParams& servo, const core::CameraParams& camer
   const double bottom = camera.mount_height_m / d;
   desired_ = {Normalized{-half_w, top}, Normalized{half_w, top}, Normalized{half_w, bottom},
               Normalized{-half_w, bottom}};
+  latch_nearest_m_.fill(INFINITY);
   linear_limits_ = {p_.max_linear_m_s, p_.max_linear_accel_m_s2, p_.max_linear_decel_m_s2,
                     p_.max_linear_jerk_m_s3, p_.emergency_decel_m_s2};
   angular_limits_ = {p_.max_angular_rad_s, p_.max_angular_accel_rad_s2, p_.max_angular_accel_rad_s2,
@@ -104,7 +105,7 @@ void Controller::reset() noexcept {
   reset_follow_state();
   held_since_.reset();
   following_ = false;
-  protective_latched_ = false;
+  clear_protective_stop();
   avoid_.reset();
   search_start_.reset();
   search_round_ = false;
@@ -249,13 +250,42 @@ bool Controller::path_clear(core::Timestamp now) const noexcept {
   // have read since range_fresh_s: a sensor that has not is no evidence.
   const std::size_t sensors = std::clamp<std::size_t>(p_.range_mounts.size(), 1, kMaxSensors);
   for (std::size_t i = 0; i < sensors; ++i) {
-    const core::RangeReading* r = fresh_range(i, now);
-    if (r == nullptr) return false;
-    if (r->valid &&
-        echo_in_path(mount(i), r->range_m, stop_distance(p_.max_linear_m_s, *r, now), p_.body_half_width_m))
-      return false;
+    if (fresh_range(i, now) == nullptr || blocking_path(i, now) != nullptr) return false;
   }
   return true;
+}
+
+const core::RangeReading* Controller::blocking_path(std::size_t i, core::Timestamp now) const noexcept {
+  const core::RangeReading* r = fresh_range(i, now);
+  if (r == nullptr || !r->valid) return nullptr;
+  return echo_in_path(mount(i), r->range_m, stop_distance(p_.max_linear_m_s, *r, now), p_.body_half_width_m)
+             ? r
+             : nullptr;
+}
+
+bool Controller::moved_off(core::Timestamp now) noexcept {
+  if (!protective_latched_) {
+    latch_nearest_m_.fill(INFINITY);
+    return false;
+  }
+  for (std::size_t i = 0; i < kMaxSensors; ++i) {
+    if (const core::RangeReading* r = blocking_path(i, now))
+      latch_nearest_m_[i] = std::min(latch_nearest_m_[i], r->range_m);
+  }
+  if (!(p_.moved_off_m > 0.0)) return false;
+  // A passer-by stepped into the path and on (crossing: the side echo grew
+  // 0.68 -> 0.92 m with the robot braked, the front one jumped to the
+  // target's 1.8 m): each sensor that saw something in the path measures it
+  // farther now. A wall stays where it is; a ping that missed it reads no
+  // echo, which is no evidence here (path_clear's wait covers that).
+  bool seen = false;
+  for (std::size_t i = 0; i < kMaxSensors; ++i) {
+    if (!std::isfinite(latch_nearest_m_[i])) continue;
+    seen = true;
+    const core::RangeReading* r = fresh_range(i, now);
+    if (r == nullptr || !r->valid || r->range_m < latch_nearest_m_[i] + p_.moved_off_m) return false;
+  }
+  return seen;
 }
 
 const RangeMount& Controller::mount(std::size_t sensor) const noexcept {
@@ -578,6 +608,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     protective_latched_ = true;
     ++counters_.protective_stops;
   }
+  out.moved_off = moved_off(in.now);
   if (in.intent != Intent::kSearch) {
     search_start_.reset();
     search_round_ = false;

@@ -21,6 +21,7 @@
 // The controller is not thread-safe: one thread owns it (and calls
 // clear_protective_stop()/reset() from that thread, e.g. via a command mailbox).
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -120,6 +121,11 @@ struct StepOutput {
   /// (a passer-by), not merely fallen outside the shorter stop distance of a
   /// robot that braked in front of it.
   bool path_clear = false;
+  /// The protective stop is latched and every sensor that saw an echo in
+  /// the path (as path_clear counts it) since it latched now reads a valid
+  /// echo at least moved_off_m farther than the nearest it saw: what latched
+  /// it was measured walking off (a passer-by), not lost by a missed ping.
+  bool moved_off = false;
   TrackingErrors errors{};
   AvoidCommand avoidance{};  ///< how obstacle passing bent the follow law's command this step
   Counters counters{};
@@ -141,7 +147,10 @@ class Controller {
   [[nodiscard]] StepOutput step(const StepInput& in) noexcept;
   /// Clears a latched obstacle stop (an explicit operator command). The next
   /// step re-latches if the obstacle is still inside the stop distance.
-  void clear_protective_stop() noexcept { protective_latched_ = false; }
+  void clear_protective_stop() noexcept {
+    protective_latched_ = false;
+    latch_nearest_m_.fill(INFINITY);
+  }
   /// Back to the start-up state (zero command, filters and integrator empty,
   /// latch cleared, counters kept).
   void reset() noexcept;
@@ -172,6 +181,11 @@ class Controller {
   [[nodiscard]] bool obstacle_inside_stop_distance(double v, core::Timestamp now) const noexcept;
   /// See StepOutput::path_clear.
   [[nodiscard]] bool path_clear(core::Timestamp now) const noexcept;
+  /// Sensor i's fresh reading, when it is a valid echo that can lie in the
+  /// path within the full-speed stop distance (what keeps the path from clear).
+  [[nodiscard]] const core::RangeReading* blocking_path(std::size_t i, core::Timestamp now) const noexcept;
+  /// Keeps the latch's nearest in-path echo per sensor; see StepOutput::moved_off.
+  [[nodiscard]] bool moved_off(core::Timestamp now) noexcept;
   /// Sensor i's reading, if it is no older than range_fresh_s at `now`.
   [[nodiscard]] const core::RangeReading* fresh_range(std::size_t i, core::Timestamp now) const noexcept;
   /// Sensor `sensor`'s mounting (straight ahead at the axis when not configured).
@@ -231,6 +245,9 @@ class Controller {
   bool converging_v_ = false;
   bool converging_w_ = false;
   bool protective_latched_ = false;
+  /// Per sensor, the nearest echo in the path since the protective stop
+  /// latched (infinite: none seen, or not latched).
+  std::array<double, kMaxSensors> latch_nearest_m_{};
   ObstacleAvoid avoid_;
   std::optional<core::Timestamp> search_start_;
   bool search_round_ = false;     ///< this search met an obstacle on its side: it drives round it

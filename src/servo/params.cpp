@@ -63,6 +63,13 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
   f.real("obstacle_latency_s", p.obstacle_latency_s, {0.0, 2.0}, "s",
          "latency in the stop distance v*latency + v^2/(2*a_dec) + margin");
   f.real("obstacle_margin_m", p.obstacle_margin_m, {0.0, 5.0}, "m", "margin in the stop distance");
+  f.real(
+      "moved_off_m", p.moved_off_m, {0.0, 2.0}, "m",
+      "a latched protective stop's obstacle has walked off when every sensor that saw an echo in the "
+      "path (as far as a stop from max_linear_m_s needs) since the latch now reads a valid echo at least "
+      "this much farther than the nearest it saw (a missing echo is no evidence): the guider then releases "
+      "the stop as soon as the path is clear, without guider.protective_resume_clear_s (a passer-by "
+      "measured walking on, crossing); 0: never");
   f.real("body_half_width_m", p.body_half_width_m, {0.05, 2.0}, "m",
          "half the robot's width plus a side margin: an ultrasonic echo this close to the centre line ahead "
          "is in the path");

@@ -84,8 +84,14 @@ struct ServoParams {
   double stale_timeout_s = 0.5;     ///< measurement older than this: brake
   double obstacle_latency_s = 0.1;  ///< sensing + actuation latency in the stop distance
   double obstacle_margin_m = 0.5;   ///< added to the stop distance
-  double search_rate_rad_s = 0.5;   ///< active search turn rate (method.md 2.1)
-  double search_timeout_s = 8.0;    ///< search time before stopping
+  /// A latched protective stop's obstacle walked off (StepOutput::moved_off)
+  /// when every sensor that saw an echo in the path (as far as a full-speed
+  /// stop needs) since the latch now reads a valid echo at least this much
+  /// farther than the nearest it saw then: a measured range, where a missing
+  /// echo is no evidence (a ping can miss a wall). 0: never reported.
+  double moved_off_m = 0.15;
+  double search_rate_rad_s = 0.5;  ///< active search turn rate (method.md 2.1)
+  double search_timeout_s = 8.0;   ///< search time before stopping
   /// Where each ultrasonic sensor (RangeReading::sensor) sits and looks
   /// ([[range.sensors]]): the depth aid uses the ones looking ahead, the
   /// obstacle stop the echoes that can lie in the robot's path.

@@ -38,17 +38,17 @@ ServoInput at(core::Timestamp now, const VisionOutput* v) {
 class RangeTicker {
  public:
   RangeTicker(ServoStage& stage, const VisionOutput& vision) : input(at({}, &vision)), stage_(stage) {}
-  /// One tick at `ms` with the obstacle `range_m` ahead.
-  ServoOutput tick(int ms, double range_m) {
+  /// One tick at `ms` with the obstacle `range_m` ahead (`valid` false: no echo).
+  ServoOutput tick(int ms, double range_m, bool valid = true) {
     input.now = core::from_ns(std::int64_t{ms} * 1'000'000);
-    reading_ = {range_m, true, input.now, 0};
+    reading_ = {range_m, valid, input.now, 0};
     input.ranges = {&reading_, 1};
     return stage_.tick(input);
   }
   /// A tick every 10 ms from `from_ms` to `to_ms` (both included); the last output.
-  ServoOutput ticks(int from_ms, int to_ms, double range_m) {
+  ServoOutput ticks(int from_ms, int to_ms, double range_m, bool valid = true) {
     ServoOutput out;
-    for (int ms = from_ms; ms <= to_ms; ms += 10) out = tick(ms, range_m);
+    for (int ms = from_ms; ms <= to_ms; ms += 10) out = tick(ms, range_m, valid);
     return out;
   }
   ServoInput input;
@@ -212,6 +212,74 @@ TEST(ServoStage, protective_stop_is_released_sooner_once_the_obstacle_has_moved_
   EXPECT_TRUE(law.last.clear_latch);
   EXPECT_FALSE(law.latched);
   EXPECT_EQ(out.wheels, (core::WheelCommand{5, 5}));
+}
+
+bool held_by_protective_stop(const ServoOutput& out) {
+  return out.stop_reason != nullptr && std::string(out.stop_reason) == "protective_stop";
+}
+
+TEST(ServoStage, a_stop_whose_echo_was_measured_walking_off_is_released_as_soon_as_the_path_is_clear) {
+  // servo::Controller behind the stage (full-speed stop distance 1.025 m, at
+  // rest the 0.5 m margin). A passer-by stepped in at 0.3 m; the sonar then
+  // measures the nearest thing ahead at 1.1 m: the path is clear and what
+  // blocked it walked off, so the follow goes on at once. The same clear
+  // path from a ping with no echo (a missed wall?) waits
+  // protective_resume_clear_s as before.
+  GuiderParams p;
+  p.protective_resume_s = 2.0;
+  p.protective_resume_clear_s = 0.5;
+  const VisionOutput v = following(1, core::from_ns(0));
+  {
+    ServoControllerLaw law(servo::ServoParams{}, core::CameraParams{}, core::RobotParams{});
+    ServoStage stage(p, law);
+    RangeTicker r(stage, v);
+    EXPECT_TRUE(held_by_protective_stop(r.ticks(0, 100, kInside)));
+    EXPECT_TRUE(held_by_protective_stop(r.tick(110, 1.1)));  // the release is asked for on the next tick
+    EXPECT_FALSE(held_by_protective_stop(r.tick(120, 1.1)));
+  }
+  {
+    ServoControllerLaw law(servo::ServoParams{}, core::CameraParams{}, core::RobotParams{});
+    ServoStage stage(p, law);
+    RangeTicker r(stage, v);
+    EXPECT_TRUE(held_by_protective_stop(r.ticks(0, 100, kInside)));
+    EXPECT_TRUE(held_by_protective_stop(r.ticks(110, 600, 0.0, false)));  // clear for 0.49 s
+    EXPECT_FALSE(held_by_protective_stop(r.ticks(610, 620, 0.0, false)));
+  }
+}
+
+TEST(ServoControllerLaw, reports_a_latching_echo_walked_off_only_when_measured_farther) {
+  // Default mounts: one sonar straight ahead; moved_off_m 0.15.
+  ServoControllerLaw law(servo::ServoParams{}, core::CameraParams{}, core::RobotParams{});
+  MotionInput in;
+  in.mode = MotionMode::kStop;
+  core::RangeReading r{};
+  const auto step_with = [&](int ms, double range_m, bool valid = true) {
+    in.now = core::from_ns(std::int64_t{ms} * 1'000'000);
+    r = {range_m, valid, in.now, 0};
+    in.ranges = {&r, 1};
+    return law.step(in);
+  };
+  EXPECT_FALSE(step_with(0, 1.1).moved_off);  // not latched: nothing to walk off
+  MotionOutput out = step_with(10, 0.3);
+  EXPECT_TRUE(out.latched);
+  EXPECT_FALSE(out.moved_off);
+  out = step_with(20, 0.0, false);  // a ping with no echo: clear, but no evidence
+  EXPECT_TRUE(out.path_clear);
+  EXPECT_FALSE(out.moved_off);
+  EXPECT_FALSE(step_with(30, 0.4).moved_off);  // still there (0.1 m farther: noise, a step)
+  out = step_with(40, 0.8);  // farther, still in the path: walking off, the path not clear yet
+  EXPECT_TRUE(out.moved_off);
+  EXPECT_FALSE(out.path_clear);
+  EXPECT_TRUE(step_with(50, 1.1).moved_off);
+  EXPECT_TRUE(step_with(60, 1.1).latched);  // the controller only reports it: the guider releases
+  // Released, latched again by something else at 0.35 m: the new latch's nearest.
+  in.clear_latch = true;
+  step_with(70, 1.1);
+  in.clear_latch = false;
+  out = step_with(80, 0.35);
+  EXPECT_TRUE(out.latched);
+  EXPECT_FALSE(step_with(90, 0.45).moved_off);
+  EXPECT_TRUE(step_with(100, 0.55).moved_off);
 }
 
 TEST(ServoControllerLaw,
