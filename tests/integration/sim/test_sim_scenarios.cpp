@@ -195,7 +195,11 @@ INSTANTIATE_TEST_SUITE_P(Seeds, CrossingScenario, kSeeds, seed_name);
 // 0.938 / 0.934; with obstacle passing (avoid13, landed before it; 0.933 /
 // 0.891 / 0.935 without the hold) 0.933 / 0.933 / 0.935. Seed 1's remaining
 // loss is the restart from rest after the protective stop (out 9.94-11.20 s,
-// the acceleration limit).
+// the acceleration limit). Session 15 (echo15): the stop is released as soon
+// as the path is clear when the echoes that blocked it were measured walking
+// off (servo.moved_off_m), not 0.5 s later: with rules.relearn_weak_resume
+// (seed 2 0.863 without it: the truer box drives faster into the second
+// passer-by's stop) 1.000 / 1.000 / 1.000.
 class CrossingBand : public ::testing::TestWithParam<std::int64_t> {};
 TEST_P(CrossingBand, the_robot_stays_in_the_follow_band) {
   const nlohmann::json m = run("crossing", GetParam());
