@@ -218,6 +218,29 @@ bool held_by_protective_stop(const ServoOutput& out) {
   return out.stop_reason != nullptr && std::string(out.stop_reason) == "protective_stop";
 }
 
+/// servo::Controller behind the adapter with the default mounts (one sonar
+/// straight ahead), stepped in kStop.
+struct OneSonarLaw {
+  /// A step at `ms` with a fresh reading (`valid` false: no echo).
+  MotionOutput step_with(int ms, double range_m, bool valid = true) {
+    reading = {range_m, valid, core::from_ns(std::int64_t{ms} * 1'000'000), 0};
+    in.ranges = {&reading, 1};
+    return step_at(ms);
+  }
+  /// A step at `ms` with the inputs as they are (the last reading ages).
+  MotionOutput step_at(int ms) {
+    in.now = core::from_ns(std::int64_t{ms} * 1'000'000);
+    return law.step(in);
+  }
+  ServoControllerLaw law{servo::ServoParams{}, core::CameraParams{}, core::RobotParams{}};
+  MotionInput in = [] {
+    MotionInput m;
+    m.mode = MotionMode::kStop;
+    return m;
+  }();
+  core::RangeReading reading{};
+};
+
 TEST(ServoStage, a_stop_whose_echo_was_measured_walking_off_is_released_as_soon_as_the_path_is_clear) {
   // servo::Controller behind the stage (full-speed stop distance 1.025 m, at
   // rest the 0.5 m margin). A passer-by stepped in at 0.3 m; the sonar then
@@ -248,91 +271,63 @@ TEST(ServoStage, a_stop_whose_echo_was_measured_walking_off_is_released_as_soon_
 }
 
 TEST(ServoControllerLaw, reports_a_latching_echo_walked_off_only_when_measured_farther) {
-  // Default mounts: one sonar straight ahead; moved_off_m 0.15.
-  ServoControllerLaw law(servo::ServoParams{}, core::CameraParams{}, core::RobotParams{});
-  MotionInput in;
-  in.mode = MotionMode::kStop;
-  core::RangeReading r{};
-  const auto step_with = [&](int ms, double range_m, bool valid = true) {
-    in.now = core::from_ns(std::int64_t{ms} * 1'000'000);
-    r = {range_m, valid, in.now, 0};
-    in.ranges = {&r, 1};
-    return law.step(in);
-  };
-  EXPECT_FALSE(step_with(0, 1.1).moved_off);  // not latched: nothing to walk off
-  MotionOutput out = step_with(10, 0.3);
+  // moved_off_m 0.15.
+  OneSonarLaw law;
+  EXPECT_FALSE(law.step_with(0, 1.1).moved_off);  // not latched: nothing to walk off
+  MotionOutput out = law.step_with(10, 0.3);
   EXPECT_TRUE(out.latched);
   EXPECT_FALSE(out.moved_off);
-  out = step_with(20, 0.0, false);  // a ping with no echo: clear, but no evidence
+  out = law.step_with(20, 0.0, false);  // a ping with no echo: clear, but no evidence
   EXPECT_TRUE(out.path_clear);
   EXPECT_FALSE(out.moved_off);
-  EXPECT_FALSE(step_with(30, 0.4).moved_off);  // still there (0.1 m farther: noise, a step)
-  out = step_with(40, 0.8);  // farther, still in the path: walking off, the path not clear yet
+  EXPECT_FALSE(law.step_with(30, 0.4).moved_off);  // still there (0.1 m farther: noise, a step)
+  out = law.step_with(40, 0.8);  // farther, still in the path: walking off, the path not clear yet
   EXPECT_TRUE(out.moved_off);
   EXPECT_FALSE(out.path_clear);
-  EXPECT_TRUE(step_with(50, 1.1).moved_off);
-  EXPECT_TRUE(step_with(60, 1.1).latched);  // the controller only reports it: the guider releases
+  EXPECT_TRUE(law.step_with(50, 1.1).moved_off);
+  EXPECT_TRUE(law.step_with(60, 1.1).latched);  // the controller only reports it: the guider releases
   // Released, latched again by something else at 0.35 m: the new latch's nearest.
-  in.clear_latch = true;
-  step_with(70, 1.1);
-  in.clear_latch = false;
-  out = step_with(80, 0.35);
+  law.in.clear_latch = true;
+  law.step_with(70, 1.1);
+  law.in.clear_latch = false;
+  out = law.step_with(80, 0.35);
   EXPECT_TRUE(out.latched);
-  EXPECT_FALSE(step_with(90, 0.45).moved_off);
-  EXPECT_TRUE(step_with(100, 0.55).moved_off);
+  EXPECT_FALSE(law.step_with(90, 0.45).moved_off);
+  EXPECT_TRUE(law.step_with(100, 0.55).moved_off);
 }
 
 TEST(ServoControllerLaw,
      reports_the_path_clear_only_beyond_the_full_speed_stop_distance_with_fresh_readings) {
   // servo::Controller: the full-speed stop distance is 1.5 * 0.1 + 1.5^2 / 6
   // + 0.5 = 1.025 m; at rest the stop distance is the 0.5 m margin.
-  ServoControllerLaw law(servo::ServoParams{}, core::CameraParams{}, core::RobotParams{});
-  MotionInput in;
-  in.mode = MotionMode::kStop;
-  core::RangeReading r{};
-  const auto step_with = [&](int ms, double range_m, bool valid = true) {
-    in.now = core::from_ns(std::int64_t{ms} * 1'000'000);
-    r = {range_m, valid, in.now, 0};
-    in.ranges = {&r, 1};
-    return law.step(in);
-  };
-  MotionOutput out = step_with(0, 0.3);
+  OneSonarLaw law;
+  MotionOutput out = law.step_with(0, 0.3);
   EXPECT_TRUE(out.obstacle);
   EXPECT_FALSE(out.path_clear);
-  out = step_with(10, 0.8);  // a wall the robot stopped in front of
+  out = law.step_with(10, 0.8);  // a wall the robot stopped in front of
   EXPECT_FALSE(out.obstacle);
   EXPECT_FALSE(out.path_clear);
-  out = step_with(20, 1.1);
+  out = law.step_with(20, 1.1);
   EXPECT_TRUE(out.path_clear);
   // The same 1.1 m read 100 ms ago: the robot would have driven 0.15 m at
   // full speed since it was true (the stop distance counts the age).
-  in.now = core::from_ns(std::int64_t{120} * 1'000'000);
-  out = law.step(in);
+  out = law.step_at(120);
   EXPECT_FALSE(out.path_clear);
-  out = step_with(130, 0.0, false);  // no echo at all
+  out = law.step_with(130, 0.0, false);  // no echo at all
   EXPECT_TRUE(out.path_clear);
-  in.ranges = {};
-  in.now = core::from_ns(std::int64_t{500} * 1'000'000);  // the last reading is 370 ms old
-  out = law.step(in);
+  law.in.ranges = {};
+  out = law.step_at(500);        // the last reading is 370 ms old
   EXPECT_FALSE(out.path_clear);  // no fresh reading is no evidence
   EXPECT_TRUE(out.latched);
 }
 
 TEST(ServoControllerLaw, reports_whether_the_obstacle_is_still_inside_while_latched) {
   // servo::Controller at rest: the stop distance is obstacle_margin_m (0.5 m).
-  ServoControllerLaw law(servo::ServoParams{}, core::CameraParams{}, core::RobotParams{});
-  MotionInput in;
-  in.mode = MotionMode::kStop;
-  const auto step_with = [&](int ms, double range_m) {
-    in.now = core::from_ns(std::int64_t{ms} * 1'000'000);
-    const core::RangeReading r{range_m, true, in.now, 0};
-    in.ranges = {&r, 1};
-    return law.step(in);
-  };
-  MotionOutput out = step_with(0, 0.3);
+  OneSonarLaw law;
+  MotionOutput out = law.step_with(0, 0.3);
   EXPECT_TRUE(out.latched);
   EXPECT_TRUE(out.obstacle);
-  out = step_with(10, 2.0);
+  out = law.step_with(10, 2.0);
   EXPECT_TRUE(out.latched);    // the latch holds...
   EXPECT_FALSE(out.obstacle);  // ...its cause is gone
 }
