@@ -52,9 +52,11 @@ void LossDetector::rebase(const core::Box& box) noexcept {
   reset();
   previous_ = box;
   has_previous_ = true;
+  previous_heading_px_.reset();
 }
 
-LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_size) noexcept {
+LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_size,
+                                 std::optional<double> heading_px) noexcept {
   LossVerdict v;
   const auto lose = [&](LossCause c) {
     v.lost = true;
@@ -70,9 +72,27 @@ LossVerdict LossDetector::update(const track::TrackResult& r, cv::Size frame_siz
     if (std::abs(scale - 1.0) > params_.max_scale_jump) return lose(LossCause::kScaleJump);
     if (core::center_distance_px(r.box, previous_) > params_.max_jump_heights * previous_.h_px)
       return lose(LossCause::kPositionJump);
+    // The image bound must let the robot's own rotation through (the scene
+    // shifts sideways by it, the target with it). With the heading known, a
+    // sideways jump in the image the rotation does not account for is lost
+    // at a tighter bound: a tracker that jumped onto a neighbour while the
+    // camera turned (the long-term eval's Bolt, seed 2: 45 px left against
+    // the pan's 19 px right). The box must have jumped in the image too: one
+    // that stays while the heading moves holds a target the robot turns
+    // with (the eval's virtual camera follows its truth, also through the
+    // OTB camera's own jerks: Couple f91, 43 px). Sideways only: the rotation
+    // does not move the image vertically (the Surfer rides 0.5 heights a frame).
+    if (params_.max_scene_jump_heights > 0.0 && heading_px && previous_heading_px_) {
+      const double bound = params_.max_scene_jump_heights * previous_.h_px;
+      const double image_dx = r.box.center().x_px - previous_.center().x_px;
+      const double turn_px = *heading_px - *previous_heading_px_;
+      if (std::abs(image_dx) > bound && std::abs(image_dx - turn_px) > bound)
+        return lose(LossCause::kPositionJump);
+    }
   }
   previous_ = r.box;
   has_previous_ = true;
+  previous_heading_px_ = heading_px;
   // The tracker's own per-frame "lost" is at most one weak frame: a single
   // bad response (motion blur, a passing occluder) must not end the track.
   const bool learnt = level_updates_ > 0;

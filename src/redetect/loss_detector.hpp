@@ -13,6 +13,7 @@
 // only by a frame that is back near the levels, so a drift that alternates
 // weak and middling frames is still declared.
 #include <cstdint>
+#include <optional>
 
 #include <opencv2/core.hpp>
 
@@ -28,7 +29,8 @@ enum class LossCause : std::uint8_t {
                   ///< frames
   kLeftImage,     ///< less than `min_inside` of the box inside the image
   kScaleJump,     ///< box height changed by more than `max_scale_jump` in one frame
-  kPositionJump,  ///< centre moved more than `max_jump_heights` box heights in one frame
+  kPositionJump,  ///< centre moved more than `max_jump_heights` box heights in one frame (or, with the
+                  ///< heading, `max_scene_jump_heights` beyond the robot's rotation)
   kTrackerLost,   ///< the tracker returned no usable box (invalid or non-finite)
   kNoPerson,      ///< the people detector found nobody on the box for `presence_misses` checks
                   ///< (presence_check.hpp)
@@ -58,8 +60,13 @@ class LossDetector {
   void rebase(const core::Box& box) noexcept;
   [[nodiscard]] double peak_level() const noexcept { return peak_level_; }
   [[nodiscard]] double psr_level() const noexcept { return psr_level_; }
-  /// Judges one tracker result on a frame of `frame_size`.
-  [[nodiscard]] LossVerdict update(const track::TrackResult& result, cv::Size frame_size) noexcept;
+  /// Judges one tracker result on a frame of `frame_size`. `heading_px`:
+  /// the robot's heading as the horizontal image shift it causes (fx x
+  /// heading in rad, CCW positive, any fixed origin; nullopt: no odometry):
+  /// the box's motion less the heading's change since the last frame is the
+  /// motion in the scene, which `max_scene_jump_heights` bounds.
+  [[nodiscard]] LossVerdict update(const track::TrackResult& result, cv::Size frame_size,
+                                   std::optional<double> heading_px = std::nullopt) noexcept;
 
  private:
   LossParams params_;
@@ -70,6 +77,7 @@ class LossDetector {
   double psr_level_ = 0.0;
   core::Box previous_{};
   bool has_previous_ = false;
+  std::optional<double> previous_heading_px_;  ///< the heading at previous_ (nullopt: unknown)
 };
 
 /// Fraction of the box area inside a frame of `frame_size`.

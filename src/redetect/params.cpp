@@ -23,6 +23,10 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "relative box-height change in one frame that declares a loss");
     s.real("max_jump_heights", l.max_jump_heights, {0.0, 10.0}, "heights",
            "centre jump in one frame, in box heights, that declares a loss");
+    s.real("max_scene_jump_heights", l.max_scene_jump_heights, {0.0, 10.0}, "heights",
+           "with the robot's odometry: a sideways centre jump in one frame, in box heights, both in the "
+           "image and beyond the image shift of the robot's own rotation, that declares a loss (the "
+           "tracker jumped onto something else while the camera turned) (0: off)");
     s.real("relative_weak", l.relative_weak, {0.0, 1.0}, "1",
            "a frame is also weak when its peak and its PSR both fall below this fraction of their running "
            "levels learnt on this target (0: absolute thresholds only)");

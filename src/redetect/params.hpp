@@ -10,15 +10,19 @@ namespace followd::redetect {
 
 /// When the tracker's output stops being the target (method.md 2.1).
 struct LossParams {
-  double min_peak = 0.10;           ///< response peak below this is a weak frame
-  double min_psr = 5.0;             ///< PSR below this is a weak frame
-  bool count_tracker_flag = true;   ///< also count the tracker's own per-frame "lost" as weak
-  std::int64_t weak_frames = 3;     ///< consecutive weak frames that declare the loss
-  double confident_peak = 0.30;     ///< peak at or above this (and PSR) is a confident frame
-  double confident_psr = 7.0;       ///< PSR at or above this (and peak) is a confident frame
-  double min_inside = 0.5;          ///< box area fraction inside the image below this: lost
-  double max_scale_jump = 0.3;      ///< |h/h_prev - 1| above this in one frame: lost
-  double max_jump_heights = 1.0;    ///< centre moving more than this many box heights in one frame: lost
+  double min_peak = 0.10;          ///< response peak below this is a weak frame
+  double min_psr = 5.0;            ///< PSR below this is a weak frame
+  bool count_tracker_flag = true;  ///< also count the tracker's own per-frame "lost" as weak
+  std::int64_t weak_frames = 3;    ///< consecutive weak frames that declare the loss
+  double confident_peak = 0.30;    ///< peak at or above this (and PSR) is a confident frame
+  double confident_psr = 7.0;      ///< PSR at or above this (and peak) is a confident frame
+  double min_inside = 0.5;         ///< box area fraction inside the image below this: lost
+  double max_scale_jump = 0.3;     ///< |h/h_prev - 1| above this in one frame: lost
+  double max_jump_heights = 1.0;   ///< centre moving more than this many box heights in one frame: lost
+  /// With the robot's heading known (odometry): the centre jumping sideways
+  /// more than this many box heights in one frame, in the image and beyond
+  /// the shift the robot's own rotation gave the scene: lost (0: off).
+  double max_scene_jump_heights = 0.5;
   double relative_weak = 0.6;       ///< also weak: peak and PSR both below this x their running levels
   double relative_recover = 0.8;    ///< a weak run ends only on a frame reaching this x both levels
   double level_rate = 0.05;         ///< running-level update rate per accepted frame

@@ -83,7 +83,9 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
   tracked_ = {result.box, now_s.value_or(0.0), heading_px};
   tracked_colour_.reset();
   people_checked_ = false;
-  LossVerdict v = loss_.update(result, frame.size());
+  // The heading is known only with odometry (travel_m given): a video's is 0.
+  LossVerdict v =
+      loss_.update(result, frame.size(), travel_m ? std::optional<double>(heading_px) : std::nullopt);
   // A lock on background answers as strongly as the target: the people
   // detector decides (presence_check.hpp).
   if (!v.lost && now_s &&

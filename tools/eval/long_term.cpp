@@ -233,11 +233,17 @@ class FollowdEntry final : public Entry {
   Output step(const cv::Mat& frame, int pan_px) override {
     Output out;
     ++frames_;
+    // The virtual camera is a robot turning in place: its heading is the
+    // scene's shift (the pan moving right shifts it left), its travel 0, as
+    // the guider passes its odometry; the variant without ego-motion has none.
+    heading_px_ -= pan_px;
     if (!redetector_.lost()) {
       const auto t0 = Clock::now();
       const auto r = kcf_.update(frame);
       last_r_ = r;
-      const auto v = redetector_.on_tracking(frame, r, frames_ / fps_);  // the clock: presence check
+      // The clock: presence check.
+      const auto v = use_ego_ ? redetector_.on_tracking(frame, r, frames_ / fps_, heading_px_, 0.0)
+                              : redetector_.on_tracking(frame, r, frames_ / fps_);
       out.ms = ms_since(t0);
       if (!v.lost) {
         out.box = r.box;
@@ -316,6 +322,7 @@ class FollowdEntry final : public Entry {
   int frames_ = 0;
   int frames_lost_ = 0;
   double ego_px_ = 0.0;
+  double heading_px_ = 0.0;  ///< the virtual camera's heading as a scene shift, px
   track::TrackResult last_r_{};
 };
 

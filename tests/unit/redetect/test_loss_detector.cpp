@@ -71,6 +71,47 @@ TEST(LossDetector, sudden_position_jump_is_lost) {
   EXPECT_EQ(v.cause, LossCause::kPositionJump);
 }
 
+// kStrong's box is 100 px tall; the heading is the image shift the robot's
+// rotation causes (CCW positive: the scene moves right).
+TEST(LossDetector, a_jump_against_the_robots_rotation_is_lost_when_the_heading_is_known) {
+  // The scene shifts 20 px right while the box jumps 60 px left (a tracker
+  // leaving the target for a neighbour as the camera turns): 0.6 heights in
+  // the image, under max_jump_heights 1.0, but 0.8 in the scene.
+  auto jumped = kStrong;
+  jumped.box.x_px -= 60.0;
+  LossDetector video(LossParams{});
+  ASSERT_FALSE(video.update(kStrong, kFrame).lost);
+  EXPECT_FALSE(video.update(jumped, kFrame).lost);  // no heading: only the image bound
+  LossDetector robot(LossParams{});
+  ASSERT_FALSE(robot.update(kStrong, kFrame, 100.0).lost);
+  const auto v = robot.update(jumped, kFrame, 120.0);
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, LossCause::kPositionJump);
+}
+
+TEST(LossDetector, a_box_carried_by_the_robots_rotation_is_no_jump) {
+  // 80 px right in the image: the rotation's shift (the target still in the
+  // scene) is kept; the same move with the heading still is a jump.
+  auto carried = kStrong;
+  carried.box.x_px += 80.0;
+  LossDetector turning(LossParams{});
+  ASSERT_FALSE(turning.update(kStrong, kFrame, 0.0).lost);
+  EXPECT_FALSE(turning.update(carried, kFrame, 80.0).lost);
+  LossDetector still(LossParams{});
+  ASSERT_FALSE(still.update(kStrong, kFrame, 0.0).lost);
+  EXPECT_EQ(still.update(carried, kFrame, 0.0).cause, LossCause::kPositionJump);
+  // Held in the image while the heading moves 80 px: a target the robot
+  // turns with, not a jump.
+  LossDetector following(LossParams{});
+  ASSERT_FALSE(following.update(kStrong, kFrame, 0.0).lost);
+  EXPECT_FALSE(following.update(kStrong, kFrame, 80.0).lost);
+  LossParams off;
+  off.max_scene_jump_heights = 0.0;
+  LossDetector unbounded(off);
+  ASSERT_FALSE(unbounded.update(kStrong, kFrame, 0.0).lost);
+  EXPECT_FALSE(unbounded.update(carried, kFrame, 0.0).lost);
+}
+
 TEST(LossDetector, tracker_lost_flag_counts_as_a_weak_frame) {
   LossDetector d(LossParams{});
   auto r = kStrong;

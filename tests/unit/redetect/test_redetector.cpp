@@ -205,6 +205,25 @@ TEST(RedetectorEarlyLevels, target_lost_right_after_the_start_is_reacquired_on_t
   EXPECT_TRUE(reacquired_right_after_the_start(true));
 }
 
+TEST_F(RedetectorScenario, a_jump_against_the_robots_turn_is_a_loss_only_with_odometry) {
+  // The robot turns left (the scene shifts 20 px right) while the box jumps
+  // 60 px left, 0.6 of its 100 px height: with the odometry (travel_m given)
+  // the heading's shift is known and the box moved 0.8 heights in the scene;
+  // a video (no odometry, heading 0) has only the image bound, 1.0.
+  const cv::Mat frame = scene.render({target});
+  const track::TrackResult here{target.box(), 0.9, 20.0, false};
+  track::TrackResult jumped = here;
+  jumped.box.x_px -= 60.0;
+  rd.start(frame, target.box());
+  ASSERT_FALSE(rd.on_tracking(frame, here, std::nullopt, 0.0, std::nullopt).lost);
+  EXPECT_FALSE(rd.on_tracking(frame, jumped, std::nullopt, 20.0, std::nullopt).lost);
+  rd.start(frame, target.box());
+  ASSERT_FALSE(rd.on_tracking(frame, here, std::nullopt, 0.0, 0.0).lost);
+  const LossVerdict v = rd.on_tracking(frame, jumped, std::nullopt, 20.0, 0.0);
+  EXPECT_TRUE(v.lost);
+  EXPECT_EQ(v.cause, LossCause::kPositionJump);
+}
+
 TEST_F(RedetectorScenario, returning_target_is_reacquired_within_20_px) {
   ASSERT_GT(walk_out_left(), 0);
   // Away for a second, then it walks back in from the left at 3 px/frame.
