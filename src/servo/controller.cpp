@@ -248,8 +248,7 @@ bool Controller::path_clear(core::Timestamp now) const noexcept {
   // latched inside the stop distance of a lower speed and the robot came
   // nearer); one that walked off leaves it. Every configured sensor must
   // have read since range_fresh_s: a sensor that has not is no evidence.
-  const std::size_t sensors = std::clamp<std::size_t>(p_.range_mounts.size(), 1, kMaxSensors);
-  for (std::size_t i = 0; i < sensors; ++i) {
+  for (std::size_t i = 0; i < configured_sensors(); ++i) {
     if (fresh_range(i, now) == nullptr || blocking_path(i, now) != nullptr) return false;
   }
   return true;
@@ -263,23 +262,30 @@ const core::RangeReading* Controller::blocking_path(std::size_t i, core::Timesta
              : nullptr;
 }
 
-bool Controller::moved_off(core::Timestamp now) noexcept {
+std::size_t Controller::configured_sensors() const noexcept {
+  return std::clamp<std::size_t>(p_.range_mounts.size(), 1, kMaxSensors);
+}
+
+void Controller::track_latch_echoes(core::Timestamp now) noexcept {
   if (!protective_latched_) {
     latch_nearest_m_.fill(INFINITY);
-    return false;
+    return;
   }
-  for (std::size_t i = 0; i < kMaxSensors; ++i) {
+  for (std::size_t i = 0; i < configured_sensors(); ++i) {
     if (const core::RangeReading* r = blocking_path(i, now))
       latch_nearest_m_[i] = std::min(latch_nearest_m_[i], r->range_m);
   }
-  if (!(p_.moved_off_m > 0.0)) return false;
+}
+
+bool Controller::moved_off(core::Timestamp now) const noexcept {
+  if (!protective_latched_ || !(p_.moved_off_m > 0.0)) return false;
   // A passer-by stepped into the path and on (crossing: the side echo grew
   // 0.68 -> 0.92 m with the robot braked, the front one jumped to the
   // target's 1.8 m): each sensor that saw something in the path measures it
   // farther now. A wall stays where it is; a ping that missed it reads no
   // echo, which is no evidence here (path_clear's wait covers that).
   bool seen = false;
-  for (std::size_t i = 0; i < kMaxSensors; ++i) {
+  for (std::size_t i = 0; i < configured_sensors(); ++i) {
     if (!std::isfinite(latch_nearest_m_[i])) continue;
     seen = true;
     const core::RangeReading* r = fresh_range(i, now);
@@ -608,6 +614,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     protective_latched_ = true;
     ++counters_.protective_stops;
   }
+  track_latch_echoes(in.now);
   out.moved_off = moved_off(in.now);
   if (in.intent != Intent::kSearch) {
     search_start_.reset();

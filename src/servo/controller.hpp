@@ -184,8 +184,13 @@ class Controller {
   /// Sensor i's fresh reading, when it is a valid echo that can lie in the
   /// path within the full-speed stop distance (what keeps the path from clear).
   [[nodiscard]] const core::RangeReading* blocking_path(std::size_t i, core::Timestamp now) const noexcept;
-  /// Keeps the latch's nearest in-path echo per sensor; see StepOutput::moved_off.
-  [[nodiscard]] bool moved_off(core::Timestamp now) noexcept;
+  /// How many sensors are configured (at least the one straight ahead).
+  [[nodiscard]] std::size_t configured_sensors() const noexcept;
+  /// While the protective stop is latched, keeps each sensor's nearest
+  /// in-path echo since it latched (cleared when it is not latched).
+  void track_latch_echoes(core::Timestamp now) noexcept;
+  /// See StepOutput::moved_off (from what track_latch_echoes kept).
+  [[nodiscard]] bool moved_off(core::Timestamp now) const noexcept;
   /// Sensor i's reading, if it is no older than range_fresh_s at `now`.
   [[nodiscard]] const core::RangeReading* fresh_range(std::size_t i, core::Timestamp now) const noexcept;
   /// Sensor `sensor`'s mounting (straight ahead at the axis when not configured).
