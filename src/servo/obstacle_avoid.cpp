@@ -78,20 +78,34 @@ void ClearSpace::point(const RangeMount& m, double range_m, double angle_rad, do
   y = y_ + s * m.forward_m + c * m.left_m + range_m * std::sin(yaw_ + angle_rad);
 }
 
+void ClearSpace::to_robot(double x, double y, double& ahead, double& left) const noexcept {
+  const double c = std::cos(yaw_);
+  const double s = std::sin(yaw_);
+  ahead = c * (x - x_) + s * (y - y_);
+  left = -s * (x - x_) + c * (y - y_);
+}
+
+bool ClearSpace::clears(const Look& l, double x, double y, double tolerance_m) noexcept {
+  const double dx = x - l.x;
+  const double dy = y - l.y;
+  // Inside the look's beam (its outer 10 % left out: the sonar's cone is
+  // not sharp) and nearer than what it found, by the tolerance.
+  return std::abs(wrap(std::atan2(dy, dx) - l.axis)) <= 0.9 * l.half_cone &&
+         std::hypot(dx, dy) < l.clear_to - tolerance_m;
+}
+
 bool ClearSpace::cleared_since(double x, double y, std::optional<core::Timestamp> since, core::Timestamp now,
                                double memory_s, double tolerance_m) const noexcept {
   for (std::size_t i = 0; i < count_; ++i) {
     const Look& l = looks_[i];
     if ((since && !(l.stamp > *since)) || core::to_seconds(now - l.stamp) > memory_s) continue;
-    const double dx = x - l.x;
-    const double dy = y - l.y;
-    // Inside the look's beam (its outer 10 % left out: the sonar's cone is
-    // not sharp) and nearer than what it found, by the tolerance.
-    if (std::abs(wrap(std::atan2(dy, dx) - l.axis)) <= 0.9 * l.half_cone &&
-        std::hypot(dx, dy) < l.clear_to - tolerance_m)
-      return true;
+    if (clears(l, x, y, tolerance_m)) return true;
   }
   return false;
+}
+
+bool ClearSpace::newest_clears(double x, double y, double tolerance_m) const noexcept {
+  return count_ > 0 && clears(looks_[(next_ + kLooks - 1) % kLooks], x, y, tolerance_m);
 }
 
 void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noexcept {
@@ -122,14 +136,18 @@ void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noex
         }
       }
       if (known) continue;
-      marks_[marks_next_] = m;
-      marks_next_ = (marks_next_ + 1) % kMarks;
-      marks_count_ = std::min(marks_count_ + 1, kMarks);
+      // Full: the oldest gives way (marks_next_ turns round the full array).
+      if (marks_count_ < kMarks) {
+        marks_[marks_count_++] = m;
+      } else {
+        marks_[marks_next_] = m;
+        marks_next_ = (marks_next_ + 1) % kMarks;
+      }
     }
   }
 }
 
-bool ObstacleAvoid::marked_near(core::Timestamp now) const noexcept {
+bool ObstacleAvoid::marked_near() const noexcept {
   // Beyond berth / sin(edge) an unseen point (outside every beam, |angle| >
   // edge) stays outside the berth on a straight drive after any turn.
   double edge = 0.0;
@@ -137,14 +155,27 @@ bool ObstacleAvoid::marked_near(core::Timestamp now) const noexcept {
   const double berth = std::max(p_.body_half_width_m, p_.obstacle_margin_m);
   const double reach = edge > 0.0 && edge < 0.5 * std::numbers::pi ? berth / std::sin(edge) : berth;
   for (std::size_t i = 0; i < marks_count_; ++i) {
-    const Mark& m = marks_[i];
-    if (clear_.distance_to(m.x, m.y) >= reach) continue;
-    if (p_.avoid_memory_s > 0.0 &&
-        clear_.cleared_since(m.x, m.y, m.stamp, now, p_.avoid_memory_s, p_.avoid_range_noise_m))
-      continue;
-    return true;
+    if (clear_.distance_to(marks_[i].x, marks_[i].y) < reach) return true;
   }
   return false;
+}
+
+std::optional<double> ObstacleAvoid::unseen_ahead_m(double berth) const noexcept {
+  std::optional<double> nearest;
+  for (std::size_t i = 0; i < marks_count_; ++i) {
+    const Mark& mk = marks_[i];
+    double ahead = 0.0, left = 0.0;
+    clear_.to_robot(mk.x, mk.y, ahead, left);
+    if (!(ahead > 0.0) || std::abs(left) > berth || (nearest && ahead >= *nearest)) continue;
+    // Inside a beam (its edge included: marks are made there) the live echo
+    // stands for it (rule 1 proper).
+    const bool seen = std::any_of(p_.range_mounts.begin(), p_.range_mounts.end(), [&](const RangeMount& m) {
+      return std::abs(wrap(std::atan2(left - m.left_m, ahead - m.forward_m) - m.yaw_rad)) <=
+             m.half_cone_rad + 1e-6;
+    });
+    if (!seen) nearest = ahead;
+  }
+  return nearest;
 }
 
 void ObstacleAvoid::look(std::size_t sensor, const RangeMount& m, bool valid, double range_m,
@@ -153,14 +184,37 @@ void ObstacleAvoid::look(std::size_t sensor, const RangeMount& m, bool valid, do
   last_look_[sensor] = stamp;
   // No echo: clear as far as anything here cares (avoid_distance_m).
   clear_.add(m, valid ? range_m : p_.avoid_distance_m, stamp);
+  if (!(p_.avoid_memory_s > 0.0)) return;
+  // A remembered point this look found clear was not where the echo came
+  // from: it is forgotten now, not when the look has left the clear space's
+  // ring (at 100 looks a second the ring holds 1.3 s; a mark cleared while
+  // the robot drove on came back once its looks were gone).
+  for (std::size_t i = 0; i < marks_count_;) {
+    if (clear_.newest_clears(marks_[i].x, marks_[i].y, p_.avoid_range_noise_m)) {
+      marks_[i] = marks_[--marks_count_];
+      marks_next_ = 0;
+    } else {
+      ++i;
+    }
+  }
+}
+
+double ObstacleAvoid::never_cleared_within_m(double speed_m_s) const noexcept {
+  const double v = std::max(0.0, speed_m_s);
+  const double lat = p_.obstacle_latency_s + p_.range_fresh_s + p_.range_median_lag_s;
+  return p_.obstacle_margin_m + p_.avoid_range_noise_m + v * lat + v * v / (2.0 * p_.emergency_decel_m_s2);
 }
 
 std::optional<double> ObstacleAvoid::remembered_ahead_m(const RangeMount& m, double range_m,
-                                                        double half_width_m,
+                                                        double half_width_m, double speed_m_s,
                                                         core::Timestamp now) const noexcept {
-  // An echo nearer than the margin is never explained away: the robot is not
-  // to come that near, whatever the other looks say.
-  if (range_m < p_.obstacle_margin_m + p_.avoid_range_noise_m) return path_ahead_m(m, range_m, half_width_m);
+  // An echo nearer than the margin plus the robot's stopping travel is never
+  // explained away: the robot is not to come nearer than the margin, whatever
+  // the other looks say. With the margin alone (the stopping distance at
+  // rest) a creep went on to a 0.53 m reading, latched there and rolled on
+  // to rest 0.47-0.49 m from the obstacle (corner's kiosk in the search's
+  // drive, kiosk15; the long walk's pillar from 170 s at 185.9 s, 0.493 m).
+  if (range_m < never_cleared_within_m(speed_m_s)) return path_ahead_m(m, range_m, half_width_m);
   return nearest_in_path(m, range_m, half_width_m, [&](double a) {
     return !clear_.cleared(m, range_m, a, now, p_.avoid_memory_s, p_.avoid_range_noise_m);
   });
@@ -169,8 +223,9 @@ std::optional<double> ObstacleAvoid::remembered_ahead_m(const RangeMount& m, dou
 bool ObstacleAvoid::echo_in_path(const RangeMount& m, double range_m, double stop_m, double speed_m_s,
                                  core::Timestamp now) const noexcept {
   const bool remember = p_.avoid_distance_m > 0.0 && creeping(speed_m_s);
-  const std::optional<double> ahead = remember ? remembered_ahead_m(m, range_m, p_.body_half_width_m, now)
-                                               : path_ahead_m(m, range_m, p_.body_half_width_m);
+  const std::optional<double> ahead =
+      remember ? remembered_ahead_m(m, range_m, p_.body_half_width_m, speed_m_s, now)
+               : path_ahead_m(m, range_m, p_.body_half_width_m);
   return ahead && *ahead < stop_m;
 }
 
@@ -223,12 +278,12 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
   bool left_blocks = false;
   bool right_blocks = false;
   const bool memory = creeping(in.speed_m_s);
+  // The passing berth: what lies within the margin of the centre line ahead
+  // is driven round, not only what the stop's path holds, so the robot
+  // passes (and comes to rest beside) an obstacle no nearer than the margin
+  // (pillar, avoid12: beside it at 0.41-0.44 m).
+  const double berth = std::max(p_.body_half_width_m, p_.obstacle_margin_m);
   for (const Echo& e : in.echoes) {
-    // The passing berth: what lies within the margin of the centre line
-    // ahead is driven round, not only what the stop's path holds, so the
-    // robot passes (and comes to rest beside) an obstacle no nearer than
-    // the margin (pillar, avoid12: beside it at 0.41-0.44 m).
-    const double berth = std::max(p_.body_half_width_m, p_.obstacle_margin_m);
     const std::optional<double> ahead = path_ahead_m(e.mount, e.range_m, berth);
     if (!ahead) continue;
     double cap = approach_cap(*ahead);
@@ -236,7 +291,7 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
       // Where the other looks leave it, the echo may be out of the path: go
       // on at a creep at most (the remembered clear space is trusted at a
       // creep only).
-      const std::optional<double> left = remembered_ahead_m(e.mount, e.range_m, berth, in.now);
+      const std::optional<double> left = remembered_ahead_m(e.mount, e.range_m, berth, in.speed_m_s, in.now);
       cap = left ? approach_cap(*left) : INFINITY;
       cap = std::min(cap, p_.avoid_creep_m_s);
     }
@@ -246,6 +301,19 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
     front_blocks = front_blocks || s == 0;
     left_blocks = left_blocks || s > 0;
     right_blocks = right_blocks || s < 0;
+  }
+  // The berth holds for what went out of every beam too: a passing-side
+  // echo's remembered arc edge beside the body, ahead of the axis and within
+  // the berth of the line, is driven round like the echo it was. The beams
+  // see nothing there; without it the pass's creep drove straight along a
+  // line 0.48 m from the pillar it had turned away from (the long walk,
+  // 180.8-182.0 s: from 0.552 to 0.496 m, at rest there 4 s).
+  if (pass_side_ != 0) {
+    if (const std::optional<double> unseen = unseen_ahead_m(berth)) {
+      const double cap = approach_cap(*unseen);
+      out.speed_cap_m_s = std::min(out.speed_cap_m_s, cap);
+      if (cap < p_.avoid_creep_m_s) (pass_side_ > 0 ? left_blocks : right_blocks) = true;
+    }
   }
   if (out.v_m_s > out.speed_cap_m_s) {
     out.v_m_s = out.speed_cap_m_s;
@@ -286,7 +354,7 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
     mark(in.echoes, in.now);
     // Not seen is not passed: what was seen may now be beside the body, in
     // no beam (pillar seed 1: released there, turned back and driven at it).
-    if (pass_clear_m_ >= p_.avoid_pass_m && !in.latched && !marked_near(in.now)) {
+    if (pass_clear_m_ >= p_.avoid_pass_m && !in.latched && !marked_near()) {
       pass_side_ = 0;
       marks_count_ = 0;
       return out;

@@ -68,16 +68,21 @@ class ClearSpace {
   void point(const RangeMount& m, double range_m, double angle_rad, double& x, double& y) const noexcept;
   /// Distance of the robot from the odometry point (x, y).
   [[nodiscard]] double distance_to(double x, double y) const noexcept { return std::hypot(x - x_, y - y_); }
+  /// The odometry point (x, y) in the robot's frame: `ahead` of the axis, `left` of the centre line.
+  void to_robot(double x, double y, double& ahead, double& left) const noexcept;
   /// Whether a look no older than `memory_s`, and newer than `since` when
   /// set, found the odometry point (x, y) clear (by `tolerance_m`).
   [[nodiscard]] bool cleared_since(double x, double y, std::optional<core::Timestamp> since,
                                    core::Timestamp now, double memory_s, double tolerance_m) const noexcept;
+  /// Whether the newest look found the odometry point (x, y) clear (by `tolerance_m`).
+  [[nodiscard]] bool newest_clears(double x, double y, double tolerance_m) const noexcept;
 
  private:
   struct Look {
     double x = 0.0, y = 0.0, axis = 0.0, half_cone = 0.0, clear_to = 0.0;
     core::Timestamp stamp{};
   };
+  [[nodiscard]] static bool clears(const Look& l, double x, double y, double tolerance_m) noexcept;
   static constexpr std::size_t kLooks = 128;  // 6.4 s of looks at the default 20 per second
   std::array<Look, kLooks> looks_{};
   std::size_t next_ = 0;
@@ -142,7 +147,7 @@ class ObstacleAvoid {
  private:
   /// path_ahead_m without the arc points found clear (ClearSpace).
   [[nodiscard]] std::optional<double> remembered_ahead_m(const RangeMount& m, double range_m,
-                                                         double half_width_m,
+                                                         double half_width_m, double speed_m_s,
                                                          core::Timestamp now) const noexcept;
   [[nodiscard]] bool creeping(double speed_m_s) const noexcept {
     return p_.avoid_memory_s > 0.0 && std::abs(speed_m_s) <= 1.5 * p_.avoid_creep_m_s;
@@ -155,8 +160,16 @@ class ObstacleAvoid {
 
   /// Rule 3: remembers where the passing side's near echoes may go out of sight (arc edges).
   void mark(std::span<const Echo> echoes, core::Timestamp now) noexcept;
-  /// Whether a remembered point lies within avoid_distance_m (not cleared since).
-  [[nodiscard]] bool marked_near(core::Timestamp now) const noexcept;
+  /// Whether a remembered point lies within berth / sin(edge) of the robot.
+  [[nodiscard]] bool marked_near() const noexcept;
+  /// Rule 1 for what the beams no longer see: how far ahead the nearest
+  /// remembered point lies that is outside every beam, ahead of the axis and
+  /// within `berth` of the centre line. None: no such point.
+  [[nodiscard]] std::optional<double> unseen_ahead_m(double berth) const noexcept;
+  /// The margin plus what the robot covers before it stops from `speed_m_s`
+  /// (the stop's worst latency, the emergency rate): an echo nearer than
+  /// this is never explained away by the remembered clear space.
+  [[nodiscard]] double never_cleared_within_m(double speed_m_s) const noexcept;
 
   ServoParams p_;
   ClearSpace clear_;

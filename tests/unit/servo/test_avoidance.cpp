@@ -124,7 +124,11 @@ TEST(ObstacleAvoid, passing_holds_the_turn_back_until_the_robot_has_driven_past)
   ServoParams p;
   p.range_mounts = {kFront, kLeft, kRight};
   ObstacleAvoid a(p);
-  (void)step_with(a, {{kRight, 0.55}}, 0.1, 0.3, -0.3);  // turned away from the right
+  // Turned away from the right: 0.7 m, its arc's inner part within the
+  // passing berth (its outer edge 0.57 m beside the line: a remembered edge
+  // nearer the line than the berth would hold the straight drive, see
+  // a_remembered_edge_beside_the_body_keeps_the_berth_of_the_straight_drive).
+  ASSERT_EQ(step_with(a, {{kRight, 0.7}}, 0.1, 0.3, -0.3).turn_away_from, -1);
   // The right sensor still sees it, out of the passing berth (the margin of the
   // centre line) but near: no turn back to the right.
   AvoidCommand c = step_with(a, {{kRight, 0.9}}, 0.3, 0.3, -0.5, 0.3);
@@ -139,23 +143,24 @@ TEST(ObstacleAvoid, passing_holds_the_turn_back_until_the_robot_has_driven_past)
   // Gone from the sensor: still held while standing still ...
   for (int i = 0; i < 500; ++i) c = step_with(a, {}, 0.3, 0.0, -0.5, 0.0);
   EXPECT_EQ(c.passing_side, -1);
-  // ... and after avoid_pass_m of travel (0.3 m/s for 0.01 s a step) while
-  // where the echo may have come from (0.9 m out along the right beam) is
-  // still beside the body, in no beam: not seen is not passed (pillar seed 1:
-  // released there, turned back and drove at it, at rest 0.47 m from it) ...
-  const int steps = static_cast<int>(p.avoid_pass_m / (0.3 * 0.01)) + 2;
-  for (int i = 0; i < steps; ++i) {
+  // ... and after avoid_pass_m of travel (0.3 m/s for 0.01 s a step, the
+  // right sonar finding nothing within its beam) while where the echo may
+  // have come from (the 0.7 m arc's outer edge) is still beside the body, in
+  // no beam: not seen is not passed (pillar seed 1: released there, turned
+  // back and drove at it, at rest 0.47 m from it) ...
+  int step = 0;
+  const auto drive = [&] {
     a.move(0.3, 0.0, 0.01);
-    c = step_with(a, {}, 0.3, 0.3, -0.5, 0.3);
-  }
+    a.look(2, kRight, false, 0.0, ClosedLoop::stamp(0.01 * ++step));
+    return step_with(a, {}, 0.3, 0.3, -0.5, 0.3);
+  };
+  const int steps = static_cast<int>(p.avoid_pass_m / (0.3 * 0.01)) + 2;
+  for (int i = 0; i < steps; ++i) c = drive();
   EXPECT_EQ(c.passing_side, -1);
   EXPECT_EQ(c.w_rad_s, 0.0);
   // ... released once the robot has driven on past it (2 m: every point of
   // that arc is then more than the berth / sin 55 deg away).
-  for (int i = 0; i < 700 && c.passing_side != 0; ++i) {
-    a.move(0.3, 0.0, 0.01);
-    c = step_with(a, {}, 0.3, 0.3, -0.5, 0.3);
-  }
+  for (int i = 0; i < 700 && c.passing_side != 0; ++i) c = drive();
   EXPECT_EQ(c.passing_side, 0);
   EXPECT_EQ(c.w_rad_s, -0.5);
 }
@@ -334,4 +339,60 @@ TEST(ObstacleAvoid, what_lies_within_the_margin_of_the_centre_line_is_driven_rou
   EXPECT_EQ(c.v_m_s, 0.0);
   // Beyond the margin of the line (1.0 m: 0.64 m beside it at the axis), only slowed if at all.
   EXPECT_EQ(step_with(a, {{kRight, 1.0}}, 0.0, 0.3, 0.0).turn_away_from, 0);
+}
+
+TEST(ObstacleAvoid, a_remembered_edge_beside_the_body_keeps_the_berth_of_the_straight_drive) {
+  // Blocked by the right sensor's echo at 0.54 m, the robot turns away; then
+  // it has turned 6 deg left: the arc's outer edge (55 deg right) is now
+  // 61 deg right, out of every beam, 0.26 m ahead and 0.47 m beside the
+  // centre line: a straight drive would pass within the 0.5 m margin of
+  // what may be there, unseen (the long walk's pillar, 180.8-182.0 s: the
+  // pass's creep from 0.552 to 0.496 m). It is driven round like the echo.
+  ServoParams p;
+  p.range_mounts = {kFront, kLeft, kRight};
+  ObstacleAvoid a(p);
+  ASSERT_EQ(step_with(a, {{kRight, 0.54}}, 0.1, 0.3, -0.3).turn_away_from, -1);
+  a.move(0.0, 6 * kDeg, 1.0);
+  // The law only turning toward her (far right): no creep past the edge ...
+  AvoidCommand c = step_with(a, {}, 0.5, 0.0, -1.0);
+  EXPECT_EQ(c.v_m_s, 0.0);
+  EXPECT_EQ(c.w_rad_s, 0.0);  // her bearing is past the turn away's limit: it holds
+  EXPECT_EQ(c.turn_away_from, -1);
+  // ... nor the law's own drive; with her ahead it turns away from the edge.
+  c = step_with(a, {}, 0.1, 0.3, -0.2);
+  EXPECT_EQ(c.v_m_s, 0.0);
+  EXPECT_EQ(c.w_rad_s, p.avoid_turn_rad_s);
+  // Turned on until the edge lies beyond the margin of the line (70 deg
+  // right: 0.51 m; the arc's inner edge, 40 deg right now, is in the right
+  // beam: the live echo stands for it): the pass's creep goes on.
+  a.move(0.0, 9 * kDeg, 1.0);
+  c = step_with(a, {}, 0.5, 0.0, -1.0);
+  EXPECT_EQ(c.turn_away_from, 0);
+  EXPECT_EQ(c.passing_side, -1);
+  EXPECT_EQ(c.w_rad_s, 0.0);
+  EXPECT_NEAR(c.v_m_s, p.avoid_creep_m_s, 1e-12);
+}
+
+TEST(ObstacleAvoid, an_echo_inside_the_creeps_stopping_distance_is_not_explained_away) {
+  // As a_side_echo_where_an_earlier_look_saw_nothing_is_not_in_the_path: the
+  // front beam found the inner part of the right beam's arc clear. At rest
+  // the 0.55 m echo is taken from its outer part; at a 0.2 m/s creep the
+  // robot covers 0.07 m before it stops (latency, emergency rate), so it
+  // could not stop outside the margin of an echo this near: it stands whole
+  // (corner's kiosk, kiosk15: the search's drive latched at a 0.49 m reading
+  // and came to rest 0.47 m from it).
+  const ServoParams p;
+  ObstacleAvoid a(p);
+  const core::Timestamp t0 = ClosedLoop::stamp(1.0);
+  a.move(0.0, -25 * kDeg, 1.0);
+  a.look(0, kFront, false, 0.0, t0);
+  a.move(0.0, 25 * kDeg, 1.0);
+  const core::Timestamp t1 = ClosedLoop::stamp(1.5);
+  a.look(2, kRight, true, 0.55, t1);
+  const double stop_at_creep = p.obstacle_margin_m + 0.2 * p.obstacle_latency_s;
+  EXPECT_FALSE(a.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0, t1));
+  EXPECT_TRUE(a.echo_in_path(kRight, 0.55, stop_at_creep, 0.2, t1));
+  // Farther out than the creep's stopping travel it is still explained away.
+  a.look(2, kRight, true, 0.65, ClosedLoop::stamp(1.55));
+  EXPECT_FALSE(a.echo_in_path(kRight, 0.65, stop_at_creep, 0.2, ClosedLoop::stamp(1.55)));
 }
