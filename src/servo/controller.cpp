@@ -318,11 +318,23 @@ std::size_t Controller::fresh_echoes(std::array<Echo, 8>& echoes) const noexcept
   return n;
 }
 
-void Controller::avoid(Command& c, bool latched, double dt, StepOutput& out) noexcept {
+void Controller::target_in_view_limits(AvoidInput& in) const noexcept {
+  if (!measurement_ || measurement_->state != core::TargetState::kTracking) return;
+  const Corners s = corners_of(camera_, measurement_->box);
+  const double half = 0.25 * ((s[1].x - s[0].x) + (s[2].x - s[3].x));
+  const core::CameraParams& cam = camera_.params();
+  const double left_edge = -camera_.normalize({0.0, cam.cy_px}).x;
+  const double right_edge = camera_.normalize({static_cast<double>(cam.width_px), cam.cy_px}).x;
+  in.in_view_left_rad = std::atan(std::max(0.0, left_edge - half));
+  in.in_view_right_rad = std::atan(std::max(0.0, right_edge - half));
+}
+
+void Controller::avoid(Command& c, bool latched, bool with_target, double dt, StepOutput& out) noexcept {
   std::array<Echo, 8> echoes{};
   AvoidInput in;
   in.echoes = {echoes.data(), fresh_echoes(echoes)};
   in.bearing_rad = out.errors.bearing_rad;
+  if (with_target) target_in_view_limits(in);
   in.v_m_s = c.v;
   in.w_rad_s = c.w;
   in.latched = latched;
@@ -358,7 +370,7 @@ void Controller::search_drive(int side, bool latched, Command& c, double dt, Ste
   // round its far side, where the person went. Stood at the corner's kiosk
   // (0.54 m), the turn in place alone never saw behind it.
   c.v = latched ? 0.0 : p_.search_drive_m_s;
-  avoid(c, latched, dt, out);  // no target: bearing 0, the turn away is not limited by it
+  avoid(c, latched, false, dt, out);  // no target: bearing 0, the turn away is not limited by it
 }
 
 double Controller::estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
@@ -638,7 +650,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     cmd = servo_law(in, dt, out);
     cmd.v = 0.0;
     cmd.emergency_linear = true;
-    if (out.stop_reason == StopReason::kNone) avoid(cmd, true, dt, out);  // turn away from the obstacle
+    if (out.stop_reason == StopReason::kNone) avoid(cmd, true, true, dt, out);  // turn away from the obstacle
     out.stop_reason = StopReason::kProtectiveStop;
     latched_follow = true;
   } else if (protective_latched_ && in.intent != Intent::kSearch) {
@@ -705,7 +717,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     following_ = true;
     cmd = servo_law(in, dt, out);
     if (out.stop_reason != StopReason::kNone) following_ = false;
-    if (following_) avoid(cmd, false, dt, out);
+    if (following_) avoid(cmd, false, true, dt, out);
   }
   if (following_) {
     held_since_.reset();

@@ -209,7 +209,10 @@ class Controller {
   /// distance at the speed it stands for.
   void restore_held_integral(core::Timestamp now) noexcept;
   /// Obstacle passing (obstacle_avoid.hpp) on the follow law's command.
-  void avoid(Command& c, bool latched, double dt, StepOutput& out) noexcept;
+  void avoid(Command& c, bool latched, bool with_target, double dt, StepOutput& out) noexcept;
+  /// How far the target's bearing may go toward each side with its box
+  /// (measurement_'s) whole in the image.
+  void target_in_view_limits(AvoidInput& in) const noexcept;
   /// The fresh valid echoes as obstacle passing sees them; returns how many.
   std::size_t fresh_echoes(std::array<Echo, 8>& echoes) const noexcept;
   /// The active search's drive round an obstacle (search_drive_m_s) on the

@@ -246,6 +246,23 @@ double ObstacleAvoid::approach_cap(double ahead_m) const noexcept {
   return std::min(braking, inside);
 }
 
+double ObstacleAvoid::turn_away_rate(int side, const AvoidInput& in) const noexcept {
+  // The law's proportional servo on the target's bearing, its set point moved
+  // from the centre to the limit on the obstacle's side: full rate while far
+  // from it, slowing into it (no overshoot: the turn's braking, the frame's
+  // latency), negative (back toward the target) beyond it. A flat rate up to
+  // the limit carried a centred person 0.15 rad past it, to the image's edge.
+  // The limit is where the target's box reaches the image's edge on that
+  // side: a fixed 0.4 rad held the robot still at a pillar (pillar seed 2,
+  // a 40 px box at 5 m: whole in view up to 0.59 rad; clear of the pillar at
+  // 0.56) that a little more turn would have cleared.
+  const double target_toward_side = side * -in.bearing_rad;  // > 0: the target lies on that side
+  const std::optional<double>& in_view = side > 0 ? in.in_view_left_rad : in.in_view_right_rad;
+  const double limit = in_view ? *in_view : p_.avoid_max_target_bearing_rad;
+  const double rate = p_.gain_p * (limit - target_toward_side);
+  return std::clamp(rate, -p_.avoid_turn_rad_s, p_.avoid_turn_rad_s);
+}
+
 int ObstacleAvoid::near_side(std::span<const Echo> echoes) const noexcept {
   bool left = false;
   bool right = false;
@@ -336,9 +353,8 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
     pass_side_ = side;
     pass_clear_m_ = 0.0;
     mark(in.echoes, in.now);
-    const double target_toward_side = side * -in.bearing_rad;  // > 0: the target lies on that side
     out.v_m_s = 0.0;
-    out.w_rad_s = target_toward_side < p_.avoid_max_target_bearing_rad ? -side * p_.avoid_turn_rad_s : 0.0;
+    out.w_rad_s = -side * turn_away_rate(side, in);
     out.bent = true;
     return out;
   }

@@ -13,7 +13,10 @@
 //     rolled to 0.39 m).
 //  2. Turn away: when that leaves the robot blocked (capped to a creep, or the
 //     stop latched) by echoes on one side only, it turns in place away from
-//     that side, as far as the target stays in view, until the path is clear.
+//     that side, as far as the target stays in view, until the path is clear:
+//     the law's servo on the target's bearing with its set point where the
+//     target's box reaches the image's edge on the obstacle's side (so it
+//     slows into the limit and turns back toward a target beyond it).
 //     A front echo (its beam holds straight ahead, so it cannot tell the side)
 //     takes the side of a side sensor that sees something within
 //     avoid_distance_m on one side only.
@@ -99,9 +102,14 @@ struct Echo {
 struct AvoidInput {
   std::span<const Echo> echoes;  ///< fresh, valid readings only
   double bearing_rad = 0.0;      ///< target bearing, positive right
-  double v_m_s = 0.0;            ///< the law's command this step
-  double w_rad_s = 0.0;          ///< the law's command this step (positive left)
-  bool latched = false;          ///< the protective stop holds
+  /// The target's bearing toward the left / right (positive) at which its box
+  /// reaches that edge of the image (camera model, the box's half width).
+  /// None: no box (the search's drive); avoid_max_target_bearing_rad then.
+  std::optional<double> in_view_left_rad;
+  std::optional<double> in_view_right_rad;
+  double v_m_s = 0.0;    ///< the law's command this step
+  double w_rad_s = 0.0;  ///< the law's command this step (positive left)
+  bool latched = false;  ///< the protective stop holds
   core::Timestamp now{};
   double speed_m_s = 0.0;  ///< the robot's speed (measured, else commanded)
   double dt_s = 0.01;
@@ -154,6 +162,11 @@ class ObstacleAvoid {
   }
   /// Rule 1's cap for an echo whose in-path point is `ahead_m` ahead.
   [[nodiscard]] double approach_cap(double ahead_m) const noexcept;
+  /// Rule 2's turn rate away from side `side` (+1 left): avoid_turn_rad_s
+  /// until the target nears the limit on that side (where its box reaches
+  /// the image's edge; avoid_max_target_bearing_rad when no box is known),
+  /// negative (back toward it) beyond.
+  [[nodiscard]] double turn_away_rate(int side, const AvoidInput& in) const noexcept;
   /// +1 / -1 when something within avoid_distance_m is seen by side sensors
   /// on the left / right only, else 0.
   [[nodiscard]] int near_side(std::span<const Echo> echoes) const noexcept;

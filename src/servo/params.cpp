@@ -88,7 +88,9 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
   f.real("avoid_turn_rad_s", p.avoid_turn_rad_s, {0.0, 3.0}, "rad/s",
          "obstacle passing: turn-away rate in place");
   f.real("avoid_max_target_bearing_rad", p.avoid_max_target_bearing_rad, {0.0, 1.6}, "rad",
-         "obstacle passing: the turn away stops when the target's bearing reaches this (keeps it in view)");
+         "obstacle passing: the turn away's limit on the target's bearing when no box is known (the search's "
+         "drive); with a box, the limit is where the box reaches the image's edge (camera model, the box's "
+         "half width)");
   f.real(
       "avoid_range_noise_m", p.avoid_range_noise_m, {0.0, 0.5}, "m",
       "obstacle passing: the approach cap's room to the stop distance is shortened by this (sonar noise), so "

@@ -111,7 +111,7 @@ struct ServoParams {
   double avoid_creep_m_s = 0.2;               ///< approach cap below this: blocked (turn away); passing creep
   double avoid_range_noise_m = 0.03;          ///< the approach cap's room is shortened by this
   double avoid_turn_rad_s = 0.6;              ///< turn-away rate in place
-  double avoid_max_target_bearing_rad = 0.4;  ///< turn away only while the target's bearing stays inside this
+  double avoid_max_target_bearing_rad = 0.4;  ///< turn-away limit with no box known (else the image edge)
   double avoid_memory_s = 6.0;                ///< ClearSpace: looks this recent exclude arc points (0: off)
   double avoid_pass_m = 0.4;  ///< passing ends after this travel with nothing near on that side
   /// Active search round an obstacle: when the front beam or a beam on the

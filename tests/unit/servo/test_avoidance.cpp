@@ -5,6 +5,7 @@
 // stays the hard limit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <numbers>
 #include <vector>
@@ -100,10 +101,21 @@ TEST(ObstacleAvoid, blocked_on_one_side_turns_away_while_the_target_stays_in_vie
   EXPECT_EQ(c.turn_away_from, -1);
   EXPECT_EQ(c.v_m_s, 0.0);
   EXPECT_EQ(c.w_rad_s, p.avoid_turn_rad_s);
-  // The target already at the limit on the right: hold, do not turn it out of view.
-  const AvoidCommand held = step_with(a, {{kRight, 0.55}}, p.avoid_max_target_bearing_rad + 0.01, 0.3, -0.3);
+  // The target at the limit on the right: hold, do not turn it out of view.
+  const AvoidCommand held = step_with(a, {{kRight, 0.55}}, p.avoid_max_target_bearing_rad, 0.3, -0.3);
   EXPECT_EQ(held.turn_away_from, -1);
   EXPECT_EQ(held.w_rad_s, 0.0);
+  // Near the limit it slows into it (the law's gain on the bearing): a flat
+  // rate carried the long walk's centred person 0.15 rad past it, out of view.
+  const AvoidCommand slowing =
+      step_with(a, {{kRight, 0.55}}, p.avoid_max_target_bearing_rad - 0.05, 0.3, -0.3);
+  EXPECT_NEAR(slowing.w_rad_s, p.gain_p * 0.05, 1e-9);
+  EXPECT_LT(slowing.w_rad_s, p.avoid_turn_rad_s);
+  // Beyond it (the person walks on that way): turn back toward them, in place.
+  const AvoidCommand back = step_with(a, {{kRight, 0.55}}, p.avoid_max_target_bearing_rad + 0.1, 0.3, -0.3);
+  EXPECT_EQ(back.turn_away_from, -1);
+  EXPECT_EQ(back.v_m_s, 0.0);
+  EXPECT_NEAR(back.w_rad_s, -std::min(p.gain_p * 0.1, p.avoid_turn_rad_s), 1e-9);
   // Mirrored.
   ObstacleAvoid b(p);
   EXPECT_EQ(step_with(b, {{kLeft, 0.55}}, -0.1, 0.3, 0.3).w_rad_s, -p.avoid_turn_rad_s);
@@ -118,6 +130,37 @@ TEST(ObstacleAvoid, blocked_on_one_side_turns_away_while_the_target_stays_in_vie
   EXPECT_LT(dead.v_m_s, p.avoid_creep_m_s);
   ObstacleAvoid h(p);
   EXPECT_EQ(step_with(h, {{kFront, 0.55}, {kLeft, 0.8}, {kRight, 0.9}}, 0.0, 0.3, 0.2).turn_away_from, 0);
+}
+
+TEST(ObstacleAvoid, the_turn_away_goes_on_to_where_the_targets_box_reaches_the_image_edge) {
+  // With the box known, the limit is where it reaches the image's edge on
+  // the obstacle's side, not the fixed avoid_max_target_bearing_rad (pillar
+  // seed 2: held at 0.4 rad beside the pillar until the end of the run, a
+  // little more turn clearing its path with the box still in view).
+  const ServoParams p;
+  ObstacleAvoid a(p);
+  const auto step_in_view = [&](double bearing_rad, double right_limit_rad) {
+    const std::vector<Echo> echoes{{kRight, 0.55}};
+    AvoidInput in;
+    in.echoes = {echoes.data(), echoes.size()};
+    in.bearing_rad = bearing_rad;
+    in.v_m_s = 0.3;
+    in.w_rad_s = -0.3;
+    in.in_view_left_rad = 0.2;  // the other side's edge has no say
+    in.in_view_right_rad = right_limit_rad;
+    return a.step(in);
+  };
+  const double beyond = p.avoid_max_target_bearing_rad + 0.05;
+  // Past the fixed limit, short of the edge's: still turning away (left), slowing into it.
+  const AvoidCommand on = step_in_view(beyond, beyond + 0.1);
+  EXPECT_EQ(on.turn_away_from, -1);
+  EXPECT_EQ(on.v_m_s, 0.0);
+  EXPECT_NEAR(on.w_rad_s, p.gain_p * 0.1, 1e-9);
+  // At the edge's limit: hold; beyond it: back toward the target, in place.
+  EXPECT_NEAR(step_in_view(beyond, beyond).w_rad_s, 0.0, 1e-12);
+  EXPECT_NEAR(step_in_view(beyond, beyond - 0.05).w_rad_s, -p.gain_p * 0.05, 1e-9);
+  // No box (the search's drive): the fixed limit, which it is past.
+  EXPECT_NEAR(step_with(a, {{kRight, 0.55}}, beyond, 0.3, -0.3).w_rad_s, -p.gain_p * 0.05, 1e-9);
 }
 
 TEST(ObstacleAvoid, passing_holds_the_turn_back_until_the_robot_has_driven_past) {
@@ -356,8 +399,7 @@ TEST(ObstacleAvoid, a_remembered_edge_beside_the_body_keeps_the_berth_of_the_str
   // The law only turning toward her (far right): no creep past the edge ...
   AvoidCommand c = step_with(a, {}, 0.5, 0.0, -1.0);
   EXPECT_EQ(c.v_m_s, 0.0);
-  EXPECT_EQ(c.w_rad_s, 0.0);  // her bearing is past the turn away's limit: it holds
-  EXPECT_EQ(c.turn_away_from, -1);
+  EXPECT_EQ(c.turn_away_from, -1);  // her bearing is past the turn away's limit: no turn away
   // ... nor the law's own drive; with her ahead it turns away from the edge.
   c = step_with(a, {}, 0.1, 0.3, -0.2);
   EXPECT_EQ(c.v_m_s, 0.0);

@@ -116,6 +116,34 @@ TEST(ServoSafety, obstacle_at_0_4m_latches_a_stop_until_cleared) {
   EXPECT_GT(out.twist.linear_m_s, 0.0);
 }
 
+TEST(ServoSafety, turn_away_limit_is_where_the_targets_box_reaches_the_image_edge) {
+  // Blocked by the right sonar (0.6 m: its beam's inner edge is in the path),
+  // the target's box centred at x 600 px (bearing 0.56 rad, past the fixed
+  // 0.4 rad limit): a box 40 px wide (whole in view up to 0.59 rad) is turned
+  // on toward the image's right edge, one 112 px wide (whole in view up to
+  // 0.53 rad: it crosses the edge) is turned back toward.
+  constexpr double kDegree = std::numbers::pi / 180.0;
+  ServoParams p;
+  p.range_mounts = {RangeMount{0.0, 0.0, 0.0, 15 * kDegree}, RangeMount{0.0, 0.0, 40 * kDegree, 15 * kDegree},
+                    RangeMount{0.0, 0.0, -40 * kDegree, 15 * kDegree}};
+  const auto turn_with_box_width = [&](double width_px) {
+    Rig rig(p);
+    StepOutput out;
+    for (int i = 0; i < 5; ++i) {
+      rig.ranges = {{0.6, true, at(rig.t), 2}};
+      core::Measurement m = seen(4.0, 0.0, rig.t, 1 + static_cast<std::uint64_t>(i));
+      m.box.x_px = 600.0 - 0.5 * width_px;
+      m.box.w_px = width_px;
+      out = rig.step(m);
+    }
+    EXPECT_EQ(out.avoidance.turn_away_from, -1) << width_px;
+    EXPECT_GT(out.errors.bearing_rad, rig.params.avoid_max_target_bearing_rad + 0.1) << width_px;
+    return out.avoidance.w_rad_s;
+  };
+  EXPECT_GT(turn_with_box_width(40.0), 0.0);   // away from the right obstacle
+  EXPECT_LT(turn_with_box_width(112.0), 0.0);  // back toward the target
+}
+
 TEST(ServoSafety, obstacle_stop_distance_grows_with_speed) {
   // At v = 1.5 m/s: 1.5 * 0.1 + 1.5^2 / (2 * 3) + 0.5 = 1.025 m, so 0.9 m
   // stops a fast robot while it would not stop a standing one (0.5 m).
