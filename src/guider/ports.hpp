@@ -106,6 +106,9 @@ struct MotionOutput {
   bool obstacle = false;              ///< an obstacle is inside the stop distance now (the latch's cause)
   bool path_clear = false;            ///< no echo in the path within the full-speed stop distance
   bool moved_off = false;             ///< latched, and what blocked the path measured walking off
+  /// The search's time-out is extended by this (the law's drive along the
+  /// target's trail so far this search; 0 outside one).
+  double search_extension_s = 0.0;
 };
 
 /// The visual-servo control law (servo::Controller behind an adapter).

@@ -44,6 +44,7 @@ MotionOutput ServoControllerLaw::step(const MotionInput& in) noexcept {
   out.obstacle = last_.obstacle_inside;
   out.path_clear = last_.path_clear;
   out.moved_off = last_.moved_off;
+  out.search_extension_s = last_.search_extension_s;
   // servo::to_string returns views of string literals: NUL-terminated, static.
   if (last_.stop_reason != servo::StopReason::kNone)
     out.stop_reason = servo::to_string(last_.stop_reason).data();

@@ -84,6 +84,7 @@ ServoOutput ServoStage::tick(const ServoInput& in) noexcept {
   if (m.mode == MotionMode::kEstop && out.stop_reason == nullptr) out.stop_reason = "E-STOP";
   report_.estop_latched = out.estop_latched;
   report_.stop_reason = out.stop_reason;
+  report_.search_extension_s = law.search_extension_s;
   return out;
 }
 

@@ -90,6 +90,7 @@ VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& s
   frame_seq_ = frame.seq;
   heading_rad_ = servo.heading_rad;
   travel_m_ = servo.travel_m;
+  search_extension_s_ = servo.search_extension_s;
   out_.search_ms = 0.0;
   if (!have_frame_) {
     have_frame_ = true;
@@ -269,7 +270,7 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
     }
   }
   const double lost_s = core::to_seconds(frame.stamp - lost_since_);
-  if (lost_s > params_.search_timeout_s) {
+  if (lost_s > params_.search_timeout_s + search_extension_s_) {
     enter(State::kStopped, "search timeout: target not re-detected");
   } else if (state_ == State::kLost && lost_s > params_.lost_hold_s) {
     enter(State::kSearch,

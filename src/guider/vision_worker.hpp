@@ -61,6 +61,9 @@ struct ServoReport {
   /// The distance it has driven since then (m, forward positive): its
   /// forward speed integrated the same way (the loss judge's odometry).
   double travel_m = 0.0;
+  /// The law extends this search's time-out by this much (its drive along
+  /// the target's trail so far, MotionOutput::search_extension_s).
+  double search_extension_s = 0.0;
 };
 
 class VisionWorker {
@@ -138,6 +141,7 @@ class VisionWorker {
   track::TrackResult last_result_{};
   double heading_rad_ = 0.0;          ///< latest servo report's heading
   double travel_m_ = 0.0;             ///< and travel
+  double search_extension_s_ = 0.0;   ///< and the search time-out's extension
   double heading_at_loss_rad_ = 0.0;  ///< its value on the frame the target was lost
 };
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "servo/diff_drive.hpp"
 
@@ -79,7 +80,7 @@ Corners corners_of(const CameraModel& cam, const core::Box& b) noexcept {
 
 Controller::Controller(const ServoParams& servo, const core::CameraParams& camera,
                        const core::RobotParams& robot) noexcept
-    : p_(servo), camera_(camera), robot_(robot), avoid_(servo) {
+    : p_(servo), camera_(camera), robot_(robot), avoid_(servo), trail_(servo.trail_spacing_m) {
   // s*: a person of the assumed size standing on the ground, centred, at the
   // following depth, seen by a camera at mount_height_m (y down).
   const double d = p_.follow_distance_m;
@@ -111,6 +112,12 @@ void Controller::reset() noexcept {
   search_round_ = false;
   search_driven_m_ = 0.0;
   last_bearing_rad_ = 0.0;
+  trail_.clear();
+  trail_seen_.reset();
+  trail_frame_.reset();
+  trail_peak_mean_ = 0.0;
+  trail_phase_ = TrailPhase::kNone;
+  trail_s_ = 0.0;
 }
 
 void Controller::reset_follow_state() noexcept {
@@ -361,6 +368,122 @@ void Controller::search_drive(int side, bool latched, Command& c, double dt, Ste
   avoid(c, latched, dt, out);  // no target: bearing 0, the turn away is not limited by it
 }
 
+void Controller::record_trail(double depth_m, double x_normalized, const core::Measurement& m) noexcept {
+  const core::Timestamp capture = m.capture_stamp;
+  if (trail_frame_ && capture == *trail_frame_) return;  // the same frame again
+  trail_frame_ = capture;
+  // A trail from an earlier follow (a long loss, a stop) is not where she is.
+  if (trail_seen_ && core::to_seconds(capture - *trail_seen_) > p_.trail_max_age_s) {
+    trail_.clear();
+    trail_peak_mean_ = 0.0;
+  }
+  // A weak frame (against the recorded ones) is the box on what hides her.
+  if (trail_peak_mean_ > 0.0 && m.peak < p_.trail_peak_ratio * trail_peak_mean_) return;
+  trail_peak_mean_ = trail_peak_mean_ > 0.0 ? trail_peak_mean_ + 0.05 * (m.peak - trail_peak_mean_) : m.peak;
+  trail_seen_ = capture;
+  // Her centre: the depth ahead of the camera, the box centre's normalised x
+  // times the depth to the right.
+  trail_.record(camera_.params().mount_forward_m + depth_m, -depth_m * x_normalized);
+}
+
+bool Controller::trail_blocked() const noexcept {
+  // Every fresh echo by the plain beam geometry (no clear space explained
+  // away): at a creep the stop leaves out arc points another look found
+  // clear, and the search's drive crept so to 0.47 m of the corner's kiosk
+  // (kiosk15). The drive goes nowhere an echo may lie within the stop
+  // distance at its speed plus the range noise.
+  for (std::size_t i = 0; i < ranges_.size(); ++i) {
+    const core::RangeReading* r = fresh_range(i, *last_now_);
+    if (r == nullptr || !r->valid) continue;
+    const double stop_m = stop_distance(p_.trail_speed_m_s, *r, *last_now_) + p_.avoid_range_noise_m;
+    if (echo_in_path(mount(i), r->range_m, stop_m, p_.body_half_width_m)) return true;
+  }
+  return false;
+}
+
+bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& out) noexcept {
+  if (trail_phase_ == TrailPhase::kNone) {
+    // Decided once, when the search starts: a fresh trail whose end is
+    // farther than the standoff (otherwise the turn where she was lost is
+    // already searching from her last place).
+    const bool fresh = trail_seen_ && core::to_seconds(*last_now_ - *trail_seen_) <= p_.trail_max_age_s;
+    const bool far = !trail_.empty() && trail_.distance_to(trail_.end()) > p_.trail_standoff_m;
+    trail_phase_ = p_.trail_speed_m_s > 0.0 && fresh && far ? TrailPhase::kDrive : TrailPhase::kOver;
+    // From the first point past the nearest that is ahead of the robot and
+    // at least the lookahead away: a robot that cut the corner does not turn
+    // back to the corner (it pursued her bearing inside her path).
+    trail_next_ = 0;
+    if (trail_phase_ == TrailPhase::kDrive) {
+      trail_next_ = trail_.nearest();
+      while (trail_next_ + 1 < trail_.size() &&
+             (trail_.to_robot(trail_.at(trail_next_)).x_m <= 0.0 ||
+              trail_.distance_to(trail_.at(trail_next_)) < p_.trail_lookahead_m))
+        ++trail_next_;
+    }
+    trail_best_m_ = INFINITY;
+    trail_since_best_s_ = 0.0;
+    if (trail_phase_ == TrailPhase::kDrive)
+      avoid_.reset();  // the follow's pass is over: this one is the drive's
+  }
+  if (trail_phase_ == TrailPhase::kDrive && trail_.distance_to(trail_.end()) <= p_.trail_standoff_m)
+    trail_phase_ = TrailPhase::kFace;
+  if (trail_phase_ == TrailPhase::kOver || trail_s_ >= p_.trail_max_s) {
+    trail_phase_ = TrailPhase::kOver;
+    return false;
+  }
+  c = {};
+  if (trail_phase_ == TrailPhase::kFace) {
+    // Search from there facing the way she went.
+    const std::optional<double> heading = trail_.end_heading(2.0 * p_.trail_spacing_m);
+    const double e = heading ? std::remainder(*heading - trail_.yaw_rad(), 2.0 * std::numbers::pi) : 0.0;
+    if (std::abs(e) < 0.1) {
+      trail_phase_ = TrailPhase::kOver;
+      return false;
+    }
+    c.w = std::clamp(p_.gain_p * e, -p_.search_rate_rad_s, p_.search_rate_rad_s);
+  } else {
+    // Pure pursuit along her points: steer for the first one at least the
+    // lookahead away, so the drive keeps to where she walked (round the
+    // corner she walked round) instead of cutting toward her last place.
+    const std::size_t last = trail_.size() - 1;
+    while (trail_next_ < last && trail_.distance_to(trail_.at(trail_next_)) < p_.trail_lookahead_m)
+      ++trail_next_;
+    const TrailPoint goal = trail_.at(trail_next_);
+    const double way_left_m = trail_.distance_to(goal) + trail_.length_from(trail_next_);
+    const TrailPoint g = trail_.to_robot(goal);
+    const double e = std::atan2(g.y_m, g.x_m);  // positive left
+    const bool turning_in_place = std::abs(e) > p_.rotate_in_place_bearing_rad;
+    if (way_left_m < trail_best_m_ - 0.1) {
+      trail_best_m_ = way_left_m;
+      trail_since_best_s_ = 0.0;
+    } else if ((trail_since_best_s_ += dt) > p_.trail_stall_s) {
+      // Blocked (the stop, obstacle passing): search from here.
+      trail_phase_ = TrailPhase::kOver;
+      return false;
+    }
+    c.w = std::clamp(p_.gain_p * e, -p_.search_rate_rad_s, p_.search_rate_rad_s);
+    const bool blocked = trail_blocked();
+    if (!latched && !turning_in_place && !blocked) {
+      // Slows to rest at the standoff from her last place at a fraction of the braking limit.
+      const double room_m = std::max(0.0, trail_.distance_to(trail_.end()) - p_.trail_standoff_m);
+      const double cap = std::sqrt(2.0 * p_.braking_fraction * p_.max_linear_decel_m_s2 * room_m);
+      c.v = std::min({p_.trail_speed_m_s * std::cos(e), cap, p_.max_linear_m_s});
+    }
+    // The stop distance holds (the caller's latch), obstacle passing bends it
+    // with the goal's bearing for the target's (the turn away keeps the goal
+    // near the axis; a pass that holds the turn toward the goal creeps on
+    // past the obstacle instead of holding the robot beside it: corner seed
+    // 3 stood so 9 s), but its creep does not drive on where the plain
+    // geometry is blocked.
+    out.errors.bearing_rad = -e;
+    avoid(c, latched, dt, out);
+    if (blocked) c.v = std::min(c.v, 0.0);
+  }
+  trail_s_ += dt;
+  out.trail_driving = true;
+  return true;
+}
+
 double Controller::estimate_depth(const Corners& c, bool close_range, core::Timestamp now, double dt,
                                   DepthSource& source) noexcept {
   // From the box size: Z = H / (y_bottom - y_top) in normalised units (the
@@ -466,6 +589,7 @@ Controller::Command Controller::servo_law(const StepInput& in, double dt, StepOu
     out.stop_reason = StopReason::kIllConditioned;
     return {};
   }
+  record_trail(z, xc, m);
 
   // Dead band: on target in depth / bearing means no proportional action.
   if (std::abs(err.distance_error_m) < p_.deadband_distance_m) u_p(0) = 0.0;
@@ -604,6 +728,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     // Odometry and the sonars' looks for obstacle passing's clear space.
     const core::Twist moved = feedback_ ? *feedback_ : core::Twist{v_.value(), w_.value()};
     avoid_.move(moved.linear_m_s, moved.angular_rad_s, dt);
+    trail_.move(moved.linear_m_s, moved.angular_rad_s, dt);
     for (std::size_t i = 0; i < ranges_.size(); ++i)
       if (ranges_[i]) avoid_.look(i, mount(i), ranges_[i]->valid, ranges_[i]->range_m, ranges_[i]->stamp);
   }
@@ -619,6 +744,8 @@ StepOutput Controller::step(const StepInput& in) noexcept {
   if (in.intent != Intent::kSearch) {
     search_start_.reset();
     search_round_ = false;
+    trail_phase_ = TrailPhase::kNone;
+    trail_s_ = 0.0;
   }
 
   Command cmd;  // zero unless a law below sets it
@@ -648,10 +775,15 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     out.stop_reason = StopReason::kGuiderStop;
   } else if (in.intent == Intent::kSearch) {
     if (!search_start_) search_start_ = in.now;
-    if (core::to_seconds(in.now - *search_start_) > p_.search_timeout_s) {
+    if (core::to_seconds(in.now - *search_start_) > p_.search_timeout_s + trail_s_) {
       out.stop_reason = StopReason::kSearchTimeout;
     } else {
-      if (const std::optional<double> bearing = candidate_bearing(in.now)) {
+      // Along her trail first (no candidate or aim: they are image points
+      // of where the robot stood, and she is ahead on the trail), then the turn.
+      const bool on_trail = trail_drive(protective_latched_, cmd, dt, out);
+      if (on_trail) {
+        // cmd: the drive's (or the turn to face her way).
+      } else if (const std::optional<double> bearing = candidate_bearing(in.now)) {
         // A candidate is being confirmed: face it (the law's proportional
         // gain on its bearing, no faster than the search turn) instead of
         // sweeping on. The fixed turn carried the returning person across
@@ -672,7 +804,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
       // Toward the side the turn goes (the candidate's or aim's, else the search side).
       int drive_side = cmd.w > 0.0 ? 1 : -1;
       if (cmd.w == 0.0) drive_side = in.search_side == core::Side::kLeft ? 1 : -1;
-      search_drive(drive_side, protective_latched_, cmd, dt, out);
+      if (!on_trail) search_drive(drive_side, protective_latched_, cmd, dt, out);
       // The stop distance is about motion toward the obstacle: a turn in
       // place does not approach it, so a protective stop keeps v at zero
       // (braked at the emergency rate) and lets the search turn. Otherwise a
@@ -721,10 +853,11 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     reset_follow_state();
   }
   // Passing belongs to one follow, or to one search's drive.
-  if (!following_ && !latched_follow && !search_round_) avoid_.reset();
+  if (!following_ && !latched_follow && !search_round_ && !out.trail_driving) avoid_.reset();
 
   shape(cmd, dt, out);
   out.protective_stop_latched = protective_latched_;
+  out.search_extension_s = trail_s_;
   out.counters = counters_;
   return out;
 }

@@ -36,6 +36,7 @@
 #include "servo/limiter.hpp"
 #include "servo/obstacle_avoid.hpp"
 #include "servo/params.hpp"
+#include "servo/trail.hpp"
 
 namespace followd::servo {
 
@@ -128,6 +129,11 @@ struct StepOutput {
   bool moved_off = false;
   TrackingErrors errors{};
   AvoidCommand avoidance{};  ///< how obstacle passing bent the follow law's command this step
+  /// This search has driven along the target's trail (or turned to face her
+  /// way at its end) this long: its time-out is extended by as much (the
+  /// guider's too, through the servo report). 0 outside a search.
+  double search_extension_s = 0.0;
+  bool trail_driving = false;  ///< the search drives along (or faces the way of) the target's trail this step
   Counters counters{};
 };
 
@@ -215,6 +221,17 @@ class Controller {
   /// The active search's drive round an obstacle (search_drive_m_s) on the
   /// search turn `c` toward `side` (+1 left, -1 right).
   void search_drive(int side, bool latched, Command& c, double dt, StepOutput& out) noexcept;
+  /// The target's trail while following: her position now from the law's
+  /// bearing and depth (a new frame only).
+  void record_trail(double depth_m, double x_normalized, const core::Measurement& m) noexcept;
+  /// The search's drive along the target's trail to where she was last seen
+  /// (trail_speed_m_s), then the turn to face the way she went. Sets `c` and
+  /// returns true while it runs; false once it is over (or never started):
+  /// the search turns as before.
+  [[nodiscard]] bool trail_drive(bool latched, Command& c, double dt, StepOutput& out) noexcept;
+  /// An echo may lie in the path within the stop distance at trail_speed_m_s
+  /// (plain beam geometry): the trail's drive does not move forward.
+  [[nodiscard]] bool trail_blocked() const noexcept;
   void shape(const Command& c, double dt, StepOutput& out) noexcept;
 
   ServoParams p_;
@@ -258,6 +275,16 @@ class Controller {
   bool search_round_ = false;     ///< this search met an obstacle on its side: it drives round it
   double search_driven_m_ = 0.0;  ///< travel of this search's drive
   double last_bearing_rad_ = 0.0;
+  Trail trail_;
+  std::optional<core::Timestamp> trail_seen_;   ///< capture time of the trail's newest point
+  std::optional<core::Timestamp> trail_frame_;  ///< the last frame offered to the trail
+  double trail_peak_mean_ = 0.0;                ///< running mean of the recorded frames' peaks
+  enum class TrailPhase : std::uint8_t { kNone, kDrive, kFace, kOver };
+  TrailPhase trail_phase_ = TrailPhase::kNone;  ///< of this search (kNone: not decided yet)
+  std::size_t trail_next_ = 0;                  ///< the trail point the drive steers for
+  double trail_s_ = 0.0;                        ///< this search's drive and face time
+  double trail_best_m_ = INFINITY;              ///< the least way left along the trail
+  double trail_since_best_s_ = 0.0;             ///< time since it shrank by 0.1 m
   Counters counters_{};
 };
 

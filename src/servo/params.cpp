@@ -113,6 +113,31 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
          "0: off");
   f.real("search_drive_max_m", p.search_drive_max_m, {0.0, 20.0}, "m",
          "active search round an obstacle: the drive ends after this travel, the search turns in place on");
+  f.real(
+      "trail_speed_m_s", p.trail_speed_m_s, {0.0, 1.0}, "m/s",
+      "the target's trail: after a loss the search first drives along her trail (her positions in odometry "
+      "from bearing and depth while following) at up to this speed to where she was last seen, with the "
+      "protective stop and obstacle passing in force, faces the way she went and searches from there; 0: off "
+      "(the search turns in place where she was lost)");
+  f.real("trail_spacing_m", p.trail_spacing_m, {0.05, 2.0}, "m",
+         "the target's trail: points are kept this far apart (64 points, the oldest overwritten)");
+  f.real("trail_lookahead_m", p.trail_lookahead_m, {0.1, 5.0}, "m",
+         "the target's trail: the drive steers for the first trail point at least this far from the robot");
+  f.real("trail_standoff_m", p.trail_standoff_m, {0.0, 5.0}, "m",
+         "the target's trail: the drive ends this near the trail's end (where she was last seen)");
+  f.real(
+      "trail_peak_ratio", p.trail_peak_ratio, {0.0, 1.0}, "1",
+      "the target's trail: a frame is a trail point only when its tracking peak is at least this fraction of "
+      "the running mean of the recorded frames' peaks (not the box sliding onto what hides her)");
+  f.real("trail_max_s", p.trail_max_s, {0.0, 60.0}, "s",
+         "the target's trail: the drive and the turn to face her way last at most this long; the search's "
+         "time-out is extended by the time they took");
+  f.real("trail_stall_s", p.trail_stall_s, {0.1, 30.0}, "s",
+         "the target's trail: the drive gives up (the search turns in place from there) when the way left "
+         "along the trail has not shrunk by 0.1 m for this long");
+  f.real("trail_max_age_s", p.trail_max_age_s, {0.0, 30.0}, "s",
+         "the target's trail: only a trail whose end was seen at most this long before the search starts is "
+         "driven; older trails are forgotten when a new follow starts");
   f.check(p.avoid_turn_rad_s <= p.max_angular_rad_s, "avoid_turn_rad_s", "must not exceed max_angular_rad_s");
   f.check(p.depth_min_m < p.depth_max_m, "depth_min_m", "must be below depth_max_m");
   f.check(p.search_rate_rad_s <= p.max_angular_rad_s, "search_rate_rad_s",

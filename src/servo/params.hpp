@@ -123,6 +123,30 @@ struct ServoParams {
   /// place recovers, and the kiosk's person, back in view, was not re-detected).
   double search_drive_m_s = 0.0;
   double search_drive_max_m = 4.0;  ///< the search's drive ends after this travel (then it turns in place)
+  // --- The target's trail (servo/trail.hpp) ---
+  /// After a loss, the search first drives along the target's trail (her
+  /// positions in odometry while following) at up to this speed to where she
+  /// was last seen, with the protective stop and obstacle passing in force,
+  /// then faces the way she went and searches from there; 0: off (the search
+  /// turns where the robot lost her).
+  double trail_speed_m_s = 0.0;
+  double trail_spacing_m = 0.25;   ///< trail points are kept this far apart (64 points)
+  double trail_lookahead_m = 0.6;  ///< the drive steers for the first trail point at least this far
+  double trail_standoff_m = 0.4;   ///< the drive ends this near the trail's end
+  /// A frame is a trail point only when its tracking peak is at least this
+  /// fraction of the running mean of the recorded frames' peaks: the box
+  /// sliding onto the occluder as she goes behind it (corner seed 1,
+  /// 16.7-19.0 s: peak 0.33-0.54 against ~0.75) is not where she walked.
+  double trail_peak_ratio = 0.75;
+  /// The drive (and the turn to face her way) lasts at most this long; the
+  /// search's time-out is extended by the time it took.
+  double trail_max_s = 12.0;
+  /// The drive gives up (the search turns in place from there) when the way
+  /// left along the trail has not shrunk by 0.1 m for this long (blocked).
+  double trail_stall_s = 4.0;
+  /// Only a trail whose end was seen at most this long before the search
+  /// starts is driven (and older trails are forgotten at a new follow).
+  double trail_max_age_s = 2.0;
 };
 
 void describe(core::FieldVisitor& f, ServoParams& p);

@@ -179,6 +179,27 @@ TEST(VisionWorker, lost_target_holds_then_searches_toward_its_side_then_stops) {
   EXPECT_EQ(std::string(log[3].reason), "search timeout: target not re-detected");
 }
 
+TEST(VisionWorker, the_servos_search_extension_defers_the_search_time_out) {
+  // The law drove along the target's trail for a while (servo.trail_speed_m_s):
+  // the time-out waits that much longer, as the law's own does.
+  Rig rig;
+  rig.reacquirer.found.reset();  // never re-detected
+  rig.params.search_timeout_s = 2.0;
+  ServoReport report;
+  report.search_extension_s = 1.5;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  rig.next(w, report);  // starts following
+  rig.tracker.script = {{{300, 180, 40, 120}, 0.8, 10, false}, {{310, 180, 40, 120}, 0.1, 2, true}};
+  EXPECT_EQ(rig.next(w, report).state, State::kFollow);
+  ASSERT_EQ(rig.next(w, report).state, State::kLost);
+  const double t_lost = rig.t;
+  State s = State::kLost;
+  while (s != State::kStopped && rig.t < 10.0) s = rig.next(w, report).state;
+  EXPECT_EQ(s, State::kStopped);
+  EXPECT_NEAR(rig.t - t_lost, 3.5, kDt + 1e-9);  // first frame after time-out + extension
+}
+
 TEST(VisionWorker, reacquired_target_resumes_following) {
   Rig rig;
   VisionWorker w = rig.make();

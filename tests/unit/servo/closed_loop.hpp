@@ -40,7 +40,8 @@ struct LoopSetup {
   /// As the guider: while the target is not in view, search toward this side
   /// (kUnknown: follow on, the servo stops for the lost target).
   core::Side search_when_lost = core::Side::kUnknown;
-  bool target_hidden = false;  ///< the camera never sees the person (gone behind something)
+  bool target_hidden = false;       ///< the camera never sees the person (gone behind something)
+  double hidden_from_s = INFINITY;  ///< the camera stops seeing the person from this time on
 };
 
 /// Every limit of the command shaping, asserted on every step.
@@ -152,8 +153,9 @@ class ClosedLoop {
       in.now = stamp(t);
       in.measurement = delivered_;
       in.intent = Intent::kFollow;
-      if (s_.search_when_lost != core::Side::kUnknown &&
-          (!delivered_ || delivered_->state != core::TargetState::kTracking)) {
+      // Before the first frame there is nothing lost yet, unless she is never seen.
+      const bool lost = delivered_ ? delivered_->state != core::TargetState::kTracking : s_.target_hidden;
+      if (s_.search_when_lost != core::Side::kUnknown && lost) {
         in.intent = Intent::kSearch;
         in.search_side = s_.search_when_lost;
       }
@@ -231,7 +233,8 @@ class ClosedLoop {
     core::Measurement m;
     m.capture_stamp = stamp(t);
     m.frame_seq = ++seq_;
-    const auto box = s_.target_hidden ? std::nullopt : plant::observe_box(robot_, s_.camera, person_);
+    const bool hidden = s_.target_hidden || t >= s_.hidden_from_s;
+    const auto box = hidden ? std::nullopt : plant::observe_box(robot_, s_.camera, person_);
     if (box) {
       m.state = core::TargetState::kTracking;
       m.box = *box;

@@ -1,0 +1,155 @@
+// SPDX-License-Identifier: Apache-2.0
+// The target's trail (servo/trail.hpp) and the search's drive along it
+// (Controller, trail_speed_m_s): after a loss round a corner the robot goes
+// to where she was last seen, the way she went, instead of turning in place.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "closed_loop.hpp"
+#include "servo/trail.hpp"
+
+using namespace followd;
+using namespace followd::servo;
+using followd::servo::test::ClosedLoop;
+using followd::servo::test::LoopSetup;
+
+TEST(Trail, records_the_target_in_odometry_while_the_robot_moves) {
+  Trail trail(0.25);
+  trail.record(2.0, 0.0);                        // 2 m ahead at the start pose
+  trail.move(1.0, 0.0, 1.0);                     // 1 m ahead
+  trail.move(0.0, 0.5 * std::numbers::pi, 1.0);  // then a quarter turn left in place
+  trail.record(2.0, 0.0);                        // 2 m ahead now: to the left of the start line
+  ASSERT_EQ(trail.size(), 2u);
+  EXPECT_NEAR(trail.at(0).x_m, 2.0, 1e-9);
+  EXPECT_NEAR(trail.at(0).y_m, 0.0, 1e-9);
+  EXPECT_NEAR(trail.end().x_m, 1.0, 1e-9);
+  EXPECT_NEAR(trail.end().y_m, 2.0, 1e-9);
+  // In the robot's frame the first point is now 1 m to its right.
+  const TrailPoint r = trail.to_robot(trail.at(0));
+  EXPECT_NEAR(r.x_m, 0.0, 1e-9);
+  EXPECT_NEAR(r.y_m, -1.0, 1e-9);
+  EXPECT_NEAR(trail.distance_to(trail.end()), 2.0, 1e-9);
+  // She went from (2, 0) to (1, 2).
+  ASSERT_TRUE(trail.end_heading(0.5).has_value());
+  EXPECT_NEAR(*trail.end_heading(0.5), std::atan2(2.0, -1.0), 1e-9);
+  EXPECT_NEAR(trail.length_from(0), std::hypot(1.0, 2.0), 1e-9);
+}
+
+TEST(Trail, keeps_points_spaced_and_the_newest_where_she_is) {
+  Trail trail(0.25);
+  trail.record(1.0, 0.0);
+  trail.record(1.1, 0.0);  // the second point is the newest: it moves with her
+  trail.record(1.2, 0.0);
+  ASSERT_EQ(trail.size(), 2u);
+  EXPECT_NEAR(trail.end().x_m, 1.2, 1e-9);
+  trail.record(1.3, 0.0);  // 0.3 m past the first: the newest (1.2) stays, a new one starts
+  trail.record(1.35, 0.0);
+  ASSERT_EQ(trail.size(), 3u);
+  EXPECT_NEAR(trail.at(1).x_m, 1.2, 1e-9);
+  EXPECT_NEAR(trail.end().x_m, 1.35, 1e-9);
+  EXPECT_FALSE(trail.end_heading(1.0).has_value());  // shorter than that
+  trail.record(NAN, 0.0);                            // never a point
+  EXPECT_EQ(trail.size(), 3u);
+}
+
+TEST(Trail, is_a_bounded_ring_that_keeps_the_newest_points) {
+  Trail trail(0.25);
+  const std::size_t n = Trail::kCapacity + 10;
+  for (std::size_t i = 0; i < n; ++i) trail.record(0.5 * static_cast<double>(i), 0.0);
+  ASSERT_EQ(trail.size(), Trail::kCapacity);
+  EXPECT_NEAR(trail.at(0).x_m, 0.5 * 10.0, 1e-9);
+  EXPECT_NEAR(trail.end().x_m, 0.5 * static_cast<double>(n - 1), 1e-9);
+  EXPECT_EQ(trail.nearest(), 0u);  // the robot stands at 0: the oldest kept is nearest
+  trail.clear();
+  EXPECT_TRUE(trail.empty());
+}
+
+namespace {
+
+// She walks 2.5 m ahead of the robot along +x to (5.5, 0), then turns left
+// (+y) round a corner and is hidden at t = `hide_s` (behind the corner's
+// building, which the camera test rig does not model).
+struct Corner {
+  double hide_s = 11.0;
+  double speed_m_s = 0.5;
+  Pose2 last_seen{};
+};
+
+servo::test::PersonMotion walk_round_corner(Corner& c) {
+  return [&c](double t, double dt, plant::Person& p) {
+    if (p.x_m < 5.5) {
+      p.x_m = std::min(5.5, p.x_m + c.speed_m_s * dt);
+    } else {
+      p.y_m += c.speed_m_s * dt;
+    }
+    if (t < c.hide_s) c.last_seen = {p.x_m, p.y_m, 0.0};
+  };
+}
+
+struct SearchRun {
+  double least_to_last_seen_m = INFINITY;  ///< the robot's nearest to her last seen place after the loss
+  double travel_after_loss_m = 0.0;
+  double timeout_at_s = INFINITY;  ///< first step with kSearchTimeout
+  double max_extension_s = 0.0;
+  long trail_steps = 0;
+};
+
+SearchRun run_corner(double trail_speed_m_s) {
+  LoopSetup s;
+  s.servo.trail_speed_m_s = trail_speed_m_s;
+  s.search_when_lost = core::Side::kLeft;
+  Corner corner;
+  s.hidden_from_s = corner.hide_s;
+  ClosedLoop loop(s, Pose2{}, plant::Person{2.5, 0.0});
+  const auto motion = walk_round_corner(corner);
+  (void)loop.run(corner.hide_s, motion);
+  SearchRun r;
+  Pose2 before = loop.robot();
+  const double dt = 0.1;
+  for (double t = corner.hide_s; t < corner.hide_s + 30.0; t += dt) {
+    (void)loop.run(dt, motion);
+    const Pose2 now = loop.robot();
+    r.travel_after_loss_m += std::hypot(now.x_m - before.x_m, now.y_m - before.y_m);
+    before = now;
+    r.least_to_last_seen_m = std::min(
+        r.least_to_last_seen_m, std::hypot(now.x_m - corner.last_seen.x_m, now.y_m - corner.last_seen.y_m));
+    const StepOutput& o = loop.last_output();
+    r.max_extension_s = std::max(r.max_extension_s, o.search_extension_s);
+    if (o.trail_driving) ++r.trail_steps;
+    if (std::getenv("TRAIL_TRACE"))
+      std::printf("t %.1f x %.2f y %.2f yaw %.2f v %.2f w %.2f trail %d ext %.2f reason %s mode %s\n", t,
+                  now.x_m, now.y_m, now.yaw_rad, o.twist.linear_m_s, o.twist.angular_rad_s,
+                  o.trail_driving ? 1 : 0, o.search_extension_s,
+                  std::string(to_string(o.stop_reason)).c_str(), std::string(to_string(o.mode)).c_str());
+    if (o.stop_reason == StopReason::kSearchTimeout && !std::isfinite(r.timeout_at_s)) r.timeout_at_s = t;
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(TrailDrive, after_a_loss_round_a_corner_the_search_drives_to_where_she_was_last_seen) {
+  const SearchRun in_place = run_corner(0.0);  // off: the search turns where it lost her
+  const SearchRun trail = run_corner(0.3);
+  const ServoParams p;
+  EXPECT_LT(in_place.travel_after_loss_m, 0.4);
+  EXPECT_EQ(in_place.trail_steps, 0);
+  EXPECT_GT(in_place.least_to_last_seen_m, p.trail_standoff_m + 0.5);
+  // The drive reaches her last place's standoff (within the braking slack).
+  EXPECT_LT(trail.least_to_last_seen_m, p.trail_standoff_m + 0.15);
+  EXPECT_GT(trail.trail_steps, 0);
+}
+
+TEST(TrailDrive, the_drive_extends_the_search_time_out_by_its_own_time_and_no_more_than_trail_max_s) {
+  const SearchRun in_place = run_corner(0.0);
+  const SearchRun trail = run_corner(0.3);
+  const ServoParams p;
+  ASSERT_TRUE(std::isfinite(in_place.timeout_at_s));
+  ASSERT_TRUE(std::isfinite(trail.timeout_at_s));  // she never comes back: it still stops
+  EXPECT_EQ(in_place.max_extension_s, 0.0);
+  EXPECT_GT(trail.max_extension_s, 1.0);
+  EXPECT_LE(trail.max_extension_s, p.trail_max_s + 0.02);
+  EXPECT_NEAR(trail.timeout_at_s - in_place.timeout_at_s, trail.max_extension_s, 0.25);
+}
