@@ -488,7 +488,7 @@ bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& ou
     // 3 stood so 9 s), but its creep does not drive on where the plain
     // geometry is blocked.
     out.errors.bearing_rad = -e;
-    avoid(c, latched, dt, out);
+    avoid(c, latched, false, dt, out);  // no box: the turn away keeps avoid_max_target_bearing_rad
     if (blocked) c.v = std::min(c.v, 0.0);
   }
   trail_s_ += dt;
