@@ -67,7 +67,8 @@ GuiderParts make_guider_parts(const Config& cfg) {
   p.redetection = std::make_unique<Redetection>(
       cfg.redetect, *p.tracker,
       redetect::DepthModel{cfg.camera.fy_px, static_cast<double>(cfg.camera.height_px),
-                           cfg.servo.person_height_m});
+                           cfg.servo.person_height_m, cfg.camera.fx_px,
+                           static_cast<double>(cfg.camera.width_px)});
   return p;
 }
 

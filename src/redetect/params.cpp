@@ -282,6 +282,22 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
            "the walk's velocity is the scene displacement (image x less the robot's heading) from "
            "the oldest presence hit this recent before the last hit to the last hit, per second "
            "(no earlier hit: the person counts as standing)");
+    s.real("walk_back_m", r.walk_back_m, {0.0, 100.0}, "m",
+           "with the camera model (the box's distance from its height, its bearing) and the robot's "
+           "odometry, after any loss the colour and impostor tiers of rule 3 refuse a candidate "
+           "standing on the ground more than this (plus walk_back_share of its distance) behind the "
+           "target's place at the last presence "
+           "hit, against her walk over the last hits (track_velocity_window_s); the strict rule 3 is "
+           "not limited by it (0: off). The long walk's twin, in her clothes and walking the other "
+           "way while she was hidden behind the kiosk, was adopted on the impostor tier 19.5 s after "
+           "the loss, the rule-1 gate over the whole view");
+    s.real("walk_back_share", r.walk_back_share, {0.0, 10.0}, "1",
+           "walk_back_m's margin grows by this fraction of the candidate's distance (a place from a box "
+           "height is as wrong as the height: pillar seed 2's target, re-found 0.07 s after a loss "
+           "5.5 m away, stood 1.05 m behind her last hit's place)");
+    s.real("walk_min_speed_m_s", r.walk_min_speed_m_s, {0.0, 10.0}, "m/s",
+           "walk_back_m holds only when that walk is at least this fast (a standing person has no "
+           "direction)");
     s.real("max_size_ratio", r.max_size_ratio, {1.0, 10.0}, "1",
            "candidate height within [1/r, r] of the memorised height; the presence check's range "
            "for its hits, and the search's right after a loss");

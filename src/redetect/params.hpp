@@ -132,7 +132,13 @@ struct RuleParams {
   double track_gate_growth_heights_s = 0.1;  ///< ... plus this per second since the last presence hit
   double track_gate_speed_share = 0.5;       ///< ... plus this fraction of the distance the walk predicts
   double track_velocity_window_s = 1.0;      ///< the walk's velocity: over the presence hits this recent
-  double max_size_ratio = 1.6;               ///< a candidate's height within [1/r, r] of the memory's
+  /// With a depth model with bearings, whatever the loss: the colour and impostor tiers refuse a
+  /// candidate standing on the ground this far (plus walk_back_share) behind her place at the last hit,
+  /// against her walk over the last hits (0: off) ...
+  double walk_back_m = 1.0;
+  double walk_back_share = 0.25;       ///< ... plus this fraction of the candidate's distance ...
+  double walk_min_speed_m_s = 0.2;     ///< ... when that walk is at least this fast
+  double max_size_ratio = 1.6;         ///< a candidate's height within [1/r, r] of the memory's
   double search_walk_speed_m_s = 1.5;  ///< after a loss that range widens as a person walking this fast ...
   double search_max_size_ratio =
       3.0;  ///< ... since last seen changes size, up to this (Redetector::search_size_ratio)

@@ -71,6 +71,9 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   last_hit_.reset();
   hit_count_ = 0;
   walk_velocity_px_s_ = 0.0;
+  ground_walk_.reset();
+  robot_ = {};
+  robot_travel_m_.reset();
   rescale_.reset();
   // The initial box is the user's (or the detector's) choice: trusted.
   memory_.observe(frame, box, true);
@@ -80,7 +83,9 @@ LossVerdict Redetector::on_tracking(const cv::Mat& frame, const track::TrackResu
                                     std::optional<double> now_s, double heading_px,
                                     std::optional<double> travel_m) {
   if (lost_) return {true, false, LossCause::kNone};
-  tracked_ = {result.box, now_s.value_or(0.0), heading_px};
+  follow_robot(frame.size(), heading_px, travel_m);
+  tracked_ = {result.box, now_s.value_or(0.0), heading_px, robot_,
+              ground_of(result.box, frame.size(), heading_px, robot_)};
   tracked_colour_.reset();
   people_checked_ = false;
   // The heading is known only with odometry (travel_m given): a video's is 0.
@@ -239,6 +244,62 @@ void Redetector::learn_walk() noexcept {
   }
   const double dt = newest.t_s - oldest->t_s;
   walk_velocity_px_s_ = dt > 0.0 ? (newest.scene_x() - oldest->scene_x()) / dt : 0.0;
+  ground_walk_.reset();
+  if (dt > 0.0 && newest.ground && oldest->ground)
+    ground_walk_ = GroundPoint{(newest.ground->x_m - oldest->ground->x_m) / dt,
+                               (newest.ground->y_m - oldest->ground->y_m) / dt};
+}
+
+void Redetector::follow_robot(cv::Size frame, double heading_px, std::optional<double> travel_m) noexcept {
+  if (!travel_m || !depth_ || !(depth_->fx_px > 0.0)) return;
+  // A differential drive moves along its heading.
+  if (robot_travel_m_) {
+    const double theta = heading_px / fx_for(frame);
+    const double d = *travel_m - *robot_travel_m_;
+    robot_.x_m += d * std::cos(theta);
+    robot_.y_m += d * std::sin(theta);
+  }
+  robot_travel_m_ = travel_m;
+}
+
+double Redetector::fx_for(cv::Size frame) const noexcept {
+  return depth_->fx_px * static_cast<double>(frame.width) / depth_->frame_width_px;
+}
+
+std::optional<double> Redetector::distance_of(const core::Box& box, cv::Size frame) const noexcept {
+  if (!depth_ || !(box.h_px > 0.0) || frame.height <= 0) return std::nullopt;
+  const double fy = depth_->fy_px * static_cast<double>(frame.height) / depth_->frame_height_px;
+  return fy * depth_->person_height_m / box.h_px;
+}
+
+std::optional<GroundPoint> Redetector::ground_of(const core::Box& box, cv::Size frame, double heading_px,
+                                                 GroundPoint robot) const noexcept {
+  if (!depth_ || !(depth_->fx_px > 0.0) || !(box.h_px > 0.0) || frame.width <= 0 || frame.height <= 0)
+    return std::nullopt;
+  const double fx = fx_for(frame);
+  // Pinhole: ahead at Z = fy x H / h, to the left by Z x (cx - u) / fx
+  // (image x grows to the right, the heading counter-clockwise).
+  const double ahead = *distance_of(box, frame);
+  const double left = ahead * (0.5 * static_cast<double>(frame.width) - box.center().x_px) / fx;
+  const double theta = heading_px / fx;
+  const double c = std::cos(theta);
+  const double s = std::sin(theta);
+  return GroundPoint{robot.x_m + ahead * c - left * s, robot.y_m + ahead * s + left * c};
+}
+
+std::optional<double> Redetector::along_walk(const cv::Mat& frame, const Scored& s,
+                                             double ego_px) const noexcept {
+  if (!last_hit_ || !last_hit_->ground || !ground_walk_) return std::nullopt;
+  const double speed = std::hypot(ground_walk_->x_m, ground_walk_->y_m);
+  if (!(speed >= params_.rules.walk_min_speed_m_s) || !(speed > 0.0)) return std::nullopt;
+  // Seen from where the robot was at the loss (the search turns in place),
+  // turned by the ego-motion since.
+  const std::optional<GroundPoint> at =
+      ground_of(candidate_box(s), frame.size(), at_loss_.heading_px + ego_px, at_loss_.robot);
+  if (!at) return std::nullopt;
+  return ((at->x_m - last_hit_->ground->x_m) * ground_walk_->x_m +
+          (at->y_m - last_hit_->ground->y_m) * ground_walk_->y_m) /
+         speed;
 }
 
 std::optional<core::Box> Redetector::take_rescale() noexcept {
@@ -293,7 +354,9 @@ bool Redetector::person_confirms(const cv::Mat& frame, const core::Box& box) {
 }
 
 void Redetector::declare_lost(cv::Size frame_size) {
-  if (!lost_) on_loss(frame_size);
+  if (lost_) return;
+  at_loss_ = tracked_;
+  on_loss(frame_size);
 }
 
 void Redetector::on_loss(cv::Size frame_size) {
@@ -356,6 +419,10 @@ void Redetector::set_depth_model(const DepthModel& depth) {
   if (!(depth.fy_px > 0.0) || !(depth.frame_height_px > 0.0) || !(depth.person_height_m > 0.0))
     throw std::invalid_argument(
         "redetect: a depth model needs fy_px, frame_height_px and person_height_m > 0");
+  const bool bearings = depth.fx_px > 0.0 && depth.frame_width_px > 0.0;
+  if (!bearings && (depth.fx_px != 0.0 || depth.frame_width_px != 0.0))
+    throw std::invalid_argument(
+        "redetect: a depth model's fx_px and frame_width_px must both be > 0 (bearings) or both 0");
   depth_ = depth;
 }
 
@@ -629,8 +696,18 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, double seconds_los
   // gate +-349 px there, the rule-1 gate over 2000 px).
   const std::optional<Gate> walk = walk_gate(seconds_lost, ego_px);
   a.on_walk = walk && std::abs(s.center.x_px - walk->center.x_px) <= walk->radius_px;
+  // Whatever the loss, on the ground: a candidate behind the place the
+  // target was last seen, against the way she was walking, is not vouched
+  // for by the clothes or the reference alone (the long walk's twin, in her
+  // clothes, walking the other way while she was hidden behind the kiosk:
+  // adopted on the impostor tier 19.5 s after the loss with the rule-1 gate
+  // over the whole view). The strict rule 3 is not limited by it.
+  a.walk_along_m = along_walk(frame, s, ego_px);
+  const double back_margin_m =
+      rules.walk_back_m + rules.walk_back_share * distance_of(candidate_box(s), frame.size()).value_or(0.0);
+  a.against_walk = rules.walk_back_m > 0.0 && a.walk_along_m && *a.walk_along_m < -back_margin_m;
   const double start_level = start_colour_level_;
-  a.clothes_vouch = (!require_person_ || a.on_walk) && tier && start_level > 0.0 &&
+  a.clothes_vouch = !a.against_walk && (!require_person_ || a.on_walk) && tier && start_level > 0.0 &&
                     a.colour >= rules.colour_tier_colour * level &&
                     a.start_colour >= rules.colour_tier_colour * start_level &&
                     a.colour > a.context + (1.0 - level);
@@ -642,8 +719,8 @@ bool Redetector::rule3(const cv::Mat& frame, const Scored& s, double seconds_los
   // (Not after a no_person loss either, as the colour tier.)
   a.by_clothes = a.colour_tier && !beats_in_view;
   a.impostor_tier =
-      beats_in_view && !require_person_ && !strict && !a.colour_tier && reference && impostor_level_ > 0.0 &&
-      start_level > 0.0 && response_holds(rules.colour_tier_relative, true) &&
+      beats_in_view && !require_person_ && !a.against_walk && !strict && !a.colour_tier && reference &&
+      impostor_level_ > 0.0 && start_level > 0.0 && response_holds(rules.colour_tier_relative, true) &&
       a.reference_peak >= rules.unique_ratio * impostor_level_ && a.colour >= rules.colour_relative * level &&
       a.start_colour >= rules.colour_relative * start_level;
   return strict || a.colour_tier || a.impostor_tier;
@@ -983,6 +1060,8 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     pass_.colour_tier = v.a.colour_tier;
     pass_.impostor_tier = v.a.impostor_tier;
     pass_.on_walk = v.a.on_walk;
+    pass_.against_walk = v.a.against_walk;
+    pass_.walk_along_m = v.a.walk_along_m.value_or(0.0);
     pass_.colour_level = colour_level();
   }
   std::optional<core::Box> found;
@@ -1015,6 +1094,8 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         // for): handed back as it is, the tracker loses it within frames.
         if (weak && params_.rules.relearn_weak_resume) appearance_.relearn(frame, box);
         require_person_ = false;
+        // The walk before this loss is not hers now: learnt again from the next hits.
+        ground_walk_.reset();
         lost_ = false;
         loss_.restart();
         presence_.restart();

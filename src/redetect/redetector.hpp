@@ -101,6 +101,10 @@ struct PassReport {
   bool accepted = false;      ///< all rules held (possibly awaiting confirmation)
   int person_check = -1;      ///< after a no_person loss, the detector on the box to adopt: 1 found, 0 not
   double size_ratio = 0.0;    ///< a candidate's height within [1/r, r] x the memory's this pass
+  /// The best lies on the ground behind the target's last place, against her walk (rules.walk_back_m):
+  /// the colour and impostor tiers do not hold for it.
+  bool against_walk = false;
+  double walk_along_m = 0.0;  ///< how far ahead of her last place along her walk it stands, m (0: unknown)
   cv::Rect strip;             ///< the detection region of this pass
 };
 
@@ -108,10 +112,24 @@ struct PassReport {
 /// H / h): with it the search's size range after a loss widens as far as a
 /// person walking since the last sighting can have changed size
 /// (Redetector::search_size_ratio). Without it the range stays fixed.
+///
+/// With the horizontal focal length too (fx_px, frame_width_px > 0) a box
+/// and the robot's heading and travel give the person's place on the ground
+/// (Redetector::ground_of): the target's walk before a loss and where a
+/// candidate stands against it (rules.walk_back_m).
 struct DepthModel {
   double fy_px = 0.0;            ///< focal length in px at frame_height_px (frames of another size scale it)
   double frame_height_px = 0.0;  ///< the camera's frame height fy_px is for
   double person_height_m = 0.0;  ///< assumed person height H
+  double fx_px = 0.0;            ///< horizontal focal length in px at frame_width_px (0: bearings unknown)
+  double frame_width_px = 0.0;   ///< the camera's frame width fx_px is for
+};
+
+/// A place on the ground in the re-detector's odometry frame (the robot's
+/// heading and travel integrated since its start), m.
+struct GroundPoint {
+  double x_m = 0.0;
+  double y_m = 0.0;
 };
 
 /// Charges a pass's work by a fixed model instead of the wall clock, so that
@@ -151,7 +169,11 @@ struct Assessment {
   bool clothes_vouch = false;
   bool impostor_tier = false;  ///< rule 3 held on the impostor tier only
   bool on_walk = false;        ///< after a no_person loss: in the walk's gate (the colour tier may hold)
-  bool by_clothes = false;     ///< rule 2 in view held only against what was in the target's clothes
+  /// On the ground behind the target's last place against her walk (rules.walk_back_m): no tier holds.
+  bool against_walk = false;
+  std::optional<double>
+      walk_along_m;         ///< how far ahead of her last place along her walk, m (nullopt: unknown)
+  bool by_clothes = false;  ///< rule 2 in view held only against what was in the target's clothes
 };
 
 class Redetector {
@@ -218,8 +240,22 @@ class Redetector {
   [[nodiscard]] double memory_alike_impostor_level() const noexcept { return alike_bar_.level; }
 
   /// The camera and person height that turn a box height into a distance
-  /// (search_size_ratio()); throws std::invalid_argument unless all are > 0.
+  /// (search_size_ratio()); throws std::invalid_argument unless fy_px,
+  /// frame_height_px and person_height_m are > 0 and fx_px and
+  /// frame_width_px both > 0 or both 0.
   void set_depth_model(const DepthModel& depth);
+  /// Where a person whose box is `box` on frames `frame` in size stands on
+  /// the ground, seen from `robot` with the heading `heading_px` (as
+  /// on_tracking()'s): ahead at the box height's distance, sideways by the
+  /// centre's bearing. nullopt without a depth model with bearings.
+  [[nodiscard]] std::optional<GroundPoint> ground_of(const core::Box& box, cv::Size frame, double heading_px,
+                                                     GroundPoint robot) const noexcept;
+  /// How far ahead a person whose box is `box` on frames `frame` in size
+  /// stands (Z = fy x H / h); nullopt without a depth model.
+  [[nodiscard]] std::optional<double> distance_of(const core::Box& box, cv::Size frame) const noexcept;
+  /// The target's walk on the ground at the last presence hit (m/s, over
+  /// rules.track_velocity_window_s; nullopt: not known).
+  [[nodiscard]] std::optional<GroundPoint> ground_walk() const noexcept { return ground_walk_; }
   /// The candidates' height range of a search pass `seconds_lost` after the
   /// loss on frames `frame_rows` tall: [1/r, r] x the memory's height. The
   /// presence check's rules.max_size_ratio, widened (with a depth model) to
@@ -481,6 +517,8 @@ class Redetector {
     core::Box box{};
     double t_s = 0.0;
     double heading_px = 0.0;
+    GroundPoint robot{};                ///< the robot's place in odometry (robot_)
+    std::optional<GroundPoint> ground;  ///< the box's place on the ground (ground_of())
     /// The centre's x less the robot's heading: still for a still person.
     [[nodiscard]] double scene_x() const noexcept { return box.center().x_px - heading_px; }
   };
@@ -491,7 +529,20 @@ class Redetector {
   std::array<Sighting, 64> hits_{};
   std::size_t hit_count_ = 0;
   double walk_velocity_px_s_ = 0.0;
+  std::optional<GroundPoint> ground_walk_;  ///< the walk on the ground over the same hits, m/s
   void learn_walk() noexcept;
+  /// The robot's place integrated from the travel and heading on_tracking() is given.
+  GroundPoint robot_{};
+  std::optional<double> robot_travel_m_;  ///< the travel at the last integration
+  void follow_robot(cv::Size frame, double heading_px, std::optional<double> travel_m) noexcept;
+  /// How far candidate `s` stands on the ground ahead of the target's last
+  /// place along her walk (negative: behind), searched `ego_px` after the
+  /// loss; nullopt when the walk or the place is not known or the walk is
+  /// slower than rules.walk_min_speed_m_s.
+  [[nodiscard]] std::optional<double> along_walk(const cv::Mat& frame, const Scored& s,
+                                                 double ego_px) const noexcept;
+  /// fx_px and fy_px of the depth model for frames `frame` in size.
+  [[nodiscard]] double fx_for(cv::Size frame) const noexcept;
   Sighting at_loss_{};                ///< the frame of the loss
   std::optional<core::Box> rescale_;  ///< scale re-anchor not yet taken
   std::vector<cv::Rect> strips_;      ///< detection regions still to scan this round

@@ -306,6 +306,9 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
               {"colour_tier", p.colour_tier},
               {"impostor_tier", p.impostor_tier},
               {"on_walk", p.on_walk},
+              // On the ground behind her last place against her walk: no tier held (rules.walk_back_m).
+              {"against_walk", p.against_walk},
+              {"walk_along_m", p.walk_along_m},
               // After a no_person loss, the detector on the box to adopt: 1 found, 0 not, -1 not run.
               {"person_check", p.person_check},
               {"strip", {p.strip.x, p.strip.y, p.strip.width, p.strip.height}},

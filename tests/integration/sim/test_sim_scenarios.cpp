@@ -290,6 +290,29 @@ TEST_P(LookalikeScenario, a_stranger_in_the_same_clothes_is_never_followed) {
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, LookalikeScenario, kSeeds, seed_name);
 
+// The long walk's kiosk (long_walk.toml, lap 1): the robot ends beside the
+// kiosk, she walks round it and is hidden from 287 s; the twin (her clothes,
+// her height, walking the other way at 0.8 m/s) passes in front of the
+// robot 3-7 m away while it searches, turning in place. With the default
+// 8 s search the robot stops before the twin comes by; a longer one (20 s
+// here, as a search that keeps her place in view longer would) must not
+// adopt the twin. Measured on main 3627b22: adopted on the colour tier at
+// 306.64 s, 41 distractor frames, FOLLOW at the end; with rules.walk_back_m
+// (the twin stands behind her last place against her walk) 0, STOPPED.
+TEST(KioskTwin, a_longer_search_does_not_adopt_the_twin_while_the_target_is_hidden) {
+  app::Config cfg = app::load_config(kSource / "config/followd.toml");
+  cfg.guider.search_timeout_s = 20.0;
+  const Scenario s = load_scenario(kSource / "tools/sim/scenarios/long_walk.toml");
+  RunOptions o;
+  o.start_s = 275.0;
+  o.until_s = 308.0;
+  const nlohmann::json m = run_scenario(s, cfg, o).metrics;
+  EXPECT_EQ(m["distractor_frames"].get<int>(), 0);
+  EXPECT_EQ(m["collisions"].get<int>(), 0);
+  // The stretch holds the kiosk's loss and the twin's pass.
+  EXPECT_GE(m["lost_events"].get<int>(), 1);
+}
+
 // The target turns behind a building and walks away for good (gone.toml):
 // the guider loses it, searches, gives up after guider.search_timeout_s (8 s)
 // and the robot must be standing still at the end.

@@ -4,6 +4,7 @@
 // people detector (the rules, not the detector, are under test here).
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <utility>
@@ -1070,6 +1071,88 @@ TEST(RedetectorAfterNoPerson, twin_where_the_walk_came_from_is_not_adopted) {
   EXPECT_GE(twin.last.colour, RedetectParams{}.rules.colour_tier_colour * twin.last.colour_level);
   EXPECT_FALSE(twin.last.on_walk);
   EXPECT_FALSE(twin.last.colour_tier);
+}
+
+// A camera with fx 300 px on 640-column and fy 300 px on 240-row frames:
+// a 100 px person 1.7 m tall stands 5.1 m ahead, one at image x 20 (300 px
+// left of the centre) as far to the left.
+constexpr DepthModel kBearings{300.0, 240.0, 1.7, 300.0, 640.0};
+
+TEST(RedetectorGround, a_box_stands_on_the_ground_ahead_and_beside_by_its_bearing) {
+  testing::Rig rig{ncc_params()};
+  const cv::Size frame{640, 240};
+  const core::Box centred = core::Box::from_center({320.0, 120.0}, 40.0, 100.0);
+  EXPECT_FALSE(rig.rd.ground_of(centred, frame, 0.0, {}).has_value());  // no depth model
+  rig.rd.set_depth_model(kBearings);
+  const auto ahead = rig.rd.ground_of(centred, frame, 0.0, {1.0, 2.0});
+  ASSERT_TRUE(ahead.has_value());
+  EXPECT_NEAR(ahead->x_m, 1.0 + 5.1, 1e-9);
+  EXPECT_NEAR(ahead->y_m, 2.0, 1e-9);
+  const core::Box left = core::Box::from_center({20.0, 120.0}, 40.0, 100.0);
+  const auto beside = rig.rd.ground_of(left, frame, 0.0, {});
+  ASSERT_TRUE(beside.has_value());
+  EXPECT_NEAR(beside->x_m, 5.1, 1e-9);
+  EXPECT_NEAR(beside->y_m, 5.1, 1e-9);
+  // Turned a quarter left (heading as fx x rad): ahead is +y, left is -x.
+  const auto turned = rig.rd.ground_of(left, frame, 300.0 * std::numbers::pi / 2.0, {});
+  ASSERT_TRUE(turned.has_value());
+  EXPECT_NEAR(turned->x_m, -5.1, 1e-9);
+  EXPECT_NEAR(turned->y_m, 5.1, 1e-9);
+  // Frames twice the size: the same place.
+  const core::Box doubled = core::Box::from_center({40.0, 240.0}, 80.0, 200.0);
+  const auto same = rig.rd.ground_of(doubled, {1280, 480}, 0.0, {});
+  ASSERT_TRUE(same.has_value());
+  EXPECT_NEAR(same->x_m, 5.1, 1e-9);
+  EXPECT_NEAR(same->y_m, 5.1, 1e-9);
+  EXPECT_THROW(rig.rd.set_depth_model({300.0, 240.0, 1.7, 300.0, 0.0}), std::invalid_argument);
+}
+
+/// The target in red and blue walks left at 3 px per frame (1.5 m/s at
+/// 5.1 m with kBearings), found by the people detector on every presence
+/// check, out of the image (the robot standing: heading and travel 0). 4 s later a figure in its clothes in a
+/// new pose (only the colour tier can adopt it) stands at `x`. Returns what 30 passes adopted.
+TierOutcome after_walking_out_left_a_figure_at(double x, double walk_back_m) {
+  Scene scene{640, 240, 3};
+  Figure target{testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {400, 120}};
+  RedetectParams params = ncc_params();
+  params.rules.walk_back_m = walk_back_m;
+  testing::Rig rig{params};
+  rig.rd.set_depth_model(kBearings);
+  EXPECT_TRUE(rig.start(scene.render({target}), target.box()));
+  LossVerdict v;
+  for (int f = 1; f < 600 && !v.lost; ++f) {
+    target.center.x_px -= 3.0;
+    rig.detector.visible = {target};
+    const cv::Mat frame = scene.render({target});
+    v = rig.rd.on_tracking(frame, rig.tracker.update(frame), f / kFps, 0.0, 0.0);
+  }
+  EXPECT_TRUE(v.lost);
+  EXPECT_NE(v.cause, LossCause::kNoPerson);  // lost on the response at the edge: no walk's gate
+  EXPECT_TRUE(rig.rd.ground_walk().has_value());
+  return searched_with_alone_in_view(rig, scene, in_a_new_pose(target, {x, 120.0}), 4.0);
+}
+
+TEST(RedetectorWalkBack, a_twin_behind_the_target_against_her_walk_is_not_adopted_on_her_clothes) {
+  // Back where she left (x 40) in a new pose: the colour tier adopts her.
+  const TierOutcome back = after_walking_out_left_a_figure_at(40.0, RuleParams{}.walk_back_m);
+  ASSERT_TRUE(back.found.has_value());
+  EXPECT_LE(core::center_distance_px(*back.found, back.figure), 20.0);
+  EXPECT_TRUE(back.last.colour_tier);
+  EXPECT_FALSE(back.last.against_walk);
+  // The same figure at x 560, where she came from: some 9 m behind her last
+  // place on the ground against her walk, inside the rule-1 gate (5 heights
+  // 4 s after the loss), in her clothes, answering the memory as weakly as
+  // she does back. Refused.
+  const TierOutcome twin = after_walking_out_left_a_figure_at(560.0, RuleParams{}.walk_back_m);
+  EXPECT_FALSE(twin.found.has_value());
+  EXPECT_TRUE(twin.last.best_in_gate);
+  EXPECT_TRUE(twin.last.against_walk);
+  EXPECT_GE(twin.last.colour, RedetectParams{}.rules.colour_tier_colour * twin.last.colour_level);
+  EXPECT_FALSE(twin.last.colour_tier);
+  // Without the rule (walk_back_m 0) she is adopted there: the walk is what refuses her.
+  const TierOutcome without = after_walking_out_left_a_figure_at(560.0, 0.0);
+  ASSERT_TRUE(without.found.has_value());
+  EXPECT_TRUE(without.last.colour_tier);
 }
 
 /// Who walked beside the target while it was tracked (rules.rule2_by_clothes).
