@@ -301,6 +301,7 @@ ScaleFilterConfig KcfTracker::scale_config() const {
   c.lambda = params_.scale_lambda;
   c.max_model_area = params_.scale_model_area;
   c.guard = params_.scale_guard;
+  c.width_share = params_.scale_width_share;
   return c;
 }
 

@@ -82,6 +82,9 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
          "scale samples are resampled to at most this area; it sets how many px one scale step moves "
          "the target's outline (a person at 4096: ~2.4 px per 4 % step, at 256: 0.6 px, which the "
          "filter cannot see on plain clothes) (1.4)");
+  f.real("scale_width_share", p.scale_width_share, {0.0, 1.0}, "1",
+         "a scale sample's factor f stretches its width by f^share and its height by f: 1 scales the box "
+         "as a whole, 0 reads the height's scale alone (a person turning changes her width) (1.4)");
   f.real("min_target_px", p.min_target_px, {1.0, 100.0}, "px",
          "thinner boxes are widened to this for sampling");
 }

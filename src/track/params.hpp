@@ -68,6 +68,12 @@ struct TrackerParams {
   /// moves its top and bottom by ~2.4 px; at 256 (8x32 px) by 0.6 px, too little for the filter to
   /// see on plain clothes (measured: the box stayed at its size while the person walked nearer).
   double scale_model_area = 4096.0;
+  /// Share of a scale sample's factor f that stretches its width: the width is scaled by f^share, the
+  /// height by f. 1: the box scaled as a whole (DSST); 0: the height's scale alone (a person turning
+  /// changes her width, not her height). Measured at 0 (session 16, track16.md): square seeds 1-3
+  /// 92.2 / 93.3 / 90.0 -> 94.5 / 95.7 / 96.8 % in band, corner +5-10, but quick 97.3 / 97.4 -> 96.3 /
+  /// 95.6 and the OTB AUC 0.700 -> 0.689 (Surfer 0.687 -> 0.620): not the default.
+  double scale_width_share = 1.0;
   double min_target_px = 6.0;  ///< boxes thinner than this are widened for sampling
 };
 

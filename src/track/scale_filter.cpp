@@ -104,7 +104,8 @@ void ScaleFilter::spectra(cv::Size2d target_px) {
   for (auto& m : feats_) m.create(grid, CV_32F);
   for (int i = 0; i < n; ++i) {
     const double f = factors_[static_cast<std::size_t>(i)];
-    const cv::Size2d cell(master_per_px_.width * target_px.width * f / grid.width,
+    const double fw = cfg_.width_share == 1.0 ? f : std::pow(f, cfg_.width_share);
+    const cv::Size2d cell(master_per_px_.width * target_px.width * fw / grid.width,
                           master_per_px_.height * target_px.height * f / grid.height);
     const cv::Point2d origin(center_in_master_.x - 0.5 * cell.width * grid.width,
                              center_in_master_.y - 0.5 * cell.height * grid.height);

@@ -29,6 +29,9 @@ struct ScaleFilterConfig {
   double lambda = 1e-2;            ///< regulariser
   double max_model_area = 4096.0;  ///< model patch area cap, px (TrackerParams::scale_model_area)
   double guard = 0.2;              ///< larger relative changes fall back to the best sample
+  /// A sample's factor f stretches its width by f^width_share, its height by f
+  /// (TrackerParams::scale_width_share; 1: the box as a whole).
+  double width_share = 1.0;
 };
 
 class ScaleFilter {

@@ -41,15 +41,19 @@ double recovered(double estimate, double truth) { return std::log(estimate) / st
 // parabola's vertex toward the middle (measured 0.57 / 0.54 of the change,
 // same before and after the DFT rewrite); never beyond the change. A filter
 // blind to scale answers 1.0 (0 of the change).
-TEST(ScaleFilter, one_estimate_recovers_part_of_a_two_step_change_both_ways) {
+void expect_part_of_a_two_step_change_recovered_both_ways(const ScaleFilterConfig& cfg) {
   ScaleFilter filter;
-  filter.init(scene_at(1.0), kCentre, kTarget, ScaleFilterConfig{});
+  filter.init(scene_at(1.0), kCentre, kTarget, cfg);
   for (const double truth : {1.08, 1.0 / 1.08}) {
     filter.observe(scene_at(truth), kCentre, kTarget);
     const double r = recovered(filter.estimate(kTarget), truth);
     EXPECT_GT(r, 0.4) << "truth " << truth;
     EXPECT_LT(r, 1.05) << "truth " << truth;
   }
+}
+
+TEST(ScaleFilter, one_estimate_recovers_part_of_a_two_step_change_both_ways) {
+  expect_part_of_a_two_step_change_recovered_both_ways(ScaleFilterConfig{});
 }
 
 // The tracker's loop (estimate, take the factor, learn at the new size with
@@ -79,6 +83,14 @@ TEST(ScaleFilter, learning_at_the_new_size_recentres_the_filter) {
   filter.observe(scene_at(1.08), kCentre, grown);
   filter.learn(grown, 1.0);
   EXPECT_NEAR(filter.estimate(grown), 1.0, 0.01);
+}
+
+// Samples that stretch the height only (TrackerParams::scale_width_share 0)
+// follow a change of the whole target's size as the joint ones do.
+TEST(ScaleFilter, height_only_samples_recover_part_of_a_two_step_change_both_ways) {
+  ScaleFilterConfig cfg;
+  cfg.width_share = 0.0;
+  expect_part_of_a_two_step_change_recovered_both_ways(cfg);
 }
 
 }  // namespace
