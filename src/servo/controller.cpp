@@ -395,7 +395,7 @@ void Controller::record_trail(double depth_m, double x_normalized, const core::M
   trail_seen_ = capture;
   // Her centre: the depth ahead of the camera, the box centre's normalised x
   // times the depth to the right.
-  trail_.record(camera_.params().mount_forward_m + depth_m, -depth_m * x_normalized);
+  trail_.record(avoid_.pose(), camera_.params().mount_forward_m + depth_m, -depth_m * x_normalized);
 }
 
 bool Controller::trail_blocked() const noexcept {
@@ -414,22 +414,23 @@ bool Controller::trail_blocked() const noexcept {
 }
 
 bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& out) noexcept {
+  const core::PlanarPose& pose = avoid_.pose();
   if (trail_phase_ == TrailPhase::kNone) {
     // Decided once, when the search starts: a fresh trail whose end is
     // farther than the standoff (otherwise the turn where she was lost is
     // already searching from her last place).
     const bool fresh = trail_seen_ && core::to_seconds(*last_now_ - *trail_seen_) <= p_.trail_max_age_s;
-    const bool far = !trail_.empty() && trail_.distance_to(trail_.end()) > p_.trail_standoff_m;
+    const bool far = !trail_.empty() && pose.distance_to(trail_.end()) > p_.trail_standoff_m;
     trail_phase_ = p_.trail_speed_m_s > 0.0 && fresh && far ? TrailPhase::kDrive : TrailPhase::kOver;
     // From the first point past the nearest that is ahead of the robot and
     // at least the lookahead away: a robot that cut the corner does not turn
     // back to the corner (it pursued her bearing inside her path).
     trail_next_ = 0;
     if (trail_phase_ == TrailPhase::kDrive) {
-      trail_next_ = trail_.nearest();
+      trail_next_ = trail_.nearest(pose);
       while (trail_next_ + 1 < trail_.size() &&
-             (trail_.to_robot(trail_.at(trail_next_)).x_m <= 0.0 ||
-              trail_.distance_to(trail_.at(trail_next_)) < p_.trail_lookahead_m))
+             (pose.to_robot(trail_.at(trail_next_)).x_m <= 0.0 ||
+              pose.distance_to(trail_.at(trail_next_)) < p_.trail_lookahead_m))
         ++trail_next_;
     }
     trail_best_m_ = INFINITY;
@@ -437,7 +438,7 @@ bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& ou
     if (trail_phase_ == TrailPhase::kDrive)
       avoid_.reset();  // the follow's pass is over: this one is the drive's
   }
-  if (trail_phase_ == TrailPhase::kDrive && trail_.distance_to(trail_.end()) <= p_.trail_standoff_m)
+  if (trail_phase_ == TrailPhase::kDrive && pose.distance_to(trail_.end()) <= p_.trail_standoff_m)
     trail_phase_ = TrailPhase::kFace;
   if (trail_phase_ == TrailPhase::kOver || trail_s_ >= p_.trail_max_s) {
     trail_phase_ = TrailPhase::kOver;
@@ -447,7 +448,7 @@ bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& ou
   if (trail_phase_ == TrailPhase::kFace) {
     // Search from there facing the way she went.
     const std::optional<double> heading = trail_.end_heading(2.0 * p_.trail_spacing_m);
-    const double e = heading ? std::remainder(*heading - trail_.yaw_rad(), 2.0 * std::numbers::pi) : 0.0;
+    const double e = heading ? std::remainder(*heading - pose.yaw_rad, 2.0 * std::numbers::pi) : 0.0;
     if (std::abs(e) < 0.1) {
       trail_phase_ = TrailPhase::kOver;
       return false;
@@ -458,11 +459,11 @@ bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& ou
     // lookahead away, so the drive keeps to where she walked (round the
     // corner she walked round) instead of cutting toward her last place.
     const std::size_t last = trail_.size() - 1;
-    while (trail_next_ < last && trail_.distance_to(trail_.at(trail_next_)) < p_.trail_lookahead_m)
+    while (trail_next_ < last && pose.distance_to(trail_.at(trail_next_)) < p_.trail_lookahead_m)
       ++trail_next_;
     const TrailPoint goal = trail_.at(trail_next_);
-    const double way_left_m = trail_.distance_to(goal) + trail_.length_from(trail_next_);
-    const TrailPoint g = trail_.to_robot(goal);
+    const double way_left_m = pose.distance_to(goal) + trail_.length_from(trail_next_);
+    const TrailPoint g = pose.to_robot(goal);
     const double e = std::atan2(g.y_m, g.x_m);  // positive left
     const bool turning_in_place = std::abs(e) > p_.rotate_in_place_bearing_rad;
     if (way_left_m < trail_best_m_ - 0.1) {
@@ -477,7 +478,7 @@ bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& ou
     const bool blocked = trail_blocked();
     if (!latched && !turning_in_place && !blocked) {
       // Slows to rest at the standoff from her last place at a fraction of the braking limit.
-      const double room_m = std::max(0.0, trail_.distance_to(trail_.end()) - p_.trail_standoff_m);
+      const double room_m = std::max(0.0, pose.distance_to(trail_.end()) - p_.trail_standoff_m);
       const double cap = std::sqrt(2.0 * p_.braking_fraction * p_.max_linear_decel_m_s2 * room_m);
       c.v = std::min({p_.trail_speed_m_s * std::cos(e), cap, p_.max_linear_m_s});
     }
@@ -739,8 +740,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
   {
     // Odometry and the sonars' looks for obstacle passing's clear space.
     const core::Twist moved = feedback_ ? *feedback_ : core::Twist{v_.value(), w_.value()};
-    avoid_.move(moved.linear_m_s, moved.angular_rad_s, dt);
-    trail_.move(moved.linear_m_s, moved.angular_rad_s, dt);
+    avoid_.move(moved.linear_m_s, moved.angular_rad_s, dt);  // the odometry the trail is in too
     for (std::size_t i = 0; i < ranges_.size(); ++i)
       if (ranges_[i]) avoid_.look(i, mount(i), ranges_[i]->valid, ranges_[i]->range_m, ranges_[i]->stamp);
   }

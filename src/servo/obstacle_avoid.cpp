@@ -43,22 +43,12 @@ std::optional<double> path_ahead_m(const RangeMount& m, double range_m, double h
 }
 
 void ClearSpace::move(double v_m_s, double w_rad_s, double dt_s) noexcept {
-  if (!std::isfinite(v_m_s) || !std::isfinite(w_rad_s) || !(dt_s > 0.0)) return;
-  const double mid = yaw_ + 0.5 * w_rad_s * dt_s;
-  x_ += v_m_s * dt_s * std::cos(mid);
-  y_ += v_m_s * dt_s * std::sin(mid);
-  yaw_ = wrap(yaw_ + w_rad_s * dt_s);
+  pose_.advance(v_m_s, w_rad_s, dt_s);
 }
 
 void ClearSpace::add(const RangeMount& m, double clear_to_m, core::Timestamp stamp) noexcept {
-  const double c = std::cos(yaw_);
-  const double s = std::sin(yaw_);
-  looks_[next_] = {x_ + c * m.forward_m - s * m.left_m,
-                   y_ + s * m.forward_m + c * m.left_m,
-                   yaw_ + m.yaw_rad,
-                   m.half_cone_rad,
-                   clear_to_m,
-                   stamp};
+  const core::PlanarPoint at = pose_.to_odometry(m.forward_m, m.left_m);
+  looks_[next_] = {at.x_m, at.y_m, pose_.yaw_rad + m.yaw_rad, m.half_cone_rad, clear_to_m, stamp};
   next_ = (next_ + 1) % kLooks;
   count_ = std::min(count_ + 1, kLooks);
 }
@@ -72,17 +62,15 @@ bool ClearSpace::cleared(const RangeMount& m, double range_m, double angle_rad, 
 
 void ClearSpace::point(const RangeMount& m, double range_m, double angle_rad, double& x,
                        double& y) const noexcept {
-  const double c = std::cos(yaw_);
-  const double s = std::sin(yaw_);
-  x = x_ + c * m.forward_m - s * m.left_m + range_m * std::cos(yaw_ + angle_rad);
-  y = y_ + s * m.forward_m + c * m.left_m + range_m * std::sin(yaw_ + angle_rad);
+  const core::PlanarPoint at = pose_.to_odometry(m.forward_m, m.left_m);
+  x = at.x_m + range_m * std::cos(pose_.yaw_rad + angle_rad);
+  y = at.y_m + range_m * std::sin(pose_.yaw_rad + angle_rad);
 }
 
 void ClearSpace::to_robot(double x, double y, double& ahead, double& left) const noexcept {
-  const double c = std::cos(yaw_);
-  const double s = std::sin(yaw_);
-  ahead = c * (x - x_) + s * (y - y_);
-  left = -s * (x - x_) + c * (y - y_);
+  const core::PlanarPoint r = pose_.to_robot({x, y});
+  ahead = r.x_m;
+  left = r.y_m;
 }
 
 bool ClearSpace::clears(const Look& l, double x, double y, double tolerance_m) noexcept {

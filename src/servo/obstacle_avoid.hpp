@@ -38,6 +38,7 @@
 #include <optional>
 #include <span>
 
+#include "core/planar_pose.hpp"
 #include "core/time.hpp"
 #include "servo/params.hpp"
 
@@ -70,7 +71,7 @@ class ClearSpace {
   /// Odometry position of the point `range_m` along `angle_rad` from sensor `m`.
   void point(const RangeMount& m, double range_m, double angle_rad, double& x, double& y) const noexcept;
   /// Distance of the robot from the odometry point (x, y).
-  [[nodiscard]] double distance_to(double x, double y) const noexcept { return std::hypot(x - x_, y - y_); }
+  [[nodiscard]] double distance_to(double x, double y) const noexcept { return pose_.distance_to({x, y}); }
   /// The odometry point (x, y) in the robot's frame: `ahead` of the axis, `left` of the centre line.
   void to_robot(double x, double y, double& ahead, double& left) const noexcept;
   /// Whether a look no older than `memory_s`, and newer than `since` when
@@ -79,6 +80,8 @@ class ClearSpace {
                                    core::Timestamp now, double memory_s, double tolerance_m) const noexcept;
   /// Whether the newest look found the odometry point (x, y) clear (by `tolerance_m`).
   [[nodiscard]] bool newest_clears(double x, double y, double tolerance_m) const noexcept;
+  /// The robot's odometry pose the looks are in.
+  [[nodiscard]] const core::PlanarPose& pose() const noexcept { return pose_; }
 
  private:
   struct Look {
@@ -90,7 +93,7 @@ class ClearSpace {
   std::array<Look, kLooks> looks_{};
   std::size_t next_ = 0;
   std::size_t count_ = 0;
-  double x_ = 0.0, y_ = 0.0, yaw_ = 0.0;
+  core::PlanarPose pose_;
 };
 
 /// One fresh echo as the avoidance sees it.
@@ -145,6 +148,9 @@ class ObstacleAvoid {
   /// Every step, before the stop test: the robot's motion since the last step
   /// and sensor `sensor`'s reading (valid or not) when it is a new one.
   void move(double v_m_s, double w_rad_s, double dt_s) noexcept { clear_.move(v_m_s, w_rad_s, dt_s); }
+  /// The robot's odometry pose (moved by move(), never reset): what else
+  /// remembers places in odometry (the target's trail) takes it from here.
+  [[nodiscard]] const core::PlanarPose& pose() const noexcept { return clear_.pose(); }
   void look(std::size_t sensor, const RangeMount& m, bool valid, double range_m,
             core::Timestamp stamp) noexcept;
   /// The stop's test (echo_in_path), where at creeping speed `speed_m_s`

@@ -2,23 +2,12 @@
 #include "servo/trail.hpp"
 
 #include <cmath>
-#include <numbers>
 
 namespace followd::servo {
 
-void Trail::move(double v_m_s, double w_rad_s, double dt_s) noexcept {
-  // Midpoint heading over the step (as ClearSpace::move).
-  const double mid = yaw_ + 0.5 * w_rad_s * dt_s;
-  x_ += v_m_s * dt_s * std::cos(mid);
-  y_ += v_m_s * dt_s * std::sin(mid);
-  yaw_ = std::remainder(yaw_ + w_rad_s * dt_s, 2.0 * std::numbers::pi);
-}
-
-void Trail::record(double forward_m, double left_m) noexcept {
+void Trail::record(const core::PlanarPose& pose, double forward_m, double left_m) noexcept {
   if (!std::isfinite(forward_m) || !std::isfinite(left_m)) return;
-  const double c = std::cos(yaw_);
-  const double s = std::sin(yaw_);
-  const TrailPoint p{x_ + c * forward_m - s * left_m, y_ + s * forward_m + c * left_m};
+  const TrailPoint p = pose.to_odometry(forward_m, left_m);
   // The newest point moves with her until she is `spacing_m` past the one
   // before it: then it stays and a new newest starts.
   if (count_ >= 2) {
@@ -39,11 +28,11 @@ void Trail::record(double forward_m, double left_m) noexcept {
 
 TrailPoint Trail::at(std::size_t i) const noexcept { return points_[(first_ + i) % kCapacity]; }
 
-std::size_t Trail::nearest() const noexcept {
+std::size_t Trail::nearest(const core::PlanarPose& pose) const noexcept {
   std::size_t best = 0;
   double best_d = INFINITY;
   for (std::size_t i = 0; i < count_; ++i) {
-    const double d = distance_to(at(i));
+    const double d = pose.distance_to(at(i));
     if (d < best_d) {
       best_d = d;
       best = i;
@@ -71,15 +60,5 @@ double Trail::length_from(std::size_t i) const noexcept {
   }
   return len;
 }
-
-TrailPoint Trail::to_robot(const TrailPoint& p) const noexcept {
-  const double dx = p.x_m - x_;
-  const double dy = p.y_m - y_;
-  const double c = std::cos(yaw_);
-  const double s = std::sin(yaw_);
-  return {c * dx + s * dy, -s * dx + c * dy};
-}
-
-double Trail::distance_to(const TrailPoint& p) const noexcept { return std::hypot(p.x_m - x_, p.y_m - y_); }
 
 }  // namespace followd::servo

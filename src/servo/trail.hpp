@@ -17,12 +17,12 @@
 #include <cstddef>
 #include <optional>
 
+#include "core/planar_pose.hpp"
+
 namespace followd::servo {
 
-struct TrailPoint {
-  double x_m = 0.0;  ///< odometry frame (the robot's start pose: x ahead, y left)
-  double y_m = 0.0;
-};
+/// Odometry frame (the robot's start pose: x ahead, y left).
+using TrailPoint = core::PlanarPoint;
 
 class Trail {
  public:
@@ -30,11 +30,11 @@ class Trail {
 
   explicit Trail(double spacing_m = 0.25) noexcept : spacing_m_(spacing_m) {}
 
-  /// Moves the robot's odometry pose by (v, w) for dt (forward speed, CCW yaw rate).
-  void move(double v_m_s, double w_rad_s, double dt_s) noexcept;
-  /// The target seen now at `forward_m` ahead of the wheel axis and `left_m` to its left.
-  void record(double forward_m, double left_m) noexcept;
-  /// Forgets every point (the pose is kept).
+  /// The target seen now at `forward_m` ahead of the wheel axis and `left_m`
+  /// to its left of the robot at `pose` (the odometry the points are in:
+  /// the Controller's, the clear space's, dead-reckoned once per step).
+  void record(const core::PlanarPose& pose, double forward_m, double left_m) noexcept;
+  /// Forgets every point.
   void clear() noexcept { count_ = 0; }
 
   [[nodiscard]] std::size_t size() const noexcept { return count_; }
@@ -43,8 +43,8 @@ class Trail {
   [[nodiscard]] TrailPoint at(std::size_t i) const noexcept;
   /// Where the target was last seen; only when not empty().
   [[nodiscard]] TrailPoint end() const noexcept { return at(count_ - 1); }
-  /// The index of the point nearest the robot; only when not empty().
-  [[nodiscard]] std::size_t nearest() const noexcept;
+  /// The index of the point nearest the robot at `pose`; only when not empty().
+  [[nodiscard]] std::size_t nearest(const core::PlanarPose& pose) const noexcept;
   /// The direction (odometry yaw, rad) she walked at the end: from the
   /// newest point at least `span_m` before the end to the end. None when the
   /// trail is shorter than that.
@@ -52,17 +52,11 @@ class Trail {
   /// The length of the trail from point i to the end.
   [[nodiscard]] double length_from(std::size_t i) const noexcept;
 
-  /// The odometry point p in the robot's frame (x ahead, y left of the wheel axis).
-  [[nodiscard]] TrailPoint to_robot(const TrailPoint& p) const noexcept;
-  [[nodiscard]] double distance_to(const TrailPoint& p) const noexcept;
-  [[nodiscard]] double yaw_rad() const noexcept { return yaw_; }
-
  private:
   double spacing_m_;
   std::array<TrailPoint, kCapacity> points_{};
   std::size_t first_ = 0;  ///< ring index of the oldest point
   std::size_t count_ = 0;
-  double x_ = 0.0, y_ = 0.0, yaw_ = 0.0;
 };
 
 }  // namespace followd::servo

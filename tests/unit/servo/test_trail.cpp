@@ -17,20 +17,22 @@ using followd::servo::test::LoopSetup;
 
 TEST(Trail, records_the_target_in_odometry_while_the_robot_moves) {
   Trail trail(0.25);
-  trail.record(2.0, 0.0);                        // 2 m ahead at the start pose
-  trail.move(1.0, 0.0, 1.0);                     // 1 m ahead
-  trail.move(0.0, 0.5 * std::numbers::pi, 1.0);  // then a quarter turn left in place
-  trail.record(2.0, 0.0);                        // 2 m ahead now: to the left of the start line
+  core::PlanarPose pose;
+  trail.record(pose, 2.0, 0.0);                    // 2 m ahead at the start pose
+  pose.advance(1.0, 0.0, 1.0);                     // 1 m ahead
+  pose.advance(0.0, 0.5 * std::numbers::pi, 1.0);  // then a quarter turn left in place
+  trail.record(pose, 2.0, 0.0);                    // 2 m ahead now: to the left of the start line
   ASSERT_EQ(trail.size(), 2u);
   EXPECT_NEAR(trail.at(0).x_m, 2.0, 1e-9);
   EXPECT_NEAR(trail.at(0).y_m, 0.0, 1e-9);
   EXPECT_NEAR(trail.end().x_m, 1.0, 1e-9);
   EXPECT_NEAR(trail.end().y_m, 2.0, 1e-9);
   // In the robot's frame the first point is now 1 m to its right.
-  const TrailPoint r = trail.to_robot(trail.at(0));
+  const TrailPoint r = pose.to_robot(trail.at(0));
   EXPECT_NEAR(r.x_m, 0.0, 1e-9);
   EXPECT_NEAR(r.y_m, -1.0, 1e-9);
-  EXPECT_NEAR(trail.distance_to(trail.end()), 2.0, 1e-9);
+  EXPECT_NEAR(pose.distance_to(trail.end()), 2.0, 1e-9);
+  EXPECT_EQ(trail.nearest(pose), 0u);  // (2, 0) is 1 m from the robot at (1, 0), (1, 2) is 2 m
   // She went from (2, 0) to (1, 2).
   ASSERT_TRUE(trail.end_heading(0.5).has_value());
   EXPECT_NEAR(*trail.end_heading(0.5), std::atan2(2.0, -1.0), 1e-9);
@@ -39,29 +41,29 @@ TEST(Trail, records_the_target_in_odometry_while_the_robot_moves) {
 
 TEST(Trail, keeps_points_spaced_and_the_newest_where_she_is) {
   Trail trail(0.25);
-  trail.record(1.0, 0.0);
-  trail.record(1.1, 0.0);  // the second point is the newest: it moves with her
-  trail.record(1.2, 0.0);
+  trail.record({}, 1.0, 0.0);
+  trail.record({}, 1.1, 0.0);  // the second point is the newest: it moves with her
+  trail.record({}, 1.2, 0.0);
   ASSERT_EQ(trail.size(), 2u);
   EXPECT_NEAR(trail.end().x_m, 1.2, 1e-9);
-  trail.record(1.3, 0.0);  // 0.3 m past the first: the newest (1.2) stays, a new one starts
-  trail.record(1.35, 0.0);
+  trail.record({}, 1.3, 0.0);  // 0.3 m past the first: the newest (1.2) stays, a new one starts
+  trail.record({}, 1.35, 0.0);
   ASSERT_EQ(trail.size(), 3u);
   EXPECT_NEAR(trail.at(1).x_m, 1.2, 1e-9);
   EXPECT_NEAR(trail.end().x_m, 1.35, 1e-9);
   EXPECT_FALSE(trail.end_heading(1.0).has_value());  // shorter than that
-  trail.record(NAN, 0.0);                            // never a point
+  trail.record({}, NAN, 0.0);                        // never a point
   EXPECT_EQ(trail.size(), 3u);
 }
 
 TEST(Trail, is_a_bounded_ring_that_keeps_the_newest_points) {
   Trail trail(0.25);
   const std::size_t n = Trail::kCapacity + 10;
-  for (std::size_t i = 0; i < n; ++i) trail.record(0.5 * static_cast<double>(i), 0.0);
+  for (std::size_t i = 0; i < n; ++i) trail.record({}, 0.5 * static_cast<double>(i), 0.0);
   ASSERT_EQ(trail.size(), Trail::kCapacity);
   EXPECT_NEAR(trail.at(0).x_m, 0.5 * 10.0, 1e-9);
   EXPECT_NEAR(trail.end().x_m, 0.5 * static_cast<double>(n - 1), 1e-9);
-  EXPECT_EQ(trail.nearest(), 0u);  // the robot stands at 0: the oldest kept is nearest
+  EXPECT_EQ(trail.nearest({}), 0u);  // the robot stands at 0: the oldest kept is nearest
   trail.clear();
   EXPECT_TRUE(trail.empty());
 }
