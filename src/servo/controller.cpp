@@ -347,6 +347,7 @@ void Controller::avoid(Command& c, bool latched, bool with_target, double dt, St
   in.latched = latched;
   in.now = *last_now_;
   in.speed_m_s = feedback_ ? feedback_->linear_m_s : v_.value();
+  in.turn_rate_rad_s = feedback_ ? feedback_->angular_rad_s : w_.value();
   in.dt_s = dt;
   out.avoidance = avoid_.step(in);
   // A bent axis did not follow the law: it must not integrate toward undoing the bend.

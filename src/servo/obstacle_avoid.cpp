@@ -351,6 +351,7 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
     out.turn_away_from = side;
     if (side != pass_side_) marks_count_ = 0;
     pass_side_ = side;
+    turning_back_ = true;
     pass_clear_m_ = 0.0;
     mark(in.echoes, in.now);
     out.v_m_s = 0.0;
@@ -373,20 +374,46 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
     if (pass_clear_m_ >= p_.avoid_pass_m && !in.latched && !marked_near()) {
       pass_side_ = 0;
       marks_count_ = 0;
-      return out;
-    }
-    out.passing_side = pass_side_;
-    if (out.w_rad_s * pass_side_ > 0.0) {
-      out.w_rad_s = 0.0;
-      out.bent = true;
-      // The law's turn in place (the target far off-axis) would now hold the
-      // robot still beside the obstacle: creep on past it instead (capped).
-      if (!in.latched && out.v_m_s < p_.avoid_creep_m_s &&
-          std::abs(in.bearing_rad) >= 0.7 * p_.rotate_in_place_bearing_rad)
-        out.v_m_s = std::min(out.speed_cap_m_s, p_.avoid_creep_m_s);
+    } else {
+      out.passing_side = pass_side_;
+      if (out.w_rad_s * pass_side_ > 0.0) {
+        out.w_rad_s = 0.0;
+        out.bent = true;
+        // The law's turn in place (the target far off-axis) would now hold the
+        // robot still beside the obstacle: creep on past it instead (capped).
+        if (!in.latched && out.v_m_s < p_.avoid_creep_m_s &&
+            std::abs(in.bearing_rad) >= 0.7 * p_.rotate_in_place_bearing_rad)
+          out.v_m_s = std::min(out.speed_cap_m_s, p_.avoid_creep_m_s);
+      }
     }
   }
+  brake_turn_back(in, out);
   return out;
+}
+
+void ObstacleAvoid::brake_turn_back(const AvoidInput& in, AvoidCommand& out) noexcept {
+  // Only with her box known (not the search's drives: no bearing to brake to).
+  if (!turning_back_ || !in.in_view_left_rad || !(p_.avoid_turn_back_braking > 0.0)) return;
+  if (std::abs(in.bearing_rad) <= p_.avoid_turn_back_done_rad) {
+    turning_back_ = false;
+    return;
+  }
+  // After the pass the target is far off-axis (the turn away took her to the
+  // image's edge), where the law's turn is several times its near-axis gain
+  // (the corners' y rows read the far box's height error as turn) and
+  // saturates; braking from there at the angular limit took the robot past
+  // her (pillar seed 2, 25.1-26.4 s: 1.45 rad/s, her box from x 568 to 19 of
+  // 640 and lost). As the approach is capped to brake to the follow
+  // distance: what it can still stop in, after the jerk's ramp.
+  if (out.w_rad_s * -in.bearing_rad <= 0.0) return;  // not turning toward her
+  const double accel = p_.max_angular_accel_rad_s2;
+  const double ramp_s = accel / p_.max_angular_jerk_rad_s3;
+  const double room = std::max(0.0, std::abs(in.bearing_rad) - std::abs(in.turn_rate_rad_s) * ramp_s);
+  const double cap = std::sqrt(2.0 * p_.avoid_turn_back_braking * accel * room);
+  if (std::abs(out.w_rad_s) > cap) {
+    out.w_rad_s = std::copysign(cap, out.w_rad_s);
+    out.bent = true;
+  }
 }
 
 }  // namespace followd::servo

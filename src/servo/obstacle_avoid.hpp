@@ -32,6 +32,12 @@
 //     angle, 55 deg: 0.61 m). Past that a turn in place cannot bring it into
 //     the berth unseen: outside every beam a straight drive keeps it more than
 //     the berth beside the line; inside one it is seen.
+//  4. Turn back: from a turn away (through the pass and after its release)
+//     until the target's bearing is within avoid_turn_back_done_rad, the
+//     law's turn toward her is capped so the robot can brake to her bearing
+//     (avoid_turn_back_braking). She is far off-axis there, where the law's
+//     turn is several times its near-axis gain and saturates: it swung the
+//     robot past her and lost her (pillar seed 2).
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -111,7 +117,8 @@ struct AvoidInput {
   double w_rad_s = 0.0;  ///< the law's command this step (positive left)
   bool latched = false;  ///< the protective stop holds
   core::Timestamp now{};
-  double speed_m_s = 0.0;  ///< the robot's speed (measured, else commanded)
+  double speed_m_s = 0.0;        ///< the robot's speed (measured, else commanded)
+  double turn_rate_rad_s = 0.0;  ///< the robot's turn rate (measured, else commanded; positive left)
   double dt_s = 0.01;
 };
 
@@ -141,6 +148,7 @@ class ObstacleAvoid {
     pass_side_ = 0;
     pass_clear_m_ = 0.0;
     marks_count_ = 0;
+    turning_back_ = false;
   }
   /// Every step, before the stop test: the robot's motion since the last step
   /// and sensor `sensor`'s reading (valid or not) when it is a new one.
@@ -167,6 +175,9 @@ class ObstacleAvoid {
   /// the image's edge; avoid_max_target_bearing_rad when no box is known),
   /// negative (back toward it) beyond.
   [[nodiscard]] double turn_away_rate(int side, const AvoidInput& in) const noexcept;
+  /// Rule 4: while turning back to the target after a turn away, caps the
+  /// command's turn toward her so the robot can brake to her bearing.
+  void brake_turn_back(const AvoidInput& in, AvoidCommand& out) noexcept;
   /// +1 / -1 when something within avoid_distance_m is seen by side sensors
   /// on the left / right only, else 0.
   [[nodiscard]] int near_side(std::span<const Echo> echoes) const noexcept;
@@ -197,6 +208,8 @@ class ObstacleAvoid {
   std::array<core::Timestamp, 8> last_look_{};
   int pass_side_ = 0;
   double pass_clear_m_ = 0.0;  ///< travel since the passing side's sensors last saw something near
+  bool turning_back_ =
+      false;  ///< rule 4: from a turn away until her bearing is within avoid_turn_back_done_rad
 };
 
 }  // namespace followd::servo

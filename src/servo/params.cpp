@@ -107,6 +107,14 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
          "avoid_creep_m_s where it would only turn) until the robot has travelled this far with that side's "
          "sonars seeing nothing nearer than avoid_distance_m and no remembered edge of a passing-side echo's "
          "arc lies within berth / sin(outermost beam angle) of the robot (beside the body no beam sees)");
+  f.real("avoid_turn_back_braking", p.avoid_turn_back_braking, {0.0, 1.0}, "1",
+         "obstacle passing: the turn back to the target after a turn away (during the pass and after its "
+         "release, until her bearing is within avoid_turn_back_done_rad) is capped so the robot can still "
+         "brake to her bearing at this fraction of max_angular_accel_rad_s2: the law's turn far off-axis "
+         "swung the robot past her; 0: off");
+  f.real("avoid_turn_back_done_rad", p.avoid_turn_back_done_rad, {0.0, 0.5}, "rad",
+         "obstacle passing: the turn back (avoid_turn_back_braking) ends once the target's bearing is within "
+         "this");
   f.real("search_drive_m_s", p.search_drive_m_s, {0.0, 1.0}, "m/s",
          "active search round an obstacle: when the front sonar or one on the search side has an echo within "
          "avoid_distance_m (the person went out of view behind an obstacle), the search drives at this speed "

@@ -114,6 +114,17 @@ struct ServoParams {
   double avoid_max_target_bearing_rad = 0.4;  ///< turn-away limit with no box known (else the image edge)
   double avoid_memory_s = 6.0;                ///< ClearSpace: looks this recent exclude arc points (0: off)
   double avoid_pass_m = 0.4;  ///< passing ends after this travel with nothing near on that side
+  /// The turn back to the target after a turn away (during the pass and after
+  /// its release, until her bearing is within avoid_turn_back_done_rad): the
+  /// law's turn toward her is capped so the robot can still brake to her
+  /// bearing at this fraction of max_angular_accel_rad_s2 (after the jerk's
+  /// ramp), as its approach is capped to brake to the follow distance. The
+  /// law's proportional turn there is far larger than its turn near the axis
+  /// (pillar seed 2: 3.7 rad/s at 0.48 rad, the far box's height error read
+  /// through the corners' y rows), saturated at max_angular_rad_s: the robot
+  /// swung past her and lost her. 0: off (the law's turn as it is).
+  double avoid_turn_back_braking = 0.5;
+  double avoid_turn_back_done_rad = 0.05;  ///< the turn back ends once her bearing is within this
   /// Active search round an obstacle: when the front beam or a beam on the
   /// search side has an echo within avoid_distance_m (the person went out of
   /// view behind it), the search drives at this speed, turning toward the

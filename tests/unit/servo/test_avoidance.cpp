@@ -43,6 +43,27 @@ void print(const char* name, const LoopTrace& t, const ClosedLoop& loop) {
       loop.last_output().protective_stop_latched ? 1 : 0);
 }
 
+// When the front beam looked and when the right beam's echo came, in
+// front_look_then_right_echo.
+const core::Timestamp kFrontLook = ClosedLoop::stamp(1.0);
+const core::Timestamp kRightEcho = ClosedLoop::stamp(1.5);
+
+/// The robot faced 25 deg right of its final heading, where the front beam
+/// (-40..-10 deg of the final heading) looked at kFrontLook (an echo at
+/// `front_range_m`, or nothing when not `front_valid`); then it turned back
+/// left and the right beam (-55..-25 deg) had an echo at 0.55 m at
+/// kRightEcho. Alone that echo may come from the right beam's inner edge,
+/// in the path (0.55 sin 36 deg = 0.32 m beside the centre line, 0.44 m
+/// ahead); a front look that found nothing cleared that part of the arc.
+ObstacleAvoid front_look_then_right_echo(const ServoParams& p, bool front_valid, double front_range_m) {
+  ObstacleAvoid a(p);
+  a.move(0.0, -25 * kDeg, 1.0);
+  a.look(0, kFront, front_valid, front_range_m, kFrontLook);
+  a.move(0.0, 25 * kDeg, 1.0);
+  a.look(2, kRight, true, 0.55, kRightEcho);
+  return a;
+}
+
 AvoidCommand step_with(ObstacleAvoid& a, std::vector<Echo> echoes, double bearing_rad, double v, double w,
                        double speed = 0.0) {
   AvoidInput in;
@@ -287,32 +308,19 @@ TEST(ObstacleSteering, echoes_out_of_the_path_leave_the_command_bit_for_bit) {
 }
 
 TEST(ObstacleAvoid, a_side_echo_where_an_earlier_look_saw_nothing_is_not_in_the_path) {
-  // The robot faces 25 deg right of its final heading: the front beam
-  // (-40..-10 deg of the final heading) sees nothing. It turns left and the
-  // right beam (-55..-25 deg) has an echo at 0.55 m. Alone it may come from
-  // the inner edge, in the path (0.55 sin 36 deg = 0.32 m beside the centre
-  // line, 0.44 m ahead: inside the 0.5 m stop distance); but the front beam
-  // found that part of the arc clear, so it comes from its outer part, beside
-  // the path. Trusted at a creep only, and for avoid_memory_s.
+  // The front beam saw nothing where the right beam's 0.55 m echo may be in
+  // the path (inside the 0.5 m stop distance): it comes from the arc's outer
+  // part, beside the path. Trusted at a creep only, and for avoid_memory_s.
   const ServoParams p;
-  ObstacleAvoid a(p);
-  const core::Timestamp t0 = ClosedLoop::stamp(1.0);
-  a.move(0.0, -25 * kDeg, 1.0);
-  a.look(0, kFront, false, 0.0, t0);
-  a.move(0.0, 25 * kDeg, 1.0);
-  const core::Timestamp t1 = ClosedLoop::stamp(1.5);
-  a.look(2, kRight, true, 0.55, t1);
+  ObstacleAvoid a = front_look_then_right_echo(p, false, 0.0);
+  const core::Timestamp t1 = kRightEcho;
   EXPECT_TRUE(echo_in_path(kRight, 0.55, p.obstacle_margin_m, p.body_half_width_m));
   EXPECT_FALSE(a.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0, t1));
   EXPECT_TRUE(a.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 1.0, t1));  // at speed: not trusted
   EXPECT_TRUE(a.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0,
                              ClosedLoop::stamp(1.0 + p.avoid_memory_s + 0.1)));
   // The front beam's look had found something at 0.5 m instead: nothing is cleared.
-  ObstacleAvoid b(p);
-  b.move(0.0, -25 * kDeg, 1.0);
-  b.look(0, kFront, true, 0.5, t0);
-  b.move(0.0, 25 * kDeg, 1.0);
-  b.look(2, kRight, true, 0.55, t1);
+  const ObstacleAvoid b = front_look_then_right_echo(p, true, 0.5);
   EXPECT_TRUE(b.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0, t1));
   // An echo nearer than the margin is never cleared (the front look saw nothing there either).
   const core::Timestamp t2 = ClosedLoop::stamp(1.6);
@@ -416,25 +424,83 @@ TEST(ObstacleAvoid, a_remembered_edge_beside_the_body_keeps_the_berth_of_the_str
 }
 
 TEST(ObstacleAvoid, an_echo_inside_the_creeps_stopping_distance_is_not_explained_away) {
-  // As a_side_echo_where_an_earlier_look_saw_nothing_is_not_in_the_path: the
-  // front beam found the inner part of the right beam's arc clear. At rest
+  // The front beam found the inner part of the right beam's arc clear
+  // (front_look_then_right_echo). At rest
   // the 0.55 m echo is taken from its outer part; at a 0.2 m/s creep the
   // robot covers 0.07 m before it stops (latency, emergency rate), so it
   // could not stop outside the margin of an echo this near: it stands whole
   // (corner's kiosk, kiosk15: the search's drive latched at a 0.49 m reading
   // and came to rest 0.47 m from it).
   const ServoParams p;
-  ObstacleAvoid a(p);
-  const core::Timestamp t0 = ClosedLoop::stamp(1.0);
-  a.move(0.0, -25 * kDeg, 1.0);
-  a.look(0, kFront, false, 0.0, t0);
-  a.move(0.0, 25 * kDeg, 1.0);
-  const core::Timestamp t1 = ClosedLoop::stamp(1.5);
-  a.look(2, kRight, true, 0.55, t1);
+  ObstacleAvoid a = front_look_then_right_echo(p, false, 0.0);
+  const core::Timestamp t1 = kRightEcho;
   const double stop_at_creep = p.obstacle_margin_m + 0.2 * p.obstacle_latency_s;
   EXPECT_FALSE(a.echo_in_path(kRight, 0.55, p.obstacle_margin_m, 0.0, t1));
   EXPECT_TRUE(a.echo_in_path(kRight, 0.55, stop_at_creep, 0.2, t1));
   // Farther out than the creep's stopping travel it is still explained away.
   a.look(2, kRight, true, 0.65, ClosedLoop::stamp(1.55));
   EXPECT_FALSE(a.echo_in_path(kRight, 0.65, stop_at_creep, 0.2, ClosedLoop::stamp(1.55)));
+}
+
+namespace {
+// The robot's turn back to her after the first pass's release, stepping the
+// loop one control period at a time.
+struct TurnBack {
+  double bearing_at_release_rad = 0.0;  ///< her measured bearing when the pass released
+  double swing_past_rad = 0.0;          ///< the most her bearing went past the axis after that
+  double peak_turn_rad_s = 0.0;         ///< the largest |w| after the release
+  double min_clearance_m = INFINITY;    ///< robot centre to the pillar's surface, the whole run
+  double final_x_m = 0.0;
+  bool released = false;
+};
+
+TurnBack turn_back_after_pass(LoopSetup setup, plant::Person person, const PersonMotion& motion,
+                              double seconds) {
+  ClosedLoop loop(setup, Pose2{}, person);
+  TurnBack tb;
+  bool passing = false;
+  const double chunk = 1.0 / setup.servo.rate_hz;
+  for (double t = 0.0; t < seconds; t += chunk) {
+    tb.min_clearance_m = std::min(tb.min_clearance_m, loop.run(chunk, motion).min_clearance_m);
+    const StepOutput& o = loop.last_output();
+    const bool now_passing = o.avoidance.passing_side != 0 || o.avoidance.turn_away_from != 0;
+    if (passing && !now_passing && !tb.released) {
+      tb.released = true;
+      tb.bearing_at_release_rad = o.errors.bearing_rad;
+    }
+    passing = now_passing;
+    if (tb.released && o.stop_reason == StopReason::kNone) {
+      const double past = -std::copysign(1.0, tb.bearing_at_release_rad) * o.errors.bearing_rad;
+      tb.swing_past_rad = std::max(tb.swing_past_rad, past);
+      tb.peak_turn_rad_s = std::max(tb.peak_turn_rad_s, std::abs(o.twist.angular_rad_s));
+    }
+  }
+  tb.final_x_m = loop.robot().x_m;
+  std::printf("turn back: bearing at release %.3f rad, swing past %.3f rad, peak turn %.2f rad/s\n",
+              tb.bearing_at_release_rad, tb.swing_past_rad, tb.peak_turn_rad_s);
+  return tb;
+}
+}  // namespace
+
+TEST(ObstacleSteering, the_turn_back_after_a_pass_brakes_to_her_bearing) {
+  // pillar_left_of_the_line_is_passed_instead_of_waited_at's walk: the robot
+  // turned away to the right and passed the pillar; at the release she is
+  // 0.5 rad to the left, where the law's turn saturates. Uncapped, the robot
+  // swung a quarter radian past her (pillar seed 2: past her box's far side,
+  // lost); braking to her bearing, it stops turning on her.
+  LoopSetup setup = three_sensors();
+  setup.pillars = {{4.5, 0.6, 0.15}};
+  const TurnBack braked = turn_back_after_pass(setup, plant::Person{2.0, 0.0}, walk_straight(0.5), 30.0);
+  ASSERT_TRUE(braked.released);
+  EXPECT_LT(braked.bearing_at_release_rad, -0.3);  // far off-axis, to the left
+  EXPECT_LT(braked.swing_past_rad, 0.02);
+  EXPECT_GE(braked.min_clearance_m, 0.3);
+  EXPECT_GT(braked.final_x_m, 4.5 + 1.0);  // past the pillar, following on
+
+  LoopSetup uncapped = setup;
+  uncapped.servo.avoid_turn_back_braking = 0.0;
+  const TurnBack swung = turn_back_after_pass(uncapped, plant::Person{2.0, 0.0}, walk_straight(0.5), 30.0);
+  ASSERT_TRUE(swung.released);
+  EXPECT_GT(swung.swing_past_rad, 0.15);
+  EXPECT_GT(swung.peak_turn_rad_s, braked.peak_turn_rad_s);
 }
