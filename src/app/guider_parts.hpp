@@ -38,8 +38,9 @@ class RedetectorPorts final : public guider::LossJudge, public guider::Reacquire
   }
   std::optional<core::Box> rescale_request() override { return rd_.take_rescale(); }
   void rescaled(const core::Box& box) override { rd_.rescaled(box); }
-  std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px) override {
-    std::optional<core::Box> found = rd_.search(image, seconds_lost, ego_px);
+  std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px,
+                                  double travel_m) override {
+    std::optional<core::Box> found = rd_.search(image, seconds_lost, ego_px, travel_m);
     follow_candidate(image, found.has_value());
     // After a no_person loss the re-detector knows where the person's own
     // walk leads (Redetector::walk_gate): the search faces that place.

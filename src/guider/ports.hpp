@@ -55,10 +55,14 @@ class Reacquirer {
   /// One search attempt on a frame, `seconds_lost` after the loss. `ego_px`:
   /// horizontal image shift of the scene caused by the robot's own rotation
   /// since the loss (positive: the scene moved right, i.e. the robot turned
-  /// left), 0 when unknown. On success the tracker has been resumed at the
-  /// returned box (model restored from memory) and the loss judge is
-  /// tracking again.
-  virtual std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px) = 0;
+  /// left), 0 when unknown. `travel_m`: the distance the robot has driven
+  /// (odometry as LossJudge::judge's, any fixed origin): with the rotation it
+  /// tells where the robot stands now, so a candidate's place on the ground
+  /// is in the frame of the target's places before the loss while the search
+  /// drives. On success the tracker has been resumed at the returned box
+  /// (model restored from memory) and the loss judge is tracking again.
+  virtual std::optional<core::Box> search(const cv::Mat& image, double seconds_lost, double ego_px,
+                                          double travel_m) = 0;
   /// Side the target was last seen going; kUnknown lets the worker decide.
   [[nodiscard]] virtual core::Side search_side() const = 0;
   /// After a search() that found nothing yet: the centre (image px of that

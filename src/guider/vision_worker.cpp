@@ -250,7 +250,8 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
     // is what the camera really did (the commanded rate leads it by the
     // drive's ramp and lag); the commanded one only where there is no feedback.
     const double ego_px = heading_px(frame.image, heading_rad_ - heading_at_loss_rad_);
-    auto box = parts_.reacquirer->search(frame.image, core::to_seconds(frame.stamp - lost_since_), ego_px);
+    auto box = parts_.reacquirer->search(frame.image, core::to_seconds(frame.stamp - lost_since_), ego_px,
+                                         travel_m_);
     out_.search_ms = parts_.reacquirer->last_search_ms();
     if (const auto c = parts_.reacquirer->pending_candidate(); c && !box)
       held_candidate_ = HeldCandidate{*c, frame.stamp, heading_px(frame.image)};

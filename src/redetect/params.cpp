@@ -298,6 +298,27 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
     s.real("walk_min_speed_m_s", r.walk_min_speed_m_s, {0.0, 10.0}, "m/s",
            "walk_back_m holds only when that walk is at least this fast (a standing person has no "
            "direction)");
+    s.real("walk_confirm_s", r.walk_confirm_s, {0.0, 5.0}, "s",
+           "with the camera model and the odometry, while her walk over the last hits is known (at "
+           "least walk_min_speed_m_s), a candidate on the colour or impostor tier of rule 3 is "
+           "confirmed over this long (not only confirm_passes) and its own motion across the line of "
+           "sight over those passes (a least-squares fit of its places on the ground, the robot's "
+           "travel and rotation taken out; along the line of sight a box height is too noisy) must be "
+           "a walk she can have: refused when it goes against her walk faster than walk_against_m_s, "
+           "or differs from her walk's component by more than walk_noise_m_s + walk_turn_m_s2 x the "
+           "time since her last hit (0: off, the plain count). The long walk's twin, in her clothes, "
+           "crossed the view at 0.8 m/s the other way while she was hidden behind the kiosk and was "
+           "adopted 10 s after the loss; the strict rule 3 is not limited by it");
+    s.real("walk_against_m_s", r.walk_against_m_s, {0.0, 10.0}, "m/s",
+           "walk_confirm_s refuses a candidate moving against her walk (its velocity's component "
+           "along her walk's direction) faster than this: a walker does not come back the way she "
+           "went; standing still, or turned off to a side, is allowed");
+    s.real("walk_turn_m_s2", r.walk_turn_m_s2, {0.0, 100.0}, "m/s^2",
+           "walk_confirm_s: how fast her velocity may have changed since her last hit (the time since "
+           "it to the end of the confirmation): soon after a loss a candidate crossing the view "
+           "unlike her walk is not her");
+    s.real("walk_noise_m_s", r.walk_noise_m_s, {0.0, 10.0}, "m/s",
+           "walk_confirm_s: the velocity difference always allowed (the fit's noise, her walk's)");
     s.real("max_size_ratio", r.max_size_ratio, {1.0, 10.0}, "1",
            "candidate height within [1/r, r] of the memorised height; the presence check's range "
            "for its hits, and the search's right after a loss");

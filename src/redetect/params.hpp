@@ -136,9 +136,15 @@ struct RuleParams {
   /// candidate standing on the ground this far (plus walk_back_share) behind her place at the last hit,
   /// against her walk over the last hits (0: off) ...
   double walk_back_m = 1.0;
-  double walk_back_share = 0.25;       ///< ... plus this fraction of the candidate's distance ...
-  double walk_min_speed_m_s = 0.2;     ///< ... when that walk is at least this fast
-  double max_size_ratio = 1.6;         ///< a candidate's height within [1/r, r] of the memory's
+  double walk_back_share = 0.25;    ///< ... plus this fraction of the candidate's distance ...
+  double walk_min_speed_m_s = 0.2;  ///< ... when that walk is at least this fast
+  /// With the same model, the colour and impostor tiers' confirmation spans this long while her walk
+  /// is known (0: off), and the candidate's motion across the line of sight over it must be hers:
+  double walk_confirm_s = 0.5;
+  double walk_against_m_s = 0.2;  ///< ... not against her walk faster than this ...
+  double walk_turn_m_s2 = 1.0;    ///< ... nor changed from it by more than this x the time since her last hit
+  double walk_noise_m_s = 0.3;    ///< ... plus this
+  double max_size_ratio = 1.6;    ///< a candidate's height within [1/r, r] of the memory's
   double search_walk_speed_m_s = 1.5;  ///< after a loss that range widens as a person walking this fast ...
   double search_max_size_ratio =
       3.0;  ///< ... since last seen changes size, up to this (Redetector::search_size_ratio)

@@ -9,7 +9,8 @@ namespace followd::redetect {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-constexpr std::size_t kSeenCapacity = 512;  ///< rule 2 history bound (no allocation while searching)
+constexpr std::size_t kSeenCapacity = 512;   ///< rule 2 history bound (no allocation while searching)
+constexpr std::size_t kSightCapacity = 256;  ///< a pending candidate's sightings (8.5 s of passes at 30 fps)
 
 /// The search side for a target last at image x moving at `velocity_x_px`
 /// per frame: near an edge the position decides; in the middle, the motion;
@@ -37,6 +38,7 @@ Redetector::Redetector(const RedetectParams& params, Detector& detector, Appeara
       memory_(params.memory, appearance) {
   seen_.reserve(kSeenCapacity);
   trail_.reserve(kSeenCapacity);
+  pending_sights_.reserve(kSightCapacity);
 }
 
 void Redetector::start(const cv::Mat& frame, const core::Box& box) {
@@ -72,6 +74,7 @@ void Redetector::start(const cv::Mat& frame, const core::Box& box) {
   hit_count_ = 0;
   walk_velocity_px_s_ = 0.0;
   ground_walk_.reset();
+  walk_stale_since_s_.reset();
   robot_ = {};
   robot_travel_m_.reset();
   rescale_.reset();
@@ -290,12 +293,14 @@ std::optional<GroundPoint> Redetector::ground_of(const core::Box& box, cv::Size 
 std::optional<double> Redetector::along_walk(const cv::Mat& frame, const Scored& s,
                                              double ego_px) const noexcept {
   if (!last_hit_ || !last_hit_->ground || !ground_walk_) return std::nullopt;
+  // Re-acquired since her last hit: where she went from that place is not known.
+  if (walk_stale_since_s_ && last_hit_->t_s <= *walk_stale_since_s_) return std::nullopt;
   const double speed = std::hypot(ground_walk_->x_m, ground_walk_->y_m);
   if (!(speed >= params_.rules.walk_min_speed_m_s) || !(speed > 0.0)) return std::nullopt;
-  // Seen from where the robot was at the loss (the search turns in place),
-  // turned by the ego-motion since.
+  // Seen from where the robot stands now (moved by the travel search() was
+  // given since the loss, none when not given), turned by the ego-motion since.
   const std::optional<GroundPoint> at =
-      ground_of(candidate_box(s), frame.size(), at_loss_.heading_px + ego_px, at_loss_.robot);
+      ground_of(candidate_box(s), frame.size(), at_loss_.heading_px + ego_px, robot_);
   if (!at) return std::nullopt;
   return ((at->x_m - last_hit_->ground->x_m) * ground_walk_->x_m +
           (at->y_m - last_hit_->ground->y_m) * ground_walk_->y_m) /
@@ -890,12 +895,16 @@ Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double secon
   return a;
 }
 
-std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds_lost, double ego_px) {
+std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds_lost, double ego_px,
+                                            std::optional<double> travel_m) {
   pass_start_ = Clock::now();
   charged_ms_ = 0.0;
   pass_ = {};
   pass_.detections = -1;
   if (!lost_ || frame.empty()) return std::nullopt;
+  // The search may drive (servo.trail_speed_m_s): the robot's place follows
+  // it, or every candidate would read as far behind her last place as it drove.
+  follow_robot(frame.size(), at_loss_.heading_px + ego_px, travel_m);
   const double h = memory_box_.h_px;
   const Gate gate = search_gate(seconds_lost, ego_px);
   const core::Point2 predicted = gate.center;
@@ -1074,9 +1083,20 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       // the probe row must have swept the whole gate once more.
       pending_since_probe_ = row_probes_;
       pending_row_ = probes_.size();
+      pending_sights_.clear();
     }
     pending_ = best;
+    sight_pending(frame, best, seconds_lost, ego_px);
     const bool gate_swept = row_probes_ - pending_since_probe_ >= pending_row_;
+    // The tiers that the clothes or the reference vouch for cannot tell her
+    // from a twin in her clothes; where the twin goes can: over the
+    // confirming passes her walk must be the candidate's (walk_confirm_s).
+    const bool motion_weak = pass_.colour_tier || pass_.impostor_tier;
+    const MotionVerdict motion = motion_weak ? judge_motion(seconds_lost) : MotionVerdict{};
+    pass_.motion_span_s = motion.span_s;
+    pass_.motion_velocity = motion.velocity;
+    pass_.motion_along_m_s = motion.along_m_s;
+    pass_.against_motion = motion.against;
     // Weaker evidence under the memory (the colour tier) must hold for
     // twice as many passes: the target walking fully back into view, not a
     // glimpse of it (or of someone in its clothes) past an occluder. (The
@@ -1084,7 +1104,13 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     // (Rule 2 by the clothes alone, on strict rule 3, counts as weak too.)
     const bool weak = pass_.colour_tier || pass_.by_clothes;
     const std::int64_t needed = params_.rules.confirm_passes * (weak ? 2 : 1);
-    if (confirmations_ >= needed && gate_swept) {
+    if (motion.against) {
+      // Not her: confirmed again from scratch, were it still a candidate.
+      pass_.accepted = false;
+      pending_.reset();
+      pending_sights_.clear();
+      confirmations_ = 0;
+    } else if (confirmations_ >= needed && gate_swept && (!motion.applies || motion.judged)) {
       const core::Box box = candidate_box(best);
       if (!person_confirms(frame, box)) {
         pending_.reset();
@@ -1094,8 +1120,10 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         // for): handed back as it is, the tracker loses it within frames.
         if (weak && params_.rules.relearn_weak_resume) appearance_.relearn(frame, box);
         require_person_ = false;
-        // The walk before this loss is not hers now: learnt again from the next hits.
-        ground_walk_.reset();
+        // Her place at the last hit before this loss is not where she is
+        // now (walk_back_m waits for the next hits); her walk is still the
+        // last known one (walk_confirm_s, judged with its age).
+        walk_stale_since_s_ = at_loss_.t_s;
         lost_ = false;
         loss_.restart();
         presence_.restart();
@@ -1109,10 +1137,72 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     }
   } else {
     pending_.reset();
+    pending_sights_.clear();
     confirmations_ = 0;
   }
   pass_.ms = pass_elapsed_ms();
   return found;
+}
+
+void Redetector::sight_pending(const cv::Mat& frame, const Scored& s, double seconds_lost, double ego_px) {
+  const core::Box box = candidate_box(s);
+  const std::optional<double> distance = distance_of(box, frame.size());
+  if (!depth_ || !(depth_->fx_px > 0.0) || !distance || frame.cols <= 0) return;
+  if (pending_sights_.size() == kSightCapacity) pending_sights_.erase(pending_sights_.begin());
+  const double fx = fx_for(frame.size());
+  // The pinhole as ground_of(): left of the optical axis by this x the distance ahead.
+  const double left = (0.5 * static_cast<double>(frame.cols) - box.center().x_px) / fx;
+  pending_sights_.push_back({seconds_lost, robot_, (at_loss_.heading_px + ego_px) / fx + std::atan(left),
+                             *distance * std::hypot(1.0, left)});
+}
+
+Redetector::MotionVerdict Redetector::judge_motion(double seconds_lost) const noexcept {
+  const auto& rules = params_.rules;
+  MotionVerdict v;
+  if (!(rules.walk_confirm_s > 0.0) || !last_hit_ || !ground_walk_ || pending_sights_.empty()) return v;
+  const double speed = std::hypot(ground_walk_->x_m, ground_walk_->y_m);
+  if (!(speed >= rules.walk_min_speed_m_s) || !(speed > 0.0)) return v;
+  v.applies = true;
+  v.span_s = pending_sights_.back().t_s - pending_sights_.front().t_s;
+  if (v.span_s < rules.walk_confirm_s) return v;
+  v.judged = true;
+  // Its places at one range (the sightings' mean) on their bearings: along
+  // the line of sight a box height is too noisy for a velocity over half a
+  // second (and a probe's height is the memory's, not the candidate's),
+  // across it the bearing is sharp. The robot's own travel and turn are in
+  // the places (its odometry), so a still person stays put.
+  const auto n = static_cast<double>(pending_sights_.size());
+  double range = 0.0, t_mean = 0.0, bearing = 0.0;
+  for (const Sight& s : pending_sights_) {
+    range += s.range_m / n;
+    t_mean += s.t_s / n;
+    bearing += s.bearing_rad / n;
+  }
+  double sx = 0.0, sy = 0.0, st = 0.0;
+  for (const Sight& s : pending_sights_) {
+    const double dt = s.t_s - t_mean;
+    sx += dt * (s.robot.x_m + range * std::cos(s.bearing_rad));
+    sy += dt * (s.robot.y_m + range * std::sin(s.bearing_rad));
+    st += dt * dt;
+  }
+  if (!(st > 0.0)) return v;
+  // Least squares over the passes, then its part across the mean line of
+  // sight (along it the one range and the robot's travel toward it leave
+  // nothing of the candidate's own motion).
+  const double across_x = -std::sin(bearing);
+  const double across_y = std::cos(bearing);
+  const double across = (sx / st) * across_x + (sy / st) * across_y;
+  v.velocity = {across * across_x, across * across_y};
+  // Her walk's direction, and its part across the same line of sight.
+  const double wx = ground_walk_->x_m / speed;
+  const double wy = ground_walk_->y_m / speed;
+  v.along_m_s = v.velocity.x_m * wx + v.velocity.y_m * wy;
+  const double her_across = ground_walk_->x_m * across_x + ground_walk_->y_m * across_y;
+  const double since_hit_s = std::max(0.0, seconds_lost + (at_loss_.t_s - last_hit_->t_s));
+  const double changed = std::abs(across - her_across);
+  v.against = v.along_m_s < -rules.walk_against_m_s ||
+              changed > rules.walk_noise_m_s + rules.walk_turn_m_s2 * since_hit_s;
+  return v;
 }
 
 }  // namespace followd::redetect

@@ -10,7 +10,7 @@
 //       auto v = rd.on_tracking(frame, r);      // loss decision + memory
 //       if (v.lost) -> Measurement{kLost, search_side()}, servo turns that way
 //     } else {
-//       auto box = rd.search(frame, seconds_lost, ego_px);
+//       auto box = rd.search(frame, seconds_lost, ego_px, travel_m);
 //       if (box) -> tracker was resumed on *box with the memorised model
 //       else if (seconds_lost > guider.search_timeout_s) -> stop, target gone
 //     }
@@ -76,6 +76,13 @@
 
 namespace followd::redetect {
 
+/// A place on the ground in the re-detector's odometry frame (the robot's
+/// heading and travel integrated since its start), m.
+struct GroundPoint {
+  double x_m = 0.0;
+  double y_m = 0.0;
+};
+
 /// What one search() call did, for metrics and logs.
 struct PassReport {
   double ms = 0.0;              ///< wall time of the pass
@@ -105,7 +112,14 @@ struct PassReport {
   /// the colour and impostor tiers do not hold for it.
   bool against_walk = false;
   double walk_along_m = 0.0;  ///< how far ahead of her last place along her walk it stands, m (0: unknown)
-  cv::Rect strip;             ///< the detection region of this pass
+  /// The candidate awaiting confirmation, over its passes (rules.walk_confirm_s): how long they span, s
+  /// (0: not followed), its velocity across the line of sight on the ground, m/s, and that velocity's
+  /// component along her walk; `against_motion`: refused on them (no tier holds).
+  double motion_span_s = 0.0;
+  GroundPoint motion_velocity{};
+  double motion_along_m_s = 0.0;
+  bool against_motion = false;
+  cv::Rect strip;  ///< the detection region of this pass
 };
 
 /// How far away a person whose box is `h` px tall stands (pinhole, Z = fy x
@@ -123,13 +137,6 @@ struct DepthModel {
   double person_height_m = 0.0;  ///< assumed person height H
   double fx_px = 0.0;            ///< horizontal focal length in px at frame_width_px (0: bearings unknown)
   double frame_width_px = 0.0;   ///< the camera's frame width fx_px is for
-};
-
-/// A place on the ground in the re-detector's odometry frame (the robot's
-/// heading and travel integrated since its start), m.
-struct GroundPoint {
-  double x_m = 0.0;
-  double y_m = 0.0;
 };
 
 /// Charges a pass's work by a fixed model instead of the wall clock, so that
@@ -208,9 +215,15 @@ class Redetector {
   /// One detection pass while lost. `seconds_lost` since the loss; `ego_px`:
   /// horizontal image shift of the scene caused by the robot's own rotation
   /// since the loss (positive: scene moved right, i.e. robot turned left),
-  /// 0 when unknown. Returns the re-located box after the tracker was resumed
-  /// on it with the memorised model; nullopt: keep searching.
-  std::optional<core::Box> search(const cv::Mat& frame, double seconds_lost, double ego_px = 0.0);
+  /// 0 when unknown. `travel_m`: the distance the robot has driven (odometry
+  /// as on_tracking()'s; nullopt: unknown, the robot taken to stand where it
+  /// stood at the loss): with the rotation it moves the robot's place, so a
+  /// candidate's place on the ground is in the frame of the target's walk
+  /// while the search drives (rules.walk_back_m, walk_confirm_s). Returns the
+  /// re-located box after the tracker was resumed on it with the memorised
+  /// model; nullopt: keep searching.
+  std::optional<core::Box> search(const cv::Mat& frame, double seconds_lost, double ego_px = 0.0,
+                                  std::optional<double> travel_m = std::nullopt);
 
   [[nodiscard]] bool lost() const noexcept { return lost_; }
   /// Side where the target was last seen going (for the active search).
@@ -580,6 +593,32 @@ class Redetector {
   std::vector<Seen> seen_;
   double strip_width_px_ = 0.0;    ///< adapted to keep a pass within the budget
   std::optional<Scored> pending_;  ///< accepted, awaiting confirmation (centre and height)
+  /// The pending candidate's sightings over its confirming passes (rules.walk_confirm_s): the pass's
+  /// time (seconds lost), the robot's place, the bearing of the line of sight to the candidate (rad,
+  /// in odometry) and its length by the box height.
+  struct Sight {
+    double t_s = 0.0;
+    GroundPoint robot{};
+    double bearing_rad = 0.0;
+    double range_m = 0.0;
+  };
+  std::vector<Sight> pending_sights_;
+  /// Records the pending candidate `s` seen on this pass (nothing without a depth model with bearings).
+  void sight_pending(const cv::Mat& frame, const Scored& s, double seconds_lost, double ego_px);
+  /// What the pending candidate's motion over its sightings says (rules.walk_confirm_s).
+  struct MotionVerdict {
+    bool applies = false;  ///< her walk and the candidate's bearings are known: the span is needed
+    bool judged = false;   ///< the sightings span walk_confirm_s: the motion was judged
+    bool against = false;  ///< judged not hers
+    double span_s = 0.0;
+    GroundPoint velocity{};  ///< across the line of sight, m/s
+    double along_m_s = 0.0;  ///< its component along her walk
+  };
+  [[nodiscard]] MotionVerdict judge_motion(double seconds_lost) const noexcept;
+  /// The time of the last loss's frame whose re-acquisition made her walk before it stale for
+  /// rules.walk_back_m (her place since is not known); the walk is still the one judge_motion()
+  /// compares a candidate's motion with, as old as it is.
+  std::optional<double> walk_stale_since_s_;
   /// The best of each recent pass, while each lies within confirm_px
   /// heights of the one before (scene coordinates, as seen_): one object's
   /// trail, which rule 2 does not count as elsewhere (rules.unique_own_trail).

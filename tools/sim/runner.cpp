@@ -309,6 +309,11 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
               // On the ground behind her last place against her walk: no tier held (rules.walk_back_m).
               {"against_walk", p.against_walk},
               {"walk_along_m", p.walk_along_m},
+              // The pending candidate's motion over its confirming passes (rules.walk_confirm_s).
+              {"motion_span_s", p.motion_span_s},
+              {"motion_along_m_s", p.motion_along_m_s},
+              {"motion_v", {p.motion_velocity.x_m, p.motion_velocity.y_m}},
+              {"against_motion", p.against_motion},
               // After a no_person loss, the detector on the box to adopt: 1 found, 0 not, -1 not run.
               {"person_check", p.person_check},
               {"strip", {p.strip.x, p.strip.y, p.strip.width, p.strip.height}},

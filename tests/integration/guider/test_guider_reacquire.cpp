@@ -223,7 +223,7 @@ TEST(RedetectorPorts, a_person_in_the_targets_clothes_is_the_candidate_to_keep_i
   const cv::Mat frame = scene.render({same_clothes, other_clothes});
   int detector_passes = 0;
   for (int i = 0; i < 10; ++i) {
-    ASSERT_FALSE(ports.search(frame, 0.1 + i / 30.0, 0.0).has_value()) << i;
+    ASSERT_FALSE(ports.search(frame, 0.1 + i / 30.0, 0.0, 0.0).has_value()) << i;
     ASSERT_FALSE(rd.pending_center().has_value()) << i;  // the memory does not vouch for it
     if (rd.last_pass().detections < 1) continue;
     ++detector_passes;
@@ -261,12 +261,12 @@ TEST(RedetectorPorts, after_a_no_person_loss_the_search_aims_where_the_persons_w
   ASSERT_TRUE(v.lost);
   ASSERT_EQ(v.cause, redetect::LossCause::kNoPerson);
   const cv::Mat empty = scene.render({});
-  ASSERT_FALSE(ports.search(empty, 0.1, 0.0).has_value());
+  ASSERT_FALSE(ports.search(empty, 0.1, 0.0, 0.0).has_value());
   std::optional<core::Point2> aim = ports.search_aim();
   ASSERT_TRUE(aim.has_value());
   EXPECT_NEAR(aim->x_px, 560.0 - 30.0 * (lost_at_s + 0.1), 10.0);
   // 2 s later, the robot having turned left (the scene 50 px right).
-  ASSERT_FALSE(ports.search(empty, 2.1, 50.0).has_value());
+  ASSERT_FALSE(ports.search(empty, 2.1, 50.0, 0.0).has_value());
   aim = ports.search_aim();
   ASSERT_TRUE(aim.has_value());
   EXPECT_NEAR(aim->x_px, 560.0 - 30.0 * (lost_at_s + 2.1) + 50.0, 10.0);
@@ -288,7 +288,7 @@ TEST(RedetectorPorts, after_a_loss_of_another_cause_the_search_has_no_aim) {
     (void)rig.track(scene.render({target}));
   }
   ASSERT_TRUE(rig.rd.lost());
-  ASSERT_FALSE(ports.search(scene.render({}), 0.1, 0.0).has_value());
+  ASSERT_FALSE(ports.search(scene.render({}), 0.1, 0.0, 0.0).has_value());
   EXPECT_FALSE(ports.search_aim().has_value());
 }
 

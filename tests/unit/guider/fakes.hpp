@@ -54,10 +54,12 @@ class FakeDetector final : public PersonDetector {
 
 class FakeReacquirer final : public Reacquirer {
  public:
-  std::optional<core::Box> search(const cv::Mat&, double seconds_lost, double ego_px) override {
+  std::optional<core::Box> search(const cv::Mat&, double seconds_lost, double ego_px,
+                                  double travel_m) override {
     ++searches;
     last_seconds_lost = seconds_lost;
     last_ego_px = ego_px;
+    last_travel_m = travel_m;
     return found;
   }
   [[nodiscard]] core::Side search_side() const override { return side; }
@@ -69,6 +71,7 @@ class FakeReacquirer final : public Reacquirer {
   std::optional<core::Point2> aim;      ///< the predicted place, reported after each search
   double last_seconds_lost = -1.0;
   double last_ego_px = 0.0;
+  double last_travel_m = 0.0;
   std::optional<core::Box> found;
   core::Side side = core::Side::kUnknown;
 };

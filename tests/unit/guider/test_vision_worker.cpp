@@ -364,6 +364,23 @@ TEST(VisionWorker, search_gets_the_rotation_since_the_loss_in_pixels) {
   EXPECT_NEAR(rig.reacquirer.last_ego_px, -27.7, 1e-9);
 }
 
+TEST(VisionWorker, search_gets_the_robot_travel_from_the_servo_report) {
+  // The re-acquirer places candidates on the ground from where the robot
+  // stands now: it gets the odometry's travel as the loss judge does.
+  Rig rig;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  ServoReport servo;
+  servo.travel_m = 3.0;
+  rig.next(w, servo);
+  rig.tracker.script = {{{300, 180, 40, 120}, 0.1, 2, true}};
+  EXPECT_EQ(rig.next(w, servo).state, State::kLost);
+  servo.travel_m = 5.0;  // drove 2 m during the search
+  rig.next(w, servo);
+  EXPECT_EQ(rig.reacquirer.searches, 1);
+  EXPECT_DOUBLE_EQ(rig.reacquirer.last_travel_m, 5.0);
+}
+
 TEST(VisionWorker, lost_measurement_carries_the_candidate_being_confirmed_for_the_servo) {
   // While lost, the re-acquirer's candidate goes to the servo with the
   // frame's measurement (the search turn keeps it in view): not before the

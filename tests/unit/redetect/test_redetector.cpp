@@ -1111,12 +1111,9 @@ TEST(RedetectorGround, a_box_stands_on_the_ground_ahead_and_beside_by_its_bearin
 /// 5.1 m with kBearings), found by the people detector on every presence
 /// check, out of the image (the robot standing: heading and travel 0). 4 s later a figure in its clothes in a
 /// new pose (only the colour tier can adopt it) stands at `x`. Returns what 30 passes adopted.
-TierOutcome after_walking_out_left_a_figure_at(double x, double walk_back_m) {
-  Scene scene{640, 240, 3};
+/// The target of after_walking_out_left_a_figure_at(), tracked out of the image on `rig`; returns it.
+Figure walk_out_left_on_the_ground(testing::Rig& rig, const Scene& scene) {
   Figure target{testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {400, 120}};
-  RedetectParams params = ncc_params();
-  params.rules.walk_back_m = walk_back_m;
-  testing::Rig rig{params};
   rig.rd.set_depth_model(kBearings);
   EXPECT_TRUE(rig.start(scene.render({target}), target.box()));
   LossVerdict v;
@@ -1129,6 +1126,15 @@ TierOutcome after_walking_out_left_a_figure_at(double x, double walk_back_m) {
   EXPECT_TRUE(v.lost);
   EXPECT_NE(v.cause, LossCause::kNoPerson);  // lost on the response at the edge: no walk's gate
   EXPECT_TRUE(rig.rd.ground_walk().has_value());
+  return target;
+}
+
+TierOutcome after_walking_out_left_a_figure_at(double x, double walk_back_m) {
+  Scene scene{640, 240, 3};
+  RedetectParams params = ncc_params();
+  params.rules.walk_back_m = walk_back_m;
+  testing::Rig rig{params};
+  const Figure target = walk_out_left_on_the_ground(rig, scene);
   return searched_with_alone_in_view(rig, scene, in_a_new_pose(target, {x, 120.0}), 4.0);
 }
 
@@ -1153,6 +1159,142 @@ TEST(RedetectorWalkBack, a_twin_behind_the_target_against_her_walk_is_not_adopte
   const TierOutcome without = after_walking_out_left_a_figure_at(560.0, 0.0);
   ASSERT_TRUE(without.found.has_value());
   EXPECT_TRUE(without.last.colour_tier);
+}
+
+/// The same walk out on the left (her walk 1.5 m/s to the robot's left, +y);
+/// 4 s later a figure in her clothes in a new pose starts at `x` and moves
+/// `dx_px` a pass (30 passes a second: 1 px a pass is 0.51 m/s to the side at
+/// 5.1 m ahead; positive: to the right, against her walk). Returns what 45
+/// passes adopted, and whether a pass refused it on its motion.
+struct MotionOutcome {
+  TierOutcome tier;
+  bool refused_on_motion = false;
+  double along_m_s = 0.0;  ///< the motion's component along her walk when judged
+  int passes = 0;          ///< the passes searched (the one that adopted included)
+};
+MotionOutcome after_walking_out_left_a_figure_moving(double x, double dx_px, double walk_confirm_s) {
+  Scene scene{640, 240, 3};
+  RedetectParams params = ncc_params();
+  params.rules.walk_confirm_s = walk_confirm_s;
+  testing::Rig rig{params};
+  const Figure target = walk_out_left_on_the_ground(rig, scene);
+  Figure figure = in_a_new_pose(target, {x, 120.0});
+  MotionOutcome out;
+  for (int i = 0; i < 45 && !out.tier.found; ++i) {
+    rig.detector.visible = {figure};
+    out.tier.figure = figure.box();
+    out.tier.found = rig.rd.search(scene.render({figure}), 4.0 + i / kFps);
+    out.tier.last = rig.rd.last_pass();
+    if (out.tier.last.motion_span_s >= walk_confirm_s && walk_confirm_s > 0.0)
+      out.along_m_s = out.tier.last.motion_along_m_s;
+    out.refused_on_motion = out.refused_on_motion || out.tier.last.against_motion;
+    out.passes = i + 1;
+    figure.center.x_px += dx_px;
+  }
+  return out;
+}
+
+TEST(RedetectorWalkMotion, a_twin_crossing_the_view_against_her_walk_is_not_adopted_on_her_clothes) {
+  const double span = RuleParams{}.walk_confirm_s;
+  // The twin in her clothes and new pose where she left, walking right at
+  // 1.5 px a pass (0.77 m/s) against her walk: refused on its motion. Seen
+  // 43-46 deg off the axis, only its motion across the line of sight counts
+  // (0.77 x cos 45 deg), and of that the part along her walk (x cos 45 deg
+  // again): about -0.4 m/s.
+  const MotionOutcome twin = after_walking_out_left_a_figure_moving(40.0, 1.5, span);
+  EXPECT_FALSE(twin.tier.found.has_value());
+  EXPECT_TRUE(twin.refused_on_motion);
+  EXPECT_LT(twin.along_m_s, -0.3);
+  EXPECT_GT(twin.along_m_s, -0.5);
+  // Without the rule the same twin is adopted on the colour tier, after the plain count.
+  const MotionOutcome without = after_walking_out_left_a_figure_moving(40.0, 1.5, 0.0);
+  ASSERT_TRUE(without.tier.found.has_value());
+  EXPECT_TRUE(without.tier.last.colour_tier);
+  EXPECT_FALSE(without.refused_on_motion);
+}
+
+TEST(RedetectorWalkMotion, she_walking_on_her_way_or_standing_is_adopted_after_half_a_second) {
+  const double span = RuleParams{}.walk_confirm_s;
+  // Walking on to the left, slower than before (0.77 of her 1.5 m/s).
+  const MotionOutcome on = after_walking_out_left_a_figure_moving(100.0, -1.5, span);
+  ASSERT_TRUE(on.tier.found.has_value());
+  EXPECT_LE(core::center_distance_px(*on.tier.found, on.tier.figure), 20.0);
+  EXPECT_FALSE(on.refused_on_motion);
+  EXPECT_GT(on.along_m_s, 0.3);
+  EXPECT_GE(on.tier.last.motion_span_s, span);
+  // Stopped where she left.
+  const MotionOutcome stopped = after_walking_out_left_a_figure_moving(40.0, 0.0, span);
+  ASSERT_TRUE(stopped.tier.found.has_value());
+  EXPECT_FALSE(stopped.refused_on_motion);
+  EXPECT_NEAR(stopped.along_m_s, 0.0, 0.1);
+  // The confirmation took the span: 15 passes more than the plain count's.
+  const MotionOutcome plain = after_walking_out_left_a_figure_moving(40.0, 0.0, 0.0);
+  ASSERT_TRUE(plain.tier.found.has_value());
+  EXPECT_GE(stopped.tier.last.motion_span_s, span);
+  EXPECT_GE(stopped.passes, plain.passes + 11);
+}
+
+/// The robot follows the target (red and blue) 5.1 m ahead of it at 1.5
+/// m/s (kBearings; the box stays 100 px tall at the centre, the odometry's
+/// travel grows 0.05 m a frame: her walk is +x on the ground), the people
+/// detector finding her. She is then hidden (the robot stops) until the
+/// re-detector declares her lost. 4 s later the search has driven `drove_m`
+/// toward her last place, and she stands there, in a new pose (only the colour
+/// tier can adopt her), her box as tall as 5.1 m - drove_m away makes it.
+/// `give_travel`: the search is told the travel. Returns what 45 passes adopted.
+TierOutcome searched_after_driving_toward_her(double drove_m, bool give_travel) {
+  Scene scene{640, 240, 3};
+  Figure target{testing::dressed_figure(40, 100, 11, {30, 30, 200}, {200, 60, 30}), {320, 120}};
+  testing::Rig rig{ncc_params()};
+  rig.rd.set_depth_model(kBearings);
+  const cv::Mat seen = scene.render({target});
+  EXPECT_TRUE(rig.start(seen, target.box()));
+  rig.detector.visible = {target};
+  double travel = 0.0;
+  int f = 1;
+  for (; f <= 60; ++f) {
+    travel += 0.05;
+    EXPECT_FALSE(rig.rd.on_tracking(seen, rig.tracker.update(seen), f / kFps, 0.0, travel).lost);
+  }
+  EXPECT_TRUE(rig.rd.ground_walk().has_value());
+  rig.detector.visible.clear();
+  const cv::Mat hidden = scene.render({});
+  LossVerdict v;
+  for (; f < 200 && !v.lost; ++f)
+    v = rig.rd.on_tracking(hidden, rig.tracker.update(hidden), f / kFps, 0.0, travel);
+  EXPECT_TRUE(v.lost);
+  const double scale = 5.1 / (5.1 - drove_m);
+  Figure back = in_a_new_pose(target, target.center);
+  cv::resize(back.texture.clone(), back.texture, cv::Size(), scale, scale, cv::INTER_LINEAR);
+  rig.detector.visible = {back};
+  const cv::Mat frame = scene.render({back});
+  TierOutcome out;
+  out.figure = back.box();
+  for (int i = 0; i < 45 && !out.found; ++i) {
+    out.found = rig.rd.search(frame, 4.0 + i / kFps, 0.0,
+                              give_travel ? std::optional<double>(travel + drove_m) : std::nullopt);
+    out.last = rig.rd.last_pass();
+  }
+  return out;
+}
+
+TEST(RedetectorTravel, she_found_at_her_last_place_after_the_search_drove_toward_it_is_adopted) {
+  // The search drove 2.5 m toward her last place: seen from there she
+  // stands where she was lost, on her walk (0.3 m ahead of her last
+  // presence hit's place: the checks are 0.25 s apart). Adopted on her clothes.
+  const TierOutcome told = searched_after_driving_toward_her(2.5, true);
+  ASSERT_TRUE(told.found.has_value());
+  EXPECT_LE(core::center_distance_px(*told.found, told.figure), 20.0);
+  EXPECT_TRUE(told.last.colour_tier);
+  EXPECT_NEAR(told.last.walk_along_m, 0.3, 0.3);
+  // Not told the travel, the search places her from where the robot was at
+  // the loss: 2.2 m behind her last place against her walk (beyond the 1 m
+  // + 0.25 x 2.6 m margin), refused. (After 2 m: 1.71 m behind against a
+  // 1.77 m margin, and adopted.)
+  const TierOutcome untold = searched_after_driving_toward_her(2.5, false);
+  EXPECT_FALSE(untold.found.has_value());
+  EXPECT_TRUE(untold.last.against_walk);
+  EXPECT_NEAR(untold.last.walk_along_m, -2.2, 0.3);
 }
 
 /// Who walked beside the target while it was tracked (rules.rule2_by_clothes).
