@@ -290,6 +290,7 @@ void KcfTracker::start_tracking(const cv::Mat& bgr) {
   restart_scale(bgr);
   has_target_ = true;
   peak_mean_ = kInitialPeakMean;
+  motion_px_ = {};
   last_ = TrackResult{current_box(), 1.0, 0.0, false};
 }
 
@@ -315,8 +316,10 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
     Scratch& s = *scratch_;
     if (!accept_frame(frame, s.bgr)) return lost;
     const cv::Size2d window = window_at(scale_);
-    Detection d = detect_at(model_, s.bgr, center_, window, s);
-    core::Point2 sample_center = center_;
+    const core::Point2 predicted = predicted_center(window);
+    Detection d = detect_at(model_, s.bgr, predicted, window, s);
+    core::Point2 sample_center = predicted;
+    bool jumped = false;
     if (looks_lost(d.peak) && params_.weak_search_shift > 0.0) {
       // The target may have jumped out of the window (a camera jerk): look in
       // the 8 neighbouring windows and move only to one confident enough to
@@ -330,7 +333,7 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
       for (int iy = -1; iy <= 1; ++iy) {
         for (int ix = -1; ix <= 1; ++ix) {
           if (ix == 0 && iy == 0) continue;
-          const core::Point2 c{center_.x_px + ix * sx, center_.y_px + iy * sy};
+          const core::Point2 c{predicted.x_px + ix * sx, predicted.y_px + iy * sy};
           const Detection cand = detect_at(model_, s.bgr, c, window, s);
           if (trust_of(cand.peak) >= 1.0 && (!found || cand.peak.value > best.peak.value)) {
             found = true;
@@ -342,9 +345,11 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
       if (found) {
         d = best;
         sample_center = best_center;
+        jumped = true;
       }
     }
     const Peak& p = d.peak;
+    const core::Point2 previous = center_;
     center_.x_px = std::clamp(sample_center.x_px + p.dx_cells, 0.0, static_cast<double>(frame_size_.width));
     center_.y_px = std::clamp(sample_center.y_px + p.dy_cells, 0.0, static_cast<double>(frame_size_.height));
     if (params_.use_scale) {
@@ -368,6 +373,9 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
     // whose peaks are low anyway.
     r.lost = looks_lost(p);
     const double trust = trust_of(p);
+    // A jump to a shifted window is a jerk, not a steady motion.
+    learn_motion({center_.x_px - previous.x_px, center_.y_px - previous.y_px},
+                 r.lost || jumped ? 0.0 : trust);
     if (trust > 0.0 && !r.lost) {
       train(s.bgr, params_.learning_rate * trust, params_.histogram_learning_rate * trust);
       if (params_.use_scale) {
@@ -386,6 +394,31 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
   } catch (const cv::Exception&) {
     return lost;
   }
+}
+
+core::Point2 KcfTracker::predicted_center(cv::Size2d window_px) const {
+  if (params_.motion_gain <= 0.0) return center_;
+  const auto offset = [&](double motion, double side) {
+    const double cap = params_.motion_cap * side;
+    return std::clamp(params_.motion_gain * motion, -cap, cap);
+  };
+  return {std::clamp(center_.x_px + offset(motion_px_.x_px, window_px.width), 0.0,
+                     static_cast<double>(frame_size_.width)),
+          std::clamp(center_.y_px + offset(motion_px_.y_px, window_px.height), 0.0,
+                     static_cast<double>(frame_size_.height))};
+}
+
+// A frame not trusted for learning (a stop, an occlusion, the target leaving)
+// forgets the motion: a window carried on by an old motion would sample the
+// background where the target went and keep it there.
+void KcfTracker::learn_motion(core::Point2 moved_px, double trust) {
+  if (!(trust > 0.0)) {
+    motion_px_ = {};
+    return;
+  }
+  const double rate = params_.motion_rate * trust;
+  motion_px_.x_px += rate * (moved_px.x_px - motion_px_.x_px);
+  motion_px_.y_px += rate * (moved_px.y_px - motion_px_.y_px);
 }
 
 // Adaptive learning rate: no update on low confidence, the full rate when
@@ -450,6 +483,7 @@ bool KcfTracker::rescale(const cv::Mat& frame, const core::Box& box) {
     // the colour model keeps its history (colours do not change with size).
     train(bgr, 1.0, params_.histogram_learning_rate);
     restart_scale(bgr);
+    motion_px_ = {};  // the centre was moved to the detector's box: no motion of the target
     last_.box = current_box();
     return true;
   } catch (const cv::Exception&) {

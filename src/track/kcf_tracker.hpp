@@ -83,6 +83,12 @@ class KcfTracker final : public Tracker {
   [[nodiscard]] double trust_of(const Peak& p) const;
   [[nodiscard]] bool accept_frame(const cv::Mat& frame, cv::Mat& bgr) const;
   [[nodiscard]] core::Box current_box() const;
+  /// Where the target is expected in the next frame: the last centre moved by
+  /// the damped, capped motion (motion_gain), inside the frame.
+  [[nodiscard]] core::Point2 predicted_center(cv::Size2d window_px) const;
+  /// Learns the centre's per-frame motion from this frame's move (trusted
+  /// frames only; anything else forgets it).
+  void learn_motion(core::Point2 moved_px, double trust);
   [[nodiscard]] cv::Size2d window_at(double scale) const;
   Detection detect_at(const FilterModel& m, const cv::Mat& bgr, core::Point2 center, cv::Size2d window_px,
                       Scratch& s) const;
@@ -111,6 +117,7 @@ class KcfTracker final : public Tracker {
   bool has_target_ = false;
   cv::Size frame_size_{};
   core::Point2 center_{};
+  core::Point2 motion_px_{};     ///< smoothed per-frame motion of the centre, image px
   cv::Size2d base_target_px_{};  ///< target size at init (scale 1)
   double scale_ = 1.0;
   double peak_mean_ = 1.0;  ///< running mean of the peaks of confident frames

@@ -59,6 +59,15 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
          "window and move to the strongest one confident enough for a full-rate update (a camera jerk "
          "moves the target out of the window); "
          "0: off");
+  f.real("motion_gain", p.motion_gain, {0.0, 1.5}, "1",
+         "the search window is centred at the last centre + this x the smoothed per-frame motion of the "
+         "centre (a target moving fast in the image, the camera's turn included; < 1 damps a stop or a "
+         "reversal); 0: off");
+  f.real("motion_rate", p.motion_rate, {0.0, 1.0}, "1",
+         "interpolation factor of the smoothed motion, times the frame's trust (a lost-looking frame, a "
+         "shifted-window jump, init, resume and rescale reset it to 0)");
+  f.real("motion_cap", p.motion_cap, {0.0, 0.5}, "1",
+         "the predicted offset is capped on each axis at this fraction of the window side");
   f.boolean("use_tcb_mask", p.use_tcb_mask, "weight samples by the TCB screening mask (1.3)");
   f.real("mask_floor", p.mask_floor, {0.0, 1.0}, "1", "mask weight outside the band (1.3 step 6)");
   f.boolean("tcb_extract", p.tcb_extract,

@@ -45,6 +45,21 @@ struct TrackerParams {
   // --- wider search on a weak frame (not in the paper: fast camera motion) ---
   double weak_search_shift = 0.5;  ///< a lost-looking frame is also detected in the 8 windows shifted by
                                    ///< this fraction of the window; 0 switches it off
+  // --- motion prediction (not in the paper: a target moving fast in the image) ---
+  /// The search window is centred at the last centre + gain x the smoothed per-frame motion of the
+  /// centre, so a target moving steadily is not sampled where it was (the box trailed a surfer riding
+  /// down 0.35 box heights a frame by 7-9 px until the peak fell under the loss judge). The motion is
+  /// the image's, the camera's own turn included; gain < 1 damps the overshoot on a stop or a
+  /// reversal. 0: off (the window at the last centre). Off by default: at 0.75 (session 17,
+  /// track17.md) the OTB AUC 0.700 -> 0.705 and the long-term Surfer f123 loss is gone, but the
+  /// long-term eval's recovery 0.692 -> 0.615, false_acq 0.0023 -> 0.048 (Bolt: the box jumps at the
+  /// start, lost at f8, another runner re-detected) and prec20 0.732 -> 0.671.
+  double motion_gain = 0.0;
+  /// Interpolation factor of the smoothed motion, times the frame's trust; a frame that looks lost, a
+  /// jump to a shifted window, init, resume and rescale set the motion to 0.
+  double motion_rate = 0.5;
+  /// The prediction's offset is capped on each axis at this fraction of the window side.
+  double motion_cap = 0.1;
   // --- screening mask (1.2, 1.3) ---
   bool use_tcb_mask = true;  ///< multiply the window by the TCB screening mask m_p (1.3)
   double mask_floor = 0.5;   ///< mask weight outside the band (1.3 step 6); 0.25 measured worse

@@ -1,2 +1,3 @@
 # SPDX-License-Identifier: Apache-2.0
-followd_test(test_track unit SOURCES test_kcf_tracker.cpp test_tcb.cpp test_scale_filter.cpp LIBS followd::track)
+followd_test(test_track unit SOURCES test_kcf_tracker.cpp test_tcb.cpp test_scale_filter.cpp test_motion_prediction.cpp
+  LIBS followd::track followd::eval)
