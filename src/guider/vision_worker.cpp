@@ -78,6 +78,7 @@ bool VisionWorker::start_tracking(const hal::Frame& frame, const core::Box& box,
     return false;
   }
   if (parts_.loss != nullptr) parts_.loss->start(frame.image, box);
+  tracker_heading_rad_ = heading_rad_;
   last_box_ = box;
   last_dx_px_ = 0.0;
   last_result_ = track::TrackResult{box, 1.0, 0.0, false};
@@ -209,6 +210,10 @@ void VisionWorker::acquire_step(const hal::Frame& frame) {
 }
 
 void VisionWorker::follow_step(const hal::Frame& frame) {
+  // The robot's rotation since the tracker's last frame moved the scene (the
+  // tracker's ego_shift moves its window with it).
+  parts_.tracker.camera_moved({heading_px(frame.image, heading_rad_ - tracker_heading_rad_), 0.0});
+  tracker_heading_rad_ = heading_rad_;
   track::TrackResult r = parts_.tracker.update(frame.image);
   const cv::Size size = frame.image.size();
   const char* lost_reason = nullptr;
@@ -263,6 +268,7 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
                           std::clamp(a->y_px, 0.0, static_cast<double>(std::max(0, im.rows - 1)))};
     }
     if (box) {
+      tracker_heading_rad_ = heading_rad_;  // the re-detector resumed the tracker on this frame
       last_box_ = *box;
       last_dx_px_ = 0.0;
       last_result_ = track::TrackResult{*box, last_result_.peak, last_result_.psr, false};

@@ -135,8 +135,9 @@ class VisionWorker {
   /// (Reacquirer::search_aim), clamped into the image; faced when no candidate is held.
   std::optional<core::Point2> aim_;
   int confirmed_ = 0;
-  core::Box last_box_{};     ///< last confident box
-  double last_dx_px_ = 0.0;  ///< its horizontal velocity, px/frame
+  double tracker_heading_rad_ = 0.0;  ///< the heading at the tracker's last frame (init, update, resume)
+  core::Box last_box_{};              ///< last confident box
+  double last_dx_px_ = 0.0;           ///< its horizontal velocity, px/frame
   core::Side side_ = core::Side::kUnknown;
   track::TrackResult last_result_{};
   double heading_rad_ = 0.0;          ///< latest servo report's heading

@@ -291,6 +291,7 @@ void KcfTracker::start_tracking(const cv::Mat& bgr) {
   has_target_ = true;
   peak_mean_ = kInitialPeakMean;
   motion_px_ = {};
+  camera_shift_px_ = {};
   last_ = TrackResult{current_box(), 1.0, 0.0, false};
 }
 
@@ -311,7 +312,15 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
   lost.lost = true;
   lost.peak = 0.0;
   lost.psr = 0.0;
+  // The camera's own motion moved the target with the scene: search where
+  // it went (the pan's start, or a turn, outruns any learnt image motion).
+  const core::Point2 shift = camera_shift_px_;
+  camera_shift_px_ = {};
   if (!has_target_) return lost;
+  if (params_.ego_shift) {
+    center_.x_px = std::clamp(center_.x_px + shift.x_px, 0.0, static_cast<double>(frame_size_.width));
+    center_.y_px = std::clamp(center_.y_px + shift.y_px, 0.0, static_cast<double>(frame_size_.height));
+  }
   try {
     Scratch& s = *scratch_;
     if (!accept_frame(frame, s.bgr)) return lost;
@@ -394,6 +403,11 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
   } catch (const cv::Exception&) {
     return lost;
   }
+}
+
+void KcfTracker::camera_moved(core::Point2 scene_shift_px) {
+  camera_shift_px_.x_px += scene_shift_px.x_px;
+  camera_shift_px_.y_px += scene_shift_px.y_px;
 }
 
 core::Point2 KcfTracker::predicted_center(cv::Size2d window_px) const {

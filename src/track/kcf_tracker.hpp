@@ -51,6 +51,8 @@ class KcfTracker final : public Tracker {
 
   bool init(const cv::Mat& frame, const core::Box& box) override;
   TrackResult update(const cv::Mat& frame) override;
+  /// Kept for the next update() (ego_shift): its window moves with the scene.
+  void camera_moved(core::Point2 scene_shift_px) override;
   /// The window follows the new size; the filter is retrained and the scale
   /// filter restarted at it, the colour model is kept.
   bool rescale(const cv::Mat& frame, const core::Box& box) override;
@@ -117,8 +119,9 @@ class KcfTracker final : public Tracker {
   bool has_target_ = false;
   cv::Size frame_size_{};
   core::Point2 center_{};
-  core::Point2 motion_px_{};     ///< smoothed per-frame motion of the centre, image px
-  cv::Size2d base_target_px_{};  ///< target size at init (scale 1)
+  core::Point2 motion_px_{};  ///< smoothed per-frame motion of the centre, image px (ego_shift: in the scene)
+  core::Point2 camera_shift_px_{};  ///< the scene's shift by the camera since the last update (camera_moved)
+  cv::Size2d base_target_px_{};     ///< target size at init (scale 1)
   double scale_ = 1.0;
   double peak_mean_ = 1.0;  ///< running mean of the peaks of confident frames
   ScaleFilter scale_filter_;

@@ -68,6 +68,10 @@ void describe(core::FieldVisitor& f, TrackerParams& p) {
          "shifted-window jump, init, resume and rescale reset it to 0)");
   f.real("motion_cap", p.motion_cap, {0.0, 0.5}, "1",
          "the predicted offset is capped on each axis at this fraction of the window side");
+  f.boolean("ego_shift", p.ego_shift,
+            "the search window moves with the scene shift the camera's own motion caused since the last "
+            "frame (the robot's heading change; followd-eval's pan), and the learnt motion (motion_gain) "
+            "is the target's in the scene");
   f.boolean("use_tcb_mask", p.use_tcb_mask, "weight samples by the TCB screening mask (1.3)");
   f.real("mask_floor", p.mask_floor, {0.0, 1.0}, "1", "mask weight outside the band (1.3 step 6)");
   f.boolean("tcb_extract", p.tcb_extract,

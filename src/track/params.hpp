@@ -60,6 +60,11 @@ struct TrackerParams {
   double motion_rate = 0.5;
   /// The prediction's offset is capped on each axis at this fraction of the window side.
   double motion_cap = 0.1;
+  /// The search window moves with the scene shift the camera's own motion caused since the last
+  /// frame (Tracker::camera_moved: the guider's heading change, followd-eval --long-term's pan), and the
+  /// learnt motion (motion_gain) is then the target's in the scene, the shift taken out. Without it a
+  /// pan's or turn's start moves the target out of a window that expects it where it was.
+  bool ego_shift = false;
   // --- screening mask (1.2, 1.3) ---
   bool use_tcb_mask = true;  ///< multiply the window by the TCB screening mask m_p (1.3)
   double mask_floor = 0.5;   ///< mask weight outside the band (1.3 step 6); 0.25 measured worse

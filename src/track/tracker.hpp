@@ -27,6 +27,12 @@ class Tracker {
   virtual bool init(const cv::Mat& frame, const core::Box& box) = 0;
   /// Tracks into the next frame. Never throws; a bad frame returns lost.
   virtual TrackResult update(const cv::Mat& frame) = 0;
+  /// The camera's own motion since the last frame moved the scene by
+  /// `scene_shift_px` in the image (a robot turning left, CCW, moves it right,
+  /// + x): the guider's heading change, followd-eval's pan. Called before the
+  /// update() of the frame it moved into; calls add up until then. Trackers
+  /// that cannot use it ignore it.
+  virtual void camera_moved(core::Point2 /*scene_shift_px*/) {}
   /// Continues tracking with the box resized to `box` (same target, model
   /// kept; e.g. the people detector measured its size), from `frame`.
   /// Returns false, changing nothing, when unsupported or unusable.

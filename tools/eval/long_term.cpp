@@ -239,6 +239,7 @@ class FollowdEntry final : public Entry {
     heading_px_ -= pan_px;
     if (!redetector_.lost()) {
       const auto t0 = Clock::now();
+      if (use_ego_) kcf_.camera_moved({-static_cast<double>(pan_px), 0.0});
       const auto r = kcf_.update(frame);
       last_r_ = r;
       // The clock: presence check.

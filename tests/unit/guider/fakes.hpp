@@ -27,6 +27,7 @@ class FakeTracker final : public track::Tracker {
     return current;
   }
   [[nodiscard]] std::string name() const override { return "fake"; }
+  void camera_moved(core::Point2 scene_shift_px) override { camera_moves.push_back(scene_shift_px); }
   bool rescale(const cv::Mat&, const core::Box& box) override {
     rescales.push_back(box);
     if (accept_rescale) current.box = box;
@@ -37,7 +38,8 @@ class FakeTracker final : public track::Tracker {
   bool accept_rescale = true;
   std::vector<core::Box> rescales;
   std::vector<core::Box> inits;
-  std::deque<track::TrackResult> script;  ///< next results; then the last one repeats
+  std::vector<core::Point2> camera_moves;  ///< camera_moved() calls, in order
+  std::deque<track::TrackResult> script;   ///< next results; then the last one repeats
   track::TrackResult current{};
   int updates = 0;
 };

@@ -364,6 +364,27 @@ TEST(VisionWorker, search_gets_the_rotation_since_the_loss_in_pixels) {
   EXPECT_NEAR(rig.reacquirer.last_ego_px, -27.7, 1e-9);
 }
 
+TEST(VisionWorker, tracker_gets_the_rotation_since_its_last_frame_in_pixels) {
+  // The tracker's window moves with the scene the robot's turn moved
+  // (tracker.ego_shift): before each update, the heading's change since the
+  // tracker's last frame, as the scene shift in the image.
+  Rig rig;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
+  ServoReport servo;
+  servo.heading_rad = 1.0;  // init at heading 1.0: only the change counts
+  rig.next(w, servo);
+  EXPECT_TRUE(rig.tracker.camera_moves.empty());
+  servo.heading_rad = 1.1;  // turned 0.1 rad left: 554 * 0.1 = 55.4 px, the scene moved right
+  EXPECT_EQ(rig.next(w, servo).state, State::kFollow);
+  ASSERT_EQ(rig.tracker.camera_moves.size(), 1u);
+  EXPECT_NEAR(rig.tracker.camera_moves[0].x_px, 55.4, 1e-9);
+  EXPECT_EQ(rig.tracker.camera_moves[0].y_px, 0.0);
+  rig.next(w, servo);  // no turn since
+  ASSERT_EQ(rig.tracker.camera_moves.size(), 2u);
+  EXPECT_NEAR(rig.tracker.camera_moves[1].x_px, 0.0, 1e-9);
+}
+
 TEST(VisionWorker, search_gets_the_robot_travel_from_the_servo_report) {
   // The re-acquirer places candidates on the ground from where the robot
   // stands now: it gets the odometry's travel as the loss judge does.
