@@ -87,17 +87,24 @@ def cmd_newest(a, r):
     # start, i.e. well inside its first half. A FIFO hands out all of them
     # after the stall, in sequence. Newest-frame hands out the newest only,
     # after at most one frame the probe had already dequeued when it was
-    # stopped; that newest one skips the B-2 or more older queued frames.
+    # stopped (the in-flight frame, sequence + 1).
     during = [i for i in range(k + 1, len(t)) if t[i] < d[k] + (d[k + 1] - d[k]) / 2]
     print(f'frames captured during the stall and handed out after it: {len(during)} (sequence '
           f'{[seq[i] for i in during]}; before the stall: {seq[max(0, k - 2):k + 1]})')
     check(1 <= len(during) <= 2, f'after the stall at most the in-flight frame and the newest queued '
           f'one handed out ({len(during)}; a FIFO would hand out about {a.buffers})')
-    if during:
-        last = during[-1]
-        jump = seq[last] - seq[last - 1]
-        check(jump >= a.buffers - 2, f'the newest skips the older queued frames (sequence {seq[last - 1]} '
-              f'-> {seq[last]}, +{jump} >= {a.buffers - 2})')
+    # Within the first two hand-outs after the stall the sequence must skip
+    # the older queued frames: either the first is already the newest queued
+    # one, or the first is the in-flight frame and the second skips. The
+    # second may even be a frame from after the stall: re-queuing the
+    # in-flight frame's buffer lets vivid fill it while the probe converts,
+    # and then that one is the newest (seen on a loaded CI host: 18 -> 19 in
+    # flight, then a post-stall frame). A FIFO steps +1, +1.
+    after = seq[k:k + 3]
+    jumps = [b - a_ for a_, b in zip(after, after[1:])]
+    if check(len(jumps) == 2, f'two frames handed out after the stall (sequence {after})'):
+        check(max(jumps) >= a.buffers - 2, f'the newest skips the older queued frames (sequence '
+              f'{" -> ".join(str(x) for x in after)}, largest step +{max(jumps)} >= {a.buffers - 2})')
     check(r.get('stats', {}).get('dropped', 0) >= a.buffers - 1,
           f"dropped counter {r.get('stats', {}).get('dropped')} >= {a.buffers - 1}")
     check(r.get('captured') == a.frames, f"captured {r.get('captured')} frames, want {a.frames}")
