@@ -63,7 +63,12 @@ struct TrackerParams {
   /// The search window moves with the scene shift the camera's own motion caused since the last
   /// frame (Tracker::camera_moved: the guider's heading change, followd-eval --long-term's pan), and the
   /// learnt motion (motion_gain) is then the target's in the scene, the shift taken out. Without it a
-  /// pan's or turn's start moves the target out of a window that expects it where it was.
+  /// pan's or turn's start moves the target out of a window that expects it where it was. Off by
+  /// default (session 18, track18.md): the pan itself is followed (Bolt's seed-1 pan, centre error 27.2
+  /// -> 1.7 px, peak 0.24 -> 0.46), but followd-eval --long-term recovery seed 1 0.692 -> 0.538, seed 2
+  /// 0.615 -> 0.462, absent_tnr 0.993 -> 0.969: its follow phase turns with the target, whom a window
+  /// moved by the whole turn then leaves by the target's own speed (with motion_gain 1 to learn that
+  /// speed: 0.308), and the target is followed to the crop's edge and lost there (Surfer 3 of 3 lost).
   bool ego_shift = false;
   // --- screening mask (1.2, 1.3) ---
   bool use_tcb_mask = true;  ///< multiply the window by the TCB screening mask m_p (1.3)
