@@ -67,6 +67,10 @@ std::string_view to_string(DepthSource s) noexcept {
 
 namespace {
 
+/// The trail drive's turn away from an obstacle may go on until its goal
+/// lies beside the robot (Controller::trail_drive).
+constexpr double kGoalBesideRad = 0.5 * std::numbers::pi;
+
 bool finite(const core::Twist& t) noexcept {
   return std::isfinite(t.linear_m_s) && std::isfinite(t.angular_rad_s);
 }
@@ -336,12 +340,14 @@ void Controller::target_in_view_limits(AvoidInput& in) const noexcept {
   in.in_view_right_rad = std::atan(std::max(0.0, right_edge - half));
 }
 
-void Controller::avoid(Command& c, bool latched, bool with_target, double dt, StepOutput& out) noexcept {
+void Controller::avoid(Command& c, bool latched, bool with_target, double dt, StepOutput& out,
+                       std::optional<double> goal_limit_rad) noexcept {
   std::array<Echo, 8> echoes{};
   AvoidInput in;
   in.echoes = {echoes.data(), fresh_echoes(echoes)};
   in.bearing_rad = out.errors.bearing_rad;
   if (with_target) target_in_view_limits(in);
+  if (goal_limit_rad) in.in_view_left_rad = in.in_view_right_rad = *goal_limit_rad;
   in.v_m_s = c.v;
   in.w_rad_s = c.w;
   in.latched = latched;
@@ -399,21 +405,6 @@ void Controller::record_trail(double depth_m, double x_normalized, const core::M
   trail_.record(avoid_.pose(), camera_.params().mount_forward_m + depth_m, -depth_m * x_normalized);
 }
 
-bool Controller::trail_blocked() const noexcept {
-  // Every fresh echo by the plain beam geometry (no clear space explained
-  // away): at a creep the stop leaves out arc points another look found
-  // clear, and the search's drive crept so to 0.47 m of the corner's kiosk
-  // (kiosk15). The drive goes nowhere an echo may lie within the stop
-  // distance at its speed plus the range noise.
-  for (std::size_t i = 0; i < ranges_.size(); ++i) {
-    const core::RangeReading* r = fresh_range(i, *last_now_);
-    if (r == nullptr || !r->valid) continue;
-    const double stop_m = stop_distance(p_.trail_speed_m_s, *r, *last_now_) + p_.avoid_range_noise_m;
-    if (echo_in_path(mount(i), r->range_m, stop_m, p_.body_half_width_m)) return true;
-  }
-  return false;
-}
-
 bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& out) noexcept {
   const core::PlanarPose& pose = avoid_.pose();
   if (trail_phase_ == TrailPhase::kNone) {
@@ -433,6 +424,12 @@ bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& ou
              (pose.to_robot(trail_.at(trail_next_)).x_m <= 0.0 ||
               pose.distance_to(trail_.at(trail_next_)) < p_.trail_lookahead_m))
         ++trail_next_;
+      // Only a trail end the drive can reach within trail_max_s: where she
+      // ran off to (gone: faster than the robot, lost metres ahead) is not
+      // searched from by a drive that gives up on the way, and its time
+      // would only extend the search (gone seed 1 ended SEARCHING so).
+      const double way_m = pose.distance_to(trail_.at(trail_next_)) + trail_.length_from(trail_next_);
+      if (way_m > p_.trail_speed_m_s * p_.trail_max_s) trail_phase_ = TrailPhase::kOver;
     }
     trail_best_m_ = INFINITY;
     trail_since_best_s_ = 0.0;
@@ -476,22 +473,27 @@ bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& ou
       return false;
     }
     c.w = std::clamp(p_.gain_p * e, -p_.search_rate_rad_s, p_.search_rate_rad_s);
-    const bool blocked = trail_blocked();
-    if (!latched && !turning_in_place && !blocked) {
+    if (!latched && !turning_in_place) {
       // Slows to rest at the standoff from her last place at a fraction of the braking limit.
       const double room_m = std::max(0.0, pose.distance_to(trail_.end()) - p_.trail_standoff_m);
       const double cap = std::sqrt(2.0 * p_.braking_fraction * p_.max_linear_decel_m_s2 * room_m);
       c.v = std::min({p_.trail_speed_m_s * std::cos(e), cap, p_.max_linear_m_s});
     }
-    // The stop distance holds (the caller's latch), obstacle passing bends it
-    // with the goal's bearing for the target's (the turn away keeps the goal
-    // near the axis; a pass that holds the turn toward the goal creeps on
-    // past the obstacle instead of holding the robot beside it: corner seed
-    // 3 stood so 9 s), but its creep does not drive on where the plain
-    // geometry is blocked.
+    // The ordinary protective stop (the caller's latch, whose clear space
+    // explains no echo away nearer than the margin plus the stopping travel
+    // from the current speed) and obstacle passing bend it, with the goal's
+    // bearing for the target's: a pass that holds the turn toward the goal
+    // creeps on past the obstacle instead of holding the robot beside it
+    // (corner seed 3 stood so 9 s). The turn away from an obstacle on the
+    // goal's side may go on until the goal is beside the robot (no image to
+    // keep her in): it ends with the heading along the obstacle's face, where
+    // the side beam's inner edge no longer reaches into the path. Limited at
+    // avoid_max_target_bearing_rad (0.4 rad), a goal already farther toward
+    // the obstacle's side (round a corner) turned the robot back toward it:
+    // the turn away never cleared the face (the long walk's kiosk, 0.6 m
+    // off its east face, the plain-geometry hold then kept it there).
     out.errors.bearing_rad = -e;
-    avoid(c, latched, false, dt, out);  // no box: the turn away keeps avoid_max_target_bearing_rad
-    if (blocked) c.v = std::min(c.v, 0.0);
+    avoid(c, latched, false, dt, out, kGoalBesideRad);
   }
   trail_s_ += dt;
   out.trail_driving = true;

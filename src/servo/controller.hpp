@@ -215,7 +215,10 @@ class Controller {
   /// distance at the speed it stands for.
   void restore_held_integral(core::Timestamp now) noexcept;
   /// Obstacle passing (obstacle_avoid.hpp) on the follow law's command.
-  void avoid(Command& c, bool latched, bool with_target, double dt, StepOutput& out) noexcept;
+  /// `goal_limit_rad`: how far toward either side the turn away may carry
+  /// the bearing (out.errors) when no box limits it (the trail's goal).
+  void avoid(Command& c, bool latched, bool with_target, double dt, StepOutput& out,
+             std::optional<double> goal_limit_rad = std::nullopt) noexcept;
   /// How far the target's bearing may go toward each side with its box
   /// (measurement_'s) whole in the image.
   void target_in_view_limits(AvoidInput& in) const noexcept;
@@ -232,9 +235,6 @@ class Controller {
   /// returns true while it runs; false once it is over (or never started):
   /// the search turns as before.
   [[nodiscard]] bool trail_drive(bool latched, Command& c, double dt, StepOutput& out) noexcept;
-  /// An echo may lie in the path within the stop distance at trail_speed_m_s
-  /// (plain beam geometry): the trail's drive does not move forward.
-  [[nodiscard]] bool trail_blocked() const noexcept;
   void shape(const Command& c, double dt, StepOutput& out) noexcept;
 
   ServoParams p_;

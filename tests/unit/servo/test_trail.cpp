@@ -98,9 +98,10 @@ struct SearchRun {
   long trail_steps = 0;
 };
 
-SearchRun run_corner(double trail_speed_m_s) {
+SearchRun run_corner(double trail_speed_m_s, double trail_max_s = ServoParams{}.trail_max_s) {
   LoopSetup s;
   s.servo.trail_speed_m_s = trail_speed_m_s;
+  s.servo.trail_max_s = trail_max_s;
   s.search_when_lost = core::Side::kLeft;
   Corner corner;
   s.hidden_from_s = corner.hide_s;
@@ -154,4 +155,15 @@ TEST(TrailDrive, the_drive_extends_the_search_time_out_by_its_own_time_and_no_mo
   EXPECT_GT(trail.max_extension_s, 1.0);
   EXPECT_LE(trail.max_extension_s, p.trail_max_s + 0.02);
   EXPECT_NEAR(trail.timeout_at_s - in_place.timeout_at_s, trail.max_extension_s, 0.25);
+}
+
+TEST(TrailDrive, a_trail_end_farther_than_the_drive_goes_in_trail_max_s_is_not_driven) {
+  // Where she ran off to (gone: faster than the robot, lost metres ahead):
+  // a drive that would give up on the way only extends the search.
+  const SearchRun reached = run_corner(0.3);
+  const SearchRun beyond = run_corner(0.3, 2.0);  // 0.6 m of drive: her last place is farther
+  EXPECT_GT(reached.trail_steps, 0);
+  EXPECT_EQ(beyond.trail_steps, 0);
+  EXPECT_EQ(beyond.max_extension_s, 0.0);
+  EXPECT_LT(beyond.travel_after_loss_m, 0.4);  // it searches where it lost her
 }
