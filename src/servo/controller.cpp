@@ -486,12 +486,16 @@ bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& ou
     // creeps on past the obstacle instead of holding the robot beside it
     // (corner seed 3 stood so 9 s). The turn away from an obstacle on the
     // goal's side may go on until the goal is beside the robot (no image to
-    // keep her in): it ends with the heading along the obstacle's face, where
-    // the side beam's inner edge no longer reaches into the path. Limited at
-    // avoid_max_target_bearing_rad (0.4 rad), a goal already farther toward
-    // the obstacle's side (round a corner) turned the robot back toward it:
-    // the turn away never cleared the face (the long walk's kiosk, 0.6 m
-    // off its east face, the plain-geometry hold then kept it there).
+    // keep her in): limited at avoid_max_target_bearing_rad (0.4 rad), a goal
+    // already farther toward the obstacle's side (round a corner) turned the
+    // robot back toward it and the turn away never cleared the face (the
+    // long walk's kiosk, 0.6 m off its east face; the plain-geometry hold
+    // then kept it there: with the hold and this limit it still stands,
+    // the hold's plain arc against the pass's cleared one). Not yet enough:
+    // the turn ends once no beam sees into the berth, with the kiosk's
+    // corner just outside the side beam (0.50 m passing it, session 18), and
+    // without the hold a drive that curves beside a face toward an unseen
+    // corner passes it at 0.48 m (corner seed 2): nothing remembers it.
     out.errors.bearing_rad = -e;
     avoid(c, latched, false, dt, out, kGoalBesideRad);
   }

@@ -139,7 +139,10 @@ struct ServoParams {
   /// positions in odometry while following) at up to this speed to where she
   /// was last seen, with the protective stop and obstacle passing in force,
   /// then faces the way she went and searches from there; 0: off (the search
-  /// turns where the robot lost her).
+  /// turns where the robot lost her). Off by default: at 0.3 it passes the
+  /// long walk's kiosk (lap 1) but creeps to 0.48 m of corner seed 2's kiosk
+  /// (a corner outside every beam) and costs pillar seed 1 its re-detection
+  /// (session 18).
   double trail_speed_m_s = 0.0;
   double trail_spacing_m = 0.25;   ///< trail points are kept this far apart (64 points)
   double trail_lookahead_m = 0.6;  ///< the drive steers for the first trail point at least this far
