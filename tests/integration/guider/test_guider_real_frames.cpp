@@ -48,6 +48,11 @@ class GuiderRealFrames : public ::testing::Test {
   /// keeps walking.
   RealRun run(int freeze_at) {
     app::GuiderParts parts = app::make_guider_parts(cfg);
+    // As the simulator: the re-detection and presence budgets by the fixed
+    // cost model, so the run does not depend on the machine's load (under
+    // load the wall-clock budget had cut the presence checks and the loss
+    // came 67 frames late).
+    parts.redetection->use_fixed_cost_budget();
     VisionWorker vision(cfg.guider, cfg.camera, parts.vision());
     const double fx = cfg.camera.fx_px * plan.crop_w / cfg.camera.width_px;
     const auto offset = [&](int i) {

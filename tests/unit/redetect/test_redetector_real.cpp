@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "long_term.hpp"
+#include "redetect/fixed_cost_model.hpp"
 #include "redetect/kcf_appearance.hpp"
 #include "redetect/redetector.hpp"
 #include "sequence.hpp"
@@ -33,6 +34,10 @@ TEST(RedetectorRealFrames, walker_panned_out_of_view_is_lost_on_the_right_side_a
   RedetectParams params;
   HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
   Redetector rd(params, hog, appearance);
+  // Passes planned by the fixed cost model, not the wall clock: what the
+  // test sees must not depend on the machine's load.
+  const FixedCostModel costs(hog, params.detector.scale_step, appearance);
+  rd.set_cost_model(&costs);
   const auto crop = [&](int i) {
     return seq->frames[static_cast<std::size_t>(i)](
         cv::Rect(plan.offset_px[static_cast<std::size_t>(i)], 0, plan.crop_w, seq->frames[0].rows));
@@ -82,6 +87,10 @@ TEST(RedetectorRealFrames, tracker_holding_the_target_through_a_crossing_is_not_
   RedetectParams params;
   HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
   Redetector rd(params, hog, appearance);
+  // Passes planned by the fixed cost model, not the wall clock: what the
+  // test sees must not depend on the machine's load.
+  const FixedCostModel costs(hog, params.detector.scale_step, appearance);
+  rd.set_cost_model(&costs);
   ASSERT_TRUE(kcf.init(seq->frames[0], seq->truth[0]));
   rd.start(seq->frames[0], seq->truth[0]);
   for (std::size_t i = 1; i < seq->frames.size(); ++i) {
