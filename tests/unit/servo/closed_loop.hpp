@@ -42,6 +42,7 @@ struct LoopSetup {
   core::Side search_when_lost = core::Side::kUnknown;
   bool target_hidden = false;       ///< the camera never sees the person (gone behind something)
   double hidden_from_s = INFINITY;  ///< the camera stops seeing the person from this time on
+  double visible_from_s = 0.0;      ///< the camera sees the person only from this time on
 };
 
 /// Every limit of the command shaping, asserted on every step.
@@ -154,7 +155,8 @@ class ClosedLoop {
       in.measurement = delivered_;
       in.intent = Intent::kFollow;
       // Before the first frame there is nothing lost yet, unless she is never seen.
-      const bool lost = delivered_ ? delivered_->state != core::TargetState::kTracking : s_.target_hidden;
+      const bool lost = delivered_ ? delivered_->state != core::TargetState::kTracking
+                                   : s_.target_hidden || s_.visible_from_s > 0.0;
       if (s_.search_when_lost != core::Side::kUnknown && lost) {
         in.intent = Intent::kSearch;
         in.search_side = s_.search_when_lost;
@@ -233,7 +235,7 @@ class ClosedLoop {
     core::Measurement m;
     m.capture_stamp = stamp(t);
     m.frame_seq = ++seq_;
-    const bool hidden = s_.target_hidden || t >= s_.hidden_from_s;
+    const bool hidden = s_.target_hidden || t >= s_.hidden_from_s || t < s_.visible_from_s;
     const auto box = hidden ? std::nullopt : plant::observe_box(robot_, s_.camera, person_);
     if (box) {
       m.state = core::TargetState::kTracking;
