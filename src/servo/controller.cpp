@@ -405,32 +405,56 @@ void Controller::record_trail(double depth_m, double x_normalized, const core::M
   trail_.record(avoid_.pose(), camera_.params().mount_forward_m + depth_m, -depth_m * x_normalized);
 }
 
-bool Controller::trail_drive(bool latched, Command& c, double dt, StepOutput& out) noexcept {
+bool Controller::first_look_done(core::Side side) const noexcept {
+  // The image's edge on the search side has swept half a field of view: all
+  // that lay within a field of view of where she went out of it, that way,
+  // has been in the image (the far side's half, where the search side is
+  // not known).
+  const core::CameraParams& cam = camera_.params();
+  const double left = std::atan(-camera_.normalize({0.0, cam.cy_px}).x);
+  const double right = std::atan(camera_.normalize({static_cast<double>(cam.width_px), cam.cy_px}).x);
+  const double half_view = side == core::Side::kLeft    ? left
+                           : side == core::Side::kRight ? right
+                                                        : std::min(left, right);
+  const double turned =
+      std::abs(std::remainder(avoid_.pose().yaw_rad - trail_look_yaw_, 2.0 * std::numbers::pi));
+  return turned >= half_view;
+}
+
+bool Controller::trail_drive(core::Side side, bool latched, Command& c, double dt, StepOutput& out) noexcept {
   const core::PlanarPose& pose = avoid_.pose();
   if (trail_phase_ == TrailPhase::kNone) {
-    // Decided once, when the search starts: a fresh trail whose end is
-    // farther than the standoff (otherwise the turn where she was lost is
-    // already searching from her last place).
+    // Decided when the search starts: a fresh trail whose end is farther
+    // than the standoff (otherwise the turn where she was lost is already
+    // searching from her last place). The drive waits for the turn in
+    // place's first look toward the search side: she often steps out where
+    // that turn looks first (from behind a pillar, pillar seed 1: re-found
+    // at 19.34 s by the turn; the drive, started at once, turned the other
+    // way toward the trail and went round the pillar: SEARCH at the end; the
+    // long walk's pillar re-found 7 s late, the walk STOPPED at 247.6 s).
     const bool fresh = trail_seen_ && core::to_seconds(*last_now_ - *trail_seen_) <= p_.trail_max_age_s;
     const bool far = !trail_.empty() && pose.distance_to(trail_.end()) > p_.trail_standoff_m;
-    trail_phase_ = p_.trail_speed_m_s > 0.0 && fresh && far ? TrailPhase::kDrive : TrailPhase::kOver;
+    trail_phase_ = p_.trail_speed_m_s > 0.0 && fresh && far ? TrailPhase::kLook : TrailPhase::kOver;
+    trail_look_yaw_ = pose.yaw_rad;
+  }
+  if (trail_phase_ == TrailPhase::kLook) {
+    // Nor while a candidate is being confirmed (the turn faces it): that may be her.
+    if (!first_look_done(side) || candidate_bearing(*last_now_)) return false;
+    trail_phase_ = TrailPhase::kDrive;
     // From the first point past the nearest that is ahead of the robot and
     // at least the lookahead away: a robot that cut the corner does not turn
     // back to the corner (it pursued her bearing inside her path).
-    trail_next_ = 0;
-    if (trail_phase_ == TrailPhase::kDrive) {
-      trail_next_ = trail_.nearest(pose);
-      while (trail_next_ + 1 < trail_.size() &&
-             (pose.to_robot(trail_.at(trail_next_)).x_m <= 0.0 ||
-              pose.distance_to(trail_.at(trail_next_)) < p_.trail_lookahead_m))
-        ++trail_next_;
-      // Only a trail end the drive can reach within trail_max_s: where she
-      // ran off to (gone: faster than the robot, lost metres ahead) is not
-      // searched from by a drive that gives up on the way, and its time
-      // would only extend the search (gone seed 1 ended SEARCHING so).
-      const double way_m = pose.distance_to(trail_.at(trail_next_)) + trail_.length_from(trail_next_);
-      if (way_m > p_.trail_speed_m_s * p_.trail_max_s) trail_phase_ = TrailPhase::kOver;
-    }
+    trail_next_ = trail_.nearest(pose);
+    while (trail_next_ + 1 < trail_.size() &&
+           (pose.to_robot(trail_.at(trail_next_)).x_m <= 0.0 ||
+            pose.distance_to(trail_.at(trail_next_)) < p_.trail_lookahead_m))
+      ++trail_next_;
+    // Only a trail end the drive can reach within trail_max_s: where she
+    // ran off to (gone: faster than the robot, lost metres ahead) is not
+    // searched from by a drive that gives up on the way, and its time
+    // would only extend the search (gone seed 1 ended SEARCHING so).
+    const double way_m = pose.distance_to(trail_.at(trail_next_)) + trail_.length_from(trail_next_);
+    if (way_m > p_.trail_speed_m_s * p_.trail_max_s) trail_phase_ = TrailPhase::kOver;
     trail_best_m_ = INFINITY;
     trail_since_best_s_ = 0.0;
     if (trail_phase_ == TrailPhase::kDrive)
@@ -801,7 +825,7 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     } else {
       // Along her trail first (no candidate or aim: they are image points
       // of where the robot stood, and she is ahead on the trail), then the turn.
-      const bool on_trail = trail_drive(protective_latched_, cmd, dt, out);
+      const bool on_trail = trail_drive(in.search_side, protective_latched_, cmd, dt, out);
       if (on_trail) {
         // cmd: the drive's (or the turn to face her way).
       } else if (const std::optional<double> bearing = candidate_bearing(in.now)) {

@@ -232,9 +232,14 @@ class Controller {
   void record_trail(double depth_m, double x_normalized, const core::Measurement& m) noexcept;
   /// The search's drive along the target's trail to where she was last seen
   /// (trail_speed_m_s), then the turn to face the way she went. Sets `c` and
-  /// returns true while it runs; false once it is over (or never started):
+  /// returns true while it runs; false before it starts (the turn in place's
+  /// first look toward `side`), once it is over, or when it never starts:
   /// the search turns as before.
-  [[nodiscard]] bool trail_drive(bool latched, Command& c, double dt, StepOutput& out) noexcept;
+  [[nodiscard]] bool trail_drive(core::Side side, bool latched, Command& c, double dt,
+                                 StepOutput& out) noexcept;
+  /// Whether the search's turn in place has had its first look toward `side`
+  /// since the search started (trail_drive's wait).
+  [[nodiscard]] bool first_look_done(core::Side side) const noexcept;
   void shape(const Command& c, double dt, StepOutput& out) noexcept;
 
   ServoParams p_;
@@ -282,8 +287,9 @@ class Controller {
   std::optional<core::Timestamp> trail_seen_;   ///< capture time of the trail's newest point
   std::optional<core::Timestamp> trail_frame_;  ///< the last frame offered to the trail
   double trail_peak_mean_ = 0.0;                ///< running mean of the recorded frames' peaks
-  enum class TrailPhase : std::uint8_t { kNone, kDrive, kFace, kOver };
+  enum class TrailPhase : std::uint8_t { kNone, kLook, kDrive, kFace, kOver };
   TrailPhase trail_phase_ = TrailPhase::kNone;  ///< of this search (kNone: not decided yet)
+  double trail_look_yaw_ = 0.0;                 ///< odometry heading when the search started
   std::size_t trail_next_ = 0;                  ///< the trail point the drive steers for
   double trail_s_ = 0.0;                        ///< this search's drive and face time
   double trail_best_m_ = INFINITY;              ///< the least way left along the trail

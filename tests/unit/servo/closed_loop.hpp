@@ -40,9 +40,9 @@ struct LoopSetup {
   /// As the guider: while the target is not in view, search toward this side
   /// (kUnknown: follow on, the servo stops for the lost target).
   core::Side search_when_lost = core::Side::kUnknown;
-  bool target_hidden = false;       ///< the camera never sees the person (gone behind something)
-  double hidden_from_s = INFINITY;  ///< the camera stops seeing the person from this time on
-  double visible_from_s = 0.0;      ///< the camera sees the person only from this time on
+  bool target_hidden = false;        ///< the camera never sees the person (gone behind something)
+  double hidden_from_s = INFINITY;   ///< the camera does not see the person from this time on ...
+  double hidden_until_s = INFINITY;  ///< ... until this time
 };
 
 /// Every limit of the command shaping, asserted on every step.
@@ -155,8 +155,7 @@ class ClosedLoop {
       in.measurement = delivered_;
       in.intent = Intent::kFollow;
       // Before the first frame there is nothing lost yet, unless she is never seen.
-      const bool lost = delivered_ ? delivered_->state != core::TargetState::kTracking
-                                   : s_.target_hidden || s_.visible_from_s > 0.0;
+      const bool lost = delivered_ ? delivered_->state != core::TargetState::kTracking : hidden_at(0.0);
       if (s_.search_when_lost != core::Side::kUnknown && lost) {
         in.intent = Intent::kSearch;
         in.search_side = s_.search_when_lost;
@@ -235,7 +234,7 @@ class ClosedLoop {
     core::Measurement m;
     m.capture_stamp = stamp(t);
     m.frame_seq = ++seq_;
-    const bool hidden = s_.target_hidden || t >= s_.hidden_from_s || t < s_.visible_from_s;
+    const bool hidden = hidden_at(t);
     const auto box = hidden ? std::nullopt : plant::observe_box(robot_, s_.camera, person_);
     if (box) {
       m.state = core::TargetState::kTracking;
@@ -246,6 +245,10 @@ class ClosedLoop {
       m.state = core::TargetState::kLost;
     }
     return m;
+  }
+
+  [[nodiscard]] bool hidden_at(double t) const {
+    return s_.target_hidden || (t >= s_.hidden_from_s && t < s_.hidden_until_s);
   }
 
   LoopSetup s_;

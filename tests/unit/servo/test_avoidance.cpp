@@ -535,10 +535,11 @@ TEST(ObstacleSteering,
   LoopSetup setup = three_sensors();
   setup.pillars = {{0.6 * std::cos(-45 * kDeg), 0.6 * std::sin(-45 * kDeg), 0.03}};
   setup.search_when_lost = core::Side::kLeft;
-  setup.visible_from_s = 0.7;
+  setup.hidden_from_s = 0.0;
+  setup.hidden_until_s = 0.7;
   const plant::Person her{3.5 * std::cos(15 * kDeg), 3.5 * std::sin(15 * kDeg)};
   ClosedLoop loop(setup, Pose2{}, her);
-  (void)loop.run(setup.visible_from_s, stand_still());
+  (void)loop.run(setup.hidden_until_s, stand_still());
   EXPECT_NEAR(loop.robot().x_m, 0.0, 1e-9);    // the search turned in place ...
   EXPECT_GT(loop.robot().yaw_rad, 12 * kDeg);  // ... past where the corner left the beam
   const LoopTrace t = loop.run(10.0, stand_still());

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "closed_loop.hpp"
@@ -166,4 +167,59 @@ TEST(TrailDrive, a_trail_end_farther_than_the_drive_goes_in_trail_max_s_is_not_d
   EXPECT_EQ(beyond.trail_steps, 0);
   EXPECT_EQ(beyond.max_extension_s, 0.0);
   EXPECT_LT(beyond.travel_after_loss_m, 0.4);  // it searches where it lost her
+}
+
+namespace {
+
+struct Refind {
+  double at_s = INFINITY;  ///< first step following her again after the loss
+  long trail_steps = 0;    ///< steps of the trail drive before that
+};
+
+// She stands 3 m ahead and the robot closes to 2 m; at 6 s she is hidden
+// (behind something the camera rig does not model) and steps 45 deg left of
+// the robot, 2 m from it: outside the image (35 deg half view), where the
+// search's turn in place toward her side (left) looks first. From 7 s the
+// camera sees her when she is in the image.
+Refind refind_after_a_step_aside(double trail_speed_m_s) {
+  LoopSetup s;
+  s.servo.trail_speed_m_s = trail_speed_m_s;
+  s.search_when_lost = core::Side::kLeft;
+  s.hidden_from_s = 6.0;
+  s.hidden_until_s = 7.0;
+  ClosedLoop loop(s, Pose2{}, plant::Person{3.0, 0.0});
+  (void)loop.run(s.hidden_from_s, servo::test::stand_still());
+  const Pose2 at_loss = loop.robot();
+  const double aside = at_loss.yaw_rad + std::numbers::pi / 4.0;
+  const plant::Person stepped{at_loss.x_m + 2.0 * std::cos(aside), at_loss.y_m + 2.0 * std::sin(aside)};
+  const servo::test::PersonMotion step_aside = [&](double, double, plant::Person& p) { p = stepped; };
+  Refind r;
+  const double dt = 0.01;
+  for (double t = s.hidden_from_s; t < s.hidden_from_s + 20.0 && !std::isfinite(r.at_s); t += dt) {
+    (void)loop.run(dt, step_aside);
+    const StepOutput& o = loop.last_output();
+    if (o.trail_driving) ++r.trail_steps;
+    if (t > s.hidden_from_s + 0.5 && o.mode != Mode::kSearching && o.stop_reason == StopReason::kNone)
+      r.at_s = t;
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(TrailDrive, waits_for_the_turn_in_places_first_look_toward_her_side) {
+  // She steps out where the turn in place looks first (pillar seed 1: the
+  // turn re-found her at 19.34 s; the drive, started at once, turned toward
+  // its trail and went round the pillar, and she was not re-found: SEARCH;
+  // the long walk's pillar: re-found 7 s late). The drive waits until the
+  // image's edge on her side has swept half a view (and while a candidate
+  // is being confirmed): she is re-found as soon as without the drive.
+  const Refind in_place = refind_after_a_step_aside(0.0);
+  const Refind trail = refind_after_a_step_aside(0.3);
+  std::printf("re-found at %.2f s turning in place, %.2f s with the trail drive (%ld drive steps)\n",
+              in_place.at_s, trail.at_s, trail.trail_steps);
+  ASSERT_TRUE(std::isfinite(in_place.at_s));
+  EXPECT_LT(in_place.at_s, 7.5);  // as soon as she may be seen, the turn having turned toward her
+  EXPECT_NEAR(trail.at_s, in_place.at_s, 0.05);
+  EXPECT_EQ(trail.trail_steps, 0);
 }
