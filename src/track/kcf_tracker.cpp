@@ -318,8 +318,7 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
   camera_shift_px_ = {};
   if (!has_target_) return lost;
   if (params_.ego_shift) {
-    center_.x_px = std::clamp(center_.x_px + shift.x_px, 0.0, static_cast<double>(frame_size_.width));
-    center_.y_px = std::clamp(center_.y_px + shift.y_px, 0.0, static_cast<double>(frame_size_.height));
+    center_ = inside_frame(center_.x_px + shift.x_px, center_.y_px + shift.y_px);
   }
   try {
     Scratch& s = *scratch_;
@@ -359,8 +358,7 @@ TrackResult KcfTracker::update(const cv::Mat& frame) {
     }
     const Peak& p = d.peak;
     const core::Point2 previous = center_;
-    center_.x_px = std::clamp(sample_center.x_px + p.dx_cells, 0.0, static_cast<double>(frame_size_.width));
-    center_.y_px = std::clamp(sample_center.y_px + p.dy_cells, 0.0, static_cast<double>(frame_size_.height));
+    center_ = inside_frame(sample_center.x_px + p.dx_cells, sample_center.y_px + p.dy_cells);
     if (params_.use_scale) {
       // The scale filter at the new position (1.4).
       scale_filter_.observe(s.bgr, center_, target_px());
@@ -416,10 +414,13 @@ core::Point2 KcfTracker::predicted_center(cv::Size2d window_px) const {
     const double cap = params_.motion_cap * side;
     return std::clamp(params_.motion_gain * motion, -cap, cap);
   };
-  return {std::clamp(center_.x_px + offset(motion_px_.x_px, window_px.width), 0.0,
-                     static_cast<double>(frame_size_.width)),
-          std::clamp(center_.y_px + offset(motion_px_.y_px, window_px.height), 0.0,
-                     static_cast<double>(frame_size_.height))};
+  return inside_frame(center_.x_px + offset(motion_px_.x_px, window_px.width),
+                      center_.y_px + offset(motion_px_.y_px, window_px.height));
+}
+
+core::Point2 KcfTracker::inside_frame(double x_px, double y_px) const {
+  return {std::clamp(x_px, 0.0, static_cast<double>(frame_size_.width)),
+          std::clamp(y_px, 0.0, static_cast<double>(frame_size_.height))};
 }
 
 // A frame not trusted for learning (a stop, an occlusion, the target leaving)

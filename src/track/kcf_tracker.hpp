@@ -88,6 +88,8 @@ class KcfTracker final : public Tracker {
   /// Where the target is expected in the next frame: the last centre moved by
   /// the damped, capped motion (motion_gain), inside the frame.
   [[nodiscard]] core::Point2 predicted_center(cv::Size2d window_px) const;
+  /// (x, y) clamped into the frame: where a window centre may go.
+  [[nodiscard]] core::Point2 inside_frame(double x_px, double y_px) const;
   /// Learns the centre's per-frame motion from this frame's move (trusted
   /// frames only; anything else forgets it).
   void learn_motion(core::Point2 moved_px, double trust);
