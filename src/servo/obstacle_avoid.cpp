@@ -380,7 +380,9 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
 }
 
 void ObstacleAvoid::brake_turn_back(const AvoidInput& in, AvoidCommand& out) noexcept {
-  // Only with her box known (not the search's drives: no bearing to brake to).
+  // Only with a bearing to brake to, i.e. with a limit on it: her box's in
+  // the follow, or the trail drive's goal (Controller::avoid's
+  // goal_limit_rad); not the search's drive round an obstacle (bearing 0).
   if (!turning_back_ || !in.in_view_left_rad || !(p_.avoid_turn_back_braking > 0.0)) return;
   if (std::abs(in.bearing_rad) <= p_.avoid_turn_back_done_rad) {
     turning_back_ = false;
