@@ -20,18 +20,6 @@ using namespace followd::servo::test;
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kCornerX = 4.0;
-
-/// Along +x (speeding up at 0.7 m/s^2 to `speed_m_s`) to x = `turn_x_m`, then on along heading `heading_rad`.
-PersonMotion walk_then_turn(double speed_m_s, double turn_x_m, double heading_rad) {
-  return [=, v = 0.0, turned = false](double, double dt, plant::Person& p) mutable {
-    v = std::min(speed_m_s, v + 0.7 * dt);
-    turned = turned || p.x_m >= turn_x_m;
-    const double h = turned ? heading_rad : 0.0;
-    p.x_m += v * dt * std::cos(h);
-    p.y_m += v * dt * std::sin(h);
-  };
-}
 
 // config/followd.toml's layout: front, 40 deg left, 40 deg right, 30 deg beams, at the axis.
 const RangeMount kFront{0.0, 0.0, 0.0, 15 * kDeg};
