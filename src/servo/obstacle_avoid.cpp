@@ -97,11 +97,9 @@ bool ClearSpace::newest_clears(double x, double y, double tolerance_m) const noe
 }
 
 void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noexcept {
-  if (!(p_.avoid_distance_m > 0.0)) return;
   constexpr int kSamples = 9;
   for (const Echo& e : echoes) {
-    const int side = side_of(e.mount);
-    if (side == 0 || e.range_m > p_.avoid_distance_m) continue;
+    if (side_of(e.mount) != pass_side_ || e.range_m > p_.avoid_distance_m) continue;
     // The arc's two edge samples only: what goes out of a beam's sight (the
     // robot turning or driving) leaves it through an edge, so the last look
     // that held it had it there (the outer 10 % of a cone no look of that
@@ -116,14 +114,11 @@ void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noex
         continue;
       Mark m;
       clear_.point(e.mount, e.range_m, a, m.x, m.y);
-      m.side = side;
       m.stamp = now;
-      // The same reading comes every step: keep one mark per cm (the
-      // newest mark lies up to that beyond the edge the robot turned to).
+      // The same reading comes every step: keep one mark per 2 cm.
       bool known = false;
       for (std::size_t i = 0; i < marks_count_ && !known; ++i) {
-        const double dx = marks_[i].x - m.x, dy = marks_[i].y - m.y;
-        if (dx * dx + dy * dy < 0.01 * 0.01) {
+        if (std::hypot(marks_[i].x - m.x, marks_[i].y - m.y) < 0.02) {
           marks_[i].stamp = now;
           known = true;
         }
@@ -148,29 +143,23 @@ bool ObstacleAvoid::marked_near() const noexcept {
   const double berth = std::max(p_.body_half_width_m, p_.obstacle_margin_m);
   const double reach = edge > 0.0 && edge < 0.5 * std::numbers::pi ? berth / std::sin(edge) : berth;
   for (std::size_t i = 0; i < marks_count_; ++i) {
-    if (marks_[i].side == pass_side_ && clear_.distance_to(marks_[i].x, marks_[i].y) < reach) return true;
+    if (clear_.distance_to(marks_[i].x, marks_[i].y) < reach) return true;
   }
   return false;
 }
 
-std::optional<double> ObstacleAvoid::unseen_ahead_m(double berth, int side) const noexcept {
+std::optional<double> ObstacleAvoid::unseen_ahead_m(double berth) const noexcept {
   std::optional<double> nearest;
   for (std::size_t i = 0; i < marks_count_; ++i) {
     const Mark& mk = marks_[i];
     double ahead = 0.0, left = 0.0;
     clear_.to_robot(mk.x, mk.y, ahead, left);
-    const int on = left > 0.0 ? 1 : left < 0.0 ? -1 : mk.side;
-    if (on != side || !(ahead > 0.0) || std::abs(left) > berth || (nearest && ahead >= *nearest)) continue;
-    // Inside the part of a beam where a look is evidence (as ClearSpace's:
-    // the cone's outer 10 % left out) the sensor's newest look either found
-    // the place clear (which forgot the mark) or holds a nearer echo, which
-    // stands for it (rule 1 proper). On a beam's edge, where the marks are
-    // made, it counts: after the sensor's next look found nothing, the last
-    // marks lie on the edge of a robot that stopped turning, and with the
-    // edge taken as seen the creep's first step was what showed them.
+    if (!(ahead > 0.0) || std::abs(left) > berth || (nearest && ahead >= *nearest)) continue;
+    // Inside a beam (its edge included: marks are made there) the live echo
+    // stands for it (rule 1 proper).
     const bool seen = std::any_of(p_.range_mounts.begin(), p_.range_mounts.end(), [&](const RangeMount& m) {
       return std::abs(wrap(std::atan2(left - m.left_m, ahead - m.forward_m) - m.yaw_rad)) <=
-             0.9 * m.half_cone_rad;
+             m.half_cone_rad + 1e-6;
     });
     if (!seen) nearest = ahead;
   }
@@ -183,16 +172,13 @@ void ObstacleAvoid::look(std::size_t sensor, const RangeMount& m, bool valid, do
   last_look_[sensor] = stamp;
   // No echo: clear as far as anything here cares (avoid_distance_m).
   clear_.add(m, valid ? range_m : p_.avoid_distance_m, stamp);
+  if (!(p_.avoid_memory_s > 0.0)) return;
   // A remembered point this look found clear was not where the echo came
   // from: it is forgotten now, not when the look has left the clear space's
   // ring (at 100 looks a second the ring holds 1.3 s; a mark cleared while
-  // the robot drove on came back once its looks were gone). One farther
-  // than avoid_distance_m is forgotten too: from there no drive outside
-  // every beam brings it into the berth without a turn toward it that shows it.
-  const bool clearing = p_.avoid_memory_s > 0.0;
+  // the robot drove on came back once its looks were gone).
   for (std::size_t i = 0; i < marks_count_;) {
-    if ((clearing && clear_.newest_clears(marks_[i].x, marks_[i].y, p_.avoid_range_noise_m)) ||
-        clear_.distance_to(marks_[i].x, marks_[i].y) > p_.avoid_distance_m) {
+    if (clear_.newest_clears(marks_[i].x, marks_[i].y, p_.avoid_range_noise_m)) {
       marks_[i] = marks_[--marks_count_];
       marks_next_ = 0;
     } else {
@@ -321,19 +307,17 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
     left_blocks = left_blocks || s > 0;
     right_blocks = right_blocks || s < 0;
   }
-  // The berth holds for what went out of every beam too: a mark (a side
-  // echo's remembered arc edge) beside the body, ahead of the axis and within
+  // The berth holds for what went out of every beam too: a passing-side
+  // echo's remembered arc edge beside the body, ahead of the axis and within
   // the berth of the line, is driven round like the echo it was. The beams
   // see nothing there; without it the pass's creep drove straight along a
   // line 0.48 m from the pillar it had turned away from (the long walk,
-  // 180.8-182.0 s: from 0.552 to 0.496 m, at rest there 4 s), and, with the
-  // marks kept only during a pass, a drive that turned toward a corner it had
-  // seen before the pass ended passed it at 0.48 m (corner seed 2, trail drive).
-  for (const int s : {1, -1}) {
-    if (const std::optional<double> unseen = unseen_ahead_m(berth, s)) {
+  // 180.8-182.0 s: from 0.552 to 0.496 m, at rest there 4 s).
+  if (pass_side_ != 0) {
+    if (const std::optional<double> unseen = unseen_ahead_m(berth)) {
       const double cap = approach_cap(*unseen);
       out.speed_cap_m_s = std::min(out.speed_cap_m_s, cap);
-      if (cap < p_.avoid_creep_m_s) (s > 0 ? left_blocks : right_blocks) = true;
+      if (cap < p_.avoid_creep_m_s) (pass_side_ > 0 ? left_blocks : right_blocks) = true;
     }
   }
   if (out.v_m_s > out.speed_cap_m_s) {
@@ -353,9 +337,11 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
   const bool blocked = front_blocks || left_blocks || right_blocks;
   if (blocked && side != 0) {
     out.turn_away_from = side;
+    if (side != pass_side_) marks_count_ = 0;
     pass_side_ = side;
     turning_back_ = true;
     pass_clear_m_ = 0.0;
+    mark(in.echoes, in.now);
     out.v_m_s = 0.0;
     out.w_rad_s = -side * turn_away_rate(side, in);
     out.bent = true;
@@ -370,10 +356,12 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
       near = near || (side_of(e.mount) == pass_side_ && e.range_m <= p_.avoid_distance_m);
     // Counted in distance travelled: standing still passes nothing.
     pass_clear_m_ = near ? 0.0 : pass_clear_m_ + std::max(0.0, in.speed_m_s) * in.dt_s;
+    mark(in.echoes, in.now);
     // Not seen is not passed: what was seen may now be beside the body, in
     // no beam (pillar seed 1: released there, turned back and driven at it).
     if (pass_clear_m_ >= p_.avoid_pass_m && !in.latched && !marked_near()) {
       pass_side_ = 0;
+      marks_count_ = 0;
     } else {
       out.passing_side = pass_side_;
       if (out.w_rad_s * pass_side_ > 0.0) {
