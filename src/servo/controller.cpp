@@ -774,6 +774,8 @@ StepOutput Controller::step(const StepInput& in) noexcept {
     avoid_.move(moved.linear_m_s, moved.angular_rad_s, dt);  // the odometry the trail is in too
     for (std::size_t i = 0; i < ranges_.size(); ++i)
       if (ranges_[i]) avoid_.look(i, mount(i), ranges_[i]->valid, ranges_[i]->range_m, ranges_[i]->stamp);
+    std::array<Echo, 8> echoes{};
+    avoid_.mark({echoes.data(), fresh_echoes(echoes)}, in.now);
   }
 
   out.obstacle_inside = obstacle_inside_stop_distance(in.now);

@@ -97,9 +97,11 @@ bool ClearSpace::newest_clears(double x, double y, double tolerance_m) const noe
 }
 
 void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noexcept {
+  if (!(p_.avoid_distance_m > 0.0)) return;
   constexpr int kSamples = 9;
   for (const Echo& e : echoes) {
-    if (side_of(e.mount) != pass_side_ || e.range_m > p_.avoid_distance_m) continue;
+    const int side = side_of(e.mount);
+    if (side == 0 || e.range_m > p_.avoid_distance_m) continue;
     // The arc's two edge samples only: what goes out of a beam's sight (the
     // robot turning or driving) leaves it through an edge, so the last look
     // that held it had it there (the outer 10 % of a cone no look of that
@@ -114,11 +116,14 @@ void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noex
         continue;
       Mark m;
       clear_.point(e.mount, e.range_m, a, m.x, m.y);
+      m.side = side;
       m.stamp = now;
-      // The same reading comes every step: keep one mark per 2 cm.
+      // The same reading comes every step: keep one mark per cm (the
+      // newest mark lies up to that beyond the edge the robot turned to).
       bool known = false;
       for (std::size_t i = 0; i < marks_count_ && !known; ++i) {
-        if (std::hypot(marks_[i].x - m.x, marks_[i].y - m.y) < 0.02) {
+        const double dx = marks_[i].x - m.x, dy = marks_[i].y - m.y;
+        if (dx * dx + dy * dy < 0.01 * 0.01) {
           marks_[i].stamp = now;
           known = true;
         }
@@ -135,26 +140,44 @@ void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noex
   }
 }
 
+double ObstacleAvoid::edge_rad() const noexcept {
+  double edge = 0.0;
+  for (const RangeMount& m : p_.range_mounts) edge = std::max(edge, std::abs(m.yaw_rad) + m.half_cone_rad);
+  return edge;
+}
+
 bool ObstacleAvoid::marked_near() const noexcept {
   // Beyond berth / sin(edge) an unseen point (outside every beam, |angle| >
   // edge) stays outside the berth on a straight drive after any turn.
-  double edge = 0.0;
-  for (const RangeMount& m : p_.range_mounts) edge = std::max(edge, std::abs(m.yaw_rad) + m.half_cone_rad);
+  const double edge = edge_rad();
   const double berth = std::max(p_.body_half_width_m, p_.obstacle_margin_m);
   const double reach = edge > 0.0 && edge < 0.5 * std::numbers::pi ? berth / std::sin(edge) : berth;
   for (std::size_t i = 0; i < marks_count_; ++i) {
-    if (clear_.distance_to(marks_[i].x, marks_[i].y) < reach) return true;
+    if (marks_[i].side == pass_side_ && !(marks_[i].stamp < pass_since_) &&
+        clear_.distance_to(marks_[i].x, marks_[i].y) < reach)
+      return true;
   }
   return false;
 }
 
-std::optional<double> ObstacleAvoid::unseen_ahead_m(double berth) const noexcept {
+std::optional<double> ObstacleAvoid::unseen_ahead_m(double berth, int side) const noexcept {
   std::optional<double> nearest;
   for (std::size_t i = 0; i < marks_count_; ++i) {
     const Mark& mk = marks_[i];
     double ahead = 0.0, left = 0.0;
     clear_.to_robot(mk.x, mk.y, ahead, left);
-    if (!(ahead > 0.0) || std::abs(left) > berth || (nearest && ahead >= *nearest)) continue;
+    const int on = left > 0.0 ? 1 : left < 0.0 ? -1 : mk.side;
+    if (on != side || !(ahead > 0.0) || std::abs(left) > berth || (nearest && ahead >= *nearest)) continue;
+    // Outside a pass only a mark in the blind wedge counts (beyond every
+    // beam's outer edge, 55 deg: no beam can show it again without a turn
+    // toward it). The gaps between the beams (15-25 deg) and their fringes
+    // are left to the pass as before: counting marks there outside a pass
+    // capped v for a second at the long walk's start (a left echo at
+    // 0.83-1.0 m), the walk diverged and its pillar was never re-found
+    // (10.0 % in band against 15.4 %). In a pass the passing side's marks
+    // made since it started count wherever no beam holds them.
+    const bool this_pass = pass_side_ != 0 && mk.side == pass_side_ && !(mk.stamp < pass_since_);
+    if (!this_pass && std::abs(std::atan2(left, ahead)) <= edge_rad()) continue;
     // Inside a beam (its edge included: marks are made there) the live echo
     // stands for it (rule 1 proper).
     const bool seen = std::any_of(p_.range_mounts.begin(), p_.range_mounts.end(), [&](const RangeMount& m) {
@@ -172,13 +195,16 @@ void ObstacleAvoid::look(std::size_t sensor, const RangeMount& m, bool valid, do
   last_look_[sensor] = stamp;
   // No echo: clear as far as anything here cares (avoid_distance_m).
   clear_.add(m, valid ? range_m : p_.avoid_distance_m, stamp);
-  if (!(p_.avoid_memory_s > 0.0)) return;
   // A remembered point this look found clear was not where the echo came
   // from: it is forgotten now, not when the look has left the clear space's
   // ring (at 100 looks a second the ring holds 1.3 s; a mark cleared while
-  // the robot drove on came back once its looks were gone).
+  // the robot drove on came back once its looks were gone). One farther
+  // than avoid_distance_m is forgotten too: from there no drive outside
+  // every beam brings it into the berth without a turn toward it that shows it.
+  const bool clearing = p_.avoid_memory_s > 0.0;
   for (std::size_t i = 0; i < marks_count_;) {
-    if (clear_.newest_clears(marks_[i].x, marks_[i].y, p_.avoid_range_noise_m)) {
+    if ((clearing && clear_.newest_clears(marks_[i].x, marks_[i].y, p_.avoid_range_noise_m)) ||
+        clear_.distance_to(marks_[i].x, marks_[i].y) > p_.avoid_distance_m) {
       marks_[i] = marks_[--marks_count_];
       marks_next_ = 0;
     } else {
@@ -307,17 +333,19 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
     left_blocks = left_blocks || s > 0;
     right_blocks = right_blocks || s < 0;
   }
-  // The berth holds for what went out of every beam too: a passing-side
-  // echo's remembered arc edge beside the body, ahead of the axis and within
+  // The berth holds for what went out of every beam too: a mark (a side
+  // echo's remembered arc edge) beside the body, ahead of the axis and within
   // the berth of the line, is driven round like the echo it was. The beams
   // see nothing there; without it the pass's creep drove straight along a
   // line 0.48 m from the pillar it had turned away from (the long walk,
-  // 180.8-182.0 s: from 0.552 to 0.496 m, at rest there 4 s).
-  if (pass_side_ != 0) {
-    if (const std::optional<double> unseen = unseen_ahead_m(berth)) {
+  // 180.8-182.0 s: from 0.552 to 0.496 m, at rest there 4 s), and, with the
+  // marks kept only during a pass, a drive that turned toward a corner it had
+  // seen before the pass ended passed it at 0.48 m (corner seed 2, trail drive).
+  for (const int s : {1, -1}) {
+    if (const std::optional<double> unseen = unseen_ahead_m(berth, s)) {
       const double cap = approach_cap(*unseen);
       out.speed_cap_m_s = std::min(out.speed_cap_m_s, cap);
-      if (cap < p_.avoid_creep_m_s) (pass_side_ > 0 ? left_blocks : right_blocks) = true;
+      if (cap < p_.avoid_creep_m_s) (s > 0 ? left_blocks : right_blocks) = true;
     }
   }
   if (out.v_m_s > out.speed_cap_m_s) {
@@ -337,11 +365,10 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
   const bool blocked = front_blocks || left_blocks || right_blocks;
   if (blocked && side != 0) {
     out.turn_away_from = side;
-    if (side != pass_side_) marks_count_ = 0;
+    if (side != pass_side_) pass_since_ = in.now;
     pass_side_ = side;
     turning_back_ = true;
     pass_clear_m_ = 0.0;
-    mark(in.echoes, in.now);
     out.v_m_s = 0.0;
     out.w_rad_s = -side * turn_away_rate(side, in);
     out.bent = true;
@@ -356,12 +383,10 @@ AvoidCommand ObstacleAvoid::step(const AvoidInput& in) noexcept {
       near = near || (side_of(e.mount) == pass_side_ && e.range_m <= p_.avoid_distance_m);
     // Counted in distance travelled: standing still passes nothing.
     pass_clear_m_ = near ? 0.0 : pass_clear_m_ + std::max(0.0, in.speed_m_s) * in.dt_s;
-    mark(in.echoes, in.now);
     // Not seen is not passed: what was seen may now be beside the body, in
     // no beam (pillar seed 1: released there, turned back and driven at it).
     if (pass_clear_m_ >= p_.avoid_pass_m && !in.latched && !marked_near()) {
       pass_side_ = 0;
-      marks_count_ = 0;
     } else {
       out.passing_side = pass_side_;
       if (out.w_rad_s * pass_side_ > 0.0) {

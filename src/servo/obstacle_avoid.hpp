@@ -26,12 +26,27 @@
 //     first, creeping when the law would only turn. "No echo" is not "passed":
 //     the beams cover -55..55 deg, an obstacle beside the body is seen by none,
 //     so the pass also lasts while a point where a passing-side echo may have
-//     gone out of sight (its arc's edges, remembered in odometry; not found
-//     clear by another look)
-//     lies within berth / sin(edge) of the robot (edge: the beams' outermost
-//     angle, 55 deg: 0.61 m). Past that a turn in place cannot bring it into
-//     the berth unseen: outside every beam a straight drive keeps it more than
-//     the berth beside the line; inside one it is seen.
+//     gone out of sight (a mark, below) lies within berth / sin(edge) of the
+//     robot (edge: the beams' outermost angle, 55 deg: 0.61 m). Past that a
+//     turn in place cannot bring it into the berth unseen: outside every beam
+//     a straight drive keeps it more than the berth beside the line; inside
+//     one it is seen.
+//  Marks (the blind wedge): every side echo within avoid_distance_m leaves,
+//  in odometry, the points where what made it may go out of the beam's
+//  sight: its arc's two edges, every step while it is the sensor's newest
+//  reading (so up to the sensor's next look: the edges sweep with the robot).
+//  They are made always, not only in a pass, and not forgotten when a pass or
+//  a follow ends (they are places, not a pass's state): a corner that left
+//  the side beam while the robot turned away, then swung back toward the
+//  line while the robot turned toward it outside every beam, was passed at
+//  0.48 m (corner seed 2 with the trail drive). A mark ahead of the axis and
+//  within the berth of the line is driven round like an echo there (rule
+//  1's cap, rule 2 away from its side) when no beam holds it and either it
+//  lies beyond every beam's outer edge (|angle| > 55 deg, the blind wedge)
+//  or it is the passing side's, made since the pass started; outside a pass
+//  the gaps between the beams are not counted (see unseen_ahead_m). A look
+//  that finds a mark's place clear forgets it; so does moving farther than
+//  avoid_distance_m.
 //  4. Turn back: from a turn away (through the pass and after its release)
 //     until the target's bearing is within avoid_turn_back_done_rad, the
 //     law's turn toward her is capped so the robot can brake to her bearing
@@ -146,11 +161,10 @@ class ObstacleAvoid {
   /// side `side` (+1 left, -1 right): something there can hide a person who
   /// went out of view that way.
   [[nodiscard]] bool hides_toward(std::span<const Echo> echoes, int side) const noexcept;
-  /// Ends a pass (a new follow).
+  /// Ends a pass (a new follow). The marks stay: they are places.
   void reset() noexcept {
     pass_side_ = 0;
     pass_clear_m_ = 0.0;
-    marks_count_ = 0;
     turning_back_ = false;
   }
   /// Every step, before the stop test: the robot's motion since the last step
@@ -161,6 +175,10 @@ class ObstacleAvoid {
   [[nodiscard]] const core::PlanarPose& pose() const noexcept { return clear_.pose(); }
   void look(std::size_t sensor, const RangeMount& m, bool valid, double range_m,
             core::Timestamp stamp) noexcept;
+  /// Every step, after the looks: marks where the fresh side echoes within
+  /// avoid_distance_m may go out of sight (their arcs' edges at the robot's
+  /// pose now), whatever drives the robot (the follow, a search's turn).
+  void mark(std::span<const Echo> echoes, core::Timestamp now) noexcept;
   /// The stop's test (echo_in_path), where at creeping speed `speed_m_s`
   /// the arc points found clear by other looks are left out.
   [[nodiscard]] bool echo_in_path(const RangeMount& m, double range_m, double stop_m, double speed_m_s,
@@ -188,14 +206,12 @@ class ObstacleAvoid {
   /// on the left / right only, else 0.
   [[nodiscard]] int near_side(std::span<const Echo> echoes) const noexcept;
 
-  /// Rule 3: remembers where the passing side's near echoes may go out of sight (arc edges).
-  void mark(std::span<const Echo> echoes, core::Timestamp now) noexcept;
-  /// Whether a remembered point lies within berth / sin(edge) of the robot.
+  /// Whether a mark of the passing side lies within berth / sin(edge) of the robot.
   [[nodiscard]] bool marked_near() const noexcept;
-  /// Rule 1 for what the beams no longer see: how far ahead the nearest
-  /// remembered point lies that is outside every beam, ahead of the axis and
-  /// within `berth` of the centre line. None: no such point.
-  [[nodiscard]] std::optional<double> unseen_ahead_m(double berth) const noexcept;
+  /// Rule 1 for what the beams no longer see: how far ahead the nearest mark
+  /// lies that is outside every beam, ahead of the axis, within `berth` of
+  /// the centre line and on side `side` of it (+1 left). None: no such mark.
+  [[nodiscard]] std::optional<double> unseen_ahead_m(double berth, int side) const noexcept;
   /// The margin plus what the robot covers before it stops from `speed_m_s`
   /// (the stop's worst latency, the emergency rate): an echo nearer than
   /// this is never explained away by the remembered clear space.
@@ -205,14 +221,21 @@ class ObstacleAvoid {
   ClearSpace clear_;
   struct Mark {
     double x = 0.0, y = 0.0;
+    int side = 0;  ///< the side of the sensor that saw it
     core::Timestamp stamp{};
   };
-  static constexpr std::size_t kMarks = 144;  // 72 echoes' two arc edges
+  // The marks within avoid_distance_m (1 m) of a wall 0.6 m beside the robot
+  // span 1.6 m of it: 160 at 1 cm, 320 with a wall on each side (the
+  // oldest overwritten beyond).
+  static constexpr std::size_t kMarks = 320;
   std::array<Mark, kMarks> marks_{};
   std::size_t marks_next_ = 0;
   std::size_t marks_count_ = 0;
   std::array<core::Timestamp, 8> last_look_{};
   int pass_side_ = 0;
+  core::Timestamp pass_since_{};  ///< when the pass (on pass_side_) started
+  /// The beams' outermost angle (55 deg).
+  [[nodiscard]] double edge_rad() const noexcept;
   double pass_clear_m_ = 0.0;  ///< travel since the passing side's sensors last saw something near
   bool turning_back_ =
       false;  ///< rule 4: from a turn away until her bearing is within avoid_turn_back_done_rad

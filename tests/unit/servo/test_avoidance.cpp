@@ -64,8 +64,10 @@ ObstacleAvoid front_look_then_right_echo(const ServoParams& p, bool front_valid,
   return a;
 }
 
+/// One control step as the Controller makes it: the fresh echoes' marks, then the rules.
 AvoidCommand step_with(ObstacleAvoid& a, std::vector<Echo> echoes, double bearing_rad, double v, double w,
                        double speed = 0.0) {
+  a.mark({echoes.data(), echoes.size()}, core::Timestamp{});
   AvoidInput in;
   in.echoes = {echoes.data(), echoes.size()};
   in.bearing_rad = bearing_rad;
@@ -503,4 +505,34 @@ TEST(ObstacleSteering, the_turn_back_after_a_pass_brakes_to_her_bearing) {
   ASSERT_TRUE(swung.released);
   EXPECT_GT(swung.swing_past_rad, 0.15);
   EXPECT_GT(swung.peak_turn_rad_s, braked.peak_turn_rad_s);
+}
+
+TEST(ObstacleSteering,
+     a_corner_that_left_the_side_beam_is_not_passed_inside_the_margin_when_out_of_every_beam) {
+  // The blind wedge (corner seed 2 with the trail drive, session 18: 0.481 m).
+  // A corner (a thin pillar 0.6 m away, 45 deg right) is in the right beam
+  // while the search turns left in place; it leaves the beam through its
+  // outer edge (55 deg). She is seen again 16 deg left of the start, where
+  // the corner lies 61 deg right, outside every beam, and the law drives
+  // straight at her: that passes it 0.6 sin 61 - 0.03 = 0.49 m beside the
+  // line, inside the margin. Nothing sees it there, and no pass was on (a
+  // search's turn); what remembers it is where it left the beam (the beam's
+  // edge, in odometry). Without that memory the robot passed it at 0.489 m
+  // (main before the marks were kept outside a pass); with it, the rules
+  // turn away from it first (0.521 m).
+  LoopSetup setup = three_sensors();
+  setup.pillars = {{0.6 * std::cos(-45 * kDeg), 0.6 * std::sin(-45 * kDeg), 0.03}};
+  setup.search_when_lost = core::Side::kLeft;
+  setup.hidden_from_s = 0.0;
+  setup.hidden_until_s = 0.7;
+  const plant::Person her{3.5 * std::cos(15 * kDeg), 3.5 * std::sin(15 * kDeg)};
+  ClosedLoop loop(setup, Pose2{}, her);
+  (void)loop.run(setup.hidden_until_s, stand_still());
+  EXPECT_NEAR(loop.robot().x_m, 0.0, 1e-9);    // the search turned in place ...
+  EXPECT_GT(loop.robot().yaw_rad, 12 * kDeg);  // ... past where the corner left the beam
+  const LoopTrace t = loop.run(10.0, stand_still());
+  print("corner out of every beam", t, loop);
+  EXPECT_EQ(loop.last_output().stop_reason, StopReason::kNone);  // following her
+  EXPECT_NEAR(t.final_distance_m, 2.0, 0.1);                     // up to her, past the corner
+  EXPECT_GE(t.min_clearance_m, setup.servo.obstacle_margin_m);
 }
