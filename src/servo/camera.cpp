@@ -19,6 +19,10 @@ core::Point2 CameraModel::to_pixel(Normalized n) const noexcept {
   return {p_.fx_px * d.x + p_.cx_px, p_.fy_px * d.y + p_.cy_px};
 }
 
+EdgeTangents CameraModel::edge_tangents() const noexcept {
+  return {-normalize({0.0, p_.cy_px}).x, normalize({static_cast<double>(p_.width_px), p_.cy_px}).x};
+}
+
 Normalized CameraModel::normalize(core::Point2 px) const noexcept {
   const Normalized d{(px.x_px - p_.cx_px) / p_.fx_px, (px.y_px - p_.cy_px) / p_.fy_px};
   if (!has_distortion()) return d;

@@ -13,6 +13,13 @@ struct Normalized {
   double y = 0.0;
 };
 
+/// How far the image reaches to either side of the optical axis along the
+/// principal row, as tangents of the angles (both positive for a centred axis).
+struct EdgeTangents {
+  double left = 0.0;
+  double right = 0.0;
+};
+
 class CameraModel {
  public:
   explicit CameraModel(const core::CameraParams& p) noexcept : p_(p) {}
@@ -23,6 +30,9 @@ class CameraModel {
   /// Undistorted normalised -> pixel (applies the distortion).
   [[nodiscard]] core::Point2 to_pixel(Normalized n) const noexcept;
   [[nodiscard]] bool has_distortion() const noexcept;
+  /// The image's left and right edges (pixel columns 0 and width) at the
+  /// principal row, undistorted.
+  [[nodiscard]] EdgeTangents edge_tangents() const noexcept;
   [[nodiscard]] const core::CameraParams& params() const noexcept { return p_; }
 
  private:

@@ -333,11 +333,9 @@ void Controller::target_in_view_limits(AvoidInput& in) const noexcept {
   if (!measurement_ || measurement_->state != core::TargetState::kTracking) return;
   const Corners s = corners_of(camera_, measurement_->box);
   const double half = 0.25 * ((s[1].x - s[0].x) + (s[2].x - s[3].x));
-  const core::CameraParams& cam = camera_.params();
-  const double left_edge = -camera_.normalize({0.0, cam.cy_px}).x;
-  const double right_edge = camera_.normalize({static_cast<double>(cam.width_px), cam.cy_px}).x;
-  in.in_view_left_rad = std::atan(std::max(0.0, left_edge - half));
-  in.in_view_right_rad = std::atan(std::max(0.0, right_edge - half));
+  const EdgeTangents edge = camera_.edge_tangents();
+  in.in_view_left_rad = std::atan(std::max(0.0, edge.left - half));
+  in.in_view_right_rad = std::atan(std::max(0.0, edge.right - half));
 }
 
 void Controller::avoid(Command& c, bool latched, bool with_target, double dt, StepOutput& out,
@@ -410,9 +408,9 @@ bool Controller::first_look_done(core::Side side) const noexcept {
   // that lay within a field of view of where she went out of it, that way,
   // has been in the image (the far side's half, where the search side is
   // not known).
-  const core::CameraParams& cam = camera_.params();
-  const double left = std::atan(-camera_.normalize({0.0, cam.cy_px}).x);
-  const double right = std::atan(camera_.normalize({static_cast<double>(cam.width_px), cam.cy_px}).x);
+  const EdgeTangents edge = camera_.edge_tangents();
+  const double left = std::atan(edge.left);
+  const double right = std::atan(edge.right);
   const double half_view = side == core::Side::kLeft    ? left
                            : side == core::Side::kRight ? right
                                                         : std::min(left, right);
