@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <gtest/gtest.h>
 
+#include <deque>
 #include <string>
 
 #include "fakes.hpp"
@@ -36,6 +37,19 @@ struct Rig {
   VisionOutput next(VisionWorker& w, ServoReport r = {}) {
     t += kDt;
     return w.process(frame_at(t, ++seq), r, core::from_ns(0));
+  }
+  /// Starts following `start`, plays `script` (a frame each) to the loss its
+  /// last frame is, and returns the side the search then turns to.
+  core::Side side_searched_after(VisionWorker& w, const core::Box& start,
+                                 std::deque<track::TrackResult> script) {
+    EXPECT_EQ(w.command({CommandKind::kStart, true, start}), nullptr);
+    next(w);
+    const std::size_t frames = script.size();
+    tracker.script = std::move(script);
+    VisionOutput out;
+    for (std::size_t i = 0; i < frames; ++i) out = next(w);
+    EXPECT_EQ(out.state, State::kLost) << "the script's last frame is no loss";
+    return out.measurement.search_side;
   }
 };
 
@@ -256,46 +270,38 @@ TEST(VisionWorker, box_stalled_at_the_left_edge_searches_left_whatever_motion_an
   Rig rig;
   rig.reacquirer.side = core::Side::kRight;
   VisionWorker w = rig.make();
-  ASSERT_EQ(w.command({CommandKind::kStart, true, {0, 180, 120, 300}}), nullptr);
-  rig.next(w);
-  rig.tracker.script = {{{3, 180, 120, 300}, 0.8, 10, false},  // +3 px/frame > side_velocity_px 2
-                        {{3, 180, 120, 300}, 0.1, 2, true}};   // x 3 <= side_edge_px 4
-  rig.next(w);
-  EXPECT_EQ(rig.next(w).state, State::kLost);
-  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kLeft);
+  EXPECT_EQ(
+      rig.side_searched_after(w, {0, 180, 120, 300},
+                              {{{3, 180, 120, 300}, 0.8, 10, false},  // +3 px/frame > side_velocity_px 2
+                               {{3, 180, 120, 300}, 0.1, 2, true}}),  // x 3 <= side_edge_px 4
+      core::Side::kLeft);
 }
 
 TEST(VisionWorker, box_over_the_right_edge_searches_right_while_moving_left) {
   Rig rig;
   VisionWorker w = rig.make();
-  ASSERT_EQ(w.command({CommandKind::kStart, true, {560, 180, 100, 300}}), nullptr);
-  rig.next(w);
   // Right edge 560 + 100 = 660 > 640, moving left 10 px/frame, then lost.
-  rig.tracker.script = {{{550, 180, 100, 300}, 0.8, 10, false}, {{550, 180, 100, 300}, 0.1, 2, true}};
-  rig.next(w);
-  EXPECT_EQ(rig.next(w).state, State::kLost);
-  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kRight);
+  EXPECT_EQ(
+      rig.side_searched_after(w, {560, 180, 100, 300},
+                              {{{550, 180, 100, 300}, 0.8, 10, false}, {{550, 180, 100, 300}, 0.1, 2, true}}),
+      core::Side::kRight);
 }
 
 TEST(VisionWorker, box_touching_both_edges_leaves_the_side_to_the_reacquirer) {
   Rig rig;
   rig.reacquirer.side = core::Side::kLeft;
   VisionWorker w = rig.make();
-  ASSERT_EQ(w.command({CommandKind::kStart, true, {-10, 0, 660, 480}}), nullptr);
-  rig.next(w);
-  rig.tracker.script = {{{-10, 0, 660, 480}, 0.1, 2, true}};  // wider than the 640 px image
-  EXPECT_EQ(rig.next(w).state, State::kLost);
-  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kLeft);
+  EXPECT_EQ(rig.side_searched_after(w, {-10, 0, 660, 480},
+                                    {{{-10, 0, 660, 480}, 0.1, 2, true}}),  // wider than the 640 px image
+            core::Side::kLeft);
 }
 
 TEST(VisionWorker, box_leaving_the_image_is_a_loss) {
   Rig rig;
   VisionWorker w = rig.make();
-  ASSERT_EQ(w.command({CommandKind::kStart, true, {580, 180, 40, 120}}), nullptr);
-  rig.next(w);
-  rig.tracker.script = {{{630, 180, 40, 120}, 0.9, 12, false}};  // centre x 650 > 640
-  EXPECT_EQ(rig.next(w).state, State::kLost);
-  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kRight);
+  EXPECT_EQ(rig.side_searched_after(w, {580, 180, 40, 120},
+                                    {{{630, 180, 40, 120}, 0.9, 12, false}}),  // centre x 650 > 640
+            core::Side::kRight);
 }
 
 TEST(VisionWorker, loss_judge_decides_and_is_started_on_each_new_target) {

@@ -17,6 +17,19 @@
 namespace followd::redetect {
 namespace {
 
+/// followd's tracker and re-detector as followd-eval --long-term builds them.
+/// Passes are planned by the fixed cost model, not the wall clock: what the
+/// tests see must not depend on the machine's load.
+struct TrackerAndRedetector {
+  track::KcfTracker kcf{track::TrackerParams{}};
+  KcfAppearance appearance{kcf};
+  RedetectParams params;
+  HogPeopleDetector hog{params.detector, params.rules.max_size_ratio};
+  Redetector rd{params, hog, appearance};
+  FixedCostModel costs{hog, params.detector.scale_step, appearance};
+  TrackerAndRedetector() { rd.set_cost_model(&costs); }
+};
+
 TEST(RedetectorRealFrames, walker_panned_out_of_view_is_lost_on_the_right_side_and_nobody_adopted) {
   const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
@@ -29,15 +42,9 @@ TEST(RedetectorRealFrames, walker_panned_out_of_view_is_lost_on_the_right_side_a
   ASSERT_FALSE(plan.events.empty());
   const auto& ev = plan.events.front();
 
-  track::KcfTracker kcf(track::TrackerParams{});
-  KcfAppearance appearance(kcf);
-  RedetectParams params;
-  HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
-  Redetector rd(params, hog, appearance);
-  // Passes planned by the fixed cost model, not the wall clock: what the
-  // test sees must not depend on the machine's load.
-  const FixedCostModel costs(hog, params.detector.scale_step, appearance);
-  rd.set_cost_model(&costs);
+  TrackerAndRedetector rig;
+  track::KcfTracker& kcf = rig.kcf;
+  Redetector& rd = rig.rd;
   const auto crop = [&](int i) {
     return seq->frames[static_cast<std::size_t>(i)](
         cv::Rect(plan.offset_px[static_cast<std::size_t>(i)], 0, plan.crop_w, seq->frames[0].rows));
@@ -82,15 +89,9 @@ TEST(RedetectorRealFrames, tracker_holding_the_target_through_a_crossing_is_not_
   std::string error;
   const auto seq = eval::load_sequence(dir, error);
   ASSERT_TRUE(seq.has_value()) << error;
-  track::KcfTracker kcf(track::TrackerParams{});
-  KcfAppearance appearance(kcf);
-  RedetectParams params;
-  HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
-  Redetector rd(params, hog, appearance);
-  // Passes planned by the fixed cost model, not the wall clock: what the
-  // test sees must not depend on the machine's load.
-  const FixedCostModel costs(hog, params.detector.scale_step, appearance);
-  rd.set_cost_model(&costs);
+  TrackerAndRedetector rig;
+  track::KcfTracker& kcf = rig.kcf;
+  Redetector& rd = rig.rd;
   ASSERT_TRUE(kcf.init(seq->frames[0], seq->truth[0]));
   rd.start(seq->frames[0], seq->truth[0]);
   for (std::size_t i = 1; i < seq->frames.size(); ++i) {
