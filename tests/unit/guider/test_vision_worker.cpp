@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <deque>
+#include <optional>
 #include <string>
 
 #include "fakes.hpp"
@@ -38,18 +39,17 @@ struct Rig {
     t += kDt;
     return w.process(frame_at(t, ++seq), r, core::from_ns(0));
   }
-  /// Starts following `start`, plays `script` (a frame each) to the loss its
-  /// last frame is, and returns the side the search then turns to.
-  core::Side side_searched_after(VisionWorker& w, const core::Box& start,
-                                 std::deque<track::TrackResult> script) {
+  /// Starts following `start`, then plays `script` (a tracker result a
+  /// frame); returns the output of its last frame.
+  VisionOutput start_then_play(VisionWorker& w, const core::Box& start,
+                               std::deque<track::TrackResult> script) {
     EXPECT_EQ(w.command({CommandKind::kStart, true, start}), nullptr);
     next(w);
     const std::size_t frames = script.size();
     tracker.script = std::move(script);
     VisionOutput out;
     for (std::size_t i = 0; i < frames; ++i) out = next(w);
-    EXPECT_EQ(out.state, State::kLost) << "the script's last frame is no loss";
-    return out.measurement.search_side;
+    return out;
   }
 };
 
@@ -217,11 +217,10 @@ TEST(VisionWorker, the_servos_search_extension_defers_the_search_time_out) {
 TEST(VisionWorker, reacquired_target_resumes_following) {
   Rig rig;
   VisionWorker w = rig.make();
-  ASSERT_EQ(w.command({CommandKind::kStart, true, {100, 180, 40, 120}}), nullptr);
-  rig.next(w);
-  rig.tracker.script = {{{100, 180, 40, 120}, 0.1, 2, true}};
-  EXPECT_EQ(rig.next(w).state, State::kLost);
-  EXPECT_EQ(w.last_output().measurement.search_side, core::Side::kLeft);  // left half, not moving
+  const VisionOutput lost =
+      rig.start_then_play(w, {100, 180, 40, 120}, {{{100, 180, 40, 120}, 0.1, 2, true}});
+  EXPECT_EQ(lost.state, State::kLost);
+  EXPECT_EQ(lost.measurement.search_side, core::Side::kLeft);  // left half, not moving
   rig.next(w);
   rig.reacquirer.found = core::Box{120, 180, 40, 120};
   const VisionOutput out = rig.next(w);
@@ -263,45 +262,49 @@ TEST(VisionWorker, stop_command_stops_from_follow) {
   EXPECT_EQ(out.measurement.state, core::TargetState::kNone);
 }
 
-TEST(VisionWorker, box_stalled_at_the_left_edge_searches_left_whatever_motion_and_reacquirer_say) {
-  // The simulator's quick scenario: the box stalled at the left edge while
-  // the person walked out there; its last motion was to the right and the
-  // re-acquirer (judging by motion) says right. The edge decides: left.
-  Rig rig;
-  rig.reacquirer.side = core::Side::kRight;
-  VisionWorker w = rig.make();
-  EXPECT_EQ(
-      rig.side_searched_after(w, {0, 180, 120, 300},
-                              {{{3, 180, 120, 300}, 0.8, 10, false},  // +3 px/frame > side_velocity_px 2
-                               {{3, 180, 120, 300}, 0.1, 2, true}}),  // x 3 <= side_edge_px 4
-      core::Side::kLeft);
-}
-
-TEST(VisionWorker, box_over_the_right_edge_searches_right_while_moving_left) {
-  Rig rig;
-  VisionWorker w = rig.make();
-  // Right edge 560 + 100 = 660 > 640, moving left 10 px/frame, then lost.
-  EXPECT_EQ(
-      rig.side_searched_after(w, {560, 180, 100, 300},
-                              {{{550, 180, 100, 300}, 0.8, 10, false}, {{550, 180, 100, 300}, 0.1, 2, true}}),
-      core::Side::kRight);
-}
-
-TEST(VisionWorker, box_touching_both_edges_leaves_the_side_to_the_reacquirer) {
-  Rig rig;
-  rig.reacquirer.side = core::Side::kLeft;
-  VisionWorker w = rig.make();
-  EXPECT_EQ(rig.side_searched_after(w, {-10, 0, 660, 480},
-                                    {{{-10, 0, 660, 480}, 0.1, 2, true}}),  // wider than the 640 px image
-            core::Side::kLeft);
-}
-
-TEST(VisionWorker, box_leaving_the_image_is_a_loss) {
-  Rig rig;
-  VisionWorker w = rig.make();
-  EXPECT_EQ(rig.side_searched_after(w, {580, 180, 40, 120},
-                                    {{{630, 180, 40, 120}, 0.9, 12, false}}),  // centre x 650 > 640
-            core::Side::kRight);
+TEST(VisionWorker, the_search_side_is_where_the_box_left_the_image) {
+  struct Case {
+    const char* what;
+    std::optional<core::Side> reacquirer_says;
+    core::Box start;
+    std::deque<track::TrackResult> script;  // a frame each, the last one a loss
+    core::Side searched;
+  };
+  const Case cases[] = {
+      // The simulator's quick scenario: the box stalled at the left edge while
+      // the person walked out there; its last motion was to the right and the
+      // re-acquirer (judging by motion) says right. The edge decides: left.
+      {"stalled at the left edge, moving right",
+       core::Side::kRight,
+       {0, 180, 120, 300},
+       {{{3, 180, 120, 300}, 0.8, 10, false},  // +3 px/frame > side_velocity_px 2
+        {{3, 180, 120, 300}, 0.1, 2, true}},   // x 3 <= side_edge_px 4
+       core::Side::kLeft},
+      {"over the right edge (560 + 100 > 640), moving left 10 px/frame",
+       std::nullopt,
+       {560, 180, 100, 300},
+       {{{550, 180, 100, 300}, 0.8, 10, false}, {{550, 180, 100, 300}, 0.1, 2, true}},
+       core::Side::kRight},
+      {"touching both edges: the re-acquirer decides",
+       core::Side::kLeft,
+       {-10, 0, 660, 480},
+       {{{-10, 0, 660, 480}, 0.1, 2, true}},  // wider than the 640 px image
+       core::Side::kLeft},
+      {"centre out of the image (650 > 640): a loss though the tracker holds",
+       std::nullopt,
+       {580, 180, 40, 120},
+       {{{630, 180, 40, 120}, 0.9, 12, false}},
+       core::Side::kRight},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    Rig rig;
+    if (c.reacquirer_says) rig.reacquirer.side = *c.reacquirer_says;
+    VisionWorker w = rig.make();
+    const VisionOutput out = rig.start_then_play(w, c.start, c.script);
+    EXPECT_EQ(out.state, State::kLost);
+    EXPECT_EQ(out.measurement.search_side, c.searched);
+  }
 }
 
 TEST(VisionWorker, loss_judge_decides_and_is_started_on_each_new_target) {
@@ -450,10 +453,8 @@ TEST(VisionWorker, lost_measurement_carries_the_candidate_being_confirmed_for_th
 TEST(VisionWorker, a_held_candidate_the_rotation_took_out_of_the_image_is_dropped) {
   Rig rig;
   VisionWorker w = rig.make();
-  ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
-  rig.next(w);
-  rig.tracker.script = {{{300, 180, 40, 120}, 0.1, 2, true}};
-  ASSERT_EQ(rig.next(w).state, State::kLost);
+  ASSERT_EQ(rig.start_then_play(w, {300, 180, 40, 120}, {{{300, 180, 40, 120}, 0.1, 2, true}}).state,
+            State::kLost);
   rig.reacquirer.pending = core::Point2{600.0, 250.0};
   ServoReport servo;
   ASSERT_TRUE(rig.next(w, servo).measurement.has_candidate);
