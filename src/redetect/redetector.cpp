@@ -1118,14 +1118,25 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
       } else if (appearance_.resume(frame, box)) {
         // The memory answered it weakly (a new pose the clothes vouched
         // for): handed back as it is, the tracker loses it within frames.
-        if (weak && params_.rules.relearn_weak_resume) appearance_.relearn(frame, box);
+        const bool relearnt = weak && params_.rules.relearn_weak_resume && appearance_.relearn(frame, box);
         require_person_ = false;
         // Her place at the last hit before this loss is not where she is
         // now (walk_back_m waits for the next hits); her walk is still the
         // last known one (walk_confirm_s, judged with its age).
         walk_stale_since_s_ = at_loss_.t_s;
         lost_ = false;
-        loss_.restart();
+        // A retrained filter answers at its own levels, not at those of the
+        // model before the loss: they are learnt again, as after a scale
+        // re-anchor (rescaled()). Carried over, the old levels (the
+        // long-term eval's PETS, seed 2 without ego-motion: a peak level of
+        // 0.61 where the new filter's own is 0.66) put the relative-weakness
+        // bar under the peak of a box the walker had walked out from under
+        // (0.39), and the box stayed on the background to the end.
+        if (relearnt) {
+          loss_.rebase(box);
+        } else {
+          loss_.restart();
+        }
         presence_.restart();
         last_box_ = box;
         velocity_x_px_ = velocity_y_px_ = 0.0;

@@ -103,5 +103,85 @@ TEST(RedetectorRealFrames, tracker_holding_the_target_through_a_crossing_is_not_
   }
 }
 
+TEST(RedetectorRealFrames,
+     box_left_on_the_background_after_a_weak_resume_is_lost_before_the_target_is_a_width_off) {
+  // PETS09-S2L1 through the long-term eval's virtual camera (seed 2, the
+  // variant without ego-motion): the walker is found again on the colour tier
+  // (a weak resume: the filter is retrained on the box, which sits 9-12 px to
+  // her right, on a sign), stands still beside the sign for 40 frames, then
+  // walks off while a passer-by crosses behind. The box stays on the sign
+  // (still in the scene while the camera pans after her); the peak falls to
+  // 0.39 against the retrained filter's own level (0.67), but against the
+  // levels carried over from before the loss (0.61) it stays above the bar.
+  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+  std::string error;
+  const auto seq = eval::load_sequence(dir, error);
+  ASSERT_TRUE(seq.has_value()) << error;
+  eval::LongTermOptions opt;
+  opt.crop_fraction = 0.5;  // what followd-eval --long-term settles on for this sequence
+  // The seed followd-eval --long-term --seed 2 prints for this sequence.
+  const auto plan = eval::plan_camera(seq->truth, seq->frames[0].size(), opt, 5416415029411696841ULL);
+  ASSERT_FALSE(plan.events.empty());
+
+  track::KcfTracker kcf(track::TrackerParams{});
+  KcfAppearance appearance(kcf);
+  RedetectParams params;
+  HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
+  Redetector rd(params, hog, appearance);
+  const FixedCostModel costs(hog, params.detector.scale_step, appearance);
+  rd.set_cost_model(&costs);
+  const auto crop = [&](int i) {
+    return seq->frames[static_cast<std::size_t>(i)](
+        cv::Rect(plan.offset_px[static_cast<std::size_t>(i)], 0, plan.crop_w, seq->frames[0].rows));
+  };
+  const auto truth_at = [&](int i) {
+    const auto& t = seq->truth[static_cast<std::size_t>(i)];
+    return core::Box{t.x_px - plan.offset_px[static_cast<std::size_t>(i)], t.y_px, t.w_px, t.h_px};
+  };
+  ASSERT_TRUE(kcf.init(crop(0), truth_at(0)));
+  rd.start(crop(0), truth_at(0));
+
+  int resumed_at = -1;  // the first re-acquisition
+  core::Box resumed_box{};
+  bool weak_resume = false;
+  int lost_again_at = -1;
+  int off_target_at = -1;  // the first tracked frame the box is a width away from her
+  int frames_lost = 0;
+  const int n = static_cast<int>(seq->frames.size());
+  for (int i = 1; i < n && lost_again_at < 0; ++i) {
+    const cv::Mat frame = crop(i);
+    if (!rd.lost()) {
+      const auto r = kcf.update(frame);
+      const auto v = rd.on_tracking(frame, r, i / opt.fps);
+      if (resumed_at < 0) {
+        if (v.lost) frames_lost = 0;
+        continue;
+      }
+      if (v.lost) {
+        lost_again_at = i;
+      } else if (off_target_at < 0 && core::center_distance_px(r.box, truth_at(i)) > r.box.w_px) {
+        off_target_at = i;
+      }
+      continue;
+    }
+    ++frames_lost;
+    const auto box = rd.search(frame, frames_lost / opt.fps);
+    if (box && resumed_at < 0) {
+      resumed_at = i;
+      resumed_box = *box;
+      weak_resume = rd.last_pass().colour_tier || rd.last_pass().by_clothes;
+    }
+  }
+  // The premise: the weak resume on her, before the walk-off.
+  ASSERT_GE(resumed_at, plan.events.front().absent_end) << "never re-acquired";
+  ASSERT_TRUE(weak_resume) << "re-acquired at frame " << resumed_at + 1 << " on strict evidence";
+  ASSERT_LE(core::center_distance_px(resumed_box, truth_at(resumed_at)), 20.0);
+  ASSERT_GE(lost_again_at, 0) << "never declared lost after the resume at frame " << resumed_at + 1
+                              << "; the box a width off her from frame " << off_target_at + 1;
+  EXPECT_LT(off_target_at, 0) << "the box was a width off her from frame " << off_target_at + 1
+                              << ", declared lost only at frame " << lost_again_at + 1;
+}
+
 }  // namespace
 }  // namespace followd::redetect
