@@ -112,8 +112,8 @@ TEST(RedetectorRealFrames,
   // her right, on a sign), stands still beside the sign for 40 frames, then
   // walks off while a passer-by crosses behind. The box stays on the sign
   // (still in the scene while the camera pans after her); the peak falls to
-  // 0.39 against the retrained filter's own level (0.67), but against the
-  // levels carried over from before the loss (0.61) it stays above the bar.
+  // 0.39: under 0.6 x the retrained filter's own peak level (0.66), not
+  // under 0.6 x the level carried over from before the loss (0.61).
   const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
   std::string error;
@@ -125,13 +125,9 @@ TEST(RedetectorRealFrames,
   const auto plan = eval::plan_camera(seq->truth, seq->frames[0].size(), opt, 5416415029411696841ULL);
   ASSERT_FALSE(plan.events.empty());
 
-  track::KcfTracker kcf(track::TrackerParams{});
-  KcfAppearance appearance(kcf);
-  RedetectParams params;
-  HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
-  Redetector rd(params, hog, appearance);
-  const FixedCostModel costs(hog, params.detector.scale_step, appearance);
-  rd.set_cost_model(&costs);
+  TrackerAndRedetector rig;
+  track::KcfTracker& kcf = rig.kcf;
+  Redetector& rd = rig.rd;
   const auto crop = [&](int i) {
     return seq->frames[static_cast<std::size_t>(i)](
         cv::Rect(plan.offset_px[static_cast<std::size_t>(i)], 0, plan.crop_w, seq->frames[0].rows));
