@@ -139,12 +139,11 @@ struct ServoParams {
   /// positions in odometry while following) at up to this speed to where she
   /// was last seen, with the protective stop and obstacle passing in force,
   /// then faces the way she went and searches from there; 0: off (the search
-  /// turns where the robot lost her). On at 0.3 since the blind wedge's marks
-  /// (ObstacleAvoid) keep it off corner seed 2's kiosk corner (0.481 m
-  /// without them, 0.536 m with) and the first look (trail_drive) keeps
-  /// pillar seed 1's re-detection: the long walk passes its lap-1 kiosk
-  /// (31.6 % in band against 15.4 % without the drive, session 20).
-  double trail_speed_m_s = 0.3;
+  /// turns where the robot lost her). Off by default: at 0.3 it passes the
+  /// long walk's kiosk (lap 1) but creeps to 0.48 m of corner seed 2's kiosk
+  /// (a corner outside every beam) and costs pillar seed 1 its re-detection
+  /// (session 18).
+  double trail_speed_m_s = 0.0;
   double trail_spacing_m = 0.25;   ///< trail points are kept this far apart (64 points)
   double trail_lookahead_m = 0.6;  ///< the drive steers for the first trail point at least this far
   double trail_standoff_m = 0.4;   ///< the drive ends this near the trail's end
