@@ -867,8 +867,14 @@ void Redetector::judge_beside_rival(const cv::Mat& frame, const Scored& best, bo
   Assessment alt_a;
   if (alt_far && in_gate(alt.center, pass.predicted, pass.radius) && alt.peak >= pass.weakest_peak &&
       judge_rule3(frame, alt, pass, alt_a) && alt_a.clothes_vouch &&
-      alt.peak >= rules.unique_ratio * elsewhere_than(alt, pass, false, true))
+      alt.peak >= rules.unique_ratio * elsewhere_than(alt, pass, continues_trail(alt, pass), true))
     v = {alt, alt_a, v.judged, true, true, true};
+}
+
+bool Redetector::continues_trail(const Scored& c, const PassContext& pass) const noexcept {
+  return params_.rules.unique_own_trail && !trail_.empty() && trail_.back().pass == passes_ - 1 &&
+         std::hypot(trail_.back().scene_x - (c.center.x_px - pass.ego_px), trail_.back().y - c.center.y_px) <=
+             params_.rules.confirm_px * pass.h;
 }
 
 bool Redetector::on_trail(const Seen& e) const noexcept {
@@ -1024,26 +1030,15 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     if (seen_.size() == kSeenCapacity) seen_.erase(seen_.begin());
     seen_.push_back({s.center.x_px - ego_px, s.center.y_px, s.peak, seconds_lost, passes_});
   }
-  const double best_scene_x = best.center.x_px - ego_px;
   // The best's own trail is not elsewhere: the best of each pass, followed
   // pass to pass while it moves at most confirm_px heights (in scene
   // coordinates) from the one before, is one object however fast it moves
   // in the image (the camera turning with no ego-motion known). A jump
   // starts a new trail; every response off the trail still counts.
   PassContext pass{seconds_lost, ego_px, predicted, radius, h};
-  pass.on_own_trail = params_.rules.unique_own_trail && refine > 0 && !trail_.empty() &&
-                      trail_.back().pass == passes_ - 1 &&
-                      std::hypot(trail_.back().scene_x - best_scene_x, trail_.back().y - best.center.y_px) <=
-                          params_.rules.confirm_px * h;
+  pass.on_own_trail = refine > 0 && continues_trail(best, pass);
   pass.runner_up = elsewhere_than(best, pass, pass.on_own_trail, false);
   pass_.runner_up = pass.runner_up;
-  if (refine == 0) {
-    trail_.clear();
-  } else {
-    if (!pass.on_own_trail) trail_.clear();
-    if (trail_.size() == kSeenCapacity) trail_.erase(trail_.begin());
-    trail_.push_back({best_scene_x, best.center.y_px, passes_});
-  }
 
   // Rule 1 (eq. 23) and rule 3 (eq. 25) must hold for it.
   report_best(best, pass);
@@ -1057,6 +1052,17 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
   pass.relocation_probes = relocation_probes;
   pass.budget_ms = budget;
   const Rule2Verdict v = refine > 0 ? judge_on_rule2(frame, best, pass) : Rule2Verdict{best};
+  // The trail goes on with the pass's candidate: the alternative when it
+  // was accepted beside a rival in other clothes (its trail is the one the
+  // next pass's candidate continues), else the best.
+  if (refine == 0) {
+    trail_.clear();
+  } else {
+    const Scored& on = v.alternative && v.accepted ? v.candidate : best;
+    if (!continues_trail(on, pass)) trail_.clear();
+    if (trail_.size() == kSeenCapacity) trail_.erase(trail_.begin());
+    trail_.push_back({on.center.x_px - ego_px, on.center.y_px, passes_});
+  }
   best = v.candidate;
   if (v.alternative) report_best(best, pass);
   pass_.accepted = v.accepted;

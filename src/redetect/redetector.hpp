@@ -631,6 +631,9 @@ class Redetector {
   /// Whether `e` lies on the trail: recorded in one of its passes, near
   /// where the trail was then.
   [[nodiscard]] bool on_trail(const Seen& e) const noexcept;
+  /// Whether `c` continues the trail: the last pass's point lies within
+  /// confirm_px heights of it (scene coordinates; rules.unique_own_trail).
+  [[nodiscard]] bool continues_trail(const Scored& c, const PassContext& pass) const noexcept;
   int confirmations_ = 0;
   std::size_t row_probes_ = 0;           ///< probe-row probes since the start
   std::size_t pending_since_probe_ = 0;  ///< row_probes_ when the pending candidate appeared
