@@ -120,6 +120,10 @@ void describe(core::FieldVisitor& f, RedetectParams& p) {
     s.real("presence_overlap", l.presence_overlap, {0.0, 1.0}, "1",
            "a detection is the person on the box when their intersection is this fraction of the "
            "smaller of the two");
+    s.real("slid_off_widths", l.slid_off_widths, {0.0, 10.0}, "widths",
+           "a presence check right after a hit that finds the person of that hit where it found her, "
+           "not on the box, the box moved away from her by more than this many box widths since: the box "
+           "stayed on the background as she walked on, the target is lost at once (0: off)");
     s.check(l.confident_peak >= l.min_peak, "confident_peak", "must not be below min_peak");
   });
   f.table("memory", "target memory: filter snapshots of confident frames (method.md 2.1)",

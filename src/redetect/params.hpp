@@ -75,6 +75,11 @@ struct LossParams {
   bool presence_pad = true;       ///< a region reaching beyond the image is padded (edge replicated)
   double presence_margin = 0.6;   ///< the region is the box grown by this many box heights
   double presence_overlap = 0.5;  ///< a detection is on the box when they share this of the smaller
+  /// Slid off (presence_check.hpp): a check right after a hit that finds the person of that hit where
+  /// it found her (her box then, moved by the heading's change when known, shared by presence_overlap)
+  /// and not on the box, the box moved away from her by more than this many box widths since: the box
+  /// was left on the background as she walked on, absent at once (0: off).
+  double slid_off_widths = 0.5;
 };
 
 /// Ring of snapshots from confident frames (method.md 2.1 "memory").

@@ -82,8 +82,38 @@ double PresenceCheck::hit_rate() const noexcept {
                                  : 0.0;
 }
 
+bool PresenceCheck::slid_off(const core::Box& box, const std::optional<EgoMotion>& ego) const noexcept {
+  if (!last_hit_ || !(params_.slid_off_widths > 0.0)) return false;
+  // Where the hit found her, now: a still person moves in the image by the
+  // heading's change.
+  const double turn_px = ego && last_hit_->heading_px ? ego->heading_px - *last_hit_->heading_px : 0.0;
+  const core::Box there{last_hit_->person.x_px + turn_px, last_hit_->person.y_px, last_hit_->person.w_px,
+                        last_hit_->person.h_px};
+  // The same person at the same place: a detection on her box then by the
+  // IoU detection benchmarks count as the same object (a partial detection
+  // inside it, as presence_overlap's share of the smaller box would take, is
+  // not: OTB Woman, a box 0.37 heights lower, inside hers then).
+  constexpr double kSamePlaceIou = 0.5;
+  const Detection* her = nullptr;
+  double her_iou = kSamePlaceIou;
+  for (const auto& d : found_) {
+    if (const double iou = core::iou(d.box, there); iou >= her_iou) {
+      her = &d;
+      her_iou = iou;
+    }
+  }
+  if (her == nullptr) return false;
+  // Her offset from the box then and now: the box's own motion away from her.
+  const core::Point2 then{last_hit_->person.center().x_px - last_hit_->box.center().x_px,
+                          last_hit_->person.center().y_px - last_hit_->box.center().y_px};
+  const core::Point2 now{her->box.center().x_px - box.center().x_px,
+                         her->box.center().y_px - box.center().y_px};
+  return std::hypot(now.x_px - then.x_px, now.y_px - then.y_px) > params_.slid_off_widths * box.w_px;
+}
+
 void PresenceCheck::restart() noexcept {
   misses_ = 0;
+  last_hit_.reset();
   schedule_.reset();
   still_.reset();
   stalled_ = false;
@@ -256,6 +286,10 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     person_ratio_ = 1.0;  // a miss may be the pyramid's: look at the box's height again
   }
   armed_ = armed_ || v.person;
+  v.slid_off = !v.person && slid_off(box, ego);
+  last_hit_.reset();
+  if (person != nullptr)
+    last_hit_ = Hit{person->box, box, ego ? std::optional<double>(ego->heading_px) : std::nullopt};
   misses_ = v.person ? 0 : misses_ + 1;
   // A hit: the box is on a person now, still or not; the stall counts from here.
   if (v.person && still_) still_->off_person_s = now_s;
@@ -266,7 +300,8 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
   // longest run declares the target absent (a box on background that tall
   // is still lost, later).
   const bool cut_off_both_ends = box.y_px <= 0.0 && box.bottom_px() >= static_cast<double>(frame.rows);
-  v.absent = armed_ && misses_ >= (cut_off_both_ends ? params_.presence_max_misses : misses_needed());
+  v.absent = armed_ &&
+             (v.slid_off || misses_ >= (cut_off_both_ends ? params_.presence_max_misses : misses_needed()));
   last_checked_ = v;
   return v;
 }

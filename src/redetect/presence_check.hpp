@@ -47,6 +47,17 @@
 //   every tracked frame:
 //     if (presence.update(frame, box, now_s).absent) -> lost, LossCause::kNoPerson
 //
+// A box she walked out from under is seen sooner. When a check right after a
+// hit finds the person of that hit still where it found her, but not on the
+// box, and the box has moved away from her since by more than
+// `slid_off_widths` box widths, the box stayed on the background while she
+// walked on (the long-term eval's PETS without ego-motion: a box 0.3 widths
+// off her, retrained while she stood beside a sign, stayed on the sign as she
+// walked off; the check after the last hit found her 0.8 widths beside it),
+// and the target is absent at once. Where the hit found her is taken in the
+// scene when the heading is known (a still person moves in the image with
+// the heading), in the image when not; her offset from the box needs neither.
+//
 // Real-time: frames without a check cost nothing; a check is one detector
 // pass on the region (the HOG pyramid allocates inside OpenCV), bounded by
 // `presence_budget_ms`: the region's margin shrinks until the expected time
@@ -77,6 +88,7 @@ struct PresenceVerdict {
   bool absent = false;                  ///< armed, and misses_needed() checks in a row found nobody
   bool skipped = false;                 ///< a check was due but did not fit the budget
   bool stalled = false;                 ///< the box was stalled (see the top) when checked
+  bool slid_off = false;                ///< the box slid off the person of the last hit (see the top)
   double person_h_px = 0.0;             ///< height of the detection that is the person (when person)
   std::optional<core::Box> person_box;  ///< the detection that is the person (when person)
   /// Set when `anchor_hits` hits in a row gave the person a height agreeing
@@ -191,6 +203,16 @@ class PresenceCheck {
   /// Whether `box` at `ego` is where the still span began (within
   /// `stall_shift_heights`, the robot within `stall_travel_m`).
   [[nodiscard]] bool still_since_start(const core::Box& box, const EgoMotion& ego) const noexcept;
+
+  /// Whether a miss finds the person of the hit before (last_hit_) beside `box` instead (see the top).
+  [[nodiscard]] bool slid_off(const core::Box& box, const std::optional<EgoMotion>& ego) const noexcept;
+  /// The check before was a hit: the person it found on the box, the box, and the heading then.
+  struct Hit {
+    core::Box person{};
+    core::Box box{};
+    std::optional<double> heading_px;
+  };
+  std::optional<Hit> last_hit_;
 
   struct StillSpan {
     core::Box box{};

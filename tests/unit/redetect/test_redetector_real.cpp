@@ -104,25 +104,21 @@ TEST(RedetectorRealFrames, tracker_holding_the_target_through_a_crossing_is_not_
   }
 }
 
-TEST(RedetectorRealFrames,
-     box_left_on_the_background_after_a_weak_resume_is_lost_before_the_target_is_a_width_off) {
-  // PETS09-S2L1 through the long-term eval's virtual camera (seed 2, the
-  // variant without ego-motion): the walker is found again on the colour tier
-  // (a weak resume: the filter is retrained on the box, which sits 9-12 px to
-  // her right, on a sign), stands still beside the sign for 40 frames, then
-  // walks off while a passer-by crosses behind. The box stays on the sign
-  // (still in the scene while the camera pans after her); the peak falls to
-  // 0.39: under 0.6 x the retrained filter's own peak level (0.66), not
-  // under 0.6 x the level carried over from before the loss (0.61).
-  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+/// PETS09-S2L1 through the long-term eval's virtual camera with the events of
+/// `plan_seed`, run as followd-eval's variant without ego-motion runs it: the
+/// walker is re-acquired on weak evidence (the colour tier or rule 2 by the
+/// clothes: the filter is retrained on the box, which sits 9-12 px to her
+/// right, on a sign), stands still beside the sign for 40 frames, then walks
+/// off while a passer-by crosses behind; the box stays on the sign (still in
+/// the scene while the camera pans after her). Expects the loss declared
+/// before the box is a box width away from her.
+void expect_lost_before_the_box_is_a_width_off(const std::string& dir, std::uint64_t plan_seed) {
   std::string error;
   const auto seq = eval::load_sequence(dir, error);
   ASSERT_TRUE(seq.has_value()) << error;
   eval::LongTermOptions opt;
   opt.crop_fraction = 0.5;  // what followd-eval --long-term settles on for this sequence
-  // The seed followd-eval --long-term --seed 2 prints for this sequence.
-  const auto plan = eval::plan_camera(seq->truth, seq->frames[0].size(), opt, 5416415029411696841ULL);
+  const auto plan = eval::plan_camera(seq->truth, seq->frames[0].size(), opt, plan_seed);
   ASSERT_FALSE(plan.events.empty());
 
   TrackerAndRedetector rig;
@@ -178,6 +174,28 @@ TEST(RedetectorRealFrames,
                               << "; the box a width off her from frame " << off_target_at + 1;
   EXPECT_LT(off_target_at, 0) << "the box was a width off her from frame " << off_target_at + 1
                               << ", declared lost only at frame " << lost_again_at + 1;
+}
+
+TEST(RedetectorRealFrames,
+     box_left_on_the_background_after_a_weak_resume_is_lost_before_the_target_is_a_width_off) {
+  // Seed 2: the peak falls to 0.39, under 0.6 x the retrained filter's own
+  // peak level (0.66), not under 0.6 x the level carried over from before
+  // the loss (0.61).
+  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+  // The seed followd-eval --long-term --seed 2 prints for this sequence.
+  expect_lost_before_the_box_is_a_width_off(dir, 5416415029411696841ULL);
+}
+
+TEST(RedetectorRealFrames, box_she_walked_out_from_under_is_lost_when_the_detector_finds_her_beside_it) {
+  // Seed 1: the peak falls to 0.39-0.41, just above 0.6 x the level (0.39):
+  // one weak frame. The presence check's hit at frame 150 finds her 0.2
+  // widths from the box; the next check (frame 158) finds her at the same
+  // place, 0.8 widths beside the box (PresenceCheck's slid_off_widths).
+  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+  // The seed followd-eval --long-term --seed 1 prints for this sequence.
+  expect_lost_before_the_box_is_a_width_off(dir, 16821914438049551606ULL);
 }
 
 }  // namespace
