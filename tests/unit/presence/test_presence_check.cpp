@@ -600,7 +600,10 @@ TEST(PresenceCheckRealFrames, box_slid_beside_the_walker_is_declared_absent_with
   // of her size 1.5 widths to her right, on the cars and the street behind
   // her, as a tracker that slid off her would hold. Declared at most 6 s
   // (24 misses x 0.25 s) plus one period after the slide, unless HOG finds
-  // a person there: frame 60 + 6.25 x 30 = 247.5, so by frame 248.
+  // a person there: frame 60 + 6.25 x 30 = 247.5, so by frame 248. With
+  // slid_off_widths the check at the slide's first frame (60, the one after a
+  // hit) finds her where that hit found her, 1.5 widths beside the box:
+  // declared at once, not before the slide.
   std::optional<eval::Sequence> seq;
   load_or_skip("Woman", seq);
   if (!seq) return;
@@ -616,7 +619,7 @@ TEST(PresenceCheckRealFrames, box_slid_beside_the_walker_is_declared_absent_with
       armed_at);
   ASSERT_GE(armed_at, 0);
   EXPECT_LT(armed_at, static_cast<int>(kSlide));
-  EXPECT_GT(f, static_cast<int>(kSlide));
+  EXPECT_GE(f, static_cast<int>(kSlide));
   EXPECT_LE(f, 248);
 }
 
