@@ -30,29 +30,52 @@ struct TrackerAndRedetector {
   TrackerAndRedetector() { rd.set_cost_model(&costs); }
 };
 
-TEST(RedetectorRealFrames, walker_panned_out_of_view_is_lost_on_the_right_side_and_nobody_adopted) {
-  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
-  std::string error;
-  const auto seq = eval::load_sequence(dir, error);
-  ASSERT_TRUE(seq.has_value()) << error;
-  eval::LongTermOptions opt;
-  opt.crop_fraction = 0.5;  // what followd-eval --long-term settles on for this sequence
-  const auto plan = eval::plan_camera(seq->truth, seq->frames[0].size(), opt, 3);
-  ASSERT_FALSE(plan.events.empty());
-  const auto& ev = plan.events.front();
+/// PETS09-S2L1's walker seen through the long-term eval's virtual camera:
+/// loads the sequence (skips without the data) and plans the camera's pan as
+/// followd-eval --long-term does for a given seed.
+class PetsThroughTheVirtualCamera : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
+    if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
+    std::string error;
+    seq_ = eval::load_sequence(dir, error);
+    ASSERT_TRUE(seq_.has_value()) << error;
+    opt_.crop_fraction = 0.5;  // what followd-eval --long-term settles on for this sequence
+  }
+  /// The camera's pan for `seed`, with at least one out-of-view event.
+  void plan(std::uint64_t seed) {
+    plan_ = eval::plan_camera(seq_->truth, seq_->frames[0].size(), opt_, seed);
+    ASSERT_FALSE(plan_.events.empty());
+  }
+  [[nodiscard]] int frames() const { return static_cast<int>(seq_->frames.size()); }
+  [[nodiscard]] int offset(int i) const { return plan_.offset_px[static_cast<std::size_t>(i)]; }
+  /// What the virtual camera sees at frame `i`.
+  [[nodiscard]] cv::Mat crop(int i) const {
+    return seq_->frames[static_cast<std::size_t>(i)](
+        cv::Rect(offset(i), 0, plan_.crop_w, seq_->frames[0].rows));
+  }
+  /// The walker's true box in the virtual camera's image at frame `i`.
+  [[nodiscard]] core::Box truth_at(int i) const {
+    const auto& t = seq_->truth[static_cast<std::size_t>(i)];
+    return core::Box{t.x_px - offset(i), t.y_px, t.w_px, t.h_px};
+  }
+  void expect_lost_before_the_box_is_a_width_off(std::uint64_t plan_seed);
+
+  std::optional<eval::Sequence> seq_;
+  eval::LongTermOptions opt_;
+  eval::CameraPlan plan_;
+};
+
+TEST_F(PetsThroughTheVirtualCamera, walker_panned_out_of_view_is_lost_on_the_right_side_and_nobody_adopted) {
+  plan(3);
+  const auto& ev = plan_.events.front();
 
   TrackerAndRedetector rig;
   track::KcfTracker& kcf = rig.kcf;
   Redetector& rd = rig.rd;
-  const auto crop = [&](int i) {
-    return seq->frames[static_cast<std::size_t>(i)](
-        cv::Rect(plan.offset_px[static_cast<std::size_t>(i)], 0, plan.crop_w, seq->frames[0].rows));
-  };
-  const auto& t0 = seq->truth[0];
-  const core::Box first{t0.x_px - plan.offset_px[0], t0.y_px, t0.w_px, t0.h_px};
-  ASSERT_TRUE(kcf.init(crop(0), first));
-  rd.start(crop(0), first);
+  ASSERT_TRUE(kcf.init(crop(0), truth_at(0)));
+  rd.start(crop(0), truth_at(0));
 
   int lost_at = -1;
   int frames_lost = 0;
@@ -63,7 +86,7 @@ TEST(RedetectorRealFrames, walker_panned_out_of_view_is_lost_on_the_right_side_a
       if (rd.on_tracking(frame, kcf.update(frame)).lost && lost_at < 0) lost_at = i;
       continue;
     }
-    ego_px -= plan.offset_px[static_cast<std::size_t>(i)] - plan.offset_px[static_cast<std::size_t>(i - 1)];
+    ego_px -= offset(i) - offset(i - 1);
     ++frames_lost;
     const auto box = rd.search(frame, frames_lost / 30.0, ego_px);
     if (i >= ev.absent_begin) {
@@ -112,26 +135,12 @@ TEST(RedetectorRealFrames, tracker_holding_the_target_through_a_crossing_is_not_
 /// off while a passer-by crosses behind; the box stays on the sign (still in
 /// the scene while the camera pans after her). Expects the loss declared
 /// before the box is a box width away from her.
-void expect_lost_before_the_box_is_a_width_off(const std::string& dir, std::uint64_t plan_seed) {
-  std::string error;
-  const auto seq = eval::load_sequence(dir, error);
-  ASSERT_TRUE(seq.has_value()) << error;
-  eval::LongTermOptions opt;
-  opt.crop_fraction = 0.5;  // what followd-eval --long-term settles on for this sequence
-  const auto plan = eval::plan_camera(seq->truth, seq->frames[0].size(), opt, plan_seed);
-  ASSERT_FALSE(plan.events.empty());
+void PetsThroughTheVirtualCamera::expect_lost_before_the_box_is_a_width_off(std::uint64_t plan_seed) {
+  plan(plan_seed);
 
   TrackerAndRedetector rig;
   track::KcfTracker& kcf = rig.kcf;
   Redetector& rd = rig.rd;
-  const auto crop = [&](int i) {
-    return seq->frames[static_cast<std::size_t>(i)](
-        cv::Rect(plan.offset_px[static_cast<std::size_t>(i)], 0, plan.crop_w, seq->frames[0].rows));
-  };
-  const auto truth_at = [&](int i) {
-    const auto& t = seq->truth[static_cast<std::size_t>(i)];
-    return core::Box{t.x_px - plan.offset_px[static_cast<std::size_t>(i)], t.y_px, t.w_px, t.h_px};
-  };
   ASSERT_TRUE(kcf.init(crop(0), truth_at(0)));
   rd.start(crop(0), truth_at(0));
 
@@ -141,12 +150,11 @@ void expect_lost_before_the_box_is_a_width_off(const std::string& dir, std::uint
   int lost_again_at = -1;
   int off_target_at = -1;  // the first tracked frame the box is a width away from her
   int frames_lost = 0;
-  const int n = static_cast<int>(seq->frames.size());
-  for (int i = 1; i < n && lost_again_at < 0; ++i) {
+  for (int i = 1; i < frames() && lost_again_at < 0; ++i) {
     const cv::Mat frame = crop(i);
     if (!rd.lost()) {
       const auto r = kcf.update(frame);
-      const auto v = rd.on_tracking(frame, r, i / opt.fps);
+      const auto v = rd.on_tracking(frame, r, i / opt_.fps);
       if (resumed_at < 0) {
         if (v.lost) frames_lost = 0;
         continue;
@@ -159,7 +167,7 @@ void expect_lost_before_the_box_is_a_width_off(const std::string& dir, std::uint
       continue;
     }
     ++frames_lost;
-    const auto box = rd.search(frame, frames_lost / opt.fps);
+    const auto box = rd.search(frame, frames_lost / opt_.fps);
     if (box && resumed_at < 0) {
       resumed_at = i;
       resumed_box = *box;
@@ -167,7 +175,7 @@ void expect_lost_before_the_box_is_a_width_off(const std::string& dir, std::uint
     }
   }
   // The premise: the weak resume on her, before the walk-off.
-  ASSERT_GE(resumed_at, plan.events.front().absent_end) << "never re-acquired";
+  ASSERT_GE(resumed_at, plan_.events.front().absent_end) << "never re-acquired";
   ASSERT_TRUE(weak_resume) << "re-acquired at frame " << resumed_at + 1 << " on strict evidence";
   ASSERT_LE(core::center_distance_px(resumed_box, truth_at(resumed_at)), 20.0);
   ASSERT_GE(lost_again_at, 0) << "never declared lost after the resume at frame " << resumed_at + 1
@@ -176,26 +184,23 @@ void expect_lost_before_the_box_is_a_width_off(const std::string& dir, std::uint
                               << ", declared lost only at frame " << lost_again_at + 1;
 }
 
-TEST(RedetectorRealFrames,
-     box_left_on_the_background_after_a_weak_resume_is_lost_before_the_target_is_a_width_off) {
+TEST_F(PetsThroughTheVirtualCamera,
+       box_left_on_the_background_after_a_weak_resume_is_lost_before_the_target_is_a_width_off) {
   // Seed 2: the peak falls to 0.39, under 0.6 x the retrained filter's own
   // peak level (0.66), not under 0.6 x the level carried over from before
   // the loss (0.61).
-  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
   // The seed followd-eval --long-term --seed 2 prints for this sequence.
-  expect_lost_before_the_box_is_a_width_off(dir, 5416415029411696841ULL);
+  expect_lost_before_the_box_is_a_width_off(5416415029411696841ULL);
 }
 
-TEST(RedetectorRealFrames, box_she_walked_out_from_under_is_lost_when_the_detector_finds_her_beside_it) {
+TEST_F(PetsThroughTheVirtualCamera,
+       box_she_walked_out_from_under_is_lost_when_the_detector_finds_her_beside_it) {
   // Seed 1: the peak falls to 0.39-0.41, just above 0.6 x the level (0.39):
   // one weak frame. The presence check's hit at frame 150 finds her 0.2
   // widths from the box; the next check (frame 158) finds her at the same
   // place, 0.8 widths beside the box (PresenceCheck's slid_off_widths).
-  const std::string dir = std::string(FOLLOWD_DATA_DIR) + "/PETS09-S2L1-id15";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "needs " << dir;
   // The seed followd-eval --long-term --seed 1 prints for this sequence.
-  expect_lost_before_the_box_is_a_width_off(dir, 16821914438049551606ULL);
+  expect_lost_before_the_box_is_a_width_off(16821914438049551606ULL);
 }
 
 }  // namespace
