@@ -35,16 +35,24 @@ struct Rig {
                         VisionParts{tracker, with_detector ? &detector : nullptr, nullptr,
                                     with_reacquirer ? &reacquirer : nullptr});
   }
+  /// A worker whose losses `judge` decides (no detector, no reacquirer).
+  VisionWorker make_judged(guider::testing::FakeLossJudge& judge) {
+    return VisionWorker(params, camera, VisionParts{tracker, nullptr, &judge, nullptr});
+  }
   VisionOutput next(VisionWorker& w, ServoReport r = {}) {
     t += kDt;
     return w.process(frame_at(t, ++seq), r, core::from_ns(0));
+  }
+  /// Commands following `box` and plays the frame that starts it.
+  void start(VisionWorker& w, const core::Box& box) {
+    EXPECT_EQ(w.command({CommandKind::kStart, true, box}), nullptr);
+    next(w);
   }
   /// Starts following `start`, then plays `script` (a tracker result a
   /// frame); returns the output of its last frame.
   VisionOutput start_then_play(VisionWorker& w, const core::Box& start,
                                std::deque<track::TrackResult> script) {
-    EXPECT_EQ(w.command({CommandKind::kStart, true, start}), nullptr);
-    next(w);
+    this->start(w, start);
     const std::size_t frames = script.size();
     tracker.script = std::move(script);
     VisionOutput out;
@@ -310,10 +318,9 @@ TEST(VisionWorker, the_search_side_is_where_the_box_left_the_image) {
 TEST(VisionWorker, loss_judge_decides_and_is_started_on_each_new_target) {
   Rig rig;
   guider::testing::FakeLossJudge judge;
-  VisionWorker w(rig.params, rig.camera, VisionParts{rig.tracker, nullptr, &judge, nullptr});
+  VisionWorker w = rig.make_judged(judge);
   const core::Box box{300, 180, 40, 120};
-  ASSERT_EQ(w.command({CommandKind::kStart, true, box}), nullptr);
-  rig.next(w);
+  rig.start(w, box);
   ASSERT_EQ(judge.starts.size(), 1u);
   EXPECT_EQ(judge.starts[0], box);
   // The tracker's own lost flag is overruled by the judge (peak 0.5 >= 0.3)...
@@ -330,10 +337,9 @@ TEST(VisionWorker, loss_judge_decides_and_is_started_on_each_new_target) {
 TEST(VisionWorker, loss_judge_rescale_resizes_the_tracker_and_the_measurement_once) {
   Rig rig;
   guider::testing::FakeLossJudge judge;
-  VisionWorker w(rig.params, rig.camera, VisionParts{rig.tracker, nullptr, &judge, nullptr});
+  VisionWorker w = rig.make_judged(judge);
   const core::Box box{300, 180, 40, 120};
-  ASSERT_EQ(w.command({CommandKind::kStart, true, box}), nullptr);
-  rig.next(w);
+  rig.start(w, box);
   const core::Box smaller = core::Box::from_center(box.center(), 32, 96);  // the detector's height
   judge.rescale_to = smaller;
   const VisionOutput out = rig.next(w);
@@ -502,7 +508,7 @@ TEST(VisionWorker, loss_judge_gets_the_heading_in_pixels_and_the_travel_of_each_
   // in the image while the robot drives is on a target walking with it).
   Rig rig;
   guider::testing::FakeLossJudge judge;
-  VisionWorker w(rig.params, rig.camera, VisionParts{rig.tracker, nullptr, &judge, nullptr});
+  VisionWorker w = rig.make_judged(judge);
   ASSERT_EQ(w.command({CommandKind::kStart, true, {300, 180, 40, 120}}), nullptr);
   ServoReport servo;
   rig.next(w, servo);
