@@ -83,7 +83,7 @@ class Redetection {
       : hog_(params.detector, params.rules.max_size_ratio),
         appearance_(tracker),
         redetector_(params, hog_, appearance_),
-        fixed_costs_(hog_, params.detector.scale_step, appearance_),
+        fixed_costs_(hog_, appearance_),
         ports_(redetector_, params.rules) {}
   /// With the camera and person height known, the search's size range
   /// widens with the time since the person was last seen (Redetector::set_depth_model).

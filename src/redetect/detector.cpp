@@ -55,6 +55,13 @@ HogPeopleDetector::Plan HogPeopleDetector::plan(const SearchRegion& region) cons
   return {resize, std::min(levels, static_cast<int>(params_.max_levels))};
 }
 
+double HogPeopleDetector::work(const SearchRegion& region) const {
+  const Plan p = plan(region);
+  double levels = 0.0;
+  for (int l = 0; l < p.levels; ++l) levels += std::pow(params_.scale_step, -2.0 * l);
+  return static_cast<double>(region.roi.area()) * p.resize * p.resize * levels;
+}
+
 void HogPeopleDetector::scan_pyramid(const cv::Mat& image, int levels, double hit_threshold, cv::Size stride,
                                      double scale_step) {
   // Not HOGDescriptor::detectMultiScale: it scans the levels in parallel and

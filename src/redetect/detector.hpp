@@ -39,6 +39,14 @@ class Detector {
   /// same frame always gives the same list: the re-detector probes them in
   /// this order until its budget ends. Allocates (OpenCV pyramid); never throws.
   virtual void detect(const cv::Mat& frame, const SearchRegion& region, std::vector<Detection>& out) = 0;
+  /// What a detect() call on `region` has to scan, in a unit its time is
+  /// about proportional to (HogPeopleDetector: pixels over its pyramid, the
+  /// region resized for the person's height). The re-detector learns its
+  /// time per unit: a time per region pixel learnt at one person height
+  /// does not hold at another. Default: the region's area.
+  [[nodiscard]] virtual double work(const SearchRegion& region) const {
+    return static_cast<double>(region.roi.area());
+  }
 };
 
 /// OpenCV's HOG + linear SVM people detector (getDefaultPeopleDetector, no
@@ -60,6 +68,9 @@ class HogPeopleDetector final : public Detector {
     int levels = 1;
   };
   [[nodiscard]] Plan plan(const SearchRegion& region) const;
+  /// The region's pixels, resized by plan(), summed over the plan's pyramid
+  /// levels (level l holds 1 / scale_step^(2 l) of them).
+  [[nodiscard]] double work(const SearchRegion& region) const override;
 
  private:
   DetectorParams params_;

@@ -7,7 +7,7 @@
 // `followd-eval --long-term` and `followd sim` (both: `--wall-budget` gives
 // the daemon's clock back); the daemon itself plans with measured times.
 //
-//   redetect::FixedCostModel costs(hog, params.detector.scale_step, appearance);
+//   redetect::FixedCostModel costs(hog, appearance);
 //   redetector.set_cost_model(&costs);
 #include <string>
 
@@ -26,8 +26,8 @@ class FixedCostModel final : public PassCostModel {
   static constexpr double kHogNsPerPixelLevel = 24.0;
 
   /// Borrows both; they must outlive the model.
-  FixedCostModel(const HogPeopleDetector& detector, double scale_step, const KcfAppearance& appearance)
-      : detector_(detector), scale_step_(scale_step), appearance_(appearance) {}
+  FixedCostModel(const HogPeopleDetector& detector, const KcfAppearance& appearance)
+      : detector_(detector), appearance_(appearance) {}
 
   [[nodiscard]] double probe_ms() const override;
   [[nodiscard]] double detect_ms(const SearchRegion& region) const override;
@@ -36,7 +36,6 @@ class FixedCostModel final : public PassCostModel {
 
  private:
   const HogPeopleDetector& detector_;
-  double scale_step_;
   const KcfAppearance& appearance_;
 };
 

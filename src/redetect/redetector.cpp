@@ -476,7 +476,7 @@ void Redetector::plan_strips(cv::Size frame, core::Point2 gate_center, double ra
   if (gate.empty()) return;
   // Until the detector's cost is known, a strip of a few persons' width.
   if (strip_width_px_ <= 0.0) {
-    strip_width_px_ = detector_ms_per_px_.mean > 0.0 ? gate.width : std::min(gate.width * 1.0, 3.0 * h_px);
+    strip_width_px_ = detector_ms_per_work_.mean > 0.0 ? gate.width : std::min(gate.width * 1.0, 3.0 * h_px);
   }
   // Neighbouring strips overlap by a person's width so nobody is cut in two.
   const int overlap = static_cast<int>(0.5 * h_px);
@@ -943,21 +943,33 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
     detections_.clear();
     if (next_strip_ < strips_.size()) {
       const cv::Rect strip = strips_[next_strip_];
-      const double expected = detector_ms_per_px_.bound() * strip.area();
+      const SearchRegion region{strip, h, size_ratio};
+      // The time is learnt per unit of the detector's work, not per strip
+      // pixel: HOG resizes the strip so that the smallest person looked for
+      // fills its window, so a pixel costs about (size_ratio / h)^2. Learnt
+      // per pixel, the long walk's last searches that ran it (a 104 px
+      // person, 313-315 s: 2.6e-4 ms a pixel) priced the strip of a near
+      // person (lap 2's pillar with the trail drive, 414 px: 1.7e-5 to
+      // 6e-5 ms a pixel) at 99.5 ms against the 30 ms budget; a strip is
+      // never narrower than 1.5 heights and the estimate changes only when
+      // the detector runs: it never ran in that search (0 of 241 passes, she
+      // in view for 4 s) and the search timed out.
+      const double work = detector_.work(region);
+      const double expected = detector_ms_per_work_.bound() * work;
+      pass_.strip_expected_ms = expected;
       if (fits(expected)) {
         ++next_strip_;
         pass_.strip = strip;
         const double before = pass_elapsed_ms();
-        const SearchRegion region{strip, h, size_ratio};
         detector_.detect(frame, region, detections_);
         if (cost_model_ != nullptr) charged_ms_ += cost_model_->detect_ms(region);
         const double ms = pass_elapsed_ms() - before;
-        detector_ms_per_px_.add(ms / std::max(1, strip.area()));
+        detector_ms_per_work_.add(ms / std::max(1.0, work));
         pass_.detections = static_cast<int>(detections_.size());
       }
       // Keep the detector's share near half the budget: narrower strips
       // when too slow (or when it did not fit at all), wider when there is room.
-      const double ms = detector_ms_per_px_.bound() * strip.area();
+      const double ms = detector_ms_per_work_.bound() * work;
       if (ms > 0.5 * budget && strip_width_px_ > 1.5 * h) {
         strip_width_px_ = std::max(1.5 * h, strip_width_px_ * 0.4 * budget / ms);
         next_strip_ = strips_.size();  // re-plan the round at the new width

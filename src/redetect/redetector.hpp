@@ -120,6 +120,10 @@ struct PassReport {
   double motion_along_m_s = 0.0;
   bool against_motion = false;
   cv::Rect strip;  ///< the detection region of this pass
+  /// The expected time of the strip this detector pass was to scan (its
+  /// running cost estimate): when it did not fit the budget, `strip` stays
+  /// empty. 0: no strip to scan (the gate off the image) or no detector pass.
+  double strip_expected_ms = 0.0;
 };
 
 /// How far away a person whose box is `h` px tall stands (pinhole, Z = fy x
@@ -577,7 +581,7 @@ class Redetector {
   std::chrono::steady_clock::time_point pass_start_{};  ///< this pass's start (pass_elapsed_ms())
   double charged_ms_ = 0.0;                             ///< this pass's cost under cost_model_
   Cost probe_ms_;                                       ///< one probe's time (plans how many fit a pass)
-  Cost detector_ms_per_px_;                             ///< the detector's time per strip pixel
+  Cost detector_ms_per_work_;  ///< the detector's time per unit of Detector::work() (search())
   std::int64_t passes_ = 0;
   std::vector<Scored> scored_;
   /// Responses of the recent passes for rule 2, centres in scene coordinates

@@ -220,7 +220,7 @@ class FollowdEntry final : public Entry {
         appearance_(kcf),
         detector_(opt.redetect.detector, opt.redetect.rules.max_size_ratio),
         redetector_(opt.redetect, detector_, appearance_),
-        cost_(detector_, opt.redetect.detector.scale_step, appearance_),
+        cost_(detector_, appearance_),
         fps_(opt.fps),
         use_ego_(use_ego) {
     if (!opt.wall_clock_budget) redetector_.set_cost_model(&cost_);

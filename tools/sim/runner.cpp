@@ -317,6 +317,8 @@ RunResult run_scenario(const Scenario& scenario, const app::Config& config, cons
               // After a no_person loss, the detector on the box to adopt: 1 found, 0 not, -1 not run.
               {"person_check", p.person_check},
               {"strip", {p.strip.x, p.strip.y, p.strip.width, p.strip.height}},
+              // The strip's expected time: > 0 with an empty strip, it did not fit the budget.
+              {"strip_ms", p.strip_expected_ms},
               {"accepted", p.accepted}};
         }
         // The candidate being confirmed (the search turn keeps it in view).

@@ -102,7 +102,7 @@ Measured presence_heights(double distance_m, double box_scale, int checks) {
   // heights found depend on the load (a failure at load ~14, 1.154 x).
   track::KcfTracker tracker(cfg.tracker);
   const redetect::KcfAppearance appearance(tracker);
-  const redetect::FixedCostModel costs(hog, cfg.redetect.detector.scale_step, appearance);
+  const redetect::FixedCostModel costs(hog, appearance);
   presence.set_cost_model(&costs);
   for (int f = 0; static_cast<int>(m.found_h.size()) < checks && f < 100 * checks; ++f) {
     const redetect::PresenceVerdict v = presence.update(image, box, f / 30.0);

@@ -640,7 +640,7 @@ TEST(PresenceCheckRealFrames, tracker_moved_onto_the_street_is_lost_and_the_stre
   HogPeopleDetector hog(params.detector, params.rules.max_size_ratio);
   Redetector rd(params, hog, appearance);
   // What a search pass does must not depend on the machine's load.
-  const FixedCostModel cost(hog, params.detector.scale_step, appearance);
+  const FixedCostModel cost(hog, appearance);
   rd.set_cost_model(&cost);
   ASSERT_TRUE(kcf.init(seq->frames[0], seq->truth[0]));
   rd.start(seq->frames[0], seq->truth[0]);

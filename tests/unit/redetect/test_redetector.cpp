@@ -11,7 +11,10 @@
 #include <vector>
 
 #include "fakes.hpp"
+#include "redetect/fixed_cost_model.hpp"
+#include "redetect/kcf_appearance.hpp"
 #include "redetect/redetector.hpp"
+#include "track/kcf_tracker.hpp"
 
 namespace followd::redetect {
 namespace {
@@ -762,6 +765,54 @@ TEST_F(RedetectorScenario, a_cost_model_not_the_clock_decides_how_much_a_pass_pr
   // the empty background, so no reference probe is charged.
   EXPECT_EQ(charged.last_pass().candidates, 3);
   EXPECT_DOUBLE_EQ(charged.last_pass().ms, 8.0);
+}
+
+/// The simulator's detector and budget (HOG, charged by FixedCostModel at
+/// the daemon's 30 ms) under the NCC fake's memory: `target` is tracked for
+/// a second standing, declared lost, and searched for 20 passes on the empty
+/// scene. Returns the passes that ran the people detector.
+int detector_passes_after_losing(Redetector& rd, NccTracker& tracker, const Scene& scene,
+                                 const Figure& target) {
+  const cv::Mat frame = scene.render({target});
+  EXPECT_TRUE(tracker.init(frame, target.box()));
+  rd.start(frame, target.box());
+  for (int i = 1; i <= 30; ++i) (void)rd.on_tracking(frame, tracker.update(frame));
+  rd.declare_lost(frame.size());
+  const cv::Mat empty = scene.render({});
+  int ran = 0;
+  for (int i = 0; i < 20; ++i) {
+    (void)rd.search(empty, i / kFps);
+    if (rd.last_pass().detections >= 0) ++ran;
+  }
+  return ran;
+}
+
+TEST(RedetectorBudget, detector_time_learnt_on_a_far_person_does_not_keep_it_off_a_near_one) {
+  // The long walk with the trail drive on, lap 2's pillar (654-662 s): the
+  // detector ran in none of the search's passes while she stood in view,
+  // the strip's expected time 99.5 ms against the 30 ms budget. It was
+  // planned by a time per strip pixel learnt in the last search that ran it
+  // (315 s, a far person: the region magnified 2.5x), but a near person's
+  // region is shrunk (0.38x for 400 px): the same pixel is some 40 times
+  // cheaper to scan. The estimate only changes when the detector runs, and
+  // the strip narrows to no less than 1.5 person heights: it never ran again.
+  RedetectParams params = ncc_params();
+  params.detector.budget_ms = RedetectParams{}.detector.budget_ms;
+  Scene scene{640, 480, 5};
+  NccTracker tracker;
+  HogPeopleDetector hog{params.detector, params.rules.max_size_ratio};
+  track::KcfTracker unused{track::TrackerParams{}};
+  const KcfAppearance never_frozen{unused};  // probes are charged nothing: the detector's charge decides
+  const FixedCostModel costs{hog, never_frozen};
+  Redetector rd{params, hog, tracker};
+  rd.set_cost_model(&costs);
+  const int detector_share = static_cast<int>(20 / params.detector.every_passes);
+  const Figure far{textured_figure(24, 60, 11), {320, 240}};
+  ASSERT_EQ(detector_passes_after_losing(rd, tracker, scene, far), detector_share);
+  const Figure near{textured_figure(96, 400, 12), {320, 240}};
+  // Each of its passes fits the budget: the whole image scanned at 0.38x,
+  // about 5 ms charged.
+  EXPECT_EQ(detector_passes_after_losing(rd, tracker, scene, near), detector_share);
 }
 
 TEST_F(RedetectorScenario, assessment_passes_rule3_on_the_target_and_not_on_a_stranger) {

@@ -26,7 +26,7 @@ struct TrackerAndRedetector {
   RedetectParams params;
   HogPeopleDetector hog{params.detector, params.rules.max_size_ratio};
   Redetector rd{params, hog, appearance};
-  FixedCostModel costs{hog, params.detector.scale_step, appearance};
+  FixedCostModel costs{hog, appearance};
   TrackerAndRedetector() { rd.set_cost_model(&costs); }
 };
 
