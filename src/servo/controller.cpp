@@ -486,10 +486,15 @@ bool Controller::trail_drive(core::Side side, bool latched, Command& c, double d
     const TrailPoint g = pose.to_robot(goal);
     const double e = std::atan2(g.y_m, g.x_m);  // positive left
     const bool turning_in_place = std::abs(e) > p_.rotate_in_place_bearing_rad;
+    // A turn in place toward the goal is the drive's own progress, not a
+    // block: counted as stalled, the kiosk's drive (the long walk, 292 s)
+    // quit 2.1 m short of her last place while it turned to the goal after a
+    // pass. trail_max_s still bounds the whole drive.
+    const bool own_turn = turning_in_place && !latched;
     if (way_left_m < trail_best_m_ - 0.1) {
       trail_best_m_ = way_left_m;
       trail_since_best_s_ = 0.0;
-    } else if ((trail_since_best_s_ += dt) > p_.trail_stall_s) {
+    } else if (!own_turn && (trail_since_best_s_ += dt) > p_.trail_stall_s) {
       // Blocked (the stop, obstacle passing): search from here.
       trail_phase_ = TrailPhase::kOver;
       return false;
