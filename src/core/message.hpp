@@ -42,6 +42,9 @@ struct Measurement {
   /// the image; it is not the target yet, so nothing drives toward it.
   bool has_candidate = false;
   Point2 candidate{};
+  /// The candidate is the re-acquirer's prediction (no detection there):
+  /// the search may face it, the trail drive does not wait on it.
+  bool candidate_is_aim = false;
 };
 
 struct RangeReading {

@@ -138,9 +138,13 @@ VisionOutput VisionWorker::process(const hal::Frame& frame, const ServoReport& s
   m.frame_seq = frame.seq;
   m.search_side = side_;
   std::optional<core::Point2> candidate;
+  m.candidate_is_aim = false;
   if (state_ == State::kLost || state_ == State::kSearch) {
     candidate = held_candidate(frame.image);
-    if (!candidate) candidate = aim_;
+    if (!candidate) {
+      candidate = aim_;
+      m.candidate_is_aim = aim_.has_value();
+    }
   }
   m.has_candidate = candidate.has_value();
   m.candidate = candidate.value_or(core::Point2{});

@@ -437,7 +437,12 @@ bool Controller::trail_drive(core::Side side, bool latched, Command& c, double d
   }
   if (trail_phase_ == TrailPhase::kLook) {
     // Nor while a candidate is being confirmed (the turn faces it): that may be her.
-    if (!first_look_done(side) || candidate_bearing(*last_now_)) return false;
+    // A candidate being confirmed holds the drive (the search keeps it in
+    // view); the re-acquirer's prediction does not: after a no_person loss
+    // behind the kiosk it pointed into the kiosk's shadow and held the drive
+    // for the whole search (the long walk, 289.6-297.3 s).
+    const bool seen_candidate = candidate_bearing(*last_now_) && !measurement_->candidate_is_aim;
+    if (!first_look_done(side) || seen_candidate) return false;
     trail_phase_ = TrailPhase::kDrive;
     // From the first point past the nearest that is ahead of the robot and
     // at least the lookahead away: a robot that cut the corner does not turn
