@@ -474,6 +474,7 @@ TEST(VisionWorker, with_no_candidate_the_search_faces_the_predicted_place) {
   // to face while no candidate is held; a candidate comes first; beyond the
   // image the prediction is its edge on that side (the turn goes that way);
   // with search_face_aim off the search sweeps (no candidate in the measurement).
+  // The prediction is flagged as an aim (candidate_is_aim), a detection is not.
   for (const bool face : {true, false}) {
     Rig rig;
     rig.params.search_face_aim = face;
@@ -487,17 +488,22 @@ TEST(VisionWorker, with_no_candidate_the_search_faces_the_predicted_place) {
     ASSERT_EQ(out.measurement.has_candidate, face);
     if (!face) continue;
     EXPECT_DOUBLE_EQ(out.measurement.candidate.x_px, 500.0);
+    EXPECT_TRUE(out.measurement.candidate_is_aim);  // a prediction: the trail drive does not wait on it
     rig.reacquirer.pending = core::Point2{450.0, 250.0};
     out = rig.next(w);
     ASSERT_TRUE(out.measurement.has_candidate);
     EXPECT_DOUBLE_EQ(out.measurement.candidate.x_px, 450.0);
+    EXPECT_FALSE(out.measurement.candidate_is_aim);  // a detection being confirmed
     rig.reacquirer.pending.reset();
     rig.reacquirer.aim = core::Point2{-300.0, 240.0};
     for (int i = 0; i < 20; ++i) out = rig.next(w);  // past candidate_hold_s 0.5 s
     ASSERT_TRUE(out.measurement.has_candidate);
     EXPECT_DOUBLE_EQ(out.measurement.candidate.x_px, 0.0);
+    EXPECT_TRUE(out.measurement.candidate_is_aim);
     rig.reacquirer.aim.reset();
-    EXPECT_FALSE(rig.next(w).measurement.has_candidate);
+    out = rig.next(w);
+    EXPECT_FALSE(out.measurement.has_candidate);
+    EXPECT_FALSE(out.measurement.candidate_is_aim);
   }
 }
 

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <deque>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,14 @@ struct LoopSetup {
   bool target_hidden = false;        ///< the camera never sees the person (gone behind something)
   double hidden_from_s = INFINITY;   ///< the camera does not see the person from this time on ...
   double hidden_until_s = INFINITY;  ///< ... until this time
+  /// While the person is not in view, each frame carries this candidate (as
+  /// the vision worker's: a detection being confirmed, or, with `is_aim`,
+  /// the re-acquirer's prediction where she should be).
+  struct LostCandidate {
+    core::Point2 px{};
+    bool is_aim = false;
+  };
+  std::optional<LostCandidate> candidate_while_lost;
 };
 
 /// Every limit of the command shaping, asserted on every step.
@@ -243,6 +252,11 @@ class ClosedLoop {
       m.psr = 12.0;
     } else {
       m.state = core::TargetState::kLost;
+      if (s_.candidate_while_lost) {
+        m.has_candidate = true;
+        m.candidate = s_.candidate_while_lost->px;
+        m.candidate_is_aim = s_.candidate_while_lost->is_aim;
+      }
     }
     return m;
   }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 
 #include "closed_loop.hpp"
 #include "servo/trail.hpp"
@@ -15,6 +16,7 @@ using namespace followd;
 using namespace followd::servo;
 using followd::servo::test::ClosedLoop;
 using followd::servo::test::LoopSetup;
+using LostCandidate = LoopSetup::LostCandidate;
 
 TEST(Trail, records_the_target_in_odometry_while_the_robot_moves) {
   Trail trail(0.25);
@@ -99,11 +101,21 @@ struct SearchRun {
   long trail_steps = 0;
 };
 
-SearchRun run_corner(double trail_speed_m_s, double trail_max_s = ServoParams{}.trail_max_s) {
+/// What else the corner's search is given (the defaults: the turn toward her side, nothing seen).
+struct CornerSearch {
+  double trail_max_s = ServoParams{}.trail_max_s;
+  double trail_stall_s = ServoParams{}.trail_stall_s;
+  core::Side side = core::Side::kLeft;
+  std::optional<LostCandidate> candidate{};
+};
+
+SearchRun run_corner(double trail_speed_m_s, const CornerSearch& search = {}) {
   LoopSetup s;
   s.servo.trail_speed_m_s = trail_speed_m_s;
-  s.servo.trail_max_s = trail_max_s;
-  s.search_when_lost = core::Side::kLeft;
+  s.servo.trail_max_s = search.trail_max_s;
+  s.servo.trail_stall_s = search.trail_stall_s;
+  s.search_when_lost = search.side;
+  s.candidate_while_lost = search.candidate;
   Corner corner;
   s.hidden_from_s = corner.hide_s;
   ClosedLoop loop(s, Pose2{}, plant::Person{2.5, 0.0});
@@ -162,11 +174,46 @@ TEST(TrailDrive, a_trail_end_farther_than_the_drive_goes_in_trail_max_s_is_not_d
   // Where she ran off to (gone: faster than the robot, lost metres ahead):
   // a drive that would give up on the way only extends the search.
   const SearchRun reached = run_corner(0.3);
-  const SearchRun beyond = run_corner(0.3, 2.0);  // 0.6 m of drive: her last place is farther
+  const SearchRun beyond =
+      run_corner(0.3, {.trail_max_s = 2.0});  // 0.6 m of drive: her last place is farther
   EXPECT_GT(reached.trail_steps, 0);
   EXPECT_EQ(beyond.trail_steps, 0);
   EXPECT_EQ(beyond.max_extension_s, 0.0);
   EXPECT_LT(beyond.travel_after_loss_m, 0.4);  // it searches where it lost her
+}
+
+TEST(TrailDrive, the_re_acquirers_prediction_does_not_hold_the_drive_a_candidate_being_confirmed_does) {
+  // The vision worker reports the re-acquirer's prediction of where she
+  // should be (no detection there) as the search's candidate, marked as an
+  // aim. After the long walk's no_person loss behind the kiosk it pointed
+  // into the kiosk's shadow; as a candidate it held the drive for the whole
+  // search (289.6-297.3 s, STOPPED). Here it points toward her side, so the
+  // search turns that way as the sweep would.
+  const core::Point2 toward_her_side{20.0, 240.0};
+  const SearchRun aim = run_corner(0.3, {.candidate = LostCandidate{toward_her_side, true}});
+  const SearchRun seen = run_corner(0.3, {.candidate = LostCandidate{toward_her_side, false}});
+  const ServoParams p;
+  EXPECT_GT(aim.trail_steps, 0);
+  EXPECT_LT(aim.least_to_last_seen_m, p.trail_standoff_m + 0.15);
+  // A detection being confirmed may be her: the turn faces it, nothing drives.
+  EXPECT_EQ(seen.trail_steps, 0);
+  EXPECT_LT(seen.travel_after_loss_m, 0.4);
+}
+
+TEST(TrailDrive, its_own_turn_in_place_toward_the_trail_is_not_a_stall) {
+  // The search turns right first (the wrong side: she went left round the
+  // corner), so the drive starts by turning back left toward her trail, in
+  // place, for longer than trail_stall_s. That turn is the drive's progress:
+  // counted as blocked, the long walk's kiosk drive (292 s) quit 2.1 m short
+  // of her last place. trail_max_s is raised so that the trail from where the
+  // robot faces after the wrong-way look is within reach; trail_stall_s is
+  // shortened below the turn's time (the kiosk's turn after a pass was longer
+  // than the default 4 s).
+  const SearchRun r =
+      run_corner(0.3, {.trail_max_s = 20.0, .trail_stall_s = 1.0, .side = core::Side::kRight});
+  const ServoParams p;
+  EXPECT_LT(r.least_to_last_seen_m, p.trail_standoff_m + 0.15);
+  EXPECT_GT(r.travel_after_loss_m, 2.0);
 }
 
 namespace {
