@@ -425,6 +425,34 @@ TEST(ObstacleAvoid, a_remembered_edge_beside_the_body_keeps_the_berth_of_the_str
   EXPECT_NEAR(c.v_m_s, p.avoid_creep_m_s, 1e-12);
 }
 
+TEST(ObstacleAvoid, an_old_look_from_elsewhere_does_not_unmark_where_a_side_echo_leaves_the_beam) {
+  // Corner seed 3 with the trail drive (0.488 m): the front beam saw nothing
+  // within 1 m from 0.4 m back on the approach, 5 s ago; in odometry that
+  // look covers the point 0.9 m ahead of where it was taken. Now, turned 55
+  // deg left, the right beam has an echo at 0.5 m whose arc's outer edge (55
+  // deg right) lies on that point. The old look is no evidence there: the
+  // odometry drifts between two places (4 deg and 0.1 m in that scenario:
+  // the look had seen the corner itself). The edge is marked, and once a
+  // further turn has taken it out of every beam (65 deg right, 0.45 m beside
+  // the line, 0.21 m ahead) a straight drive is turned away from it. Marked
+  // only where the clear space of the last 6 s had not cleared it, the edge
+  // was lost and the drive went on at the law's speed.
+  ServoParams p;
+  p.range_mounts = {kFront, kLeft, kRight};
+  ObstacleAvoid a(p);
+  a.look(0, kFront, false, 0.0, ClosedLoop::stamp(1.0));
+  a.move(0.4, 0.0, 1.0);
+  a.move(0.0, 55 * kDeg, 1.0);
+  const core::Timestamp now = ClosedLoop::stamp(6.0);
+  const std::vector<Echo> right{{kRight, 0.5}};
+  a.look(2, kRight, true, 0.5, now);
+  a.mark({right.data(), right.size()}, now);
+  a.move(0.0, 10 * kDeg, 1.0);
+  const AvoidCommand c = step_with(a, {}, 0.0, 0.3, 0.0);
+  EXPECT_EQ(c.v_m_s, 0.0);
+  EXPECT_EQ(c.turn_away_from, -1);
+}
+
 TEST(ObstacleAvoid, an_echo_inside_the_creeps_stopping_distance_is_not_explained_away) {
   // The front beam found the inner part of the right beam's arc clear
   // (front_look_then_right_echo). At rest
