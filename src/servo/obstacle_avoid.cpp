@@ -96,6 +96,10 @@ bool ClearSpace::newest_clears(double x, double y, double tolerance_m) const noe
   return count_ > 0 && clears(looks_[(next_ + kLooks - 1) % kLooks], x, y, tolerance_m);
 }
 
+// How old a look may be to keep mark() from marking a place it found clear
+// (measured, branch wedge21: see mark()).
+constexpr double kMarkClearLookS = 1.0;
+
 void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noexcept {
   if (!(p_.avoid_distance_m > 0.0)) return;
   constexpr int kSamples = 9;
@@ -110,18 +114,22 @@ void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noex
     // drive round a kiosk: beside the robot at 0.44 m, never re-looked).
     for (int k = 0; k < kSamples; k += kSamples - 1) {
       const double a = e.mount.yaw_rad + e.mount.half_cone_rad * (2.0 * k / (kSamples - 1) - 1.0);
-      // Where another look found it clear just now, the echo did not come
-      // from there. Only looks as fresh as the stop's readings
-      // (range_fresh_s), not the clear space's avoid_memory_s: an older look
-      // was taken from elsewhere, and the odometry's drift since moves its
-      // cone off what it saw. Corner seed 3 (trail drive): the front beam's
-      // looks 4.6-6 s old, from 0.4-1 m back on the approach, had seen the
-      // kiosk's corner; with ~4 deg and 0.1 m of drift since, they "cleared"
-      // the right beam's outer edge on the corner for the whole turn that
-      // took it out of the beam, the marks stayed 0.14-0.2 m short of it,
-      // and the drive passed it at 0.488 m.
+      // Where another look found it clear lately, the echo did not come
+      // from there. Only the looks of the last kMarkClearLookS (1 s), not
+      // the clear space's avoid_memory_s: an older look was taken from
+      // elsewhere, and the odometry's drift since moves its cone off what it
+      // saw. Corner seed 3 (trail drive): the front beam's looks 4.6-6 s old,
+      // from 0.4-1 m back on the approach, had seen the kiosk's corner; with
+      // ~4 deg and 0.1 m of drift since, they "cleared" the right beam's
+      // outer edge on the corner for the whole turn that took it out of the
+      // beam, the marks stayed 0.14-0.2 m short of it, and the drive passed
+      // it at 0.488 m (1 s: 0.536 m). Not only the freshest looks
+      // (range_fresh_s, 0.2 s: 0.540 m): a passer-by's echo edges then stay
+      // marked where the looks before it came had seen clear, and hold the
+      // follow (crossing seed 2: 93.2 % in band against 100 %).
       if (p_.avoid_memory_s > 0.0 &&
-          clear_.cleared(e.mount, e.range_m, a, now, p_.range_fresh_s, p_.avoid_range_noise_m))
+          clear_.cleared(e.mount, e.range_m, a, now, std::min(kMarkClearLookS, p_.avoid_memory_s),
+                         p_.avoid_range_noise_m))
         continue;
       Mark m;
       clear_.point(e.mount, e.range_m, a, m.x, m.y);
