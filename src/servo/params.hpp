@@ -139,11 +139,14 @@ struct ServoParams {
   /// positions in odometry while following) at up to this speed to where she
   /// was last seen, with the protective stop and obstacle passing in force,
   /// then faces the way she went and searches from there; 0: off (the search
-  /// turns where the robot lost her). Off by default: at 0.3 it passes the
-  /// long walk's kiosk (lap 1) but creeps to 0.48 m of corner seed 2's kiosk
-  /// (a corner outside every beam) and costs pillar seed 1 its re-detection
-  /// (session 18).
-  double trail_speed_m_s = 0.0;
+  /// turns where the robot lost her). On at 0.3 since corners outside every
+  /// beam are kept at the 0.5 m margin (corner seed 2 0.481 m until the blind
+  /// wedge's marks, seed 3 0.488 m until a mark was no longer left out for
+  /// looks older than range_fresh_s: 0.540 m; ObstacleAvoid::mark). The long
+  /// walk: 31.6 % in band without that mark fix (round the lap-1 kiosk,
+  /// session 20), 15.4 % with it (it diverges at the lap-1 pillar and stops
+  /// at the kiosk, the drive held by the re-acquirer's aim; 15.3 % off).
+  double trail_speed_m_s = 0.3;
   double trail_spacing_m = 0.25;   ///< trail points are kept this far apart (64 points)
   double trail_lookahead_m = 0.6;  ///< the drive steers for the first trail point at least this far
   double trail_standoff_m = 0.4;   ///< the drive ends this near the trail's end
