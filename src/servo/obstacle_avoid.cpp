@@ -96,10 +96,6 @@ bool ClearSpace::newest_clears(double x, double y, double tolerance_m) const noe
   return count_ > 0 && clears(looks_[(next_ + kLooks - 1) % kLooks], x, y, tolerance_m);
 }
 
-// How old a look may be to keep mark() from marking a place it found clear
-// (measured, branch wedge21: see mark()).
-constexpr double kMarkClearLookS = 1.0;
-
 void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noexcept {
   if (!(p_.avoid_distance_m > 0.0)) return;
   constexpr int kSamples = 9;
@@ -115,7 +111,7 @@ void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noex
     for (int k = 0; k < kSamples; k += kSamples - 1) {
       const double a = e.mount.yaw_rad + e.mount.half_cone_rad * (2.0 * k / (kSamples - 1) - 1.0);
       // Where another look found it clear lately, the echo did not come
-      // from there. Only the looks of the last kMarkClearLookS (1 s), not
+      // from there. Only the looks of the last avoid_unmark_look_s (1 s), not
       // the clear space's avoid_memory_s: an older look was taken from
       // elsewhere, and the odometry's drift since moves its cone off what it
       // saw. Corner seed 3 (trail drive): the front beam's looks 4.6-6 s old,
@@ -128,7 +124,7 @@ void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noex
       // marked where the looks before it came had seen clear, and hold the
       // follow (crossing seed 2: 93.2 % in band against 100 %).
       if (p_.avoid_memory_s > 0.0 &&
-          clear_.cleared(e.mount, e.range_m, a, now, std::min(kMarkClearLookS, p_.avoid_memory_s),
+          clear_.cleared(e.mount, e.range_m, a, now, std::min(p_.avoid_unmark_look_s, p_.avoid_memory_s),
                          p_.avoid_range_noise_m))
         continue;
       Mark m;

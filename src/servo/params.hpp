@@ -113,6 +113,7 @@ struct ServoParams {
   double avoid_turn_rad_s = 0.6;              ///< turn-away rate in place
   double avoid_max_target_bearing_rad = 0.4;  ///< turn-away limit with no box known (else the image edge)
   double avoid_memory_s = 6.0;                ///< ClearSpace: looks this recent exclude arc points (0: off)
+  double avoid_unmark_look_s = 1.0;           ///< mark(): looks this recent keep a wedge edge unmarked
   double avoid_pass_m = 0.4;  ///< passing ends after this travel with nothing near on that side
   /// The turn back to the target after a turn away (during the pass and after
   /// its release, until her bearing is within avoid_turn_back_done_rad): the
