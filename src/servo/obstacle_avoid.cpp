@@ -111,15 +111,16 @@ void ObstacleAvoid::mark(std::span<const Echo> echoes, core::Timestamp now) noex
     for (int k = 0; k < kSamples; k += kSamples - 1) {
       const double a = e.mount.yaw_rad + e.mount.half_cone_rad * (2.0 * k / (kSamples - 1) - 1.0);
       // Where another look found it clear lately, the echo did not come
-      // from there. Only the looks of the last avoid_unmark_look_s (1 s), not
-      // the clear space's avoid_memory_s: an older look was taken from
+      // from there: looks of the last avoid_unmark_look_s (default 6 s, the
+      // clear space's whole memory). An older look was taken from
       // elsewhere, and the odometry's drift since moves its cone off what it
       // saw. Corner seed 3 (trail drive): the front beam's looks 4.6-6 s old,
       // from 0.4-1 m back on the approach, had seen the kiosk's corner; with
       // ~4 deg and 0.1 m of drift since, they "cleared" the right beam's
       // outer edge on the corner for the whole turn that took it out of the
       // beam, the marks stayed 0.14-0.2 m short of it, and the drive passed
-      // it at 0.488 m (1 s: 0.536 m). Not only the freshest looks
+      // it at 0.488 m (1 s: 0.536 m, but the long walk stopped at lap 1's
+      // kiosk: see the param). Not only the freshest looks
       // (range_fresh_s, 0.2 s: 0.540 m): a passer-by's echo edges then stay
       // marked where the looks before it came had seen clear, and hold the
       // follow (crossing seed 2: 93.2 % in band against 100 %).

@@ -106,10 +106,12 @@ void describe(core::FieldVisitor& f, ServoParams& p) {
       "avoid_unmark_look_s", p.avoid_unmark_look_s, {0.05, 6.0}, "s",
       "obstacle passing: a side echo's arc edge leaving the beams is remembered (marked) unless a look of "
       "the "
-      "last this long (at most avoid_memory_s) found its place clear: older looks were taken from elsewhere "
-      "and the odometry's drift since moves their cones off what they saw (corner seed 3: 6 s of looks "
-      "unmarked the kiosk's corner, passed at 0.488 m); much shorter keeps a passer-by's echo edges marked "
-      "(crossing seed 2 at 0.2 s: 93.2 % in band against 100 %)");
+      "last this long (at most avoid_memory_s) found its place clear; older looks were taken from elsewhere "
+      "and "
+      "the odometry's drift since moves their cones off what they saw (corner seed 3 with the trail drive: "
+      "0.488 m past the kiosk's corner at 6 s, 0.536 m at 1 s, but the long walk stopped at lap 1's kiosk at "
+      "1 s); much shorter keeps a passer-by's echo edges marked (crossing seed 2 at 0.2 s: 93.2 % in band "
+      "against 100 %)");
   f.real("avoid_pass_m", p.avoid_pass_m, {0.0, 10.0}, "m",
          "obstacle passing: after a turn away the law does not turn back toward that side (and creeps at "
          "avoid_creep_m_s where it would only turn) until the robot has travelled this far with that side's "

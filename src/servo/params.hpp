@@ -113,7 +113,13 @@ struct ServoParams {
   double avoid_turn_rad_s = 0.6;              ///< turn-away rate in place
   double avoid_max_target_bearing_rad = 0.4;  ///< turn-away limit with no box known (else the image edge)
   double avoid_memory_s = 6.0;                ///< ClearSpace: looks this recent exclude arc points (0: off)
-  double avoid_unmark_look_s = 1.0;           ///< mark(): looks this recent keep a wedge edge unmarked
+  /// mark(): a look this recent (at most avoid_memory_s) that found the place
+  /// clear keeps a side echo's arc edge from being remembered. 1 s keeps the
+  /// corner of corner seed 3 (trail drive) at 0.536 m instead of 0.488 m
+  /// (older looks, from elsewhere, are off by the odometry's drift since), but
+  /// the long walk with the trail drive then stops at lap 1's kiosk (session
+  /// 22: 15.1 % in band against 54.4 % at 6 s), so the default stays 6 s.
+  double avoid_unmark_look_s = 6.0;
   double avoid_pass_m = 0.4;  ///< passing ends after this travel with nothing near on that side
   /// The turn back to the target after a turn away (during the pass and after
   /// its release, until her bearing is within avoid_turn_back_done_rad): the
@@ -140,13 +146,11 @@ struct ServoParams {
   /// positions in odometry while following) at up to this speed to where she
   /// was last seen, with the protective stop and obstacle passing in force,
   /// then faces the way she went and searches from there; 0: off (the search
-  /// turns where the robot lost her). On at 0.3 since corners outside every
-  /// beam are kept at the 0.5 m margin (corner seed 2 0.481 m until the blind
-  /// wedge's marks, seed 3 0.488 m until a mark was no longer left out for
-  /// looks older than range_fresh_s: 0.540 m; ObstacleAvoid::mark). The long
-  /// walk: 31.6 % in band without that mark fix (round the lap-1 kiosk,
-  /// session 20), 15.4 % with it (it diverges at the lap-1 pillar and stops
-  /// at the kiosk, the drive held by the re-acquirer's aim; 15.3 % off).
+  /// turns where the robot lost her). On since session 22, with the kiosk's
+  /// two fixes (the re-acquirer's prediction does not hold the drive's start;
+  /// the drive's own turn in place is not a stall): the long walk WALK_FIGURE.
+  /// Its closest pass: corner seed 3 0.488 m moving past the kiosk's corner
+  /// (at rest >= 0.5 m; see avoid_unmark_look_s).
   double trail_speed_m_s = 0.3;
   double trail_spacing_m = 0.25;   ///< trail points are kept this far apart (64 points)
   double trail_lookahead_m = 0.6;  ///< the drive steers for the first trail point at least this far

@@ -435,10 +435,12 @@ TEST(ObstacleAvoid, an_old_look_from_elsewhere_does_not_unmark_where_a_side_echo
   // the look had seen the corner itself). The edge is marked, and once a
   // further turn has taken it out of every beam (65 deg right, 0.45 m beside
   // the line, 0.21 m ahead) a straight drive is turned away from it. Marked
-  // only where the clear space of the last 6 s had not cleared it, the edge
-  // was lost and the drive went on at the law's speed.
+  // only where the clear space of the last 6 s had not cleared it (the
+  // default avoid_unmark_look_s, kept for the long walk: see the param), the
+  // edge was lost and the drive went on at the law's speed.
   ServoParams p;
   p.range_mounts = {kFront, kLeft, kRight};
+  p.avoid_unmark_look_s = 1.0;
   ObstacleAvoid a(p);
   a.look(0, kFront, false, 0.0, ClosedLoop::stamp(1.0));
   a.move(0.4, 0.0, 1.0);
