@@ -31,6 +31,13 @@ struct SearchRegion {
   double size_ratio = 0.0;
 };
 
+/// What a time estimate of detector calls is multiplied by each time a call
+/// is skipped because the estimate did not fit the budget (wall clock only:
+/// under a PassCostModel the estimate is exact). It only changes when a call
+/// runs, so one slow call (the machine busy for a moment) would otherwise
+/// keep the detector off for as long as the region stays as large.
+inline constexpr double kSkippedCallDecay = 0.8;
+
 class Detector {
  public:
   virtual ~Detector() = default;

@@ -237,8 +237,8 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     v.skipped = true;
     // A measured figure can be one slow call's (the machine was busy):
     // lower it a little on each skip so a later check is tried and measured.
-    ms_per_unit_ *= 0.8;
-    ms_per_unit_dev_ *= 0.8;
+    ms_per_unit_ *= kSkippedCallDecay;
+    ms_per_unit_dev_ *= kSkippedCallDecay;
     return v;
   }
   const double person_h = expected_person_h(box);

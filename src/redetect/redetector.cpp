@@ -972,6 +972,13 @@ std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds
         const double ms = pass_elapsed_ms() - before;
         detector_ms_per_work_.add(ms / std::max(1.0, work));
         pass_.detections = static_cast<int>(detections_.size());
+      } else if (cost_model_ == nullptr) {
+        // On the wall clock the estimate may be a load spike's: a strip never
+        // narrower than 1.5 heights would then keep the detector off for the
+        // whole search (the presence check lowers its own estimate the same
+        // way). Lowered on each skip, it is tried again and measured.
+        detector_ms_per_work_.mean *= kSkippedCallDecay;
+        detector_ms_per_work_.deviation *= kSkippedCallDecay;
       }
       // Keep the detector's share near half the budget: narrower strips
       // when too slow (or when it did not fit at all), wider when there is room.

@@ -246,6 +246,7 @@ class FollowdEntry final : public Entry {
       const auto v = use_ego_ ? redetector_.on_tracking(frame, r, frames_ / fps_, heading_px_, 0.0)
                               : redetector_.on_tracking(frame, r, frames_ / fps_);
       out.ms = ms_since(t0);
+      if (v.lost) last_cause_ = v.cause;
       if (!v.lost) {
         out.box = r.box;
         return out;
@@ -301,13 +302,14 @@ class FollowdEntry final : public Entry {
                "clothes {} tier {} imp {} ru {:.3f} strip "
                "{},{} "
                "{}x{} "
-               "last {:.0f},{:.0f} h {:.0f}",
+               "last {:.0f},{:.0f} h {:.0f} cause {}",
                last_r_.peak, last_r_.psr, last_r_.lost, redetector_.lost(), frames_lost_, ego_px_,
                p.candidates, p.detections, p.best_peak, p.best_center.x_px, p.best_center.y_px, p.best_psr,
                p.threshold, p.psr_threshold, p.reference_peak, p.colour, p.colour_level, p.ms, p.best_in_gate,
                p.accepted, p.alternative, p.by_clothes, p.colour_tier, p.impostor_tier, p.runner_up,
                p.strip.x, p.strip.y, p.strip.width, p.strip.height, redetector_.last_box().center().x_px,
-               redetector_.last_box().center().y_px, redetector_.last_box().h_px) +
+               redetector_.last_box().center().y_px, redetector_.last_box().h_px,
+               redetect::to_string(last_cause_)) +
            at_truth;
   }
 
@@ -325,6 +327,7 @@ class FollowdEntry final : public Entry {
   double ego_px_ = 0.0;
   double heading_px_ = 0.0;  ///< the virtual camera's heading as a scene shift, px
   track::TrackResult last_r_{};
+  redetect::LossCause last_cause_ = redetect::LossCause::kNone;  ///< of the last loss (trace)
 };
 
 struct Tally {

@@ -4,9 +4,11 @@
 // people detector (the rules, not the detector, are under test here).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -813,6 +815,53 @@ TEST(RedetectorBudget, detector_time_learnt_on_a_far_person_does_not_keep_it_off
   // Each of its passes fits the budget: the whole image scanned at 0.38x,
   // about 5 ms charged.
   EXPECT_EQ(detector_passes_after_losing(rd, tracker, scene, near), detector_share);
+}
+
+/// A people detector on the wall clock whose first call is slow (the
+/// machine busy for a moment) and every later one instant; it finds nobody.
+class SlowOnceDetector final : public Detector {
+ public:
+  explicit SlowOnceDetector(std::chrono::milliseconds first) : first_(first) {}
+  int calls = 0;
+  void detect(const cv::Mat&, const SearchRegion&, std::vector<Detection>& out) override {
+    if (calls++ == 0) std::this_thread::sleep_for(first_);
+    out.clear();
+  }
+
+ private:
+  std::chrono::milliseconds first_;
+};
+
+TEST(RedetectorBudget, one_slow_detector_call_does_not_keep_it_off_for_the_rest_of_the_search) {
+  // The daemon plans the search's detector strips with the time it measured
+  // (no cost model). The estimate changes only when the detector runs and a
+  // strip is never narrower than 1.5 person heights, so a first call slowed
+  // by a load spike (200 ms against the 30 ms budget: even the narrowest
+  // strip is expected at about 100 ms) kept the detector off for every later
+  // pass of the search, the machine idle again. Lowered on each skip, the
+  // estimate lets it run again and learn the real (here: no) time.
+  RedetectParams params = ncc_params();
+  params.detector.budget_ms = RedetectParams{}.detector.budget_ms;
+  Scene scene{320, 240, 5};
+  NccTracker tracker;
+  SlowOnceDetector detector{std::chrono::milliseconds(200)};
+  Redetector rd{params, detector, tracker};
+  const Figure target{textured_figure(24, 60, 11), {160, 120}};
+  const cv::Mat frame = scene.render({target});
+  ASSERT_TRUE(tracker.init(frame, target.box()));
+  rd.start(frame, target.box());
+  for (int i = 1; i <= 30; ++i) (void)rd.on_tracking(frame, tracker.update(frame));
+  rd.declare_lost(frame.size());
+  const cv::Mat empty = scene.render({});
+  constexpr int kPasses = 60;
+  int ran_late = 0;  // detector passes in the second half of the search
+  for (int i = 0; i < kPasses; ++i) {
+    (void)rd.search(empty, i / kFps);
+    if (i >= kPasses / 2 && rd.last_pass().detections >= 0) ++ran_late;
+  }
+  ASSERT_GE(detector.calls, 1);  // premise: the slow call was made (the first pass)
+  // The second half's detector passes (every_passes 2): all of them.
+  EXPECT_EQ(ran_late, kPasses / 2 / static_cast<int>(params.detector.every_passes));
 }
 
 TEST_F(RedetectorScenario, assessment_passes_rule3_on_the_target_and_not_on_a_stranger) {
