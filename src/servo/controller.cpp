@@ -437,7 +437,12 @@ bool Controller::trail_drive(core::Side side, bool latched, Command& c, double d
   }
   if (trail_phase_ == TrailPhase::kLook) {
     // Nor while a candidate is being confirmed (the turn faces it): that may be her.
-    if (!first_look_done(side) || candidate_bearing(*last_now_)) return false;
+    // A candidate being confirmed holds the drive (the search keeps it in
+    // view); the re-acquirer's prediction does not: after a no_person loss
+    // behind the kiosk it pointed into the kiosk's shadow and held the drive
+    // for the whole search (the long walk, 289.6-297.3 s).
+    const bool seen_candidate = candidate_bearing(*last_now_) && !measurement_->candidate_is_aim;
+    if (!first_look_done(side) || seen_candidate) return false;
     trail_phase_ = TrailPhase::kDrive;
     // From the first point past the nearest that is ahead of the robot and
     // at least the lookahead away: a robot that cut the corner does not turn
@@ -486,10 +491,15 @@ bool Controller::trail_drive(core::Side side, bool latched, Command& c, double d
     const TrailPoint g = pose.to_robot(goal);
     const double e = std::atan2(g.y_m, g.x_m);  // positive left
     const bool turning_in_place = std::abs(e) > p_.rotate_in_place_bearing_rad;
+    // A turn in place toward the goal is the drive's own progress, not a
+    // block: counted as stalled, the kiosk's drive (the long walk, 292 s)
+    // quit 2.1 m short of her last place while it turned to the goal after a
+    // pass. trail_max_s still bounds the whole drive.
+    const bool own_turn = turning_in_place && !latched;
     if (way_left_m < trail_best_m_ - 0.1) {
       trail_best_m_ = way_left_m;
       trail_since_best_s_ = 0.0;
-    } else if ((trail_since_best_s_ += dt) > p_.trail_stall_s) {
+    } else if (!own_turn && (trail_since_best_s_ += dt) > p_.trail_stall_s) {
       // Blocked (the stop, obstacle passing): search from here.
       trail_phase_ = TrailPhase::kOver;
       return false;
