@@ -148,9 +148,10 @@ struct ServoParams {
   /// then faces the way she went and searches from there; 0: off (the search
   /// turns where the robot lost her). On since session 22, with the kiosk's
   /// two fixes (the re-acquirer's prediction does not hold the drive's start;
-  /// the drive's own turn in place is not a stall): the long walk WALK_FIGURE.
-  /// Its closest pass: corner seed 3 0.488 m moving past the kiosk's corner
-  /// (at rest >= 0.5 m; see avoid_unmark_look_s).
+  /// the drive's own turn in place is not a stall): the long walk 54.4 % in
+  /// band against 15.3 % off (round both laps' kiosks; STOPPED at lap 3's
+  /// pillar), 0 collisions. Its closest pass: corner seed 3, 0.488 m moving
+  /// past the kiosk's corner, 0.575 m at rest (see avoid_unmark_look_s).
   double trail_speed_m_s = 0.3;
   double trail_spacing_m = 0.25;   ///< trail points are kept this far apart (64 points)
   double trail_lookahead_m = 0.6;  ///< the drive steers for the first trail point at least this far
