@@ -860,8 +860,13 @@ TEST(RedetectorBudget, one_slow_detector_call_does_not_keep_it_off_for_the_rest_
     if (i >= kPasses / 2 && rd.last_pass().detections >= 0) ++ran_late;
   }
   ASSERT_GE(detector.calls, 1);  // premise: the slow call was made (the first pass)
-  // The second half's detector passes (every_passes 2): all of them.
-  EXPECT_EQ(ran_late, kPasses / 2 / static_cast<int>(params.detector.every_passes));
+  // The second half's detector passes (every_passes 2): 15 of 15 measured on
+  // an idle release build, 14 of 15 under ASan in CI (a pass's own measured
+  // time is wall time too). Without the decay it is 0 of 15: the test asks
+  // for at least half, which only the fix gives, not for the machine's speed.
+  const int share = kPasses / 2 / static_cast<int>(params.detector.every_passes);
+  EXPECT_GE(2 * ran_late, share);
+  EXPECT_LE(ran_late, share);
 }
 
 TEST_F(RedetectorScenario, assessment_passes_rule3_on_the_target_and_not_on_a_stranger) {
