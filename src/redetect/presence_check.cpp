@@ -37,8 +37,8 @@ std::int64_t misses_needed(const LossParams& p, std::int64_t hits, std::int64_t 
   return std::max(floor, static_cast<std::int64_t>(n));
 }
 
-PresenceCheck::PresenceCheck(const LossParams& params, Detector& detector)
-    : params_(params), detector_(detector) {
+PresenceCheck::PresenceCheck(const LossParams& params, Detector& detector, const hal::Clock& clock)
+    : params_(params), detector_(detector), clock_(clock) {
   found_.reserve(64);
 }
 
@@ -242,9 +242,9 @@ PresenceVerdict PresenceCheck::update(const cv::Mat& frame, const core::Box& box
     return v;
   }
   const double person_h = expected_person_h(box);
-  const auto t0 = std::chrono::steady_clock::now();
+  const core::Timestamp t0 = clock_.now();
   detector_.detect(frame, {roi, person_h}, found_);
-  last_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  last_ms_ = std::chrono::duration<double, std::milli>(clock_.now() - t0).count();
   if (cost_model_ == nullptr) {
     const double per_unit = last_ms_ / std::max(1e-9, area_units(roi, person_h));
     if (ms_per_unit_ <= 0.0) {

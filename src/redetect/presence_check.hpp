@@ -64,7 +64,8 @@
 // fits (expected: the cost model's figure when one is set, else the measured
 // time per region area in box heights squared, which the detector's
 // magnification to the box's height keeps about constant); a check that
-// cannot fit is skipped.
+// cannot fit is skipped. The time is measured on the clock it is given (the
+// system's CLOCK_MONOTONIC unless a test steps one).
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -73,6 +74,7 @@
 
 #include "core/geometry.hpp"
 #include "core/periodic.hpp"
+#include "hal/clock.hpp"
 #include "redetect/detector.hpp"
 #include "redetect/params.hpp"
 
@@ -117,7 +119,10 @@ struct EgoMotion {
 
 class PresenceCheck {
  public:
-  PresenceCheck(const LossParams& params, Detector& detector);
+  /// `clock` times the detector calls (their measured cost plans the next
+  /// check's region); it must outlive the check.
+  PresenceCheck(const LossParams& params, Detector& detector,
+                const hal::Clock& clock = hal::monotonic_system_clock());
   /// A new target: unarmed, the miss run forgotten, the first check one
   /// period after the next frame (the start box is trusted).
   void reset() noexcept;
@@ -146,7 +151,7 @@ class PresenceCheck {
   /// Charges the detector call by `model` instead of the clock (nullptr:
   /// the clock); the model must outlive the check.
   void set_cost_model(const PassCostModel* model) noexcept { cost_model_ = model; }
-  /// Wall time of the last check in ms.
+  /// The last check's detector time in ms on the check's clock.
   [[nodiscard]] double last_check_ms() const noexcept { return last_ms_; }
   /// The verdict of the last check that ran, and how many ran since reset()
   /// (for traces: a caller sees whether a frame ran one).
@@ -178,6 +183,7 @@ class PresenceCheck {
  private:
   LossParams params_;
   Detector& detector_;
+  const hal::Clock& clock_;  ///< times the detector calls; the schedule runs on the frames' time
   std::vector<Detection> found_;
   /// The checks' clock, started on the first frame after reset()/restart().
   std::optional<core::PeriodicSchedule> schedule_;

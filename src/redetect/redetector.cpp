@@ -2,13 +2,13 @@
 #include "redetect/redetector.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 namespace followd::redetect {
 
 namespace {
-using Clock = std::chrono::steady_clock;
 constexpr std::size_t kSeenCapacity = 512;   ///< rule 2 history bound (no allocation while searching)
 constexpr std::size_t kSightCapacity = 256;  ///< a pending candidate's sightings (8.5 s of passes at 30 fps)
 
@@ -29,12 +29,14 @@ double distance_px(core::Point2 a, core::Point2 b) noexcept {
 
 }  // namespace
 
-Redetector::Redetector(const RedetectParams& params, Detector& detector, Appearance& appearance)
+Redetector::Redetector(const RedetectParams& params, Detector& detector, Appearance& appearance,
+                       const hal::Clock& clock)
     : params_(params),
       detector_(detector),
       appearance_(appearance),
+      clock_(clock),
       loss_(params.loss),
-      presence_(params.loss, detector),
+      presence_(params.loss, detector, clock),
       memory_(params.memory, appearance) {
   seen_.reserve(kSeenCapacity);
   trail_.reserve(kSeenCapacity);
@@ -754,7 +756,7 @@ bool Redetector::clothes_tell_apart(std::optional<double> likeness) const noexce
 double Redetector::pass_elapsed_ms() const noexcept {
   return cost_model_ != nullptr
              ? charged_ms_
-             : std::chrono::duration<double, std::milli>(Clock::now() - pass_start_).count();
+             : std::chrono::duration<double, std::milli>(clock_.now() - pass_start_).count();
 }
 
 void Redetector::charge_probes(double n) noexcept {
@@ -903,7 +905,7 @@ Assessment Redetector::assess(const cv::Mat& frame, core::Point2 c, double secon
 
 std::optional<core::Box> Redetector::search(const cv::Mat& frame, double seconds_lost, double ego_px,
                                             std::optional<double> travel_m) {
-  pass_start_ = Clock::now();
+  pass_start_ = clock_.now();
   charged_ms_ = 0.0;
   pass_ = {};
   pass_.detections = -1;

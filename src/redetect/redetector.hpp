@@ -56,7 +56,6 @@
 //
 // Not thread safe; runs in the vision worker. Allocation: the HOG pyramid.
 #include <array>
-#include <chrono>
 #include <optional>
 #include <vector>
 
@@ -64,6 +63,7 @@
 
 #include "core/geometry.hpp"
 #include "core/message.hpp"
+#include "hal/clock.hpp"
 #include "redetect/appearance.hpp"
 #include "redetect/context_colours.hpp"
 #include "redetect/detector.hpp"
@@ -85,7 +85,7 @@ struct GroundPoint {
 
 /// What one search() call did, for metrics and logs.
 struct PassReport {
-  double ms = 0.0;              ///< wall time of the pass
+  double ms = 0.0;              ///< the pass's time on the re-detector's clock (or charged by the cost model)
   int candidates = 0;           ///< detector boxes, probe-row centres and the pending one probed
   int detections = 0;           ///< people detector boxes this pass (-1: detector not run)
   double best_peak = 0.0;       ///< highest memory response among them (rule 2)
@@ -189,7 +189,11 @@ struct Assessment {
 
 class Redetector {
  public:
-  Redetector(const RedetectParams& params, Detector& detector, Appearance& appearance);
+  /// `clock` times the search passes and the presence checks (without a
+  /// cost model, the measured times plan what a pass does); it must outlive
+  /// the re-detector. Tests step one to make a pass's time exact.
+  Redetector(const RedetectParams& params, Detector& detector, Appearance& appearance,
+             const hal::Clock& clock = hal::monotonic_system_clock());
 
   /// A new target: forgets the memory and starts tracking state.
   void start(const cv::Mat& frame, const core::Box& box);
@@ -284,8 +288,8 @@ class Redetector {
   /// (SearchRegion::size_ratio) and the size filter on its boxes use it.
   [[nodiscard]] double search_size_ratio(double seconds_lost, int frame_rows) const noexcept;
 
-  /// Plans passes with `model`'s costs instead of the wall clock (nullptr:
-  /// the clock). The model must outlive the re-detector.
+  /// Plans passes with `model`'s costs instead of the times measured on the
+  /// clock (nullptr: the clock). The model must outlive the re-detector.
   void set_cost_model(const PassCostModel* model) noexcept {
     cost_model_ = model;
     presence_.set_cost_model(model);
@@ -491,6 +495,7 @@ class Redetector {
   std::optional<DepthModel> depth_;  ///< set_depth_model()
   Detector& detector_;
   Appearance& appearance_;
+  const hal::Clock& clock_;  ///< times the passes (pass_elapsed_ms()) unless a cost model charges them
   LossDetector loss_;
   PresenceCheck presence_;
   TargetMemory memory_;
@@ -578,10 +583,10 @@ class Redetector {
     [[nodiscard]] double bound() const noexcept { return mean + 2.0 * deviation; }
   };
   const PassCostModel* cost_model_ = nullptr;
-  std::chrono::steady_clock::time_point pass_start_{};  ///< this pass's start (pass_elapsed_ms())
-  double charged_ms_ = 0.0;                             ///< this pass's cost under cost_model_
-  Cost probe_ms_;                                       ///< one probe's time (plans how many fit a pass)
-  Cost detector_ms_per_work_;  ///< the detector's time per unit of Detector::work() (search())
+  core::Timestamp pass_start_{};  ///< this pass's start on clock_ (pass_elapsed_ms())
+  double charged_ms_ = 0.0;       ///< this pass's cost under cost_model_
+  Cost probe_ms_;                 ///< one probe's time (plans how many fit a pass)
+  Cost detector_ms_per_work_;     ///< the detector's time per unit of Detector::work() (search())
   std::int64_t passes_ = 0;
   std::vector<Scored> scored_;
   /// Responses of the recent passes for rule 2, centres in scene coordinates

@@ -21,4 +21,8 @@ class MonotonicSystemClock final : public Clock {
   void sleep_until(core::Timestamp deadline) override;
 };
 
+/// The one CLOCK_MONOTONIC for whoever only reads the time and defaults to
+/// the system's (the clock has no state: one instance serves every user).
+[[nodiscard]] const Clock& monotonic_system_clock() noexcept;
+
 }  // namespace followd::hal

@@ -8,11 +8,11 @@
 #include <numbers>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "fakes.hpp"
+#include "hal/sim/stepped_clock.hpp"
 #include "redetect/fixed_cost_model.hpp"
 #include "redetect/kcf_appearance.hpp"
 #include "redetect/redetector.hpp"
@@ -769,18 +769,25 @@ TEST_F(RedetectorScenario, a_cost_model_not_the_clock_decides_how_much_a_pass_pr
   EXPECT_DOUBLE_EQ(charged.last_pass().ms, 8.0);
 }
 
-/// The simulator's detector and budget (HOG, charged by FixedCostModel at
-/// the daemon's 30 ms) under the NCC fake's memory: `target` is tracked for
-/// a second standing, declared lost, and searched for 20 passes on the empty
-/// scene. Returns the passes that ran the people detector.
-int detector_passes_after_losing(Redetector& rd, NccTracker& tracker, const Scene& scene,
-                                 const Figure& target) {
+/// `target` tracked for a second standing, then declared lost; returns the
+/// empty scene the search then looks at.
+cv::Mat lost_after_a_second_standing(Redetector& rd, NccTracker& tracker, const Scene& scene,
+                                     const Figure& target) {
   const cv::Mat frame = scene.render({target});
   EXPECT_TRUE(tracker.init(frame, target.box()));
   rd.start(frame, target.box());
   for (int i = 1; i <= 30; ++i) (void)rd.on_tracking(frame, tracker.update(frame));
   rd.declare_lost(frame.size());
-  const cv::Mat empty = scene.render({});
+  return scene.render({});
+}
+
+/// The simulator's detector and budget (HOG, charged by FixedCostModel at
+/// the daemon's 30 ms) under the NCC fake's memory: `target` is lost after a
+/// second standing and searched for 20 passes on the empty scene. Returns
+/// the passes that ran the people detector.
+int detector_passes_after_losing(Redetector& rd, NccTracker& tracker, const Scene& scene,
+                                 const Figure& target) {
+  const cv::Mat empty = lost_after_a_second_standing(rd, tracker, scene, target);
   int ran = 0;
   for (int i = 0; i < 20; ++i) {
     (void)rd.search(empty, i / kFps);
@@ -817,62 +824,68 @@ TEST(RedetectorBudget, detector_time_learnt_on_a_far_person_does_not_keep_it_off
   EXPECT_EQ(detector_passes_after_losing(rd, tracker, scene, near), detector_share);
 }
 
-/// A people detector on the wall clock whose first call is slow (the
-/// machine busy for a moment) and every later one instant; it finds nobody.
+/// A people detector whose calls take their time on a stepped clock: the
+/// first call `first` (the machine busy for a moment), every later one
+/// `later`. It finds nobody.
 class SlowOnceDetector final : public Detector {
  public:
-  explicit SlowOnceDetector(std::chrono::milliseconds first) : first_(first) {}
+  SlowOnceDetector(hal::sim::SteppedClock& clock, core::Duration first, core::Duration later)
+      : clock_(clock), first_(first), later_(later) {}
   int calls = 0;
   void detect(const cv::Mat&, const SearchRegion&, std::vector<Detection>& out) override {
-    if (calls++ == 0) std::this_thread::sleep_for(first_);
+    clock_.advance(calls++ == 0 ? first_ : later_);
     out.clear();
   }
 
  private:
-  std::chrono::milliseconds first_;
+  hal::sim::SteppedClock& clock_;
+  core::Duration first_;
+  core::Duration later_;
 };
 
-// DISABLED: a wall-clock test (the code under test runs only on the wall
-// clock). Measured: 15 of 15 on an idle release build, but 14, 6 and 0 of 15
-// under ASan with the machine loaded (CI, session 22): every later pass's time
-// is measured too, and under load the detector honestly does not fit. It
-// needs an injectable clock before it can be a pass/fail test; run it by hand
-// with --gtest_also_run_disabled_tests on an idle machine.
-TEST(RedetectorBudget, DISABLED_one_slow_detector_call_does_not_keep_it_off_for_the_rest_of_the_search) {
+TEST(RedetectorBudget, one_slow_detector_call_does_not_keep_it_off_for_the_rest_of_the_search) {
   // The daemon plans the search's detector strips with the time it measured
   // (no cost model). The estimate changes only when the detector runs and a
   // strip is never narrower than 1.5 person heights, so a first call slowed
-  // by a load spike (200 ms against the 30 ms budget: even the narrowest
-  // strip is expected at about 100 ms) kept the detector off for every later
+  // by a load spike (200 ms against the 30 ms budget: even the strip narrowed
+  // for it is expected at 77 ms) kept the detector off for every later
   // pass of the search, the machine idle again. Lowered on each skip, the
-  // estimate lets it run again and learn the real (here: no) time.
+  // estimate lets it run again and learn the real time (1 ms). On a stepped
+  // clock only the detector takes time (the probes take none), so which
+  // passes run it is exact.
   RedetectParams params = ncc_params();
   params.detector.budget_ms = RedetectParams{}.detector.budget_ms;
   Scene scene{320, 240, 5};
   NccTracker tracker;
-  SlowOnceDetector detector{std::chrono::milliseconds(200)};
-  Redetector rd{params, detector, tracker};
-  const Figure target{textured_figure(24, 60, 11), {160, 120}};
-  const cv::Mat frame = scene.render({target});
-  ASSERT_TRUE(tracker.init(frame, target.box()));
-  rd.start(frame, target.box());
-  for (int i = 1; i <= 30; ++i) (void)rd.on_tracking(frame, tracker.update(frame));
-  rd.declare_lost(frame.size());
-  const cv::Mat empty = scene.render({});
+  hal::sim::SteppedClock clock;
+  SlowOnceDetector detector{clock, std::chrono::milliseconds(200), std::chrono::milliseconds(1)};
+  Redetector rd{params, detector, tracker, clock};
+  const cv::Mat empty =
+      lost_after_a_second_standing(rd, tracker, scene, {textured_figure(24, 60, 11), {160, 120}});
   constexpr int kPasses = 60;
-  int ran_late = 0;  // detector passes in the second half of the search
+  std::vector<int> ran;  // the passes that ran the detector
+  int ran_late = 0;      // of them, in the second half of the search
   for (int i = 0; i < kPasses; ++i) {
     (void)rd.search(empty, i / kFps);
-    if (i >= kPasses / 2 && rd.last_pass().detections >= 0) ++ran_late;
+    if (rd.last_pass().detections < 0) continue;
+    ran.push_back(i);
+    if (i >= kPasses / 2) ++ran_late;
   }
-  ASSERT_GE(detector.calls, 1);  // premise: the slow call was made (the first pass)
-  // The second half's detector passes (every_passes 2): 15 of 15 measured on
-  // an idle release build, 14 of 15 under ASan in CI (a pass's own measured
-  // time is wall time too). Without the decay it is 0 of 15: the test asks
-  // for at least half, which only the fix gives, not for the machine's speed.
+  EXPECT_EQ(detector.calls, static_cast<int>(ran.size()));
+  // Every detector pass of the second half runs (every_passes 2: 15 of 15).
+  // Without the decay none does: the slow call stays the only one.
   const int share = kPasses / 2 / static_cast<int>(params.detector.every_passes);
-  EXPECT_GE(2 * ran_late, share);
-  EXPECT_LE(ran_late, share);
+  EXPECT_EQ(ran_late, share);
+  // How it gets there. The slow call is the first pass's (no estimate yet).
+  ASSERT_GE(ran.size(), 2U) << "the detector never ran again after its slow first call";
+  EXPECT_EQ(ran[0], 0);
+  // Its next strip is expected at 76.8 ms (pass 2); lowered x0.8 a skip,
+  // 61.4, 49.2, 39.3 and 31.5 ms skip too (passes 4-10), and 25.2 ms fits
+  // the 30 ms: the 6th detector pass after the slow one runs.
+  EXPECT_EQ(ran[1], 12);
+  // Then, on the 1 ms calls, the estimate's deviation first learns the jump
+  // from 200 ms, so a few passes skip again (14, 16, 22) before every
+  // detector pass runs from 24 on.
 }
 
 TEST_F(RedetectorScenario, assessment_passes_rule3_on_the_target_and_not_on_a_stranger) {
