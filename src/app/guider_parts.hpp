@@ -64,6 +64,7 @@ class RedetectorPorts final : public guider::LossJudge, public guider::Reacquire
   /// s: the constant search turn swept the person off the image as they came
   /// out from behind a pillar, turning with the prediction kept them in view).
   [[nodiscard]] std::optional<core::Point2> search_aim() const override { return aim_; }
+  [[nodiscard]] bool confirming() const override { return rd_.pending_center().has_value(); }
   [[nodiscard]] double last_search_ms() const override { return rd_.last_pass().ms; }
 
  private:

@@ -16,6 +16,10 @@ void describe(core::FieldVisitor& f, GuiderParams& p) {
          "time in LOST (braked, re-detecting near the last position) before the search turn");
   f.real("search_timeout_s", p.search_timeout_s, {0.5, 120.0}, "s",
          "time in LOST/SEARCH before the robot stops and reports the target lost (method.md 2.2)");
+  f.real("search_confirm_grace_s", p.search_confirm_grace_s, {0.0, 10.0}, "s",
+         "a re-detection candidate that passed every rule and is being confirmed when the search times "
+         "out may finish its confirmation (adopted or dropped) up to this much later (0: off; the long walk "
+         "at 1 s re-finds her at lap 3's pillar, then adopts the twin at its kiosk: README, session 23)");
   f.real("side_velocity_px", p.side_velocity_px, {0.0, 100.0}, "px/frame",
          "horizontal box speed above which its sign, not its position, gives the search side (2.1)");
   f.real("side_edge_px", p.side_edge_px, {0.0, 100.0}, "px",

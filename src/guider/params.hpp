@@ -16,6 +16,11 @@ struct GuiderParams {
   // then SEARCH (active turn toward the side it left), then STOPPED.
   double lost_hold_s = 0.5;       ///< LOST before the active search turn starts
   double search_timeout_s = 8.0;  ///< LOST + SEARCH longer than this -> STOPPED, target reported lost
+  /// A confirmation under way at the time-out (Reacquirer::confirming) may end first, this much longer at
+  /// most (0: off). Off by default: at 1 s the long walk re-finds her at lap 3's pillar (its confirmation
+  /// had 15 of 16 passes at the time-out) but then reaches lap 3's kiosk, where the strict rule adopts the
+  /// twin in her clothes while she is hidden (294 distractor frames; README, session 23).
+  double search_confirm_grace_s = 0.0;
   double side_velocity_px = 2.0;  ///< |horizontal box velocity| (px/frame) above which it decides the side
   double side_edge_px = 4.0;      ///< a box this close to (or over) a side edge at the loss: that side
   /// Lost: a re-detection candidate (Reacquirer::pending_candidate) is kept

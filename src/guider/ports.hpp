@@ -74,6 +74,9 @@ class Reacquirer {
   /// re-acquirer has no prediction. With no candidate pending the search
   /// turn faces it instead of sweeping at a constant rate.
   [[nodiscard]] virtual std::optional<core::Point2> search_aim() const { return std::nullopt; }
+  /// After a search() that found nothing: a candidate passed every rule on
+  /// that pass and its confirmation (further passes) is under way.
+  [[nodiscard]] virtual bool confirming() const { return false; }
   /// Wall time of the last search() call in ms (for the budget metrics).
   [[nodiscard]] virtual double last_search_ms() const { return 0.0; }
 };

@@ -281,7 +281,11 @@ void VisionWorker::lost_step(const hal::Frame& frame) {
     }
   }
   const double lost_s = core::to_seconds(frame.stamp - lost_since_);
-  if (lost_s > params_.search_timeout_s + search_extension_s_) {
+  const double timeout_s = params_.search_timeout_s + search_extension_s_;
+  // A confirmation under way is not cut by the time-out: it ends within its
+  // passes (adopted or dropped), at most search_confirm_grace_s later.
+  const bool confirming = parts_.reacquirer != nullptr && parts_.reacquirer->confirming();
+  if (lost_s > timeout_s && !(confirming && lost_s <= timeout_s + params_.search_confirm_grace_s)) {
     enter(State::kStopped, "search timeout: target not re-detected");
   } else if (state_ == State::kLost && lost_s > params_.lost_hold_s) {
     enter(State::kSearch,

@@ -67,8 +67,10 @@ class FakeReacquirer final : public Reacquirer {
   [[nodiscard]] core::Side search_side() const override { return side; }
   [[nodiscard]] std::optional<core::Point2> pending_candidate() const override { return pending; }
   [[nodiscard]] std::optional<core::Point2> search_aim() const override { return aim; }
+  [[nodiscard]] bool confirming() const override { return confirming_now; }
 
   int searches = 0;
+  bool confirming_now = false;          ///< a candidate passed every rule on the last search (confirming())
   std::optional<core::Point2> pending;  ///< the candidate being confirmed, reported after each search
   std::optional<core::Point2> aim;      ///< the predicted place, reported after each search
   double last_seconds_lost = -1.0;

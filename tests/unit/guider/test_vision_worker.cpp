@@ -222,6 +222,40 @@ TEST(VisionWorker, the_servos_search_extension_defers_the_search_time_out) {
   EXPECT_NEAR(rig.t - t_lost, 3.5, kDt + 1e-9);  // first frame after time-out + extension
 }
 
+// A candidate that passed every rule and is being confirmed when the search
+// times out may finish its confirmation (the long walk's lap 3, session 22:
+// the confirming run had 15 of its 16 passes when the 8 s time-out stopped
+// the search), up to search_confirm_grace_s; one that never ends still stops.
+TEST(VisionWorker, a_confirmation_under_way_at_the_time_out_may_finish_it) {
+  Rig rig;
+  rig.params.search_timeout_s = 2.0;
+  rig.params.search_confirm_grace_s = 1.0;
+  VisionWorker w = rig.make();
+  ASSERT_EQ(rig.start_then_play(w, {300, 180, 40, 120}, {{{300, 180, 40, 120}, 0.1, 2, true}}).state,
+            State::kLost);
+  const double t_lost = rig.t;
+  while (rig.t - t_lost < 1.9) ASSERT_NE(rig.next(w).state, State::kStopped);
+  rig.reacquirer.confirming_now = true;  // from 1.9 s: a candidate is being confirmed
+  while (rig.t - t_lost < 2.4) EXPECT_EQ(rig.next(w).state, State::kSearch);  // past the 2 s time-out
+  rig.reacquirer.found = core::Box{310, 180, 40, 120};                        // confirmed at 2.4 s
+  EXPECT_EQ(rig.next(w).state, State::kFollow);
+}
+
+TEST(VisionWorker, a_confirmation_that_never_ends_stops_the_search_at_the_grace) {
+  Rig rig;
+  rig.params.search_timeout_s = 2.0;
+  rig.params.search_confirm_grace_s = 1.0;
+  rig.reacquirer.confirming_now = true;  // always "confirming", never found
+  VisionWorker w = rig.make();
+  ASSERT_EQ(rig.start_then_play(w, {300, 180, 40, 120}, {{{300, 180, 40, 120}, 0.1, 2, true}}).state,
+            State::kLost);
+  const double t_lost = rig.t;
+  State s = State::kLost;
+  while (s != State::kStopped && rig.t < 10.0) s = rig.next(w).state;
+  EXPECT_EQ(s, State::kStopped);
+  EXPECT_NEAR(rig.t - t_lost, 3.0, kDt + 1e-9);  // first frame after time-out + grace
+}
+
 TEST(VisionWorker, reacquired_target_resumes_following) {
   Rig rig;
   VisionWorker w = rig.make();
